@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.25)
+project(kestrel VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(KESTREL_BENCHMARKS "Build the Google Benchmark suites in bench/" OFF)
+option(KESTREL_TSAN_ONLY "Configure only the concurrency tests (used for the ThreadSanitizer build)" OFF)
+set(KESTREL_SANITIZE "" CACHE STRING "Sanitizer: address, undefined, thread or empty")
+
+if(KESTREL_SANITIZE)
+  add_compile_options(-fsanitize=${KESTREL_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${KESTREL_SANITIZE})
+endif()
+
+# Warnings are errors on our code only (third-party headers are included as SYSTEM).
+# -Wno-restrict: GCC 12 false positive on std::string operator+ (GCC bug 105329).
+set(KESTREL_WARNINGS -Wall -Wextra -Werror -Wno-restrict)
+
+# ---- third-party libraries, all Debian packages (see docs/build.md) ---------------
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(GTest REQUIRED)
+
+if(NOT KESTREL_TSAN_ONLY)
+  find_package(CLI11 QUIET)
+  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+  find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+  find_package(fcl REQUIRED)
+  find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+  find_package(embree 3 REQUIRED)
+  find_package(assimp REQUIRED)
+  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+  # OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
+  # libopencv-dev); those packages ship no CMake config, so we import them by hand.
+  find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  foreach(m core imgproc imgcodecs)
+    find_library(OPENCV_${m}_LIBRARY opencv_${m} REQUIRED)
+  endforeach()
+  add_library(kestrel_opencv INTERFACE)
+  target_include_directories(kestrel_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+  target_link_libraries(kestrel_opencv INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_imgcodecs_LIBRARY})
+endif()
+
+if(KESTREL_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# The repository root is the include root: #include "executive/plugin.hpp".
+set(KESTREL_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+set(KESTREL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "Real test data (read at run time, never copied)")
+
+include(cmake/kestrel.cmake)
+
+enable_testing()
+
+add_subdirectory(executive)
+if(NOT KESTREL_TSAN_ONLY)
+  add_subdirectory(models)
+  add_subdirectory(plugins)
+  add_subdirectory(executive/cli)
+  if(KESTREL_BENCHMARKS)
+    add_subdirectory(bench)
+  endif()
+endif()
+add_subdirectory(tests)

@@ -1,0 +1,49 @@
+# Kestrel: a thin wrapper over CMake. `make demo` and `make test` are the two commands.
+# Each installs the Debian packages it needs when they are missing (as root, as CI runs).
+
+DEBIAN_PACKAGES := g++ cmake make pkg-config libeigen3-dev libfcl-dev \
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
+  coinor-libipopt-dev libsundials-dev libbenchmark-dev libgtest-dev \
+  libnanoflann-dev libyaml-cpp-dev libcli11-dev libembree-dev libassimp-dev
+
+BUILD      ?= build
+BUILD_TSAN ?= build-tsan
+JOBS       ?= $(shell nproc)
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
+
+.PHONY: all deps build test test-tsan demo bench clean
+
+all: build
+
+# Installs only what is missing; a no-op on a machine that has everything.
+deps:
+	@missing=$$(for p in $(DEBIAN_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "kestrel: installing Debian packages: $$missing"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+
+build: deps
+	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
+	cmake --build $(BUILD) -j $(JOBS)
+
+# Concurrency tests again under ThreadSanitizer: a data race fails the run.
+test-tsan: deps
+	cmake -S . -B $(BUILD_TSAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKESTREL_SANITIZE=thread -DKESTREL_TSAN_ONLY=ON
+	cmake --build $(BUILD_TSAN) -j $(JOBS) --target kestrel_tsan_tests
+	cd $(BUILD_TSAN) && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --output-on-failure -L tsan
+
+test: build test-tsan
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+demo: build
+	./tools/demo.sh $(BUILD)
+
+bench: deps
+	cmake -S . -B $(BUILD) $(CMAKE_FLAGS) -DKESTREL_BENCHMARKS=ON
+	cmake --build $(BUILD) -j $(JOBS)
+	./tools/bench.sh $(BUILD)
+
+clean:
+	rm -rf $(BUILD) $(BUILD_TSAN)

@@ -1,0 +1,52 @@
+# Helpers shared by every folder's CMakeLists.txt.
+
+# kestrel_library(name SOURCES ... DEPS ...): a static library of ours.
+function(kestrel_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${KESTREL_ROOT})
+  target_compile_options(${name} PRIVATE ${KESTREL_WARNINGS})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+# kestrel_plugin(name SOURCES ... DEPS ...): a built-in plugin as an OBJECT library, so
+# its static registrar is never dropped by the linker. Link it with
+# target_link_libraries(x PRIVATE name) — object files are linked whole.
+function(kestrel_plugin name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} OBJECT ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${KESTREL_ROOT})
+  target_compile_options(${name} PRIVATE ${KESTREL_WARNINGS})
+  target_link_libraries(${name} PUBLIC kestrel_executive ${ARG_DEPS})
+  set_property(GLOBAL APPEND PROPERTY KESTREL_PLUGINS ${name})
+endfunction()
+
+# kestrel_test(name SOURCES ... DEPS ... [LABELS ...]): a GoogleTest executable run by ctest.
+function(kestrel_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${KESTREL_WARNINGS})
+  target_include_directories(${name} PRIVATE ${KESTREL_ROOT})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE KESTREL_DATA_DIR="${KESTREL_DATA_DIR}"
+                             KESTREL_SOURCE_DIR="${KESTREL_ROOT}" KESTREL_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LABELS)
+    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
+endfunction()
+
+# kestrel_embed_text(target file symbol): compiles the text of `file` (e.g. a parameter
+# file with the paper's defaults) into `target` as `extern const char symbol[]`, so a
+# binary carries its defaults and still reads them from the YAML file in the repo.
+function(kestrel_embed_text target file symbol)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/embedded_${symbol}.cpp)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${file} -DOUT=${out} -DSYMBOL=${symbol} -P ${KESTREL_ROOT}/cmake/embed_text.cmake
+    DEPENDS ${file} ${KESTREL_ROOT}/cmake/embed_text.cmake VERBATIM)
+  target_sources(${target} PRIVATE ${out})
+endfunction()

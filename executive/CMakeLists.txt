@@ -1,0 +1,5 @@
+# The executive: time, clocks, channels, plugin API + loader, scheduler, schedule parser.
+# Depends on nothing of ours.
+kestrel_library(kestrel_executive
+  SOURCES params.cpp plugin.cpp
+  DEPS yaml-cpp Eigen3::Eigen Threads::Threads ${CMAKE_DL_LIBS})

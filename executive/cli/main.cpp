@@ -1,0 +1,44 @@
+// kestrel: the composition root. Links the built-in plugins (each registers itself by
+// name) without including any plugin header.
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "executive/cli/commands.hpp"
+#include "executive/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Kestrel: mapless collision-free quadrotor flight on a deterministic real-time executive"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "kestrel 0.1.0");
+  std::vector<std::pair<CLI::App*, kestrel::cli::Command>> commands;
+  auto add = [&](kestrel::cli::Command (*adder)(CLI::App&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    kestrel::cli::Command run = adder(app);
+    auto subs = app.get_subcommands({});
+    commands.emplace_back(subs.size() > before ? subs.back() : nullptr, std::move(run));
+  };
+  add(kestrel::cli::add_run_command);
+  add(kestrel::cli::add_verify_command);
+  add(kestrel::cli::add_scene_command);
+  add(kestrel::cli::add_eval_command);
+  add(kestrel::cli::add_model_check_command);
+  add(kestrel::cli::add_budget_command);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    for (auto& [sub, run] : commands)
+      if (sub != nullptr && sub->parsed()) return run();
+  } catch (const kestrel::ConfigError& e) {
+    std::fprintf(stderr, "kestrel: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kestrel: error: %s\n", e.what());
+    return 2;
+  }
+  return 2;
+}

@@ -1,0 +1,107 @@
+#include "executive/plugin.hpp"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace kestrel {
+namespace {
+std::string json_escape(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+}  // namespace
+
+void Report::add(const std::string& key, double value) {
+  if (!std::isfinite(value)) {
+    fields_.emplace_back(key, "null");
+    return;
+  }
+  std::ostringstream s;
+  s.precision(17);
+  s << value;
+  fields_.emplace_back(key, s.str());
+}
+void Report::add(const std::string& key, std::int64_t value) { fields_.emplace_back(key, std::to_string(value)); }
+void Report::add(const std::string& key, const std::string& value) { fields_.emplace_back(key, json_escape(value)); }
+void Report::add_json(const std::string& key, const std::string& json) { fields_.emplace_back(key, json); }
+
+PluginRegistry& PluginRegistry::instance() {
+  static PluginRegistry registry;
+  return registry;
+}
+
+void PluginRegistry::add(const std::string& name, PluginFactory factory) {
+  for (auto& entry : factories_) {
+    if (entry.first == name) {
+      entry.second = std::move(factory);
+      return;
+    }
+  }
+  factories_.emplace_back(name, std::move(factory));
+}
+
+bool PluginRegistry::contains(const std::string& name) const {
+  return std::any_of(factories_.begin(), factories_.end(), [&](const auto& e) { return e.first == name; });
+}
+
+std::vector<std::string> PluginRegistry::names() const {
+  std::vector<std::string> out;
+  for (const auto& e : factories_) out.push_back(e.first);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::unique_ptr<Plugin> PluginRegistry::create(const std::string& name) const {
+  for (const auto& e : factories_)
+    if (e.first == name) return e.second();
+  std::string known;
+  for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
+  throw ConfigError("unknown plugin '" + name + "' (known: " + known + ")");
+}
+
+std::string PluginRegistry::load_module(const std::string& path) {
+  // Modules stay loaded for the life of the process: plugins created from them may be
+  // alive until exit.
+  void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (lib == nullptr) throw ConfigError(path + ": cannot load plugin module: " + dlerror());
+  using Entry = const PluginModuleInfo* (*)();
+  auto entry = reinterpret_cast<Entry>(dlsym(lib, "kestrel_plugin_module"));
+  if (entry == nullptr)
+    throw ConfigError(path + ": not a Kestrel plugin module (no kestrel_plugin_module entry point)");
+  const PluginModuleInfo* info = entry();
+  if (info == nullptr || info->abi_version != kPluginAbiVersion)
+    throw ConfigError(path + ": plugin ABI version " + std::to_string(info ? info->abi_version : -1) +
+                      ", this Kestrel needs " + std::to_string(kPluginAbiVersion));
+  const std::string name = info->name;
+  auto create = info->create;
+  auto destroy = info->destroy;
+  add(name, [create, destroy]() -> std::unique_ptr<Plugin> {
+    // The module's own delete runs in the module's heap context.
+    struct ModulePlugin;
+    Plugin* raw = create();
+    (void)destroy;  // Plugin has a virtual destructor; deleting through it is correct.
+    return std::unique_ptr<Plugin>(raw);
+  });
+  return name;
+}
+
+}  // namespace kestrel

@@ -1,0 +1,12 @@
+# models/: the mathematics of the vehicle and the world. Depends on nothing of ours but
+# the executive's parameter/error types (executive/params.hpp), which have no notion of
+# tasks or time.
+kestrel_library(kestrel_point_mass SOURCES point_mass/point_mass.cpp DEPS kestrel_executive Eigen3::Eigen)
+kestrel_embed_text(kestrel_point_mass ${CMAKE_CURRENT_SOURCE_DIR}/params/point_mass.yaml kestrel_point_mass_yaml)
+
+# Each model folder adds its library here (one line per folder, keep alphabetical):
+foreach(sub cvode_reference obstacle_map quadrotor scene)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

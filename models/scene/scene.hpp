@@ -1,0 +1,75 @@
+#pragma once
+// The world: obstacles as primitives (cylinder, box, sphere, capsule) and triangle meshes,
+// plus start, goal, bounds and an optional ground plane. One description feeds the depth
+// renderer (Embree) and the collision checks (FCL). World frame ENU, metres.
+//
+// File format: docs/file-formats.md ("Scene"). Errors name file, line, obstacle index,
+// key and value (ConfigError -> exit code 2).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace kestrel::models {
+
+struct Cylinder {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // middle of the axis segment
+  double radius_m = 0.5;
+  double height_m = 1.0;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit
+};
+struct Box {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d size_m = Eigen::Vector3d::Ones();  // full edge lengths
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // box -> world
+};
+struct Sphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius_m = 0.5;
+};
+struct Capsule {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  // segment end points
+  Eigen::Vector3d b = Eigen::Vector3d::UnitZ();
+  double radius_m = 0.1;
+};
+// A triangle mesh already placed in the world (pose and scale applied at load).
+struct TriangleMesh {
+  std::string path;  // as written in the scene file (relative to it)
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+};
+
+using Shape = std::variant<Cylinder, Box, Sphere, Capsule, TriangleMesh>;
+
+struct Obstacle {
+  Shape shape;
+  int source_line = 0;  // line in the scene file (0 when generated)
+};
+
+struct Scene {
+  std::string name;
+  std::vector<Obstacle> obstacles;
+  Eigen::Vector3d start = Eigen::Vector3d(0, 0, 1);
+  Eigen::Vector3d goal = Eigen::Vector3d(10, 0, 1);
+  double start_yaw_rad = 0.0;
+  Eigen::AlignedBox3d bounds{Eigen::Vector3d(-100, -100, -1), Eigen::Vector3d(100, 100, 20)};
+  bool ground_plane = true;
+  double ground_z_m = 0.0;
+};
+
+// Loads a scene file (YAML); meshes are read relative to the file. Throws ConfigError.
+Scene load_scene(const std::string& path);
+// Parses scene text; `path` is used for messages and to resolve mesh paths.
+Scene parse_scene(const std::string& yaml_text, const std::string& path);
+// Writes a scene file that load_scene() reads back to the same scene (meshes by path).
+void save_scene(const Scene& scene, const std::string& path);
+
+// Axis-aligned bounding box of one obstacle.
+Eigen::AlignedBox3d bounding_box(const Shape& shape);
+// Exact Euclidean distance from a point to a primitive's surface (negative inside),
+// for tests and cross-checks; meshes: unsigned distance to the nearest triangle.
+double distance_to_shape(const Shape& shape, const Eigen::Vector3d& p);
+const char* shape_kind(const Shape& shape);  // "cylinder", "box", ...
+
+}  // namespace kestrel::models

@@ -1,0 +1,4 @@
+file(GLOB KESTREL_MODEL_TEST_LISTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(f ${KESTREL_MODEL_TEST_LISTS})
+  include(${f})
+endforeach()
