@@ -20,6 +20,19 @@ int line_of(const YAML::Node& node) {
   return mark.line >= 0 ? mark.line + 1 : 0;
 }
 
+void merge_known(YAML::Node target, const YAML::Node& source) {
+  for (const auto& kv : source) {
+    const std::string key = kv.first.as<std::string>();
+    YAML::Node existing = target[key];
+    if (!existing.IsDefined()) continue;
+    if (existing.IsMap() && kv.second.IsMap()) {
+      merge_known(existing, kv.second);
+    } else {
+      target[key] = YAML::Clone(kv.second);
+    }
+  }
+}
+
 void merge_into(YAML::Node target, const YAML::Node& source, bool strict, const std::string& path,
                 const Params& overrides) {
   for (const auto& kv : source) {
@@ -66,6 +79,12 @@ Params Params::overlay(const Params& defaults, const Params& overrides, bool str
   // Errors on overridden keys should point at the overriding file.
   if (!overrides.source_.empty()) result.source_ = overrides.source_;
   if (!overrides.scope_.empty()) result.scope_ = overrides.scope_;
+  return result;
+}
+
+Params Params::overlay_known(const Params& defaults, const Params& overrides) {
+  Params result(YAML::Clone(defaults.root_), defaults.source_, defaults.scope_);
+  if (overrides.root_.IsMap()) merge_known(result.root_, overrides.root_);
   return result;
 }
 

@@ -30,6 +30,10 @@ class Params {
   // Keys present in `overrides` but absent from the defaults are an error when
   // `strict` (catches typos such as `lamda:`), naming the key and its line.
   static Params overlay(const Params& defaults, const Params& overrides, bool strict = true);
+  // Like overlay() but only keys that exist in `defaults` are taken from `overrides`;
+  // the rest are ignored. Used for a schedule's `shared_params:` (scene file, speed,
+  // seed...), which every task sees but only some plugins know.
+  static Params overlay_known(const Params& defaults, const Params& overrides);
 
   // Sets a dotted key from a string as given on the command line (`--set`).
   void set_from_string(const std::string& dotted_key, const std::string& value);

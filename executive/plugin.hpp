@@ -81,12 +81,18 @@ class Report {
 class PluginContext {
  public:
   PluginContext(std::string task_name, Params params, Nanoseconds period_ns,
-                std::string run_dir = "")
+                std::string run_dir = "", Params shared_params = Params())
       : task_name_(std::move(task_name)), params_(std::move(params)), period_ns_(period_ns),
-        run_dir_(std::move(run_dir)) {}
+        run_dir_(std::move(run_dir)), shared_params_(std::move(shared_params)) {}
 
   const std::string& task_name() const { return task_name_; }
+  // The task's own `params:` from the schedule (and --set task.key=value).
   const Params& params() const { return params_; }
+  // The schedule's `shared_params:` (scene_file, speed_mps, seed, noise, ...): every task
+  // sees them; a plugin takes those it knows. The usual pattern in configure():
+  //   Params p = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()),
+  //                              ctx.params());
+  const Params& shared_params() const { return shared_params_; }
   Nanoseconds period_ns() const { return period_ns_; }
   // The run folder (for plugins that write files); empty when the run writes none.
   const std::string& run_dir() const { return run_dir_; }
@@ -128,6 +134,7 @@ class PluginContext {
   Params params_;
   Nanoseconds period_ns_;
   std::string run_dir_;
+  Params shared_params_;
   std::vector<std::unique_ptr<PortBase>> ports_;
 };
 
