@@ -1,0 +1,10 @@
+# The `logger` plugin: writes the run folder (trajectory.csv, commands.csv, horizons.csv).
+set(KESTREL_LOGGER_DEPS kestrel_messages)
+if(TARGET kestrel_scene)
+  list(APPEND KESTREL_LOGGER_DEPS kestrel_scene)
+endif()
+kestrel_plugin(kestrel_plugin_logger SOURCES logger.cpp DEPS ${KESTREL_LOGGER_DEPS})
+if(TARGET kestrel_scene)
+  target_compile_definitions(kestrel_plugin_logger PRIVATE KESTREL_LOGGER_HAS_SCENE)
+endif()
+kestrel_embed_text(kestrel_plugin_logger ${CMAKE_CURRENT_SOURCE_DIR}/params/logger.yaml kestrel_logger_defaults_yaml)

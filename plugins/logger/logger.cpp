@@ -1,0 +1,288 @@
+#include "plugins/logger/logger.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#ifdef KESTREL_LOGGER_HAS_SCENE
+#include "models/scene/scene.hpp"
+#endif
+
+extern const char kestrel_logger_defaults_yaml[];
+
+namespace kestrel::logger {
+
+const char kTrajectoryHeader[] = "t_s,px,py,pz,qw,qx,qy,qz,vx,vy,vz,ax,ay,az";
+const char kCommandsHeader[] =
+    "t_s,ax,ay,az,yaw_rad,source,iterations,rounds,solve_ms,predicted_clearance_m,fallback,solver_status";
+const char kHorizonsHeader[] = "t_s,k,px,py,pz,vx,vy,vz";
+
+namespace {
+const char* source_name(msg::CommandSource s) {
+  switch (s) {
+    case msg::CommandSource::kMpc: return "mpc";
+    case msg::CommandSource::kBrake: return "brake";
+    case msg::CommandSource::kHold: return "hold";
+  }
+  return "unknown";
+}
+
+std::FILE* open_csv(const std::string& dir, const char* name, const char* header) {
+  const std::string path = dir + "/" + name;
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw ConfigError("logger: cannot write " + path);
+  std::fprintf(f, "%s\n", header);
+  std::fflush(f);
+  return f;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) ;
+  return v[std::min(v.size() - 1, i == 0 ? 0 : i - 1)];
+}
+}  // namespace
+
+void FlightStats::add(const msg::VehicleState& s, const Eigen::Vector3d& forward_unit) {
+  if (!s.position_m.allFinite() || !s.velocity_mps.allFinite()) return;
+  if (samples > 0) distance_m += (s.position_m - last_position_m).norm();
+  ++samples;
+  const double forward = s.velocity_mps.dot(forward_unit);
+  const double delta = forward - forward_mean_mps;
+  forward_mean_mps += delta / static_cast<double>(samples);
+  forward_m2 += delta * (forward - forward_mean_mps);
+  max_speed_mps = std::max(max_speed_mps, s.velocity_mps.norm());
+  last_position_m = s.position_m;
+  last_t_s = to_seconds(s.t_ns);
+}
+
+double FlightStats::forward_std_mps() const {
+  return samples > 1 ? std::sqrt(forward_m2 / static_cast<double>(samples - 1)) : 0.0;
+}
+
+Logger::~Logger() { stop(); }
+
+void Logger::configure(PluginContext& ctx) {
+  const Params defaults = Params::from_text(kestrel_logger_defaults_yaml, "plugins/logger/params/logger.yaml",
+                                            ctx.task_name());
+  const Params p = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
+  trajectory_every_n_ = static_cast<int>(p.get_int("trajectory_every_n"));
+  horizon_every_n_ = static_cast<int>(p.get_int("horizon_every_n"));
+  writer_period_ms_ = static_cast<int>(p.get_int("writer_period_ms"));
+  if (trajectory_every_n_ < 1) p.fail("trajectory_every_n", "must be >= 1 (got " + std::to_string(trajectory_every_n_) + ")");
+  if (horizon_every_n_ < 1) p.fail("horizon_every_n", "must be >= 1 (got " + std::to_string(horizon_every_n_) + ")");
+  if (writer_period_ms_ < 1) p.fail("writer_period_ms", "must be >= 1 (got " + std::to_string(writer_period_ms_) + ")");
+  const auto capacity = [&](const char* key) {
+    const std::int64_t n = p.get_int(key);
+    if (n < 2) p.fail(key, "must be >= 2 (got " + std::to_string(n) + ")");
+    return static_cast<std::size_t>(n);
+  };
+  trajectory_ring_ = std::make_unique<RecordRing<msg::VehicleState>>(capacity("trajectory_ring_capacity"));
+  command_ring_ = std::make_unique<RecordRing<CommandRecord>>(capacity("command_ring_capacity"));
+  horizon_ring_ = std::make_unique<RecordRing<msg::PredictedHorizon>>(capacity("horizon_ring_capacity"));
+  solve_ms_.reserve(static_cast<std::size_t>(std::max<std::int64_t>(0, p.get_int("max_solve_time_samples"))));
+
+  forward_unit_ = p.get_vec3("forward_direction");
+  const std::string scene_file = p.get_string("scene_file");
+  if (!scene_file.empty()) {
+#ifdef KESTREL_LOGGER_HAS_SCENE
+    const models::Scene scene = models::load_scene(scene_file);
+    forward_unit_ = scene.goal - scene.start;
+#else
+    // Built without models/scene: read only the start and goal points.
+    const Params scene = Params::from_file(scene_file, ctx.task_name());
+    forward_unit_ = scene.get_vec3("goal") - scene.get_vec3("start");
+#endif
+  }
+  if (forward_unit_.norm() < 1e-9) p.fail("forward_direction", "must not be zero (or start == goal in the scene)");
+  forward_unit_.normalize();
+
+  true_state_ = &ctx.input<msg::VehicleState>("true_state");
+  command_ = &ctx.input<msg::AccelerationCommand>("command");
+  status_ = &ctx.input<msg::MpcStatus>("status");
+  horizon_ = &ctx.input<msg::PredictedHorizon>("horizon");
+
+  if (!ctx.run_dir().empty()) {
+    trajectory_file_ = open_csv(ctx.run_dir(), "trajectory.csv", kTrajectoryHeader);
+    commands_file_ = open_csv(ctx.run_dir(), "commands.csv", kCommandsHeader);
+    horizons_file_ = open_csv(ctx.run_dir(), "horizons.csv", kHorizonsHeader);
+  }
+  writer_ = std::thread([this] { writer_loop(); });
+}
+
+void Logger::take_command(const msg::AccelerationCommand& c) {
+  if (pending_count_ == static_cast<int>(pending_.size())) flush_pending(true);
+  pending_waited_[static_cast<std::size_t>(pending_count_)] = false;
+  CommandRecord& r = pending_[static_cast<std::size_t>(pending_count_++)];
+  r.command = c;
+  r.has_status = false;
+}
+
+void Logger::take_status(const msg::MpcStatus& s) {
+  ++statuses_seen_;
+  if (solve_ms_.size() < solve_ms_.capacity()) solve_ms_.push_back(to_seconds(s.solve_ns) * 1e3);
+  const auto reason = static_cast<std::size_t>(s.fallback);
+  ++fallbacks_[std::min(reason, fallbacks_.size() - 1)];
+  if (status_count_ == static_cast<int>(statuses_.size())) {
+    std::move(statuses_.begin() + 1, statuses_.end(), statuses_.begin());
+    --status_count_;
+  }
+  statuses_[static_cast<std::size_t>(status_count_++)] = s;
+}
+
+// Joins each pending command with the status of the same time and hands it to the
+// writer. A command without a status yet waits for the next job, unless `all`.
+void Logger::flush_pending(bool all) {
+  int kept = 0;
+  for (int i = 0; i < pending_count_; ++i) {
+    CommandRecord r = pending_[static_cast<std::size_t>(i)];
+    for (int j = 0; j < status_count_; ++j) {
+      if (statuses_[static_cast<std::size_t>(j)].t_ns == r.command.t_ns) {
+        r.status = statuses_[static_cast<std::size_t>(j)];
+        r.has_status = true;
+        break;
+      }
+    }
+    const bool waited = pending_waited_[static_cast<std::size_t>(i)];
+    if (r.has_status || all || waited) {
+      if (!command_ring_->push(r)) ++dropped_commands_;
+    } else {
+      pending_[static_cast<std::size_t>(kept)] = r;
+      pending_waited_[static_cast<std::size_t>(kept++)] = true;
+    }
+  }
+  pending_count_ = kept;
+}
+
+void Logger::step(const StepContext&) {
+  msg::VehicleState s;
+  while (true_state_->pop(s)) {
+    stats_.add(s, forward_unit_);
+    if (trajectory_seen_++ % trajectory_every_n_ == 0 && !trajectory_ring_->push(s)) ++dropped_trajectory_;
+  }
+  msg::MpcStatus st;
+  while (status_->pop(st)) take_status(st);
+  msg::AccelerationCommand c;
+  while (command_->pop(c)) take_command(c);
+  flush_pending(false);
+  msg::PredictedHorizon& h = step_horizon_;
+  while (horizon_->pop(h)) {
+    if (horizons_seen_++ % horizon_every_n_ == 0 && !horizon_ring_->push(h)) ++dropped_horizons_;
+  }
+}
+
+void Logger::drain_once() {
+  msg::VehicleState s;
+  while (trajectory_ring_->pop(s)) {
+    if (trajectory_file_ == nullptr) continue;
+    const auto& p = s.position_m;
+    const auto& q = s.orientation;
+    const auto& v = s.velocity_mps;
+    const auto& a = s.thrust_accel_mps2;
+    std::fprintf(trajectory_file_, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                 to_seconds(s.t_ns), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), v.x(), v.y(), v.z(), a.x(),
+                 a.y(), a.z());
+    ++rows_trajectory_;
+  }
+  CommandRecord r;
+  while (command_ring_->pop(r)) {
+    if (commands_file_ == nullptr) continue;
+    const auto& a = r.command.accel_mps2;
+    std::fprintf(commands_file_, "%.6f,%.9g,%.9g,%.9g,%.9g,%s,", to_seconds(r.command.t_ns), a.x(), a.y(), a.z(),
+                 r.command.yaw_rad, source_name(r.command.source));
+    if (r.has_status)
+      std::fprintf(commands_file_, "%d,%d,%.6f,%.9g,%s,%d\n", r.status.iterations, r.status.rounds,
+                   to_seconds(r.status.solve_ns) * 1e3, r.status.predicted_clearance_m,
+                   msg::to_string(r.status.fallback), r.status.solver_status);
+    else
+      std::fprintf(commands_file_, ",,,,,\n");
+    ++rows_commands_;
+  }
+  msg::PredictedHorizon& h = writer_horizon_;
+  while (horizon_ring_->pop(h)) {
+    if (horizons_file_ == nullptr) continue;
+    const int steps = std::clamp(h.steps, 0, msg::kMaxHorizon);
+    for (int k = 0; k <= steps; ++k) {
+      const auto& p = h.position_m[static_cast<std::size_t>(k)];
+      const auto& v = h.velocity_mps[static_cast<std::size_t>(k)];
+      std::fprintf(horizons_file_, "%.6f,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", to_seconds(h.t_ns), k, p.x(), p.y(),
+                   p.z(), v.x(), v.y(), v.z());
+    }
+    ++rows_horizons_;
+  }
+}
+
+void Logger::flush_files() {
+  for (std::FILE* f : {trajectory_file_, commands_file_, horizons_file_})
+    if (f != nullptr) std::fflush(f);
+}
+
+void Logger::writer_loop() {
+  while (!stopping_.load(std::memory_order_acquire)) {
+    drain_once();
+    flush_files();
+    // Sleep in 1 ms slices so stop() never waits a whole long period.
+    for (int ms = 0; ms < writer_period_ms_ && !stopping_.load(std::memory_order_acquire); ++ms)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+void Logger::stop() {
+  if (stopped_ || !writer_.joinable()) return;
+  stopped_ = true;
+  // Commands still waiting for a status go out without one (the run ended).
+  flush_pending(true);
+  stopping_.store(true, std::memory_order_release);
+  writer_.join();
+  drain_once();  // after join: this thread is now the only consumer
+  for (std::FILE** f : {&trajectory_file_, &commands_file_, &horizons_file_}) {
+    if (*f != nullptr) std::fclose(*f);
+    *f = nullptr;
+  }
+}
+
+void Logger::report(Report& report) const {
+  report.add("samples", stats_.samples);
+  report.add("distance_m", stats_.distance_m);
+  report.add("forward_speed_mean_mps", stats_.forward_mean_mps);
+  report.add("forward_speed_std_mps", stats_.forward_std_mps());
+  report.add("max_speed_mps", stats_.max_speed_mps);
+  report.add("last_t_s", stats_.last_t_s);
+  std::ostringstream pos;
+  pos.precision(9);
+  pos << "[" << stats_.last_position_m.x() << ", " << stats_.last_position_m.y() << ", "
+      << stats_.last_position_m.z() << "]";
+  report.add_json("last_position_m", pos.str());
+  report.add("mpc_statuses", statuses_seen_);
+  report.add("solve_ms_median", percentile(solve_ms_, 0.5));
+  report.add("solve_ms_p99", percentile(solve_ms_, 0.99));
+  report.add("solve_ms_max", solve_ms_.empty() ? 0.0 : *std::max_element(solve_ms_.begin(), solve_ms_.end()));
+  std::ostringstream fb;
+  fb << "{";
+  bool first = true;
+  for (std::size_t i = 0; i < fallbacks_.size(); ++i) {
+    if (fallbacks_[i] == 0 || i == static_cast<std::size_t>(msg::MpcFallback::kNone)) continue;
+    fb << (first ? "" : ", ") << "\"" << msg::to_string(static_cast<msg::MpcFallback>(i)) << "\": " << fallbacks_[i];
+    first = false;
+  }
+  fb << "}";
+  report.add_json("fallbacks", fb.str());
+  std::int64_t fallback_total = 0;
+  for (std::size_t i = 1; i < fallbacks_.size(); ++i) fallback_total += fallbacks_[i];
+  report.add("fallback_count", fallback_total);
+  report.add("rows_trajectory", rows_trajectory_);
+  report.add("rows_commands", rows_commands_);
+  report.add("rows_horizons", rows_horizons_);
+  report.add("dropped_trajectory", static_cast<std::int64_t>(dropped_trajectory_));
+  report.add("dropped_commands", static_cast<std::int64_t>(dropped_commands_));
+  report.add("dropped_horizons", static_cast<std::int64_t>(dropped_horizons_));
+  report.add("dropped_in_channels",
+             static_cast<std::int64_t>(true_state_->dropped() + command_->dropped() + status_->dropped() +
+                                       horizon_->dropped()));
+}
+
+KESTREL_REGISTER_PLUGIN("logger", Logger);
+
+}  // namespace kestrel::logger
