@@ -1,26 +1,85 @@
 #pragma once
-// PLACEHOLDER INTERFACE — the perception issue owns this file and may extend it; the
-// query functions below are the contract the MPC relies on and must stay.
-//
 // The dual KD-tree obstacle map (paper section IV): an Obstacle KD-tree of world points
-// from the current depth frame and its keyframes, an Edge KD-tree of points on the
-// dilated obstacle borders, and a blind flag. Perception builds it into a pool slot; the
-// MPC queries it through a Handle. Queries are const, allocation-free and safe from
-// several reader threads at once.
+// from the current depth frame and its keyframes, an Edge KD-tree of points just outside
+// the dilated obstacle borders, and a blind flag. Perception builds it into a pool slot
+// (ObstacleMapBuilder below); the MPC queries it through a Handle<ObstacleMap>.
+//
+// Immutability: a published map is never written again. Its keyframes are Handles into the
+// builder's Pool<Keyframe>; pruning a keyframe makes a NEW pruned keyframe in another slot,
+// so a reader holding an older snapshot keeps seeing the old one unchanged.
+//
+// Queries are const, allocation-free, spawn no thread and are safe from several reader
+// threads at once. Work per query is bounded: one KD-tree search of the current frame and,
+// when needed, at most max_keyframes more searches (each skipped when its bounding box is
+// farther than the current M-th candidate).
+//
+// Which trees a query searches (paper IV-2, with one strengthening): the current frame
+// always; the keyframes when the query point is outside the current field of view — and
+// also when it is inside but the M-th current candidate is farther than the point's
+// distance to the field-of-view boundary (an obstacle just outside the view could then be
+// nearer than anything the current frame sees). Inside the view the current frame is
+// otherwise authoritative: keyframes may hold stale points it no longer sees.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
+#include "executive/pool.hpp"
+#include "models/obstacle_map/point_cloud_tree.hpp"
+
 namespace kestrel::models {
+
+// The viewing frustum of one depth frame in the world: the image rectangle (pixel edges
+// -0.5 .. width-0.5) and the depth range [near_m, far_m] along the optical axis.
+// Camera frame: x right, y down, z forward (optical axis), as OpenCV.
+class FieldOfView {
+ public:
+  // Unlimited: contains every point (maps built from bare point lists).
+  FieldOfView() = default;
+  static FieldOfView from_camera(const Eigen::Isometry3d& world_from_camera, double fx, double fy,
+                                 double cx, double cy, int width, int height, double near_m,
+                                 double far_m);
+
+  bool unlimited() const { return unlimited_; }
+  // Distance from p to the frustum boundary when p is inside (>= 0), negative outside
+  // (the magnitude outside is only a lower bound). +inf when unlimited.
+  double inside_margin(const Eigen::Vector3d& p_world) const;
+  bool contains(const Eigen::Vector3d& p_world) const { return inside_margin(p_world) >= 0.0; }
+  const Eigen::Isometry3d& world_from_camera() const { return world_from_camera_; }
+
+ private:
+  bool unlimited_ = true;
+  Eigen::Isometry3d world_from_camera_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d camera_from_world_ = Eigen::Isometry3d::Identity();
+  // Inward unit normals of the four side planes (through the camera centre), camera frame.
+  Eigen::Vector3d side_normals_[4];
+  double near_m_ = 0.0;
+  double far_m_ = std::numeric_limits<double>::infinity();
+};
+
+// One frame's obstacle points with their KD-tree and where they were seen from. The
+// current frame of a map is a Keyframe slot too, so promoting it to a keyframe is a
+// handle copy, not a rebuild.
+struct Keyframe {
+  PointCloudTree cloud;
+  FieldOfView fov;
+  Eigen::Vector3d vehicle_position_m = Eigen::Vector3d::Zero();
+  std::int64_t frame_index = -1;  // the builder's frame counter when it was captured
+};
 
 class ObstacleMap {
  public:
   static constexpr int kMaxNearest = 16;
 
+  ObstacleMap();
+  ObstacleMap(const ObstacleMap&) = delete;
+  ObstacleMap& operator=(const ObstacleMap&) = delete;
+
   // Up to m (<= kMaxNearest) nearest obstacle points to p, nearest first; returns how
   // many were found (0 when the map is empty). Searches the current frame first and the
-  // keyframes when p is outside the current field of view (paper IV-2).
+  // keyframes when p is outside the current field of view (paper IV-2; see above).
   int nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
                         double* distances_m) const;
   // The nearest Edge KD-tree point to p; false when there are no edge points.
@@ -32,14 +91,103 @@ class ObstacleMap {
   // blind map as unsafe, never as free space.
   bool blind() const;
 
-  std::size_t obstacle_point_count() const;
+  std::size_t obstacle_point_count() const;  // current frame + keyframes (excluding the
+                                             // current frame's own keyframe copy)
   std::size_t edge_point_count() const;
   std::size_t keyframe_count() const;
 
   // Builds a single-frame map from given points (tests, synthetic snapshots); the field
-  // of view is unlimited, so every query uses these points.
+  // of view is unlimited, so every query uses these points. Allocates (test use).
   void build_from_points(const std::vector<Eigen::Vector3d>& obstacle_points,
                          const std::vector<Eigen::Vector3d>& edge_points, bool blind = false);
+
+  // Inspection (tests, logs).
+  const Keyframe& current_frame() const;
+  const PointCloudTree& edges() const { return edges_; }
+  const Keyframe& keyframe(std::size_t i) const { return *keyframes_[i]; }  // oldest first
+  std::int64_t frame_index() const { return current_frame().frame_index; }
+
+ private:
+  friend class ObstacleMapBuilder;
+  void reserve(std::size_t max_points, std::size_t max_edge_points, std::size_t max_keyframes);
+  void reset();
+
+  Handle<Keyframe> current_;  // empty: own_frame_ is the current frame
+  Keyframe own_frame_;        // used by build_from_points and when the keyframe pool is dry
+  PointCloudTree edges_;
+  std::vector<Handle<Keyframe>> keyframes_;  // oldest first; reserved to max_keyframes
+  bool blind_ = false;
+};
+
+// ---- building (perception side) ---------------------------------------------------
+
+// Paper IV-2 multi-frame strategy; values from the public reference configuration.
+struct KeyframePolicy {
+  bool enabled = true;       // false: single-frame maps (ablation)
+  double th_dist_m = 0.1;    // a keyframe point "differs" when farther than this from the frame
+  int th_count = 10;         // new keyframe when at least this many points differ
+  int max_keyframes = 100;
+};
+
+// One processed depth frame, as perception hands it over (world points, float).
+struct FrameCloud {
+  const Eigen::Vector3f* obstacle_points = nullptr;
+  std::size_t obstacle_count = 0;
+  const Eigen::Vector3f* edge_points = nullptr;
+  std::size_t edge_count = 0;
+  FieldOfView fov;
+  Eigen::Vector3d vehicle_position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vehicle_forward = Eigen::Vector3d::UnitX();  // body x in world, unit
+  bool blind = false;
+};
+
+struct ObstacleMapStats {
+  std::int64_t frames = 0;
+  std::int64_t keyframes_created = 0;
+  std::int64_t keyframes_pruned = 0;          // replaced by a pruned copy
+  std::int64_t keyframe_points_pruned = 0;
+  std::int64_t keyframes_dropped_behind = 0;
+  std::int64_t keyframes_dropped_empty = 0;   // pruned to nothing
+  std::int64_t keyframes_dropped_oldest = 0;  // max_keyframes reached
+  std::int64_t keyframe_pool_exhausted = 0;   // a keyframe step skipped: no free slot
+  std::int64_t map_pool_exhausted = 0;        // a frame skipped: every map still held
+  std::int64_t points_dropped = 0;            // beyond the reserved capacity
+};
+
+// Owns the Pool<ObstacleMap> and the Pool<Keyframe>; build() turns one FrameCloud into a
+// published, immutable snapshot. Sizes are fixed at construction (configure time):
+//   maps: map_pool_capacity slots (writer + the readers' holdings, e.g. MPC 1 + channel 2);
+//   keyframes: 2 * max_keyframes + 3 * map_pool_capacity + 4 slots, enough for the live
+//   list, the keyframes still referenced by older snapshots (<= 2 new versions per frame)
+//   and one long-held snapshot. When it still runs dry the keyframe step of that frame is
+//   skipped and counted (never an allocation, never a crash).
+// build() is single-producer (one perception task). Allocation: none, except nanoflann's
+// node pools inside the tree builds (see point_cloud_tree.hpp).
+class ObstacleMapBuilder {
+ public:
+  ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t max_points_per_frame,
+                     std::size_t max_edge_points, std::size_t map_pool_capacity);
+
+  // Empty handle when the map pool is exhausted (counted).
+  Handle<ObstacleMap> build(const FrameCloud& frame);
+
+  const ObstacleMapStats& stats() const { return stats_; }
+  const KeyframePolicy& policy() const { return policy_; }
+  std::size_t keyframe_count() const { return keyframes_.size(); }
+  const Pool<ObstacleMap>& map_pool() const { return maps_; }
+  const Pool<Keyframe>& keyframe_pool() const { return keyframe_pool_; }
+
+ private:
+  void update_keyframes(const Handle<Keyframe>& current, const FrameCloud& frame);
+  static bool wholly_behind(const Keyframe& kf, const Eigen::Vector3d& position,
+                            const Eigen::Vector3d& forward);
+
+  KeyframePolicy policy_;
+  std::size_t max_points_;
+  Pool<ObstacleMap> maps_;
+  Pool<Keyframe> keyframe_pool_;
+  std::vector<Handle<Keyframe>> keyframes_;  // the live list, oldest first
+  ObstacleMapStats stats_;
 };
 
 }  // namespace kestrel::models

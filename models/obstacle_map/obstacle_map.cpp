@@ -1,0 +1,304 @@
+#include "models/obstacle_map/obstacle_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kestrel::models {
+namespace {
+
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
+
+// The m nearest points over several trees: a nanoflann result set that copies the point
+// out of whichever tree is being searched, so one shared "worst distance" prunes every
+// tree after the first.
+class NearestSet {
+ public:
+  explicit NearestSet(int capacity) : capacity_(capacity) {}
+  void set_source(const PointCloudTree* tree) { source_ = tree; }
+  bool full() const { return count_ == capacity_; }
+  int size() const { return count_; }
+  float worstDist() const { return full() ? distance_sq_[capacity_ - 1] : kInfinity; }
+  bool addPoint(float distance_sq, std::uint32_t index) {
+    int i = std::min(count_, capacity_ - 1);
+    if (count_ == capacity_ && distance_sq >= distance_sq_[i]) return true;
+    while (i > 0 && distance_sq_[i - 1] > distance_sq) {
+      distance_sq_[i] = distance_sq_[i - 1];
+      points_[i] = points_[i - 1];
+      --i;
+    }
+    distance_sq_[i] = distance_sq;
+    points_[i] = source_->point(index);
+    if (count_ < capacity_) ++count_;
+    return true;
+  }
+  float distance_sq(int i) const { return distance_sq_[i]; }
+  const Eigen::Vector3f& point(int i) const { return points_[i]; }
+
+ private:
+  int capacity_;
+  int count_ = 0;
+  const PointCloudTree* source_ = nullptr;
+  float distance_sq_[ObstacleMap::kMaxNearest];
+  Eigen::Vector3f points_[ObstacleMap::kMaxNearest];
+};
+
+}  // namespace
+
+// ---- FieldOfView --------------------------------------------------------------------
+
+FieldOfView FieldOfView::from_camera(const Eigen::Isometry3d& world_from_camera, double fx,
+                                     double fy, double cx, double cy, int width, int height,
+                                     double near_m, double far_m) {
+  FieldOfView fov;
+  fov.unlimited_ = false;
+  fov.world_from_camera_ = world_from_camera;
+  fov.camera_from_world_ = world_from_camera.inverse();
+  fov.near_m_ = near_m;
+  fov.far_m_ = far_m;
+  // Image edges as slopes x/z (u = fx x/z + cx): left -0.5, right width-0.5, same in v.
+  const double left = (-0.5 - cx) / fx, right = (width - 0.5 - cx) / fx;
+  const double top = (-0.5 - cy) / fy, bottom = (height - 0.5 - cy) / fy;
+  // Inside means x - left z >= 0, right z - x >= 0, y - top z >= 0, bottom z - y >= 0.
+  fov.side_normals_[0] = Eigen::Vector3d(1, 0, -left).normalized();
+  fov.side_normals_[1] = Eigen::Vector3d(-1, 0, right).normalized();
+  fov.side_normals_[2] = Eigen::Vector3d(0, 1, -top).normalized();
+  fov.side_normals_[3] = Eigen::Vector3d(0, -1, bottom).normalized();
+  return fov;
+}
+
+double FieldOfView::inside_margin(const Eigen::Vector3d& p_world) const {
+  if (unlimited_) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d p = camera_from_world_ * p_world;
+  // The frustum is convex (an intersection of half-spaces), so for an inside point the
+  // distance to its boundary is the smallest distance to one of its planes.
+  double margin = std::min(p.z() - near_m_, far_m_ - p.z());
+  for (const auto& n : side_normals_) margin = std::min(margin, n.dot(p));
+  return margin;
+}
+
+// ---- ObstacleMap --------------------------------------------------------------------
+
+ObstacleMap::ObstacleMap() = default;
+
+void ObstacleMap::reserve(std::size_t max_points, std::size_t max_edge_points,
+                          std::size_t max_keyframes) {
+  own_frame_.cloud.reserve(max_points);
+  edges_.reserve(max_edge_points);
+  keyframes_.reserve(max_keyframes);
+}
+
+void ObstacleMap::reset() {
+  current_.reset();
+  own_frame_.cloud.clear();
+  own_frame_.cloud.build();
+  own_frame_.fov = FieldOfView();
+  own_frame_.frame_index = -1;
+  edges_.clear();
+  keyframes_.clear();  // releases the handles (no deallocation of the vector itself)
+  blind_ = false;
+}
+
+const Keyframe& ObstacleMap::current_frame() const { return current_ ? *current_ : own_frame_; }
+
+int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
+                                   double* distances_m) const {
+  m = std::clamp(m, 0, kMaxNearest);
+  if (m == 0) return 0;
+  const Eigen::Vector3f q = p.cast<float>();
+  NearestSet nearest(m);
+  const Keyframe& current = current_frame();
+  nearest.set_source(&current.cloud);
+  current.cloud.search(nearest, q);
+
+  if (!keyframes_.empty()) {
+    const double margin = current.fov.inside_margin(p);
+    const bool outside_view = margin < 0.0;
+    const bool view_edge_nearer =
+        !nearest.full() || static_cast<double>(nearest.worstDist()) > margin * margin;
+    if (outside_view || view_edge_nearer) {
+      for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
+        const Keyframe& kf = **it;
+        if (&kf == &current) continue;
+        if (nearest.full() && kf.cloud.box_distance_sq(q) >= nearest.worstDist()) continue;
+        nearest.set_source(&kf.cloud);
+        kf.cloud.search(nearest, q);
+      }
+    }
+  }
+  const int found = nearest.size();
+  for (int i = 0; i < found; ++i) {
+    if (points) points[i] = nearest.point(i).cast<double>();
+    if (distances_m) distances_m[i] = std::sqrt(static_cast<double>(nearest.distance_sq(i)));
+  }
+  return found;
+}
+
+bool ObstacleMap::nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point,
+                               double* distance_m) const {
+  std::uint32_t index = 0;
+  float distance_sq = 0.0f;
+  if (edges_.knn(p.cast<float>(), 1, &index, &distance_sq) != 1) return false;
+  if (edge_point) *edge_point = edges_.point(index).cast<double>();
+  if (distance_m) *distance_m = std::sqrt(static_cast<double>(distance_sq));
+  return true;
+}
+
+double ObstacleMap::nearest_distance(const Eigen::Vector3d& p) const {
+  double distance = std::numeric_limits<double>::infinity();
+  nearest_obstacles(p, 1, nullptr, &distance);
+  return distance;
+}
+
+bool ObstacleMap::blind() const { return blind_; }
+
+std::size_t ObstacleMap::obstacle_point_count() const {
+  const Keyframe& current = current_frame();
+  std::size_t n = current.cloud.size();
+  for (const auto& kf : keyframes_)
+    if (kf.get() != &current) n += kf->cloud.size();
+  return n;
+}
+
+std::size_t ObstacleMap::edge_point_count() const { return edges_.size(); }
+std::size_t ObstacleMap::keyframe_count() const { return keyframes_.size(); }
+
+void ObstacleMap::build_from_points(const std::vector<Eigen::Vector3d>& obstacle_points,
+                                    const std::vector<Eigen::Vector3d>& edge_points, bool blind) {
+  reset();
+  if (own_frame_.cloud.capacity() < obstacle_points.size()) own_frame_.cloud.reserve(obstacle_points.size());
+  if (edges_.capacity() < edge_points.size()) edges_.reserve(edge_points.size());
+  for (const auto& p : obstacle_points) own_frame_.cloud.push_back(p.cast<float>());
+  for (const auto& p : edge_points) edges_.push_back(p.cast<float>());
+  own_frame_.cloud.build();
+  edges_.build();
+  blind_ = blind;
+}
+
+// ---- ObstacleMapBuilder ---------------------------------------------------------------
+
+ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t max_points_per_frame,
+                                       std::size_t max_edge_points, std::size_t map_pool_capacity)
+    : policy_(policy),
+      max_points_(max_points_per_frame),
+      maps_(map_pool_capacity,
+            [&](ObstacleMap& map) {
+              // Maps built here always use a keyframe slot as their current frame, except
+              // when the keyframe pool runs dry: then own_frame_ needs the full capacity.
+              map.reserve(max_points_per_frame, max_edge_points,
+                          static_cast<std::size_t>(std::max(policy.max_keyframes, 0)));
+            }),
+      keyframe_pool_(2 * static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) +
+                         3 * map_pool_capacity + 4,
+                     [&](Keyframe& kf) { kf.cloud.reserve(max_points_per_frame); }) {
+  keyframes_.reserve(static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) + 1);
+}
+
+Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
+  const std::int64_t frame_index = stats_.frames++;
+  auto map_slot = maps_.acquire();
+  if (!map_slot) {
+    ++stats_.map_pool_exhausted;
+    return {};
+  }
+  ObstacleMap& map = *map_slot.value;
+  map.reset();
+
+  // The current frame lives in a keyframe slot (so it can become a keyframe by a handle
+  // copy); when none is free it goes into the map's own frame and is not a keyframe.
+  auto current_slot = keyframe_pool_.acquire();
+  Keyframe& current = current_slot ? *current_slot.value : map.own_frame_;
+  if (!current_slot) ++stats_.keyframe_pool_exhausted;
+  current.cloud.clear();
+  for (std::size_t i = 0; i < frame.obstacle_count; ++i) current.cloud.push_back(frame.obstacle_points[i]);
+  current.cloud.build();
+  current.fov = frame.fov;
+  current.vehicle_position_m = frame.vehicle_position_m;
+  current.frame_index = frame_index;
+  stats_.points_dropped += static_cast<std::int64_t>(current.cloud.dropped());
+
+  for (std::size_t i = 0; i < frame.edge_count; ++i) map.edges_.push_back(frame.edge_points[i]);
+  map.edges_.build();
+  stats_.points_dropped += static_cast<std::int64_t>(map.edges_.dropped());
+  map.blind_ = frame.blind;
+
+  if (current_slot) {
+    if (policy_.enabled && policy_.max_keyframes > 0 && !frame.blind && !current.cloud.empty())
+      update_keyframes(current_slot.handle, frame);
+    map.current_ = std::move(current_slot.handle);
+  }
+  if (policy_.enabled)
+    for (const auto& kf : keyframes_) map.keyframes_.push_back(kf);
+  return std::move(map_slot.handle);
+}
+
+bool ObstacleMapBuilder::wholly_behind(const Keyframe& kf, const Eigen::Vector3d& position,
+                                       const Eigen::Vector3d& forward) {
+  if (kf.cloud.empty()) return true;
+  // Every point is behind when every corner of the bounding box is (a conservative test:
+  // a keyframe is kept a little longer rather than dropped while still beside us).
+  const Eigen::Vector3d lo = kf.cloud.box_min().cast<double>(), hi = kf.cloud.box_max().cast<double>();
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d c((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
+                            (corner & 4) ? hi.z() : lo.z());
+    if ((c - position).dot(forward) >= 0.0) return false;
+  }
+  return true;
+}
+
+void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const FrameCloud& frame) {
+  const Keyframe& now = *current;
+  // 1. Keyframes wholly behind the vehicle are of no further use.
+  auto behind = [&](const Handle<Keyframe>& kf) {
+    return wholly_behind(*kf, frame.vehicle_position_m, frame.vehicle_forward);
+  };
+  const auto kept_end = std::remove_if(keyframes_.begin(), keyframes_.end(), behind);
+  stats_.keyframes_dropped_behind += keyframes_.end() - kept_end;
+  keyframes_.erase(kept_end, keyframes_.end());
+
+  if (keyframes_.empty()) {
+    keyframes_.push_back(current);
+    ++stats_.keyframes_created;
+    return;
+  }
+  // 2. Does the current frame differ enough from the last keyframe? Count the last
+  //    keyframe's points farther than th_dist from every current point (stop at th_count).
+  const Keyframe& last = *keyframes_.back();
+  const float th = static_cast<float>(policy_.th_dist_m);
+  int differing = 0;
+  for (const auto& p : last.cloud.points()) {
+    if (!now.cloud.any_within(p, th) && ++differing >= policy_.th_count) break;
+  }
+  if (differing < policy_.th_count) return;
+
+  // 3. New keyframe. Prune the previous one: a new slot with its points that the current
+  //    frame does not already cover (the old slot stays intact for older snapshots).
+  auto pruned = keyframe_pool_.acquire();
+  if (!pruned) {
+    ++stats_.keyframe_pool_exhausted;
+    return;  // no room for the new version: skip this keyframe step altogether
+  }
+  Keyframe& copy = *pruned.value;
+  copy.cloud.clear();
+  for (const auto& p : last.cloud.points())
+    if (!now.cloud.any_within(p, th)) copy.cloud.push_back(p);
+  copy.cloud.build();
+  copy.fov = last.fov;
+  copy.vehicle_position_m = last.vehicle_position_m;
+  copy.frame_index = last.frame_index;
+  stats_.keyframe_points_pruned += static_cast<std::int64_t>(last.cloud.size() - copy.cloud.size());
+  ++stats_.keyframes_pruned;
+  if (copy.cloud.empty()) {
+    keyframes_.pop_back();
+    ++stats_.keyframes_dropped_empty;
+  } else {
+    keyframes_.back() = std::move(pruned.handle);
+  }
+  if (keyframes_.size() >= static_cast<std::size_t>(policy_.max_keyframes)) {
+    keyframes_.erase(keyframes_.begin());
+    ++stats_.keyframes_dropped_oldest;
+  }
+  keyframes_.push_back(current);
+  ++stats_.keyframes_created;
+}
+
+}  // namespace kestrel::models

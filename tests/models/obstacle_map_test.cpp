@@ -1,0 +1,276 @@
+// The obstacle map answers nearest-point queries exactly as brute force does, over random
+// clouds (property tests over printed seeds), and its keyframe bookkeeping follows paper
+// IV-2: new keyframe on change, pruning, dropping behind the vehicle, the cap, immutability.
+#include "models/obstacle_map/obstacle_map.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+namespace kestrel::models {
+namespace {
+
+using Eigen::Vector3d;
+using Eigen::Vector3f;
+
+std::vector<Vector3d> random_cloud(std::mt19937& rng, int n, double half_extent) {
+  std::uniform_real_distribution<double> u(-half_extent, half_extent);
+  std::vector<Vector3d> cloud(static_cast<std::size_t>(n));
+  for (auto& p : cloud) p = Vector3d(u(rng), u(rng), u(rng));
+  return cloud;
+}
+
+std::vector<double> brute_force_distances(const std::vector<Vector3d>& cloud, const Vector3d& q) {
+  std::vector<double> d;
+  d.reserve(cloud.size());
+  // Same float rounding as the map, which stores float points.
+  for (const auto& p : cloud) d.push_back((p.cast<float>().cast<double>() - q).norm());
+  std::sort(d.begin(), d.end());
+  return d;
+}
+
+TEST(ObstacleMap, NearestPointsEqualBruteForceOnRandomClouds) {
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    const int sizes[] = {1, 2, 7, 100, 3072};
+    const int n = sizes[seed % 5];
+    std::printf("NearestPointsEqualBruteForce: seed %u, %d points\n", seed, n);
+    const auto obstacles = random_cloud(rng, n, 5.0);
+    const auto edges = random_cloud(rng, std::max(1, n / 3), 5.0);
+    ObstacleMap map;
+    map.build_from_points(obstacles, edges);
+    ASSERT_EQ(map.obstacle_point_count(), obstacles.size());
+    ASSERT_EQ(map.edge_point_count(), edges.size());
+    for (const auto& q : random_cloud(rng, 200, 7.0)) {
+      const auto expected = brute_force_distances(obstacles, q);
+      for (int m : {1, 3, 16}) {
+        Vector3d points[ObstacleMap::kMaxNearest];
+        double distances[ObstacleMap::kMaxNearest];
+        const int found = map.nearest_obstacles(q, m, points, distances);
+        ASSERT_EQ(found, std::min<int>(m, n));
+        for (int i = 0; i < found; ++i) {
+          EXPECT_NEAR(distances[i], expected[static_cast<std::size_t>(i)], 1e-5) << "m " << m << " i " << i;
+          EXPECT_NEAR((points[i] - q).norm(), distances[i], 1e-5);
+        }
+      }
+      EXPECT_NEAR(map.nearest_distance(q), expected[0], 1e-5);
+      Vector3d edge;
+      double edge_distance = 0;
+      ASSERT_TRUE(map.nearest_edge(q, &edge, &edge_distance));
+      EXPECT_NEAR(edge_distance, brute_force_distances(edges, q)[0], 1e-5);
+    }
+  }
+}
+
+TEST(ObstacleMap, EmptyMapReportsNothingAndInfiniteDistance) {
+  ObstacleMap map;
+  map.build_from_points({}, {});
+  Vector3d p;
+  double d = 0;
+  EXPECT_EQ(map.nearest_obstacles(Vector3d::Zero(), 3, &p, &d), 0);
+  EXPECT_TRUE(std::isinf(map.nearest_distance(Vector3d::Zero())));
+  EXPECT_FALSE(map.nearest_edge(Vector3d::Zero(), &p));
+  EXPECT_FALSE(map.blind());
+  ObstacleMap never_built;  // a default pool slot is a valid empty map too
+  EXPECT_TRUE(std::isinf(never_built.nearest_distance(Vector3d::Ones())));
+}
+
+TEST(ObstacleMap, CountIsClampedAndBlindIsKept) {
+  std::mt19937 rng(7);
+  ObstacleMap map;
+  map.build_from_points(random_cloud(rng, 50, 1.0), {}, /*blind=*/true);
+  EXPECT_TRUE(map.blind());
+  Vector3d points[ObstacleMap::kMaxNearest];
+  double distances[ObstacleMap::kMaxNearest];
+  EXPECT_EQ(map.nearest_obstacles(Vector3d::Zero(), 1000, points, distances), ObstacleMap::kMaxNearest);
+  EXPECT_EQ(map.nearest_obstacles(Vector3d::Zero(), -1, points, distances), 0);
+  for (int i = 1; i < ObstacleMap::kMaxNearest; ++i) EXPECT_LE(distances[i - 1], distances[i]);
+}
+
+// Camera at `position` looking along world +x (camera z = world x, x = -world y, y = -world z).
+FieldOfView forward_view(const Vector3d& position, double far_m = 20.0) {
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d r;
+  r.col(0) = Vector3d(0, -1, 0);
+  r.col(1) = Vector3d(0, 0, -1);
+  r.col(2) = Vector3d(1, 0, 0);
+  world_from_camera.linear() = r;
+  world_from_camera.translation() = position;
+  return FieldOfView::from_camera(world_from_camera, 32, 32, 32, 24, 64, 48, 0.1, far_m);
+}
+
+TEST(FieldOfView, MarginMatchesSampledFrustumMembership) {
+  const FieldOfView fov = forward_view(Vector3d(1, 2, 3));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-10, 25);
+  for (int i = 0; i < 2000; ++i) {
+    const Vector3d p(u(rng), u(rng) * 0.8, u(rng) * 0.6);
+    const Vector3d c = fov.world_from_camera().inverse() * p;
+    const bool inside = c.z() >= 0.1 && c.z() <= 20.0 && 32 * c.x() / c.z() + 32 >= -0.5 &&
+                        32 * c.x() / c.z() + 32 <= 63.5 && 32 * c.y() / c.z() + 24 >= -0.5 &&
+                        32 * c.y() / c.z() + 24 <= 47.5;
+    ASSERT_EQ(fov.contains(p), inside) << p.transpose();
+    if (inside) {
+      // Every point within the margin is inside too (sampled on a small sphere).
+      const double margin = fov.inside_margin(p);
+      for (int k = 0; k < 6; ++k) {
+        Vector3d step = Vector3d::Zero();
+        step[k / 2] = (k % 2 ? 1 : -1) * margin * 0.999;
+        EXPECT_TRUE(fov.contains(p + step));
+      }
+    }
+  }
+  EXPECT_TRUE(FieldOfView().contains(Vector3d(1e9, 0, 0)));
+}
+
+// A builder fed point sets directly (no images): a "frame" is points + where it was seen.
+struct Frame {
+  std::vector<Vector3f> obstacles;
+  std::vector<Vector3f> edges;
+  FrameCloud cloud(const Vector3d& position) const {
+    FrameCloud c;
+    c.obstacle_points = obstacles.data();
+    c.obstacle_count = obstacles.size();
+    c.edge_points = edges.data();
+    c.edge_count = edges.size();
+    c.fov = forward_view(position);
+    c.vehicle_position_m = position;
+    c.vehicle_forward = Vector3d::UnitX();
+    return c;
+  }
+};
+
+// A wall of points at x = wall_x, y in [y0, y1], z in [0, 2], 0.05 m apart.
+Frame wall(double wall_x, double y0, double y1) {
+  Frame f;
+  for (double y = y0; y <= y1 + 1e-9; y += 0.05)
+    for (double z = 0; z <= 2.0 + 1e-9; z += 0.05) f.obstacles.emplace_back(wall_x, y, z);
+  return f;
+}
+
+TEST(ObstacleMapBuilder, SameViewMakesNoNewKeyframeAndChangeDoes) {
+  ObstacleMapBuilder builder(KeyframePolicy{}, 4096, 256, 4);
+  const Frame a = wall(5.0, -1, 1);
+  auto m1 = builder.build(a.cloud(Vector3d::Zero()));
+  ASSERT_TRUE(m1);
+  EXPECT_EQ(builder.keyframe_count(), 1u);  // the first frame is a keyframe
+  auto m2 = builder.build(a.cloud(Vector3d(0.01, 0, 0)));  // the same points again
+  EXPECT_EQ(builder.keyframe_count(), 1u);
+  EXPECT_EQ(builder.stats().keyframes_created, 1);
+
+  // A wall shifted sideways: the last keyframe's points beyond y=0.5 are > 0.1 m away.
+  const Frame b = wall(5.0, -0.5, 1.5);
+  auto m3 = builder.build(b.cloud(Vector3d(0.02, 0, 0)));
+  EXPECT_EQ(builder.keyframe_count(), 2u);
+  EXPECT_EQ(builder.stats().keyframes_pruned, 1);
+  // Pruned: only the old points not covered by the new frame (y < -0.5) remain.
+  const Keyframe& old = m3->keyframe(0);
+  EXPECT_GT(old.cloud.size(), 0u);
+  for (const auto& p : old.cloud.points()) EXPECT_LT(p.y(), -0.5 + 0.1);
+  // ... while the snapshot published before still sees the unpruned keyframe.
+  EXPECT_EQ(m2->keyframe(0).cloud.size(), a.obstacles.size());
+  EXPECT_EQ(m1->current_frame().cloud.size(), a.obstacles.size());
+}
+
+TEST(ObstacleMapBuilder, QueriesSearchKeyframesOutsideTheViewAndEqualBruteForce) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::printf("QueriesSearchKeyframes: seed %u\n", seed);
+    std::mt19937 rng(seed);
+    ObstacleMapBuilder builder(KeyframePolicy{}, 4096, 64, 4);
+    std::vector<Vector3d> all;  // union of everything kept
+    Handle<ObstacleMap> map;
+    // Fly along +x; each frame sees a fresh random cluster ahead.
+    for (int k = 0; k < 6; ++k) {
+      const Vector3d position(k * 1.0, 0, 0);
+      Frame f;
+      std::uniform_real_distribution<double> ahead(3, 8), side(-1.5, 1.5);
+      for (int i = 0; i < 300; ++i)
+        f.obstacles.emplace_back(position.x() + ahead(rng), side(rng), side(rng));
+      map = builder.build(f.cloud(position));
+      ASSERT_TRUE(map);
+    }
+    ASSERT_GE(map->keyframe_count(), 2u);
+    const Keyframe& current = map->current_frame();
+    std::vector<Vector3d> union_points, current_points;
+    for (const auto& p : current.cloud.points()) current_points.push_back(p.cast<double>());
+    union_points = current_points;
+    for (std::size_t i = 0; i < map->keyframe_count(); ++i)
+      if (&map->keyframe(i) != &current)
+        for (const auto& p : map->keyframe(i).cloud.points()) union_points.push_back(p.cast<double>());
+    EXPECT_EQ(map->obstacle_point_count(), union_points.size());
+
+    std::uniform_real_distribution<double> u(-3, 14);
+    int outside = 0, inside_current_only = 0;
+    for (int i = 0; i < 400; ++i) {
+      const Vector3d q(u(rng), u(rng) * 0.5, u(rng) * 0.3);
+      double d[3];
+      ASSERT_EQ(map->nearest_obstacles(q, 3, nullptr, d), 3);
+      const auto all_d = brute_force_distances(union_points, q);
+      const auto cur_d = brute_force_distances(current_points, q);
+      const double margin = current.fov.inside_margin(q);
+      if (margin < 0 || cur_d[2] > margin) {
+        ++outside;  // keyframes searched: the answer is the union's
+        for (int j = 0; j < 3; ++j) EXPECT_NEAR(d[j], all_d[static_cast<std::size_t>(j)], 1e-5);
+      } else {
+        ++inside_current_only;  // the current frame is authoritative inside the view
+        for (int j = 0; j < 3; ++j) EXPECT_NEAR(d[j], cur_d[static_cast<std::size_t>(j)], 1e-5);
+      }
+    }
+    EXPECT_GT(outside, 0);
+    EXPECT_GT(inside_current_only, 0);
+  }
+}
+
+TEST(ObstacleMapBuilder, DropsKeyframesWhollyBehindAndCapsTheirNumber) {
+  KeyframePolicy policy;
+  policy.max_keyframes = 3;
+  ObstacleMapBuilder builder(policy, 4096, 64, 4);
+  // Every frame is a different wall 5 m ahead: each one is a new keyframe.
+  for (int k = 0; k < 6; ++k) builder.build(wall(5.0 + k, -1, 1).cloud(Vector3d(k * 0.01, 0, 0)));
+  EXPECT_EQ(builder.keyframe_count(), 3u);
+  EXPECT_EQ(builder.stats().keyframes_dropped_oldest, 3);
+  // Fly past all of them (x = 20): every old wall is behind; only the new frame remains.
+  auto map = builder.build(wall(25.0, -1, 1).cloud(Vector3d(20, 0, 0)));
+  EXPECT_EQ(builder.stats().keyframes_dropped_behind, 3);
+  EXPECT_EQ(map->keyframe_count(), 1u);
+  EXPECT_EQ(&map->keyframe(0), &map->current_frame());
+}
+
+TEST(ObstacleMapBuilder, DisabledKeyframesGiveSingleFrameMaps) {
+  KeyframePolicy policy;
+  policy.enabled = false;
+  ObstacleMapBuilder builder(policy, 4096, 64, 4);
+  builder.build(wall(5.0, -1, 1).cloud(Vector3d::Zero()));
+  auto map = builder.build(wall(9.0, -1, 1).cloud(Vector3d::Zero()));
+  EXPECT_EQ(map->keyframe_count(), 0u);
+  // Behind the camera (outside the view) only the current wall at x = 9 answers.
+  EXPECT_NEAR(map->nearest_distance(Vector3d(-1, 0, 1)), 10.0, 1e-4);
+}
+
+TEST(ObstacleMapBuilder, ExhaustedPoolsSkipFramesWithoutCrashing) {
+  ObstacleMapBuilder builder(KeyframePolicy{}, 4096, 64, 2);
+  std::vector<Handle<ObstacleMap>> held;
+  for (int k = 0; k < 4; ++k) held.push_back(builder.build(wall(5.0 + k, -1, 1).cloud(Vector3d::Zero())));
+  EXPECT_TRUE(held[0]);
+  EXPECT_TRUE(held[1]);
+  EXPECT_FALSE(held[2]);  // both map slots still held by readers
+  EXPECT_EQ(builder.stats().map_pool_exhausted, 2);
+  held.clear();
+  EXPECT_TRUE(builder.build(wall(5.0, -1, 1).cloud(Vector3d::Zero())));
+}
+
+TEST(ObstacleMapBuilder, TooManyPointsAreDroppedAndCounted) {
+  ObstacleMapBuilder builder(KeyframePolicy{}, 100, 10, 2);
+  auto map = builder.build(wall(5.0, -1, 1).cloud(Vector3d::Zero()));
+  EXPECT_EQ(map->current_frame().cloud.size(), 100u);
+  EXPECT_GT(builder.stats().points_dropped, 0);
+}
+
+}  // namespace
+}  // namespace kestrel::models
