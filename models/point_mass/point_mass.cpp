@@ -1,5 +1,6 @@
 #include "models/point_mass/point_mass.hpp"
 
+#include <Eigen/Geometry>  // cross(): without it the template is declared but never defined (link error)
 #include <unsupported/Eigen/AutoDiff>
 #include <cmath>
 

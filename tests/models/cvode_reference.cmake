@@ -1,0 +1,1 @@
+kestrel_test(cvode_reference_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/cvode_reference_test.cpp DEPS kestrel_cvode_reference)
