@@ -1,0 +1,1 @@
+kestrel_test(quadrotor_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/quadrotor_test.cpp DEPS kestrel_quadrotor kestrel_cvode_reference)
