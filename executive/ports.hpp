@@ -48,6 +48,16 @@ class PortBase {
   const std::string& type_name() const { return type_name_; }
   Direction direction() const { return direction_; }
 
+  // ---- executive side, type-erased (see executive/channel.hpp) ----
+  // Output ports: a channel of this port's message type from this port to `input`, or
+  // nullptr when `input` is not an InputPort of the same type. Inputs return nullptr.
+  virtual std::unique_ptr<ChannelBase> make_channel_to(PortBase& input, ChannelKind kind,
+                                                       std::size_t capacity);
+  // Output ports: forgets the values staged by the last job (after they were committed).
+  virtual void discard_staged() {}
+  // Output ports: values refused because a job published more than max_per_job.
+  virtual std::uint64_t staging_overflows() const { return 0; }
+
  private:
   std::string name_;
   std::string type_name_;
@@ -112,9 +122,17 @@ class OutputPort final : public PortBase {
   std::uint64_t overflows() const { return overflows_; }
   std::size_t max_per_job() const { return staged_.capacity(); }
 
+  std::unique_ptr<ChannelBase> make_channel_to(PortBase& input, ChannelKind kind,
+                                               std::size_t capacity) override;
+  void discard_staged() override { staged_.clear(); }
+  std::uint64_t staging_overflows() const override { return overflows_; }
+
  private:
   std::vector<T> staged_;
   std::uint64_t overflows_ = 0;
 };
 
 }  // namespace kestrel
+
+// Channel<T> (needed by OutputPort<T>::make_channel_to) and the rest of the channel API.
+#include "executive/channel.hpp"

@@ -1,0 +1,268 @@
+#include "executive/runner.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "executive/json.hpp"
+
+#ifndef KESTREL_VERSION
+#define KESTREL_VERSION "unknown"
+#endif
+
+namespace kestrel {
+namespace {
+
+Params clone(const Params& p) { return Params(YAML::Clone(p.node()), p.source(), p.scope()); }
+
+std::string task_names(const Schedule& s) {
+  std::string out;
+  for (const auto& t : s.tasks) out += (out.empty() ? "" : ", ") + t.name;
+  return out;
+}
+
+// YAML -> JSON for the parameters in summary.json: numbers and booleans stay typed.
+std::string yaml_to_json(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "null";
+  if (n.IsScalar()) {
+    const std::string& v = n.Scalar();
+    if (n.Tag() != "!") {  // unquoted: may be a number or a boolean
+      if (v == "true" || v == "false") return v;
+      if (!v.empty()) {
+        char* end = nullptr;
+        const double d = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() + v.size() && std::isfinite(d) && v.find_first_of("xXnN") == std::string::npos)
+          return json::number(d);
+      }
+    }
+    return json::quote(v);
+  }
+  if (n.IsSequence()) {
+    std::vector<std::string> items;
+    for (const auto& item : n) items.push_back(yaml_to_json(item));
+    return json::array(items);
+  }
+  json::Object o;
+  for (const auto& kv : n) o.raw(kv.first.Scalar(), yaml_to_json(kv.second));
+  return o.text();
+}
+
+}  // namespace
+
+const char* kestrel_version() { return KESTREL_VERSION; }
+
+void apply_overrides(Schedule& s, const ScheduleOverrides& o) {
+  // Params share YAML memory with the parsed document: clone before changing anything.
+  for (auto& t : s.tasks) t.params = clone(t.params);
+  s.shared_params = clone(s.shared_params);
+  if (o.clock) s.clock = *o.clock;
+  if (o.workers) {
+    if (*o.workers < 1) throw ConfigError("--workers: must be >= 1 (got " + std::to_string(*o.workers) + ")");
+    s.workers = *o.workers;
+  }
+  if (o.duration_s) {
+    if (!(*o.duration_s > 0)) throw ConfigError("--duration: must be > 0 (got " + json::number(*o.duration_s) + ")");
+    s.duration_ns = from_seconds(*o.duration_s);
+  }
+  for (const auto& set : o.sets) {
+    const auto eq = set.find('=');
+    const auto dot = set.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 >= eq)
+      throw ConfigError("--set: expected task.key=value (got '" + set + "')");
+    const std::string task = set.substr(0, dot);
+    TaskSpec* spec = s.find_task(task);
+    if (spec == nullptr) throw ConfigError("--set " + set + ": no task '" + task + "' (tasks: " + task_names(s) + ")");
+    spec->params.set_from_string(set.substr(dot + 1, eq - dot - 1), set.substr(eq + 1));
+  }
+  for (const auto& kv : o.shared) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw ConfigError("--shared: expected key=value (got '" + kv + "')");
+    s.shared_params.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
+  }
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error(path + ": cannot write");
+  out << text;
+  if (!out.flush()) throw std::runtime_error(path + ": write failed");
+}
+
+const std::string* RunResult::report_field(const std::string& task, const std::string& key) const {
+  for (const auto& [name, report] : reports) {
+    if (name != task) continue;
+    for (const auto& field : report.fields())
+      if (field.first == key) return &field.second;
+  }
+  return nullptr;
+}
+
+std::string RunResult::summary_json() const {
+  json::Object outcome_json;
+  outcome_json.str("name", outcome.name).integer("exit_code", outcome.exit_code).str("detail", outcome.detail);
+
+  json::Object tasks;
+  const std::string timing_array = timing_json(timing);
+  for (const auto& t : timing) {
+    json::Object o;
+    o.str("plugin", t.plugin).num("rate_hz", t.period_ns > 0 ? 1e9 / static_cast<double>(t.period_ns) : 0.0)
+        .integer("period_ns", t.period_ns).integer("deadline_ns", t.deadline_ns).integer("worker", t.worker)
+        .integer("releases", t.releases).integer("jobs", t.jobs).integer("exec_median_ns", t.exec_median_ns)
+        .integer("exec_p99_ns", t.exec_p99_ns).integer("exec_max_ns", t.exec_max_ns);
+    if (t.has_jitter)
+      o.integer("jitter_median_ns", t.jitter_median_ns).integer("jitter_p99_ns", t.jitter_p99_ns)
+          .integer("jitter_max_ns", t.jitter_max_ns);
+    o.integer("deadline_misses", t.deadline_misses).integer("skipped_releases", t.skipped_releases)
+        .integer("over_budget", t.over_budget).integer("overflows", t.overflows)
+        .integer("max_lateness_ns", t.max_lateness_ns);
+    std::vector<std::string> misses;
+    for (const auto& m : t.misses)
+      misses.push_back(json::Object()
+                           .integer("job_index", m.job_index)
+                           .num("release_s", to_seconds(m.release_ns))
+                           .num("deadline_s", to_seconds(m.deadline_ns))
+                           .text());
+    o.raw("first_misses", json::array(misses));
+    tasks.raw(t.task, o.text());
+  }
+
+  std::vector<std::string> channel_items;
+  for (const auto& c : channels)
+    channel_items.push_back(json::Object()
+                                .str("from", c.from)
+                                .str("to", c.to)
+                                .str("type", c.type_name)
+                                .str("kind", to_string(c.kind))
+                                .integer("capacity", static_cast<std::int64_t>(c.capacity))
+                                .integer("committed", static_cast<std::int64_t>(c.committed))
+                                .integer("dropped", static_cast<std::int64_t>(c.dropped))
+                                .text());
+
+  json::Object plugins;
+  for (const auto& [task, report] : reports) {
+    json::Object o;
+    for (const auto& [key, value] : report.fields()) o.raw(key, value);
+    plugins.raw(task, o.text());
+  }
+
+  json::Object params;
+  params.raw("shared_params", yaml_to_json(schedule.shared_params.node()));
+  json::Object task_params;
+  for (const auto& t : schedule.tasks) task_params.raw(t.name, yaml_to_json(t.params.node()));
+  params.raw("tasks", task_params.text());
+
+  json::Object root;
+  root.str("kestrel_version", kestrel_version())
+      .str("schedule", schedule.name)
+      .str("schedule_file", schedule.source)
+      .raw("outcome", outcome_json.text())
+      .str("clock", to_string(schedule.clock))
+      .integer("workers", schedule.workers)
+      .num("duration_s", to_seconds(schedule.duration_ns))
+      .num("sim_time_s", to_seconds(sim_time_ns))
+      .num("wall_time_s", wall_time_s)
+      .integer("deadline_misses", deadline_misses)
+      .integer("skipped_releases", skipped_releases)
+      .integer("overflows", overflows)
+      .raw("tasks", tasks.text())
+      .raw("channels", json::array(channel_items))
+      .raw("plugins", plugins.text())
+      .raw("parameters", params.text());
+  return root.text() + "\n";
+}
+
+RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
+  RunResult result;
+  result.schedule = schedule;
+  Schedule& s = result.schedule;
+  apply_overrides(s, options.overrides);
+
+  auto& registry = PluginRegistry::instance();
+  for (std::size_t i = 0; i < s.modules.size(); ++i) {
+    try {
+      registry.load_module(s.modules[i]);
+    } catch (const ConfigError& e) {
+      throw ConfigError(s.source + ": modules[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+
+  std::string run_dir;
+  if (options.write_run_folder) {
+    run_dir = options.out_dir.empty() ? "runs/" + s.name : options.out_dir;
+    std::error_code ec;
+    std::filesystem::create_directories(run_dir, ec);
+    if (ec) throw ConfigError(run_dir + ": cannot create the run folder: " + ec.message());
+  }
+
+  std::vector<TaskSetup> setups;
+  for (const auto& spec : s.tasks) {
+    TaskSetup t;
+    t.name = spec.name;
+    t.plugin_name = spec.plugin;
+    try {
+      t.plugin = registry.create(spec.plugin);
+    } catch (const ConfigError& e) {
+      throw ConfigError(spec.plugin_where + ": " + e.what());
+    }
+    t.period_ns = spec.period_ns;
+    t.offset_ns = spec.offset_ns;
+    t.deadline_ns = spec.deadline_ns;
+    t.priority = spec.priority;
+    t.worker = spec.worker;
+    t.params = spec.params;
+    t.where = spec.where_text;
+    setups.push_back(std::move(t));
+  }
+  std::vector<ConnectionSetup> connections;
+  for (const auto& c : s.channels) connections.push_back({c.from, c.to, c.kind, c.capacity, c.where_text});
+
+  SchedulerOptions so;
+  so.clock = s.clock;
+  so.workers = s.workers;
+  so.duration_ns = s.duration_ns;
+  so.realtime = s.realtime;
+  so.shared_params = s.shared_params;
+  so.run_dir = run_dir;
+  so.diagnostics = options.diagnostics;
+
+  Scheduler scheduler(std::move(so), std::move(setups), std::move(connections));
+  SchedulerResult r = scheduler.run();
+  result.reports = scheduler.reports();
+  result.outcome = r.outcome;
+  result.exit_code = r.outcome.exit_code;
+  result.sim_time_ns = r.end_ns;
+  result.wall_time_s = r.wall_time_s;
+  result.timing = std::move(r.tasks);
+  result.channels = std::move(r.channels);
+  for (const auto& t : result.timing) {
+    result.deadline_misses += t.deadline_misses;
+    result.skipped_releases += t.skipped_releases;
+    result.overflows += t.overflows;
+  }
+
+  if (options.write_run_folder) {
+    result.run_dir = run_dir;
+    write_text_file(run_dir + "/schedule.yaml", s.text);
+    write_text_file(run_dir + "/timing.csv", timing_csv(result.timing));
+    write_text_file(run_dir + "/timing.json", timing_json(result.timing) + "\n");
+    write_text_file(run_dir + "/summary.json", result.summary_json());
+  }
+  if (options.print_table && options.table_stream != nullptr) {
+    std::fprintf(options.table_stream, "%s", format_timing_table(result.timing).c_str());
+    std::fprintf(options.table_stream,
+                 "kestrel: %s: %s (exit %d)%s%s; %.3f s %s time in %.3f s wall, %d worker%s; "
+                 "%lld deadline misses, %lld skipped releases, %lld overflows\n",
+                 s.name.c_str(), result.outcome.name.c_str(), result.exit_code,
+                 result.outcome.detail.empty() ? "" : ": ", result.outcome.detail.c_str(),
+                 to_seconds(result.sim_time_ns), to_string(s.clock), result.wall_time_s, s.workers,
+                 s.workers == 1 ? "" : "s", static_cast<long long>(result.deadline_misses),
+                 static_cast<long long>(result.skipped_releases), static_cast<long long>(result.overflows));
+    if (!result.run_dir.empty()) std::fprintf(options.table_stream, "kestrel: run folder %s\n", result.run_dir.c_str());
+  }
+  return result;
+}
+
+}  // namespace kestrel

@@ -1,0 +1,74 @@
+#pragma once
+// Running a schedule in-process: what `kestrel run` does, as a library function, so tests
+// and other commands (eval sweeps) run schedules without a subprocess.
+//
+//   kestrel::Schedule s = kestrel::load_schedule("executive/examples/counter_30hz_500hz.yaml");
+//   kestrel::RunOptions opt;
+//   opt.overrides.sets = {"sink.stop_after_jobs=10"};
+//   kestrel::RunResult r = kestrel::run_schedule(s, opt);
+//   r.exit_code  // 0 completed, the outcome's exit code otherwise
+//
+// run_schedule: applies the overrides, loads the schedule's modules, makes every task's
+// plugin from the registry, configures and connects (ConfigError on any problem), runs,
+// collects the plugins' reports, and (unless write_run_folder is false) writes the run
+// folder: schedule.yaml (a copy), timing.csv, timing.json, summary.json
+// (docs/executive.md, "The run folder").
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "executive/schedule.hpp"
+#include "executive/scheduler.hpp"
+
+namespace kestrel {
+
+// The program's version (the CMake project version).
+const char* kestrel_version();
+
+// Command-line style changes to a schedule.
+struct ScheduleOverrides {
+  std::optional<ClockKind> clock;
+  std::optional<int> workers;
+  std::optional<double> duration_s;
+  std::vector<std::string> sets;    // "task.key=value" (key may be dotted): the task's params
+  std::vector<std::string> shared;  // "key=value": shared_params
+};
+
+// Applies overrides in place. ConfigError for "--set x" without '=', an unknown task,
+// workers < 1, duration <= 0.
+void apply_overrides(Schedule& schedule, const ScheduleOverrides& overrides);
+
+struct RunOptions {
+  ScheduleOverrides overrides;
+  std::string out_dir;              // run folder; empty: runs/<schedule name>
+  bool write_run_folder = true;
+  bool print_table = true;          // the timing table on `table_stream` at the end
+  std::FILE* table_stream = stdout;
+  Diagnostics* diagnostics = nullptr;  // nullptr: rate-limited warnings on stderr
+};
+
+struct RunResult {
+  RunOutcome outcome;
+  int exit_code = 0;                // outcome.exit_code
+  Schedule schedule;                // as run (overrides applied)
+  std::string run_dir;              // empty when no folder was written
+  Nanoseconds sim_time_ns = 0;      // logical time at the end
+  double wall_time_s = 0.0;
+  std::vector<TaskTiming> timing;
+  std::vector<ChannelStats> channels;
+  std::vector<std::pair<std::string, Report>> reports;  // per task, schedule order
+  std::int64_t deadline_misses = 0, skipped_releases = 0, overflows = 0;
+
+  // A plugin's report field (JSON text) or nullptr.
+  const std::string* report_field(const std::string& task, const std::string& key) const;
+  std::string summary_json() const;  // the text of summary.json
+};
+
+RunResult run_schedule(const Schedule& schedule, const RunOptions& options);
+
+// Writes `text` to `path` (creating parent folders); throws std::runtime_error on failure.
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace kestrel

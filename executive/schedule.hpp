@@ -1,0 +1,81 @@
+#pragma once
+// The schedule file (YAML): what runs, how often, on which worker, wired how.
+// Every key is documented in docs/executive.md ("The schedule file"). In short:
+//
+//   name: counter_demo            # default: the file name without .yaml
+//   clock: sim                    # sim | real
+//   duration_s: 2.0               # required, > 0
+//   workers: 2                    # worker threads, >= 1 (default 1)
+//   realtime: {fifo_priority: 80, mlockall: true, cpu_affinity: [1, 2], dispatcher_cpu: 0}
+//   modules: [path/to/plugin.so]  # loaded with dlopen before the tasks are made
+//   shared_params: {seed: 1}      # every task sees these (PluginContext::shared_params)
+//   tasks:
+//     - name: source              # unique, no '.'
+//       plugin: counter_source    # a registered plugin name
+//       rate_hz: 500              # or period_ms / period_ns (exactly one)
+//       offset_ms: 0              # or offset_ns (default 0)
+//       deadline_ms: 2            # or deadline_ns (default: the period); 0 < d <= period
+//       priority: 0               # higher runs first among releases of one instant
+//       worker: 0                 # thread: worker % workers
+//       params: {...}             # the plugin's parameters
+//   channels:
+//     - {from: source.out, to: sink.in, kind: fifo, capacity: 64}   # kind fifo | latest
+//
+// Errors are ConfigError naming file, line, key and the bad value:
+//   "forest.yaml:14: tasks[2].rate_hz: must be > 0 (got -3)"
+// Unknown keys are errors (they are usually typos).
+#include <string>
+#include <vector>
+
+#include "executive/params.hpp"
+#include "executive/scheduler.hpp"
+
+namespace kestrel {
+
+struct TaskSpec {
+  std::string name;
+  std::string plugin;
+  Nanoseconds period_ns = 0;
+  Nanoseconds offset_ns = 0;
+  Nanoseconds deadline_ns = 0;  // resolved: the period when not given
+  int priority = 0;
+  int worker = 0;
+  Params params;                // the task's `params:` (scope: the task name)
+  int line = 0;                 // line of the task entry
+  int plugin_line = 0;
+  std::string where_text;       // "file:line: tasks[i]"
+  std::string plugin_where;     // "file:line: tasks[i].plugin"
+};
+
+struct ChannelSpec {
+  std::string from;             // "task.port"
+  std::string to;
+  ChannelKind kind = ChannelKind::kFifo;
+  std::size_t capacity = 64;    // fifo only; a power of two
+  int line = 0;
+  std::string where_text;       // "file:line: channels[i]"
+};
+
+struct Schedule {
+  std::string name;
+  std::string source;           // the file (or name given to parse_schedule)
+  std::string text;             // the file's text (copied into run folders)
+  ClockKind clock = ClockKind::kSim;
+  Nanoseconds duration_ns = 0;
+  int workers = 1;
+  RealtimeOptions realtime;
+  std::vector<std::string> modules;
+  Params shared_params;
+  std::vector<TaskSpec> tasks;
+  std::vector<ChannelSpec> channels;
+
+  const TaskSpec* find_task(const std::string& name) const;
+  TaskSpec* find_task(const std::string& name);
+};
+
+// Parses schedule text; `source` names it in messages (normally the file path).
+Schedule parse_schedule(const std::string& text, const std::string& source);
+// Reads and parses a schedule file; ConfigError "x.yaml: cannot open schedule file".
+Schedule load_schedule(const std::string& path);
+
+}  // namespace kestrel

@@ -1,0 +1,126 @@
+#pragma once
+// The scheduler: runs periodic tasks (plugins) with logical-execution-time semantics.
+//
+// Model (docs/executive.md):
+//   * Task i is released at offset_i + k * period_i (k = 0, 1, ...; computed, never
+//     accumulated). Its job k reads its inputs AT THE RELEASE and its outputs become
+//     visible AT ITS DEADLINE, release + deadline_i (default: the next release; 0 <
+//     deadline <= period). So what a job sees never depends on how long anybody ran.
+//   * At one instant, all commits (deadlines) happen before all releases; commits go in
+//     task order, releases in (priority descending, task order). A run covers releases
+//     in [0, duration) and commits in [0, duration].
+//   * A stop requested through RunControl takes effect at the requesting job's deadline:
+//     that instant's commits happen, no release at or after it does. The earliest such
+//     deadline wins (ties: the first task in schedule order).
+//   * Tasks run on worker threads: task.worker % workers. Jobs given to one worker run
+//     one at a time, in release order.
+//   * Clocks. kSim: virtual time jumps from event to event; with workers == 1 every job
+//     runs inline on the calling thread (lockstep), with more the jobs of an instant run
+//     in parallel on the workers and the clock waits for each job before committing it.
+//     Both give identical channel traffic. kReal: CLOCK_MONOTONIC with clock_nanosleep
+//     (TIMER_ABSTIME) on a dispatcher thread (the caller), jobs on worker threads.
+//   * Deadline miss (real clock only; sim jobs take no virtual time): a job still running
+//     at its deadline. Policy PUBLISH LATE, SKIP OVERLAPPING RELEASES: the miss is
+//     counted and logged (rate-limited warning with task and time); the job's outputs are
+//     committed when it finishes; releases of that task falling while it still runs are
+//     skipped and counted. Everything else keeps its schedule. (Determinism holds only
+//     while no deadline is missed; the counters say whether it was.)
+//   * Realtime options (real clock): SCHED_FIFO priority for workers (dispatcher one
+//     above), mlockall, CPU per worker. Without the privilege: one warning, and the run
+//     goes on without it.
+//
+// Lifetime: the Scheduler owns the plugins and the channels; channels are destroyed
+// before plugins (a channel refers to its source port, which the plugin's context owns).
+// The constructor configures every plugin (exceptions become ConfigError naming the task)
+// and connects the channels; run() runs once, then calls every plugin's stop().
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "executive/plugin.hpp"
+#include "executive/timing.hpp"
+
+namespace kestrel {
+
+enum class ClockKind { kSim, kReal };
+inline const char* to_string(ClockKind c) { return c == ClockKind::kSim ? "sim" : "real"; }
+
+struct RealtimeOptions {
+  int fifo_priority = 0;             // SCHED_FIFO priority of the workers (1..98); 0 = off
+  bool lock_memory = false;          // mlockall(MCL_CURRENT | MCL_FUTURE)
+  std::vector<int> worker_cpus;      // CPU of worker i (shorter list: the rest float)
+  int dispatcher_cpu = -1;           // CPU of the dispatcher; -1 = float
+};
+
+struct TaskSetup {
+  std::string name;
+  std::string plugin_name;           // for reports
+  std::unique_ptr<Plugin> plugin;
+  Nanoseconds period_ns = 0;
+  Nanoseconds offset_ns = 0;
+  Nanoseconds deadline_ns = 0;       // relative to the release; 0 = the period
+  int priority = 0;                  // higher first among releases of one instant
+  int worker = 0;
+  Params params;
+  std::string where;                 // "file:line: tasks[i]" for errors
+};
+
+struct ConnectionSetup {
+  std::string from;                  // "task.port" (an output)
+  std::string to;                    // "task.port" (an input)
+  ChannelKind kind = ChannelKind::kFifo;
+  std::size_t capacity = 16;         // fifo only; a power of two
+  std::string where;                 // "file:line: channels[i]" for errors
+};
+
+struct SchedulerOptions {
+  ClockKind clock = ClockKind::kSim;
+  int workers = 1;
+  Nanoseconds duration_ns = kNanosecondsPerSecond;
+  RealtimeOptions realtime;
+  Params shared_params;
+  std::string run_dir;               // given to plugins (PluginContext::run_dir)
+  Diagnostics* diagnostics = nullptr;  // nullptr: warnings go to stderr, rate-limited
+  std::size_t max_timing_samples = std::size_t{1} << 22;  // per task, see TaskTimingRecorder
+};
+
+struct ChannelStats {
+  std::string from, to, type_name;
+  ChannelKind kind = ChannelKind::kFifo;
+  std::size_t capacity = 0;
+  std::uint64_t committed = 0;
+  std::uint64_t dropped = 0;
+};
+
+struct SchedulerResult {
+  RunOutcome outcome;                // "completed" unless a plugin requested a stop
+  Nanoseconds end_ns = 0;            // logical time at which the run ended
+  double wall_time_s = 0.0;
+  std::vector<TaskTiming> tasks;     // schedule order
+  std::vector<ChannelStats> channels;
+};
+
+class Scheduler {
+ public:
+  // Configures the plugins and connects the channels. Throws ConfigError.
+  Scheduler(SchedulerOptions options, std::vector<TaskSetup> tasks, std::vector<ConnectionSetup> connections);
+  ~Scheduler();
+  Scheduler(const Scheduler&) = delete;
+  Scheduler& operator=(const Scheduler&) = delete;
+
+  // Runs the schedule once (then calls each plugin's stop()).
+  SchedulerResult run();
+
+  // After run(): each task's Report, in schedule order.
+  std::vector<std::pair<std::string, Report>> reports() const;
+  // The plugin of a task (tests inspect their plugins after a run); nullptr if unknown.
+  Plugin* plugin(const std::string& task) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kestrel
