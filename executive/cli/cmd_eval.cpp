@@ -1,15 +1,131 @@
-// Placeholder until the issue that owns `kestrel eval` lands.
+// `kestrel eval`: success-rate sweeps over procedural scenes (paper section VI).
+//
+//   kestrel eval [--scene-kind forest] [--density D] [--speeds 2,5,7,10,12] [--trials 10]
+//                [--ablations gt,noisy,no-edge,single-frame,single-nearest] [--seed S]
+//                [--jobs N] [--shard K/N] [--summaries-only] [--schedule FILE] [--out DIR]
+//   kestrel eval merge DIR... --out DIR
+//
+// Exit: 0 the sweep ran (whatever its success rate), 2 bad options or a flight that could
+// not run (exit 2 of `kestrel run`, listed in results.md as "error").
+#include <unistd.h>
+
 #include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "executive/cli/commands.hpp"
+#include "executive/error.hpp"
+
+#ifdef KESTREL_HAS_FLIGHT_HELPERS
+#include "executive/cli/eval_sweep.hpp"
+#endif
 
 namespace kestrel::cli {
+namespace {
+
+struct EvalArgs {
+  std::string scene_kind = "forest";
+  double density = -1;
+  std::string speeds = "2,5,7,10,12";
+  int trials = 10;
+  std::string ablations = "gt,noisy,no-edge,single-frame,single-nearest";
+  std::uint64_t seed = 1;
+  int jobs = 1;
+  std::string shard = "1/1";
+  bool summaries_only = false;
+  std::string schedule;
+  std::string out = "runs/eval";
+  std::vector<std::string> merge_dirs;
+  std::string merge_out = "runs/eval-merged";
+};
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  for (std::string item; std::getline(s, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+#ifdef KESTREL_HAS_FLIGHT_HELPERS
+EvalOptions to_options(const EvalArgs& a) {
+  EvalOptions o;
+  o.scene_kind = a.scene_kind;
+  o.density_per_m2 = a.density;
+  o.speeds_mps.clear();
+  for (const auto& s : split_list(a.speeds)) {
+    try {
+      std::size_t used = 0;
+      o.speeds_mps.push_back(std::stod(s, &used));
+      if (used != s.size()) throw std::invalid_argument(s);
+    } catch (const std::exception&) {
+      throw ConfigError("--speeds: '" + s + "' is not a number");
+    }
+  }
+  o.trials = a.trials;
+  o.ablations = split_list(a.ablations);
+  if (o.ablations.empty()) throw ConfigError("--ablations: give at least one");
+  for (const auto& name : o.ablations) ablation_by_name(name);  // validates
+  o.seed = a.seed;
+  o.jobs = a.jobs;
+  if (std::sscanf(a.shard.c_str(), "%d/%d", &o.shard_index, &o.shard_count) != 2)
+    throw ConfigError("--shard: expected K/N (got '" + a.shard + "')");
+  o.summaries_only = a.summaries_only;
+  o.schedule = a.schedule.empty() ? default_flight_schedule() : a.schedule;
+  o.out = a.out;
+  o.progress_bar = isatty(STDERR_FILENO) != 0;
+  return o;
+}
+#endif
+
+}  // namespace
 
 Command add_eval_command(CLI::App& app) {
-  app.add_subcommand("eval", "(not built yet)");
-  return [] {
-    std::fprintf(stderr, "kestrel eval: not implemented yet\n");
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* eval = app.add_subcommand("eval", "Success-rate sweeps: ablations x speeds x trials (paper Table I)");
+  eval->add_option("--scene-kind", args->scene_kind, "forest | blocks | rings | pillars | corridor")->capture_default_str();
+  eval->add_option("--density", args->density, "obstacles per m^2 (default: the kind's, forest 1/25)");
+  eval->add_option("--speeds", args->speeds, "target speeds in m/s, comma separated")->capture_default_str();
+  eval->add_option("--trials", args->trials, "trials per speed and ablation")->capture_default_str();
+  eval->add_option("--ablations", args->ablations, "comma separated")->capture_default_str();
+  eval->add_option("--seed", args->seed, "sweep seed: scenes and noise derive from it")->capture_default_str();
+  eval->add_option("--jobs", args->jobs, "flights run in parallel processes")->capture_default_str();
+  eval->add_option("--shard", args->shard, "run only the K-th of N slices (K/N, 1-based); join with `eval merge`")
+      ->capture_default_str();
+  eval->add_flag("--summaries-only", args->summaries_only, "keep only each flight's summary.json");
+  eval->add_option("--schedule", args->schedule, "flight schedule (default executive/examples/forest.yaml)");
+  eval->add_option("--out", args->out, "sweep folder")->capture_default_str();
+  CLI::App* merge = eval->add_subcommand("merge", "Join the result files of shards (--shard K/N) into one sweep");
+  merge->add_option("dirs", args->merge_dirs, "sweep folders of the shards")->required();
+  merge->add_option("--out", args->merge_out, "joined sweep folder")->capture_default_str();
+  return [args, merge]() -> int {
+#ifdef KESTREL_HAS_FLIGHT_HELPERS
+    if (merge->parsed()) {
+      const auto results = merge_sweeps(args->merge_dirs, args->merge_out);
+      std::printf("kestrel eval merge: %zu trials -> %s/results.md\n", results.size(), args->merge_out.c_str());
+      return 0;
+    }
+    const EvalOptions options = to_options(*args);
+    const auto results = run_sweep(options);
+    int ok = 0, errors = 0;
+    for (const auto& r : results) {
+      ok += r.success();
+      errors += r.outcome == "error";
+    }
+    std::printf("kestrel eval: %d/%zu flights reached the goal; results in %s/results.md (+ .csv, .json, "
+                "success.png, speed.png)\n",
+                ok, results.size(), options.out.c_str());
+    if (errors > 0) {
+      std::fprintf(stderr, "kestrel eval: %d flights could not run (see %s/logs/)\n", errors, options.out.c_str());
+      return 2;
+    }
+    return 0;
+#else
+    (void)merge;
+    std::fprintf(stderr, "kestrel eval: built without models/scene\n");
     return 2;
+#endif
   };
 }
 

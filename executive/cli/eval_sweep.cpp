@@ -1,0 +1,502 @@
+#include "executive/cli/eval_sweep.hpp"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "executive/cli/eval_plots.hpp"
+#include "executive/error.hpp"
+#include "models/scene/procedural.hpp"
+#include "models/scene/scene.hpp"
+
+namespace kestrel::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double v, const char* format = "%.9g") {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+std::string speed_label(double v) { return num(v, "%g"); }
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string join(const std::vector<std::string>& items, const std::string& sep) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? sep : "") + items[i];
+  return out;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw ConfigError(path.string() + ": cannot write");
+  f << text;
+}
+
+std::string format_duration(double s) {
+  char buf[32];
+  const int total = static_cast<int>(std::lround(std::max(0.0, s)));
+  if (total >= 3600)
+    std::snprintf(buf, sizeof buf, "%dh%02dm", total / 3600, total / 60 % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%dm%02ds", total / 60, total % 60);
+  return buf;
+}
+
+}  // namespace
+
+std::string default_flight_schedule() {
+  const std::string relative = "executive/examples/forest.yaml";
+  if (fs::exists(relative)) return relative;
+  const std::string in_source = std::string(KESTREL_SOURCE_DIR) + "/" + relative;
+  if (fs::exists(in_source)) return in_source;
+  return relative;
+}
+
+const std::vector<std::string>& ablation_names() {
+  static const std::vector<std::string> names{"gt", "noisy", "no-edge", "single-frame", "single-nearest"};
+  return names;
+}
+
+Ablation ablation_by_name(const std::string& name) {
+  // The paper's Table I: every ablation but `noisy` flies on ground-truth input.
+  if (name == "gt") return {name, "none", {}};
+  if (name == "noisy") return {name, "stereo", {}};
+  if (name == "no-edge") return {name, "none", {"mpc.edge_adjustment=false"}};
+  if (name == "single-frame") return {name, "none", {"perception.keyframes_enabled=false"}};
+  if (name == "single-nearest") return {name, "none", {"mpc.nearest_count=1"}};
+  throw ConfigError("--ablations: unknown ablation '" + name + "' (known: " + join(ablation_names(), ", ") + ")");
+}
+
+std::vector<PlannedTrial> plan_sweep(const EvalOptions& o) {
+  if (o.trials < 1) throw ConfigError("--trials: must be >= 1 (got " + std::to_string(o.trials) + ")");
+  if (o.speeds_mps.empty()) throw ConfigError("--speeds: give at least one speed");
+  for (double v : o.speeds_mps)
+    if (!(v > 0)) throw ConfigError("--speeds: every speed must be > 0 (got " + num(v, "%g") + ")");
+  if (o.shard_count < 1 || o.shard_index < 1 || o.shard_index > o.shard_count)
+    throw ConfigError("--shard: K/N needs 1 <= K <= N (got " + std::to_string(o.shard_index) + "/" +
+                      std::to_string(o.shard_count) + ")");
+  std::vector<PlannedTrial> plan;
+  int index = 0;
+  for (const auto& name : o.ablations) {
+    const Ablation ablation = ablation_by_name(name);
+    for (double v : o.speeds_mps) {
+      for (int t = 0; t < o.trials; ++t, ++index) {
+        if (index % o.shard_count != o.shard_index - 1) continue;
+        PlannedTrial p;
+        p.index = index;
+        p.ablation = ablation;
+        p.speed_mps = v;
+        p.trial = t;
+        p.scene_seed = o.seed * 1000 + static_cast<std::uint64_t>(t);
+        p.run_dir = "runs/" + name + "/v" + speed_label(v) + "/trial_" + std::to_string(t);
+        p.scene_file = "scenes/" + o.scene_kind + "_seed" + std::to_string(p.scene_seed) + ".yaml";
+        plan.push_back(std::move(p));
+      }
+    }
+  }
+  return plan;
+}
+
+std::vector<std::string> flight_arguments(const EvalOptions& o, const PlannedTrial& t) {
+  const fs::path out(o.out);
+  std::vector<std::string> args{"run",     o.schedule, "--scene", (out / t.scene_file).string(),
+                                "--speed", num(t.speed_mps, "%.17g"), "--noise", t.ablation.noise,
+                                "--seed",  std::to_string(t.scene_seed), "--out", (out / t.run_dir).string()};
+  for (const auto& s : t.ablation.sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  return args;
+}
+
+TrialResult read_trial_summary(const std::string& summary_path) {
+  TrialResult r;
+  r.outcome = "error";
+  r.exit_code = 2;
+  if (!fs::exists(summary_path)) return r;
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(summary_path);
+  } catch (const YAML::Exception&) {
+    return r;
+  }
+  const YAML::Node f = root["flight"];
+  if (!f || !f.IsMap()) return r;
+  const auto get = [&](const char* key, double fallback) {
+    const YAML::Node n = f[key];
+    if (!n || n.IsNull()) return fallback;
+    try {
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+      return fallback;
+    }
+  };
+  r.outcome = f["outcome"] ? f["outcome"].as<std::string>() : "error";
+  r.exit_code = static_cast<int>(get("exit_code", 2));
+  r.time_s = get("time_s", NAN);
+  r.distance_m = get("distance_m", NAN);
+  r.forward_speed_mean_mps = get("forward_speed_mean_mps", NAN);
+  r.forward_speed_std_mps = get("forward_speed_std_mps", NAN);
+  r.max_speed_mps = get("max_speed_mps", NAN);
+  r.min_clearance_m = get("min_clearance_m", NAN);
+  r.goal_distance_m = get("goal_distance_m", NAN);
+  r.fallbacks = static_cast<std::int64_t>(get("fallback_count", 0));
+  r.solve_ms_median = get("solve_ms_median", NAN);
+  r.solve_ms_p99 = get("solve_ms_p99", NAN);
+  return r;
+}
+
+namespace {
+
+// One child process per flight, at most `jobs` at a time.
+class FlightPool {
+ public:
+  struct Running {
+    pid_t pid;
+    std::size_t plan_index;
+    std::chrono::steady_clock::time_point started;
+  };
+
+  static pid_t spawn(const std::string& program, const std::vector<std::string>& args, const fs::path& log) {
+    std::vector<std::string> argv_store{program};
+    argv_store.insert(argv_store.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_store) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = fork();
+    if (pid < 0) throw ConfigError("kestrel eval: fork failed");
+    if (pid == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+        close(fd);
+      }
+      const int null_in = ::open("/dev/null", O_RDONLY);
+      if (null_in >= 0) dup2(null_in, STDIN_FILENO);
+      execv(argv[0], argv.data());
+      std::fprintf(stderr, "kestrel eval: cannot execute %s\n", argv[0]);
+      _exit(127);
+    }
+    return pid;
+  }
+};
+
+void keep_only_summary(const fs::path& run_dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(run_dir, ec))
+    if (entry.path().filename() != "summary.json") fs::remove_all(entry.path(), ec);
+}
+
+}  // namespace
+
+std::vector<TrialResult> run_sweep(const EvalOptions& options) {
+  EvalOptions o = options;
+  if (o.jobs < 1) throw ConfigError("--jobs: must be >= 1 (got " + std::to_string(o.jobs) + ")");
+  if (o.schedule.empty() || !fs::exists(o.schedule))
+    throw ConfigError("kestrel eval: flight schedule '" + o.schedule + "' not found (give --schedule FILE)");
+  const std::vector<PlannedTrial> plan = plan_sweep(o);
+  const fs::path out(o.out);
+  fs::create_directories(out / "scenes");
+  fs::create_directories(out / "logs");
+
+  // The scenes first (one per trial number, shared by every ablation and speed).
+  std::set<std::string> written;
+  for (const auto& t : plan) {
+    if (!written.insert(t.scene_file).second) continue;
+    models::ProceduralOptions po;
+    po.kind = o.scene_kind;
+    po.seed = t.scene_seed;
+    po.density_per_m2 = o.density_per_m2;
+    models::save_scene(models::generate_scene(po), (out / t.scene_file).string());
+  }
+
+  std::vector<TrialResult> results(plan.size());
+  std::vector<FlightPool::Running> running;
+  std::size_t next = 0, done = 0, successes = 0;
+  const auto sweep_start = std::chrono::steady_clock::now();
+  const auto report_progress = [&](const PlannedTrial& t, const TrialResult& r) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
+    const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(plan.size() - done) : 0;
+    if (o.progress_bar) {
+      const int width = 30;
+      const int filled = static_cast<int>(width * done / std::max<std::size_t>(1, plan.size()));
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu  ok %zu  elapsed %s  ETA %s   ", std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), done, plan.size(), successes,
+                   format_duration(elapsed).c_str(), format_duration(eta).c_str());
+      if (done == plan.size()) std::fprintf(stderr, "\n");
+    } else {
+      std::fprintf(stderr, "kestrel eval: %zu/%zu %s %s m/s trial %d: %s (%.1f s flight, %.1f s wall), ETA %s\n",
+                   done, plan.size(), t.ablation.name.c_str(), speed_label(t.speed_mps).c_str(), t.trial,
+                   r.outcome.c_str(), r.time_s, r.wall_s, format_duration(eta).c_str());
+    }
+    std::fflush(stderr);
+  };
+
+  while (done < plan.size()) {
+    while (running.size() < static_cast<std::size_t>(o.jobs) && next < plan.size()) {
+      const PlannedTrial& t = plan[next];
+      fs::remove_all(out / t.run_dir);
+      fs::create_directories((out / t.run_dir).parent_path());
+      std::string log_name = t.run_dir.substr(5);  // drop "runs/"
+      std::replace(log_name.begin(), log_name.end(), '/', '_');
+      const fs::path log = out / "logs" / (log_name + ".log");
+      running.push_back({FlightPool::spawn(o.program, flight_arguments(o, t), log), next,
+                         std::chrono::steady_clock::now()});
+      ++next;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) throw ConfigError("kestrel eval: waitpid failed");
+    const auto it = std::find_if(running.begin(), running.end(), [&](const auto& r) { return r.pid == pid; });
+    if (it == running.end()) continue;
+    const PlannedTrial& t = plan[it->plan_index];
+    TrialResult r = read_trial_summary((out / t.run_dir / "summary.json").string());
+    r.ablation = t.ablation.name;
+    r.speed_mps = t.speed_mps;
+    r.trial = t.trial;
+    r.scene_seed = t.scene_seed;
+    r.run_dir = t.run_dir;
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (code >= 2) r.outcome = "error";
+    r.exit_code = code;
+    if (o.summaries_only) keep_only_summary(out / t.run_dir);
+    results[it->plan_index] = r;
+    running.erase(it);
+    ++done;
+    successes += r.success();
+    report_progress(t, r);
+  }
+  write_sweep_results(o, results);
+  return results;
+}
+
+// ---- result files --------------------------------------------------------------
+
+namespace {
+
+std::string trial_json(const TrialResult& r) {
+  std::ostringstream s;
+  s << "{\"ablation\": " << json_string(r.ablation) << ", \"speed_mps\": " << num(r.speed_mps)
+    << ", \"trial\": " << r.trial << ", \"scene_seed\": " << r.scene_seed << ", \"outcome\": " << json_string(r.outcome)
+    << ", \"exit_code\": " << r.exit_code << ", \"time_s\": " << num(r.time_s)
+    << ", \"distance_m\": " << num(r.distance_m) << ", \"forward_speed_mean_mps\": " << num(r.forward_speed_mean_mps)
+    << ", \"forward_speed_std_mps\": " << num(r.forward_speed_std_mps)
+    << ", \"max_speed_mps\": " << num(r.max_speed_mps) << ", \"min_clearance_m\": " << num(r.min_clearance_m)
+    << ", \"goal_distance_m\": " << num(r.goal_distance_m) << ", \"fallbacks\": " << r.fallbacks
+    << ", \"run_dir\": " << json_string(r.run_dir) << "}";
+  return s.str();
+}
+
+struct Cell {
+  int n = 0, ok = 0;
+};
+
+Cell cell(const std::vector<TrialResult>& results, const std::string& ablation, double v) {
+  Cell c;
+  for (const auto& r : results)
+    if (r.ablation == ablation && r.speed_mps == v) {
+      ++c.n;
+      c.ok += r.success();
+    }
+  return c;
+}
+
+}  // namespace
+
+void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& unsorted) {
+  std::vector<TrialResult> results = unsorted;
+  // A fixed order whatever the order of completion or of the shards.
+  const auto rank = [&](const std::string& a) {
+    return std::find(o.ablations.begin(), o.ablations.end(), a) - o.ablations.begin();
+  };
+  std::sort(results.begin(), results.end(), [&](const TrialResult& a, const TrialResult& b) {
+    if (a.ablation != b.ablation) return rank(a.ablation) < rank(b.ablation);
+    if (a.speed_mps != b.speed_mps) return a.speed_mps < b.speed_mps;
+    return a.trial < b.trial;
+  });
+  const fs::path out(o.out);
+  fs::create_directories(out);
+  std::vector<std::string> speed_strings, ablation_strings;
+  for (double v : o.speeds_mps) speed_strings.push_back(num(v));
+  for (const auto& a : o.ablations) ablation_strings.push_back(json_string(a));
+  const std::string density = o.density_per_m2 > 0 ? num(o.density_per_m2) : std::string("null");
+
+  // results.json: the sweep's options and every trial (no wall-clock values).
+  {
+    std::ostringstream s;
+    s << "{\n  \"sweep\": {\"scene_kind\": " << json_string(o.scene_kind) << ", \"density_per_m2\": " << density
+      << ", \"speeds_mps\": [" << join(speed_strings, ", ") << "], \"trials\": " << o.trials << ", \"ablations\": ["
+      << join(ablation_strings, ", ") << "], \"seed\": " << o.seed << ", \"shard\": \"" << o.shard_index << "/"
+      << o.shard_count << "\"},\n  \"trials\": [\n";
+    for (std::size_t i = 0; i < results.size(); ++i)
+      s << "    " << trial_json(results[i]) << (i + 1 < results.size() ? ",\n" : "\n");
+    s << "  ]\n}\n";
+    write_text(out / "results.json", s.str());
+  }
+  // results.csv: one row per trial.
+  {
+    std::ostringstream s;
+    s << "ablation,speed_mps,trial,scene_seed,outcome,exit_code,time_s,distance_m,forward_speed_mean_mps,"
+         "forward_speed_std_mps,max_speed_mps,min_clearance_m,goal_distance_m,fallbacks,run_dir\n";
+    for (const auto& r : results)
+      s << r.ablation << "," << num(r.speed_mps) << "," << r.trial << "," << r.scene_seed << "," << r.outcome << ","
+        << r.exit_code << "," << num(r.time_s) << "," << num(r.distance_m) << "," << num(r.forward_speed_mean_mps)
+        << "," << num(r.forward_speed_std_mps) << "," << num(r.max_speed_mps) << "," << num(r.min_clearance_m) << ","
+        << num(r.goal_distance_m) << "," << r.fallbacks << "," << r.run_dir << "\n";
+    write_text(out / "results.csv", s.str());
+  }
+  // timing.csv: wall-clock numbers (differ from run to run).
+  {
+    std::ostringstream s;
+    s << "ablation,speed_mps,trial,wall_s,solve_ms_median,solve_ms_p99\n";
+    for (const auto& r : results)
+      s << r.ablation << "," << num(r.speed_mps) << "," << r.trial << "," << num(r.wall_s, "%.3f") << ","
+        << num(r.solve_ms_median, "%.3f") << "," << num(r.solve_ms_p99, "%.3f") << "\n";
+    write_text(out / "timing.csv", s.str());
+  }
+  // results.md: the paper's Table I layout (rows speeds, columns ablations).
+  {
+    std::ostringstream s;
+    s << "# Success rate (%), " << o.scene_kind << (o.density_per_m2 > 0 ? ", density " + num(o.density_per_m2) : "")
+      << ", " << o.trials << " trials per cell, seed " << o.seed;
+    if (o.shard_count > 1) s << ", shard " << o.shard_index << "/" << o.shard_count;
+    s << "\n\nSuccess: within 5 m of the goal, no contact (the paper's criterion).\n\n| speed (m/s) |";
+    for (const auto& a : o.ablations) s << " " << a << " |";
+    s << "\n|---|";
+    for (std::size_t i = 0; i < o.ablations.size(); ++i) s << "---|";
+    s << "\n";
+    for (double v : o.speeds_mps) {
+      s << "| " << speed_label(v) << " |";
+      for (const auto& a : o.ablations) {
+        const Cell c = cell(results, a, v);
+        if (c.n == 0)
+          s << " - |";
+        else
+          s << " " << num(100.0 * c.ok / c.n, "%.0f") << " (" << c.ok << "/" << c.n << ") |";
+      }
+      s << "\n";
+    }
+    s << "\n## Mean forward speed (m/s) over the reached trials\n\n| speed (m/s) |";
+    for (const auto& a : o.ablations) s << " " << a << " |";
+    s << "\n|---|";
+    for (std::size_t i = 0; i < o.ablations.size(); ++i) s << "---|";
+    s << "\n";
+    for (double v : o.speeds_mps) {
+      s << "| " << speed_label(v) << " |";
+      for (const auto& a : o.ablations) {
+        double sum = 0;
+        int n = 0;
+        for (const auto& r : results)
+          if (r.ablation == a && r.speed_mps == v && r.success()) {
+            sum += r.forward_speed_mean_mps;
+            ++n;
+          }
+        s << " " << (n ? num(sum / n, "%.2f") : std::string("-")) << " |";
+      }
+      s << "\n";
+    }
+    s << "\n## Failures\n\n";
+    int failures = 0;
+    for (const auto& r : results) {
+      if (r.success()) continue;
+      ++failures;
+      s << "- " << r.ablation << " " << speed_label(r.speed_mps) << " m/s trial " << r.trial << " (scene seed "
+        << r.scene_seed << "): " << r.outcome << " after " << num(r.time_s, "%.2f") << " s, "
+        << num(r.goal_distance_m, "%.1f") << " m from the goal, min clearance " << num(r.min_clearance_m, "%.3f")
+        << " m, " << r.fallbacks << " fallbacks (" << r.run_dir << ")\n";
+    }
+    if (failures == 0) s << "None.\n";
+    write_text(out / "results.md", s.str());
+  }
+  draw_success_plot(o.ablations, o.speeds_mps, results, (out / "success.png").string());
+  draw_speed_plot(o.ablations, o.speeds_mps, results, (out / "speed.png").string());
+}
+
+std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, const std::string& out) {
+  if (dirs.empty()) throw ConfigError("kestrel eval merge: give the sweep folders to join");
+  EvalOptions merged;
+  std::vector<TrialResult> results;
+  std::set<std::tuple<std::string, double, int>> seen;
+  std::string sweep_key;
+  for (const auto& dir : dirs) {
+    const fs::path path = fs::path(dir) / "results.json";
+    if (!fs::exists(path)) throw ConfigError(path.string() + ": not found (not a sweep folder?)");
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(path.string());
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    const YAML::Node sweep = root["sweep"];
+    if (!sweep || !root["trials"]) throw ConfigError(path.string() + ": no 'sweep' or 'trials' (not a results.json?)");
+    // Shards of one sweep agree on everything but the shard.
+    YAML::Node key = YAML::Clone(sweep);
+    key.remove("shard");
+    YAML::Emitter e;
+    e << YAML::Flow << key;
+    if (sweep_key.empty()) {
+      sweep_key = e.c_str();
+      merged.scene_kind = sweep["scene_kind"].as<std::string>();
+      merged.density_per_m2 = sweep["density_per_m2"].IsNull() ? -1 : sweep["density_per_m2"].as<double>();
+      merged.speeds_mps = sweep["speeds_mps"].as<std::vector<double>>();
+      merged.trials = sweep["trials"].as<int>();
+      merged.ablations = sweep["ablations"].as<std::vector<std::string>>();
+      merged.seed = sweep["seed"].as<std::uint64_t>();
+    } else if (sweep_key != e.c_str()) {
+      throw ConfigError(path.string() + ": a different sweep (" + e.c_str() + " vs " + sweep_key + ")");
+    }
+    for (const auto& t : root["trials"]) {
+      TrialResult r;
+      r.ablation = t["ablation"].as<std::string>();
+      r.speed_mps = t["speed_mps"].as<double>();
+      r.trial = t["trial"].as<int>();
+      r.scene_seed = t["scene_seed"].as<std::uint64_t>();
+      r.outcome = t["outcome"].as<std::string>();
+      r.exit_code = t["exit_code"].as<int>();
+      const auto d = [&](const char* k) { return t[k].IsNull() ? NAN : t[k].as<double>(); };
+      r.time_s = d("time_s");
+      r.distance_m = d("distance_m");
+      r.forward_speed_mean_mps = d("forward_speed_mean_mps");
+      r.forward_speed_std_mps = d("forward_speed_std_mps");
+      r.max_speed_mps = d("max_speed_mps");
+      r.min_clearance_m = d("min_clearance_m");
+      r.goal_distance_m = d("goal_distance_m");
+      r.fallbacks = t["fallbacks"].as<std::int64_t>();
+      r.run_dir = (fs::path(dir) / t["run_dir"].as<std::string>()).lexically_relative(out).string();
+      if (!seen.insert({r.ablation, r.speed_mps, r.trial}).second)
+        throw ConfigError(path.string() + ": trial " + r.ablation + " " + speed_label(r.speed_mps) + " m/s #" +
+                          std::to_string(r.trial) + " is also in another shard");
+      results.push_back(r);
+    }
+  }
+  merged.out = out;
+  write_sweep_results(merged, results);
+  return results;
+}
+
+}  // namespace kestrel::cli

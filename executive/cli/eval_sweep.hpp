@@ -1,0 +1,105 @@
+#pragma once
+// `kestrel eval`: success-rate sweeps (the paper's Table I by one command).
+//
+// A sweep is the cross product ablation x target speed x trial. Trial t of every
+// ablation and speed flies the same procedural scene (seed = sweep seed * 1000 + t), so
+// the ablations are compared on identical worlds. Each flight is `kestrel run` of this
+// same binary (/proc/self/exe) in its own process, in lockstep simulated time, so the
+// results depend only on the seed, never on --jobs or the machine's load.
+//
+// Files (docs/file-formats.md, "Evaluation folder"): OUT/results.{md,csv,json},
+// OUT/success.png, OUT/speed.png, OUT/timing.csv (wall-clock solve times: the only
+// output that differs between two runs of the same sweep), OUT/scenes/, OUT/runs/.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace kestrel::cli {
+
+// The shipped flight schedule (executive/examples/forest.yaml): in the current directory
+// (a checkout) or else in the source tree this binary was built from.
+std::string default_flight_schedule();
+
+// One ablation of the paper's Table I and how a flight is switched into it.
+struct Ablation {
+  std::string name;               // gt, noisy, no-edge, single-frame, single-nearest
+  std::string noise;              // "none" | "stereo"
+  std::vector<std::string> sets;  // --set task.key=value
+};
+// Throws ConfigError for an unknown name (listing the known ones).
+Ablation ablation_by_name(const std::string& name);
+const std::vector<std::string>& ablation_names();
+
+struct EvalOptions {
+  std::string schedule;             // the flight schedule (forest.yaml)
+  std::string scene_kind = "forest";
+  double density_per_m2 = -1;       // < 0: the kind's default (forest: 1/25)
+  std::vector<double> speeds_mps{2, 5, 7, 10, 12};
+  int trials = 10;
+  std::vector<std::string> ablations{"gt", "noisy", "no-edge", "single-frame", "single-nearest"};
+  std::uint64_t seed = 1;
+  int jobs = 1;
+  int shard_index = 1;  // K of --shard K/N (1-based)
+  int shard_count = 1;  // N
+  bool summaries_only = false;
+  std::string out = "runs/eval";
+  std::string program = "/proc/self/exe";  // what runs one flight (`PROGRAM run ...`)
+  bool progress_bar = false;               // a terminal: one updating line with ETA
+};
+
+// One flight of the sweep and what came of it (read from its summary.json).
+struct TrialResult {
+  std::string ablation;
+  double speed_mps = 0;
+  int trial = 0;
+  std::uint64_t scene_seed = 0;
+  std::string outcome;  // reached | collision | timeout | error
+  int exit_code = 0;
+  double time_s = 0;
+  double distance_m = 0;
+  double forward_speed_mean_mps = 0;
+  double forward_speed_std_mps = 0;
+  double max_speed_mps = 0;
+  double min_clearance_m = 0;
+  double goal_distance_m = 0;
+  std::int64_t fallbacks = 0;
+  // Wall-clock (differs between runs; kept out of results.{md,csv,json}).
+  double solve_ms_median = 0;
+  double solve_ms_p99 = 0;
+  double wall_s = 0;
+  std::string run_dir;  // relative to OUT
+  bool success() const { return outcome == "reached"; }
+};
+
+struct PlannedTrial {
+  int index = 0;  // position in the whole sweep (before sharding)
+  Ablation ablation;
+  double speed_mps = 0;
+  int trial = 0;
+  std::uint64_t scene_seed = 0;
+  std::string run_dir;     // relative to OUT
+  std::string scene_file;  // relative to OUT
+};
+
+// Every trial of the sweep in a fixed order (ablation, speed, trial), this shard's only.
+std::vector<PlannedTrial> plan_sweep(const EvalOptions& options);
+// The arguments of `kestrel run` for one trial (without the program name).
+std::vector<std::string> flight_arguments(const EvalOptions& options, const PlannedTrial& trial);
+
+// Runs the sweep: writes the scenes, flies every trial (options.jobs at a time), writes
+// the result files. Returns the results in plan order. Throws ConfigError on bad options.
+std::vector<TrialResult> run_sweep(const EvalOptions& options);
+
+// Reads OUT/results.json of one or more sweep folders (shards) and writes the joined
+// result files into `out`. Throws ConfigError when a folder has no results.json, when
+// two shards hold the same trial, or when their sweeps differ.
+std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, const std::string& out);
+
+// Reads one flight's summary.json into a result (outcome "error" when it is missing).
+TrialResult read_trial_summary(const std::string& summary_path);
+
+// The result files (results.md/.csv/.json, timing.csv, success.png, speed.png).
+void write_sweep_results(const EvalOptions& options, const std::vector<TrialResult>& results);
+
+}  // namespace kestrel::cli

@@ -1,0 +1,99 @@
+#include "executive/cli/flight_run_folder.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "executive/error.hpp"
+
+namespace kestrel::cli {
+namespace {
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& path, const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    throw ConfigError(path + ":1: missing column '" + name + "'");
+  }
+};
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream s(line);
+  for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+// Numeric rows; a row with the wrong number of cells or unparsable numbers is only
+// accepted as the file's last line (a killed run), and then skipped.
+Csv read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot read");
+  Csv csv;
+  std::string line;
+  if (!std::getline(in, line)) throw ConfigError(path + ": empty file (no header)");
+  csv.header = split(line);
+  int line_no = 1;
+  std::string bad;
+  int bad_line = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    if (!bad.empty()) throw ConfigError(path + ":" + std::to_string(bad_line) + ": malformed row: " + bad);
+    const auto cells = split(line);
+    std::vector<double> row;
+    bool ok = cells.size() == csv.header.size();
+    for (const auto& c : cells) {
+      char* end = nullptr;
+      const double v = std::strtod(c.c_str(), &end);
+      row.push_back(v);
+      if (end == c.c_str() || *end != '\0') ok = false;
+    }
+    if (!ok) {
+      bad = line;
+      bad_line = line_no;
+      continue;
+    }
+    csv.rows.push_back(std::move(row));
+  }
+  return csv;
+}
+
+}  // namespace
+
+std::vector<TrajectorySample> read_trajectory_csv(const std::string& path) {
+  const Csv csv = read_csv(path);
+  const int t = csv.column(path, "t_s"), px = csv.column(path, "px"), py = csv.column(path, "py"),
+            pz = csv.column(path, "pz"), vx = csv.column(path, "vx"), vy = csv.column(path, "vy"),
+            vz = csv.column(path, "vz");
+  std::vector<TrajectorySample> out;
+  out.reserve(csv.rows.size());
+  for (const auto& r : csv.rows) {
+    TrajectorySample s;
+    s.t_s = r[static_cast<std::size_t>(t)];
+    s.position_m = {r[static_cast<std::size_t>(px)], r[static_cast<std::size_t>(py)], r[static_cast<std::size_t>(pz)]};
+    s.velocity_mps = {r[static_cast<std::size_t>(vx)], r[static_cast<std::size_t>(vy)], r[static_cast<std::size_t>(vz)]};
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<HorizonPath> read_horizons_csv(const std::string& path) {
+  const Csv csv = read_csv(path);
+  const int t = csv.column(path, "t_s"), px = csv.column(path, "px"), py = csv.column(path, "py"),
+            pz = csv.column(path, "pz");
+  std::vector<HorizonPath> out;
+  for (const auto& r : csv.rows) {
+    const double ts = r[static_cast<std::size_t>(t)];
+    if (out.empty() || out.back().t_s != ts) out.push_back(HorizonPath{ts, {}});
+    out.back().position_m.emplace_back(r[static_cast<std::size_t>(px)], r[static_cast<std::size_t>(py)],
+                                       r[static_cast<std::size_t>(pz)]);
+  }
+  return out;
+}
+
+}  // namespace kestrel::cli

@@ -1,0 +1,28 @@
+#pragma once
+// Reading a run folder back (docs/file-formats.md, "Run folder"): the logger's CSV files,
+// by column name, tolerant of a last line cut short by a killed run (it is skipped).
+// Used by the pictures, the flight summary and `kestrel eval`.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace kestrel::cli {
+
+struct TrajectorySample {
+  double t_s = 0.0;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+};
+
+struct HorizonPath {
+  double t_s = 0.0;
+  std::vector<Eigen::Vector3d> position_m;  // steps 0..N
+};
+
+// trajectory.csv: needs columns t_s, px, py, pz, vx, vy, vz. Throws ConfigError naming
+// the file (and line) when it is missing or a column is absent.
+std::vector<TrajectorySample> read_trajectory_csv(const std::string& path);
+// horizons.csv (t_s, k, px, py, pz, ...): rows grouped into one path per t_s.
+std::vector<HorizonPath> read_horizons_csv(const std::string& path);
+
+}  // namespace kestrel::cli
