@@ -1,0 +1,367 @@
+#include "plugins/perception/depth_processor.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+extern const char kestrel_perception_yaml[];
+
+namespace kestrel::perception {
+namespace {
+
+constexpr const char* kDefaultsSource = "plugins/perception/perception.yaml";
+
+int get_int_at_least(const Params& p, const std::string& key, int lo) {
+  const auto v = p.get_int(key);
+  if (v < lo) p.fail(key, "must be >= " + std::to_string(lo) + " (got " + std::to_string(v) + ")");
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+const char* to_string(FrameError error) {
+  switch (error) {
+    case FrameError::kNone: return "none";
+    case FrameError::kNoImage: return "depth frame without an image";
+    case FrameError::kWrongSize: return "depth image size differs from camera.width_px x camera.height_px";
+    case FrameError::kWrongEncoding: return "depth image encoding is neither u16 nor f32";
+    case FrameError::kShortBuffer: return "depth image holds fewer bytes than width x height pixels";
+    case FrameError::kBadScale: return "u16 depth image scale_m is not a finite number > 0";
+    case FrameError::kBadPose: return "depth frame pose is not finite or its quaternion is not unit";
+  }
+  return "unknown";
+}
+
+// ---- configuration ----------------------------------------------------------------------
+
+Eigen::Isometry3d PerceptionConfig::default_body_from_camera() {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear().col(0) = Eigen::Vector3d(0, -1, 0);  // camera x = -body y
+  t.linear().col(1) = Eigen::Vector3d(0, 0, -1);  // camera y = -body z
+  t.linear().col(2) = Eigen::Vector3d(1, 0, 0);   // camera z = body x
+  return t;
+}
+
+Params PerceptionConfig::default_params() {
+  return Params::from_text(kestrel_perception_yaml, kDefaultsSource);
+}
+
+PerceptionConfig PerceptionConfig::from_params(const Params& p) {
+  PerceptionConfig c;
+  c.width_px = get_int_at_least(p, "camera.width_px", 1);
+  c.height_px = get_int_at_least(p, "camera.height_px", 1);
+  c.fx_px = p.get_positive("camera.fx_px");
+  c.fy_px = p.get_positive("camera.fy_px");
+  c.cx_px = p.get_double("camera.cx_px");
+  c.cy_px = p.get_double("camera.cy_px");
+  const auto r = p.get_doubles("camera.rotation_body_from_camera");
+  if (r.size() != 9) p.fail("camera.rotation_body_from_camera", "must be 9 numbers (a row-major 3x3 rotation)");
+  Eigen::Matrix3d rotation;
+  rotation << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+  if (!(rotation.transpose() * rotation).isIdentity(1e-6) || std::abs(rotation.determinant() - 1.0) > 1e-6)
+    p.fail("camera.rotation_body_from_camera", "must be a rotation (orthonormal, determinant +1)");
+  c.body_from_camera = Eigen::Isometry3d::Identity();
+  c.body_from_camera.linear() = rotation;
+  c.body_from_camera.translation() = p.get_vec3("camera.translation_body_from_camera_m");
+
+  c.depth_min_m = p.get_positive("depth_min_m");
+  c.depth_max_m = p.get_positive("depth_max_m");
+  if (c.depth_max_m <= c.depth_min_m) p.fail("depth_max_m", "must be > depth_min_m");
+  c.ds_width_px = get_int_at_least(p, "downsample_width_px", 1);
+  c.ds_height_px = get_int_at_least(p, "downsample_height_px", 1);
+  if (c.ds_width_px > c.width_px) p.fail("downsample_width_px", "must be <= camera.width_px");
+  if (c.ds_height_px > c.height_px) p.fail("downsample_height_px", "must be <= camera.height_px");
+  c.safe_distance_m = p.get_positive("safe_distance_m");
+  c.speed_mps = p.get_positive("speed_mps");
+  c.mpc_dt_s = p.get_positive("mpc_dt_s");
+  c.dilation_kernel_max_px = get_int_at_least(p, "dilation_kernel_max_px", 1);
+  c.canny_low = p.get_in_range("canny_low", 0, 1e6);
+  c.canny_high = p.get_in_range("canny_high", c.canny_low, 1e6);
+  c.edge_min_step_m = p.get_positive("edge_min_step_m");
+  c.blind_center_fraction = p.get_in_range("blind_center_fraction", 0.01, 1.0);
+  c.blind_unseen_fraction = p.get_in_range("blind_unseen_fraction", 0.0, 1.0);
+  c.keyframes.enabled = p.get_bool("keyframes_enabled");
+  c.keyframes.th_dist_m = p.get_positive("keyframe_th_dist_m");
+  c.keyframes.th_count = get_int_at_least(p, "keyframe_th_count", 1);
+  c.keyframes.max_keyframes = get_int_at_least(p, "max_keyframes", 0);
+  c.map_pool_size = get_int_at_least(p, "map_pool_size", 2);
+  return c;
+}
+
+int PerceptionConfig::dilation_kernel_unclamped_px() const {
+  const double half = 0.5 * safe_distance_m / (speed_mps * mpc_dt_s) * downsampled_focal_px();
+  return 2 * static_cast<int>(std::floor(std::min(half, 1e6))) + 1;
+}
+
+int PerceptionConfig::dilation_kernel_px() const {
+  int r = std::clamp(dilation_kernel_unclamped_px(), 1, dilation_kernel_max_px);
+  if (r % 2 == 0) --r;  // keep it odd (centred) when the clamp is even
+  return r;
+}
+
+// ---- processor ----------------------------------------------------------------------------
+
+DepthProcessor::DepthProcessor(const PerceptionConfig& config) : config_(config) {
+  const int w = config_.ds_width_px, h = config_.ds_height_px;
+  kernel_px_ = config_.dilation_kernel_px();
+  far_m_ = static_cast<float>(4.0 * config_.depth_max_m + 100.0);
+  cell_x_begin_.resize(static_cast<std::size_t>(w) + 1);
+  cell_y_begin_.resize(static_cast<std::size_t>(h) + 1);
+  for (int i = 0; i <= w; ++i) cell_x_begin_[static_cast<std::size_t>(i)] = i * config_.width_px / w;
+  for (int j = 0; j <= h; ++j) cell_y_begin_[static_cast<std::size_t>(j)] = j * config_.height_px / h;
+  const auto width = static_cast<std::size_t>(config_.width_px);
+  column_min_f32_.resize(width);
+  column_min_u16_.resize(width);
+  column_row_.resize(width);
+  column_far_.resize(width);
+  const auto cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  cell_pixel_.assign(cells, -1);
+  cell_far_.assign(cells, 0);
+  depth_ds_.create(h, w, CV_32F);
+  dilated_.create(h, w, CV_32F);
+  near3_.create(h, w, CV_32F);
+  gray_.create(h, w, CV_8U);
+  canny_.create(h, w, CV_8U);
+  edge_mask_.create(h, w, CV_8U);
+  dilation_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(kernel_px_, kernel_px_));
+  kernel3_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  obstacle_points_.resize(cells);
+  edge_points_.resize(cells);
+  fail(FrameError::kNone);  // a valid empty (blind) result until the first frame
+}
+
+Eigen::Vector2i DepthProcessor::kept_pixel(int cell_x, int cell_y) const {
+  const std::int32_t index = cell_pixel_[static_cast<std::size_t>(cell_y * config_.ds_width_px + cell_x)];
+  if (index < 0) return Eigen::Vector2i(-1, -1);
+  return Eigen::Vector2i(index % config_.width_px, index / config_.width_px);
+}
+
+void DepthProcessor::fail(FrameError error) {
+  error_ = error;
+  blind_ = true;
+  obstacle_count_ = 0;
+  edge_count_ = 0;
+  std::fill(cell_pixel_.begin(), cell_pixel_.end(), -1);
+  depth_ds_.setTo(far_m_);
+  dilated_.setTo(far_m_);
+  gray_.setTo(255);
+  canny_.setTo(0);
+  edge_mask_.setTo(0);
+}
+
+// Pass 1 (vectorisable): per band of rows that forms one cell row, the column-wise nearest
+// valid value and its row. Pass 2 (short): per cell, the nearest over its columns.
+// `classify(pixel)` returns the comparison key: the raw value when valid, the type's
+// maximum when not, and flags `far` when the pixel is beyond depth_max.
+template <typename Pixel, typename Classify>
+void DepthProcessor::downsample(const Pixel* pixels, Classify classify, double metres_per_unit) {
+  const int width = config_.width_px;
+  const int w = config_.ds_width_px;
+  Pixel* column_min = nullptr;
+  if constexpr (std::is_same_v<Pixel, float>) column_min = column_min_f32_.data();
+  else column_min = column_min_u16_.data();
+  std::int32_t* column_row = column_row_.data();
+  std::uint8_t* column_far = column_far_.data();
+  constexpr Pixel kInvalid = std::numeric_limits<Pixel>::has_infinity
+                                 ? std::numeric_limits<Pixel>::infinity()
+                                 : std::numeric_limits<Pixel>::max();
+  for (int cy = 0; cy < config_.ds_height_px; ++cy) {
+    std::fill(column_min, column_min + width, kInvalid);
+    std::fill(column_row, column_row + width, 0);
+    std::fill(column_far, column_far + width, std::uint8_t{0});
+    for (int y = cell_y_begin_[static_cast<std::size_t>(cy)]; y < cell_y_begin_[static_cast<std::size_t>(cy) + 1]; ++y) {
+      const Pixel* row = pixels + static_cast<std::ptrdiff_t>(y) * width;
+      for (int x = 0; x < width; ++x) {
+        std::uint8_t far = 0;
+        const Pixel key = classify(row[x], far);
+        const bool nearer = key < column_min[x];
+        column_min[x] = nearer ? key : column_min[x];
+        column_row[x] = nearer ? y : column_row[x];
+        column_far[x] |= far;
+      }
+    }
+    for (int cx = 0; cx < w; ++cx) {
+      Pixel best = kInvalid;
+      int best_x = -1;
+      std::uint8_t far = 0;
+      for (int x = cell_x_begin_[static_cast<std::size_t>(cx)]; x < cell_x_begin_[static_cast<std::size_t>(cx) + 1]; ++x) {
+        if (column_min[x] < best) {
+          best = column_min[x];
+          best_x = x;
+        }
+        far |= column_far[x];
+      }
+      const std::size_t cell = static_cast<std::size_t>(cy * w + cx);
+      cell_far_[cell] = far;
+      if (best_x >= 0) {
+        cell_pixel_[cell] = column_row[best_x] * width + best_x;
+        depth_ds_.at<float>(cy, cx) = static_cast<float>(static_cast<double>(best) * metres_per_unit);
+      } else {
+        cell_pixel_[cell] = -1;
+        depth_ds_.at<float>(cy, cx) = far_m_;
+      }
+    }
+  }
+}
+
+FrameError DepthProcessor::process(const msg::DepthImage& image, const Eigen::Vector3d& body_position_m,
+                                   const Eigen::Quaterniond& body_orientation) {
+  if (image.width != config_.width_px || image.height != config_.height_px) {
+    fail(FrameError::kWrongSize);
+    return error_;
+  }
+  if (image.encoding != msg::DepthEncoding::kU16 && image.encoding != msg::DepthEncoding::kF32) {
+    fail(FrameError::kWrongEncoding);
+    return error_;
+  }
+  const bool is_u16 = image.encoding == msg::DepthEncoding::kU16;
+  const std::size_t pixels = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  if (image.bytes.size() < pixels * (is_u16 ? 2u : 4u)) {
+    fail(FrameError::kShortBuffer);
+    return error_;
+  }
+  if (is_u16 && !(std::isfinite(image.scale_m) && image.scale_m > 0)) {
+    fail(FrameError::kBadScale);
+    return error_;
+  }
+  if (!body_position_m.allFinite() || !body_orientation.coeffs().allFinite() ||
+      std::abs(body_orientation.norm() - 1.0) > 1e-3) {
+    fail(FrameError::kBadPose);
+    return error_;
+  }
+  error_ = FrameError::kNone;
+
+  Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
+  world_from_body.linear() = body_orientation.normalized().toRotationMatrix();
+  world_from_body.translation() = body_position_m;
+  world_from_camera_ = world_from_body * config_.body_from_camera;
+  body_position_m_ = body_position_m;
+  body_forward_ = world_from_body.linear().col(0);
+  fov_ = models::FieldOfView::from_camera(world_from_camera_, config_.fx_px, config_.fy_px, config_.cx_px,
+                                          config_.cy_px, config_.width_px, config_.height_px,
+                                          config_.depth_min_m, config_.depth_max_m);
+
+  double metres_per_unit = 1.0;
+  if (is_u16) {
+    metres_per_unit = image.scale_m;
+    // Valid raw values: [ceil(min / scale), floor(max / scale)], never 0 or 65535.
+    const double lo = std::max(1.0, std::ceil(config_.depth_min_m / metres_per_unit));
+    const double hi = std::min(65534.0, std::floor(config_.depth_max_m / metres_per_unit));
+    const auto raw_lo = static_cast<std::uint16_t>(std::min(lo, 65535.0));
+    const auto raw_hi = static_cast<std::uint16_t>(std::max(hi, 0.0));
+    downsample(image.u16(),
+               [raw_lo, raw_hi](std::uint16_t raw, std::uint8_t& far) -> std::uint16_t {
+                 far = static_cast<std::uint8_t>(raw > raw_hi && raw != 0xFFFF);
+                 return (raw >= raw_lo && raw <= raw_hi) ? raw : std::uint16_t{0xFFFF};
+               },
+               metres_per_unit);
+  } else {
+    const auto lo = static_cast<float>(config_.depth_min_m), hi = static_cast<float>(config_.depth_max_m);
+    downsample(image.f32(),
+               [lo, hi](float d, std::uint8_t& far) -> float {
+                 far = static_cast<std::uint8_t>(d > hi);  // +inf is far; NaN is not
+                 return (d >= lo && d <= hi) ? d : std::numeric_limits<float>::infinity();
+               },
+               1.0);
+  }
+  back_project_cells(metres_per_unit, image.bytes.data(), is_u16);
+  find_edges();
+  return error_;
+}
+
+void DepthProcessor::back_project_cells(double metres_per_unit, const void* pixels, bool is_u16) {
+  const int w = config_.ds_width_px, h = config_.ds_height_px;
+  const Eigen::Matrix3f rotation = world_from_camera_.linear().cast<float>();
+  const Eigen::Vector3f translation = world_from_camera_.translation().cast<float>();
+  const double inv_fx = 1.0 / config_.fx_px, inv_fy = 1.0 / config_.fy_px;
+  const int x0 = static_cast<int>(std::floor(w * 0.5 * (1.0 - config_.blind_center_fraction)));
+  const int x1 = static_cast<int>(std::ceil(w * 0.5 * (1.0 + config_.blind_center_fraction)));
+  const int y0 = static_cast<int>(std::floor(h * 0.5 * (1.0 - config_.blind_center_fraction)));
+  const int y1 = static_cast<int>(std::ceil(h * 0.5 * (1.0 + config_.blind_center_fraction)));
+  center_cells_ = 0;
+  center_unseen_cells_ = 0;
+  obstacle_count_ = 0;
+  for (int cy = 0; cy < h; ++cy) {
+    for (int cx = 0; cx < w; ++cx) {
+      const std::size_t cell = static_cast<std::size_t>(cy * w + cx);
+      const std::int32_t index = cell_pixel_[cell];
+      if (cx >= x0 && cx < x1 && cy >= y0 && cy < y1) {
+        ++center_cells_;
+        if (index < 0 && !cell_far_[cell]) ++center_unseen_cells_;
+      }
+      if (index < 0) continue;
+      // Exact depth of the kept pixel (the downsampled image holds it as float too).
+      const double z = is_u16 ? static_cast<const std::uint16_t*>(pixels)[index] * metres_per_unit
+                              : static_cast<double>(static_cast<const float*>(pixels)[index]);
+      const int u = index % config_.width_px, v = index / config_.width_px;
+      const Eigen::Vector3f camera_point(static_cast<float>((u - config_.cx_px) * inv_fx * z),
+                                         static_cast<float>((v - config_.cy_px) * inv_fy * z),
+                                         static_cast<float>(z));
+      obstacle_points_[obstacle_count_++] = rotation * camera_point + translation;
+    }
+  }
+  blind_ = center_cells_ == 0 ||
+           static_cast<double>(center_unseen_cells_) > config_.blind_unseen_fraction * center_cells_;
+}
+
+void DepthProcessor::find_edges() {
+  // Dilation = min-filter on depth: near obstacles grow by (kernel - 1) / 2 cells.
+  cv::erode(depth_ds_, dilated_, dilation_kernel_, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+  // The nearest dilated depth among the 3x3 neighbours, for the outer-side test below.
+  cv::erode(dilated_, near3_, kernel3_, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+  const double range = config_.depth_max_m - config_.depth_min_m;
+  dilated_.convertTo(gray_, CV_8U, 254.0 / range, -config_.depth_min_m * 254.0 / range);
+  cv::Canny(gray_, canny_, config_.canny_low, config_.canny_high);
+
+  // Canny marks the border on either side of a depth step. Take, around each Canny pixel,
+  // the pixels on the OUTER side (their dilated depth is edge_min_step_m beyond their
+  // nearest neighbour's): they are outside the dilated obstacle and next to it.
+  const int w = config_.ds_width_px, h = config_.ds_height_px;
+  const auto step = static_cast<float>(config_.edge_min_step_m);
+  const auto max_depth = static_cast<float>(config_.depth_max_m);
+  edge_mask_.setTo(0);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* canny_row = canny_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) {
+      if (!canny_row[x]) continue;
+      for (int ny = std::max(0, y - 1); ny <= std::min(h - 1, y + 1); ++ny)
+        for (int nx = std::max(0, x - 1); nx <= std::min(w - 1, x + 1); ++nx) {
+          const float near = near3_.at<float>(ny, nx);
+          if (near <= max_depth && dilated_.at<float>(ny, nx) - near >= step) edge_mask_.at<std::uint8_t>(ny, nx) = 1;
+        }
+    }
+  }
+  const Eigen::Matrix3f rotation = world_from_camera_.linear().cast<float>();
+  const Eigen::Vector3f translation = world_from_camera_.translation().cast<float>();
+  edge_count_ = 0;
+  for (int y = 0; y < h; ++y) {
+    const double v = 0.5 * (cell_y_begin_[static_cast<std::size_t>(y)] + cell_y_begin_[static_cast<std::size_t>(y) + 1] - 1);
+    for (int x = 0; x < w; ++x) {
+      if (!edge_mask_.at<std::uint8_t>(y, x)) continue;
+      const double u = 0.5 * (cell_x_begin_[static_cast<std::size_t>(x)] + cell_x_begin_[static_cast<std::size_t>(x) + 1] - 1);
+      const double z = near3_.at<float>(y, x);
+      const Eigen::Vector3f camera_point(static_cast<float>((u - config_.cx_px) / config_.fx_px * z),
+                                         static_cast<float>((v - config_.cy_px) / config_.fy_px * z),
+                                         static_cast<float>(z));
+      edge_points_[edge_count_++] = rotation * camera_point + translation;
+    }
+  }
+}
+
+models::FrameCloud DepthProcessor::frame_cloud() const {
+  models::FrameCloud c;
+  c.obstacle_points = obstacle_points_.data();
+  c.obstacle_count = obstacle_count_;
+  c.edge_points = edge_points_.data();
+  c.edge_count = edge_count_;
+  c.fov = error_ == FrameError::kNone ? fov_ : models::FieldOfView();
+  c.vehicle_position_m = body_position_m_;
+  c.vehicle_forward = body_forward_;
+  c.blind = blind_;
+  return c;
+}
+
+}  // namespace kestrel::perception

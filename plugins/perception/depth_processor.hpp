@@ -1,0 +1,174 @@
+#pragma once
+// Depth image -> world points for the dual KD-trees (paper section IV), without any notion
+// of tasks: the perception plugin calls it once per frame, tests and benchmarks call it
+// directly on synthetic and real frames.
+//
+//   1. Conservative downsample to ds_width x ds_height (64 x 48): each cell keeps its
+//      NEAREST valid depth and the pixel it came from, so a 1-px pole survives.
+//   2. Obstacle points: each valid cell back-projected AT ITS KEPT PIXEL with its kept depth
+//      (exact surface points; the downsampling bound is below).
+//   3. Edge points: the downsampled depth is dilated by a min-filter (near obstacles grow)
+//      with the kernel of the paper's eq. (1), quantised to 8 bits, Canny'd; around each
+//      Canny pixel the pixels on the OUTER side of a dilated border (their dilated depth is
+//      at least edge_min_step_m farther than their nearest 3x3 neighbour) become edge
+//      points, back-projected at the cell centre at the dilated depth of the obstacle they
+//      border: points in free space, just outside the dilated obstacle.
+//   4. Blind: the central region's cells that saw nothing (0, NaN, too near, 65535 — but
+//      not "beyond depth_max", which is seen free space) exceed blind_unseen_fraction.
+//
+// Downsampling bound. Every valid full-resolution pixel p of a cell has the cell's kept
+// point k with depth z_k <= z_p, and k lies within one cell footprint of p's ray at depth
+// z_k: lateral distance <= sqrt(cw^2 + ch^2) * z_k / f (cw x ch pixels per cell, f the
+// full-resolution focal length). So the map never loses a cell that had any valid pixel,
+// and it errs towards nearer obstacles within a cell, never farther ones.
+//
+// Real-time: everything is preallocated in the constructor (point buffers, cv::Mat
+// scratch images); process() does no I/O and no locking. OpenCV's erode and Canny
+// allocate internal scratch on each call (docs/perception.md has the measured count).
+#include <opencv2/core.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "executive/params.hpp"
+#include "models/obstacle_map/obstacle_map.hpp"
+#include "plugins/messages/messages.hpp"
+
+namespace kestrel::perception {
+
+// Everything perception.yaml holds, in SI units (see that file for each key).
+struct PerceptionConfig {
+  // Camera (full resolution).
+  int width_px = 640;
+  int height_px = 480;
+  double fx_px = 320, fy_px = 320, cx_px = 320, cy_px = 240;
+  Eigen::Isometry3d body_from_camera = default_body_from_camera();
+  double depth_min_m = 0.1;
+  double depth_max_m = 20.0;
+  // Downsampling.
+  int ds_width_px = 64;
+  int ds_height_px = 48;
+  // Dilation, eq. (1).
+  double safe_distance_m = 0.2;
+  double speed_mps = 5.0;
+  double mpc_dt_s = 0.033;
+  int dilation_kernel_max_px = 15;
+  // Edges.
+  double canny_low = 10;
+  double canny_high = 30;
+  double edge_min_step_m = 0.5;
+  // Blind.
+  double blind_center_fraction = 0.5;
+  double blind_unseen_fraction = 0.5;
+  // Map.
+  models::KeyframePolicy keyframes;
+  int map_pool_size = 6;
+
+  // Camera looking along body +x: camera z = body x, camera x = -body y, camera y = -body z.
+  static Eigen::Isometry3d default_body_from_camera();
+  // Reads a full parameter map (the defaults overlaid by the task's params); throws
+  // ConfigError naming file, line and key.
+  static PerceptionConfig from_params(const Params& params);
+  // The defaults compiled in from plugins/perception/perception.yaml.
+  static Params default_params();
+
+  // Focal length in downsampled pixels (fx * ds_width / width).
+  double downsampled_focal_px() const { return fx_px * ds_width_px / width_px; }
+  // Eq. (1): r = 2 floor(0.5 d_s / (v_f dt) f_pix) + 1 with f_pix in downsampled pixels,
+  // clamped to [1, dilation_kernel_max_px] (eq. (1) alone exceeds the 64-px image below
+  // about 4 m/s with d_s = 0.2).
+  int dilation_kernel_px() const;
+  // Paper's value before clamping (for logs and docs).
+  int dilation_kernel_unclamped_px() const;
+};
+
+enum class FrameError : std::uint8_t {
+  kNone = 0,
+  kNoImage,        // the frame's image handle is empty
+  kWrongSize,      // width/height differ from the configured camera
+  kWrongEncoding,  // unknown encoding value
+  kShortBuffer,    // fewer bytes than width * height * bytes per pixel
+  kBadScale,       // u16 scale not finite and > 0
+  kBadPose,        // NaN/inf position or orientation, or a non-unit quaternion
+};
+const char* to_string(FrameError error);
+
+class DepthProcessor {
+ public:
+  explicit DepthProcessor(const PerceptionConfig& config);
+
+  // Processes one frame captured at body pose (position, orientation: body -> world).
+  // On an error nothing is back-projected and the result is blind (never a crash).
+  FrameError process(const msg::DepthImage& image, const Eigen::Vector3d& body_position_m,
+                     const Eigen::Quaterniond& body_orientation);
+
+  // The last result, ready for ObstacleMapBuilder::build(); points valid until the next
+  // process().
+  models::FrameCloud frame_cloud() const;
+
+  const PerceptionConfig& config() const { return config_; }
+  bool blind() const { return blind_; }
+  FrameError error() const { return error_; }
+  std::size_t obstacle_count() const { return obstacle_count_; }
+  std::size_t edge_count() const { return edge_count_; }
+  const Eigen::Vector3f* obstacle_points() const { return obstacle_points_.data(); }
+  const Eigen::Vector3f* edge_points() const { return edge_points_.data(); }
+  int center_cells() const { return center_cells_; }
+  int center_unseen_cells() const { return center_unseen_cells_; }
+  const models::FieldOfView& field_of_view() const { return fov_; }
+  const Eigen::Isometry3d& world_from_camera() const { return world_from_camera_; }
+
+  // Intermediate images (ds_height x ds_width): nearest depth per cell in metres (kFar
+  // where the cell has no valid depth), its dilation, the 8-bit image Canny saw, Canny's
+  // output and the edge-point mask.
+  const cv::Mat& downsampled_depth() const { return depth_ds_; }
+  const cv::Mat& dilated_depth() const { return dilated_; }
+  const cv::Mat& dilated_8bit() const { return gray_; }
+  const cv::Mat& canny_edges() const { return canny_; }
+  const cv::Mat& edge_mask() const { return edge_mask_; }
+  // The full-resolution pixel a cell kept (-1, -1 when the cell has no valid depth).
+  Eigen::Vector2i kept_pixel(int cell_x, int cell_y) const;
+  // First full-resolution column / row of each cell (size ds + 1: the last is the end).
+  const std::vector<int>& cell_x_begin() const { return cell_x_begin_; }
+  const std::vector<int>& cell_y_begin() const { return cell_y_begin_; }
+
+  // Depth stored for cells without a valid depth: finite, beyond every valid depth and
+  // above the 8-bit range (so it saturates to 255 rather than overflowing).
+  float far_value_m() const { return far_m_; }
+
+ private:
+  template <typename Pixel, typename Classify>
+  void downsample(const Pixel* pixels, Classify classify, double metres_per_unit);
+  void back_project_cells(double metres_per_unit, const void* pixels, bool is_u16);
+  void find_edges();
+  void fail(FrameError error);
+
+  PerceptionConfig config_;
+  int kernel_px_ = 1;
+  float far_m_ = 0;
+  std::vector<int> cell_x_begin_, cell_y_begin_;
+  // Column-wise minimum over one band of rows (the vectorised first pass).
+  std::vector<float> column_min_f32_;
+  std::vector<std::uint16_t> column_min_u16_;
+  std::vector<std::int32_t> column_row_;
+  std::vector<std::uint8_t> column_far_;
+  // Per cell: kept pixel (linear index, -1 none) and whether it saw beyond depth_max.
+  std::vector<std::int32_t> cell_pixel_;
+  std::vector<std::uint8_t> cell_far_;
+  cv::Mat depth_ds_, dilated_, near3_, gray_, canny_, edge_mask_;
+  cv::Mat dilation_kernel_, kernel3_;
+  std::vector<Eigen::Vector3f> obstacle_points_, edge_points_;
+  std::size_t obstacle_count_ = 0, edge_count_ = 0;
+  Eigen::Isometry3d world_from_camera_ = Eigen::Isometry3d::Identity();
+  models::FieldOfView fov_;
+  Eigen::Vector3d body_position_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d body_forward_ = Eigen::Vector3d::UnitX();
+  bool blind_ = true;
+  FrameError error_ = FrameError::kNone;
+  int center_cells_ = 0, center_unseen_cells_ = 0;
+};
+
+}  // namespace kestrel::perception

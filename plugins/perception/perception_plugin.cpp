@@ -1,0 +1,92 @@
+// The `perception` plugin: DepthFrame in (port `depth`), ObstacleSnapshot out (port
+// `obstacles`, a Handle<ObstacleMap> from the pool this plugin's builder owns).
+//
+// Per job: take the newest depth frame (each frame once), process it (depth_processor.hpp),
+// build the snapshot (ObstacleMapBuilder) and publish it. A bad frame (wrong size or
+// encoding, short buffer, NaN pose) publishes a BLIND snapshot and a rate-limited warning;
+// an all-invalid image is blind by itself. step() does no I/O, no locking and no allocation
+// beyond nanoflann's and OpenCV's internal scratch (see depth_processor.hpp).
+#include <memory>
+
+#include "executive/plugin.hpp"
+#include "plugins/messages/messages.hpp"
+#include "plugins/perception/depth_processor.hpp"
+
+namespace kestrel::perception {
+namespace {
+
+class PerceptionPlugin final : public Plugin {
+ public:
+  void configure(PluginContext& ctx) override {
+    const Params defaults = PerceptionConfig::default_params();
+    const Params params = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
+    config_ = PerceptionConfig::from_params(params);
+    processor_ = std::make_unique<DepthProcessor>(config_);
+    const std::size_t cells = static_cast<std::size_t>(config_.ds_width_px) * static_cast<std::size_t>(config_.ds_height_px);
+    builder_ = std::make_unique<models::ObstacleMapBuilder>(config_.keyframes, cells, cells,
+                                                            static_cast<std::size_t>(config_.map_pool_size));
+    depth_ = &ctx.input<msg::DepthFrame>("depth");
+    obstacles_ = &ctx.output<msg::ObstacleSnapshot>("obstacles");
+  }
+
+  void step(const StepContext& ctx) override {
+    const msg::DepthFrame* frame = depth_->latest();
+    if (frame == nullptr) return;
+    if (have_last_ && frame->capture_ns == last_capture_ns_ && frame->image.slot_index() == last_slot_) return;
+    have_last_ = true;
+    last_capture_ns_ = frame->capture_ns;
+    last_slot_ = frame->image.slot_index();
+    ++frames_;
+
+    FrameError error = FrameError::kNoImage;
+    if (frame->image) {
+      error = processor_->process(*frame->image, frame->position_m, frame->orientation);
+    } else {
+      static const msg::DepthImage kEmpty;
+      processor_->process(kEmpty, frame->position_m, frame->orientation);  // -> blind result
+    }
+    if (error != FrameError::kNone) {
+      ++bad_frames_;
+      ctx.warn("perception.bad_frame", to_string(error));
+    }
+    if (processor_->blind()) ++blind_frames_;
+
+    Handle<models::ObstacleMap> map = builder_->build(processor_->frame_cloud());
+    if (!map) {
+      ctx.warn("perception.pool", "every obstacle map is still held by readers; frame skipped");
+      return;
+    }
+    obstacles_->publish(msg::ObstacleSnapshot{frame->capture_ns, std::move(map)});
+  }
+
+  void report(Report& report) const override {
+    const auto& s = builder_->stats();
+    report.add("perception.frames", frames_);
+    report.add("perception.bad_frames", bad_frames_);
+    report.add("perception.blind_frames", blind_frames_);
+    report.add("perception.dilation_kernel_px", static_cast<std::int64_t>(config_.dilation_kernel_px()));
+    report.add("perception.keyframes_created", s.keyframes_created);
+    report.add("perception.keyframes_dropped_behind", s.keyframes_dropped_behind);
+    report.add("perception.keyframes_dropped_oldest", s.keyframes_dropped_oldest);
+    report.add("perception.keyframe_points_pruned", s.keyframe_points_pruned);
+    report.add("perception.keyframe_pool_exhausted", s.keyframe_pool_exhausted);
+    report.add("perception.map_pool_exhausted", s.map_pool_exhausted);
+  }
+
+ private:
+  PerceptionConfig config_;
+  std::unique_ptr<DepthProcessor> processor_;
+  std::unique_ptr<models::ObstacleMapBuilder> builder_;
+  InputPort<msg::DepthFrame>* depth_ = nullptr;
+  OutputPort<msg::ObstacleSnapshot>* obstacles_ = nullptr;
+  bool have_last_ = false;
+  Nanoseconds last_capture_ns_ = 0;
+  std::size_t last_slot_ = 0;
+  std::int64_t frames_ = 0, bad_frames_ = 0, blind_frames_ = 0;
+};
+
+}  // namespace
+
+KESTREL_REGISTER_PLUGIN("perception", PerceptionPlugin);
+
+}  // namespace kestrel::perception

@@ -1,0 +1,308 @@
+// Depth processing on synthetic images whose world geometry is known exactly: points lie
+// on the surfaces, thin poles survive the downsampling, edge points lie just outside the
+// dilated obstacles, blind and bad frames are reported, never crash.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "perception_synthetic.hpp"
+#include "plugins/perception/depth_processor.hpp"
+
+namespace kestrel::perception {
+namespace {
+
+using Eigen::Vector3d;
+using synthetic::Scene;
+
+PerceptionConfig default_config() { return PerceptionConfig::from_params(PerceptionConfig::default_params()); }
+
+struct Rendered {
+  PerceptionConfig config;
+  std::vector<float> depth;
+  msg::DepthImage image;
+};
+
+Rendered render_f32(const Scene& scene, const PerceptionConfig& c = default_config()) {
+  Rendered r{c, synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero())), {}};
+  r.image = synthetic::to_f32_image(r.depth, c.width_px, c.height_px);
+  return r;
+}
+
+const Eigen::Quaterniond kLevel = Eigen::Quaterniond::Identity();
+
+TEST(PerceptionConfig, DefaultsAreThePapersValues) {
+  const PerceptionConfig c = default_config();
+  EXPECT_EQ(c.width_px, 640);
+  EXPECT_EQ(c.height_px, 480);
+  EXPECT_EQ(c.fx_px, 320);
+  EXPECT_EQ(c.ds_width_px, 64);
+  EXPECT_EQ(c.ds_height_px, 48);
+  EXPECT_DOUBLE_EQ(c.downsampled_focal_px(), 32.0);
+  EXPECT_DOUBLE_EQ(c.keyframes.th_dist_m, 0.1);
+  EXPECT_EQ(c.keyframes.th_count, 10);
+  EXPECT_EQ(c.keyframes.max_keyframes, 100);
+  EXPECT_TRUE(c.body_from_camera.isApprox(PerceptionConfig::default_body_from_camera()));
+  // Camera z is body x; camera x is -body y; camera y is -body z.
+  EXPECT_TRUE((c.body_from_camera.linear() * Vector3d::UnitZ()).isApprox(Vector3d::UnitX()));
+  EXPECT_TRUE((c.body_from_camera.linear() * Vector3d::UnitX()).isApprox(-Vector3d::UnitY()));
+}
+
+TEST(PerceptionConfig, DilationKernelFollowsEquationOne) {
+  PerceptionConfig c = default_config();
+  c.dilation_kernel_max_px = 999;
+  struct Case { double ds, v; int r; };
+  // r = 2 floor(0.5 * ds / (v * 0.033) * 32) + 1
+  for (const Case k : {Case{0.2, 12, 17}, Case{0.2, 10, 19}, Case{0.15, 10, 15}, Case{0.2, 2, 97}, Case{0.15, 12, 13}}) {
+    c.safe_distance_m = k.ds;
+    c.speed_mps = k.v;
+    EXPECT_EQ(c.dilation_kernel_px(), k.r) << "d_s " << k.ds << " v " << k.v;
+  }
+  c.dilation_kernel_max_px = 15;
+  c.safe_distance_m = 0.2;
+  c.speed_mps = 2;
+  EXPECT_EQ(c.dilation_kernel_unclamped_px(), 97);
+  EXPECT_EQ(c.dilation_kernel_px(), 15);
+  c.dilation_kernel_max_px = 10;  // even clamp -> the odd size below
+  EXPECT_EQ(c.dilation_kernel_px(), 9);
+}
+
+TEST(PerceptionConfig, BadParametersAreClearErrors) {
+  auto expect_error = [](const std::string& yaml, const std::string& key) {
+    const Params overrides = Params::from_text(yaml, "test.yaml", "perception");
+    try {
+      PerceptionConfig::from_params(Params::overlay(PerceptionConfig::default_params(), overrides));
+      ADD_FAILURE() << "no error for " << yaml;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  expect_error("depth_max_m: 0.05", "depth_max_m");
+  expect_error("downsample_width_px: 1000", "downsample_width_px");
+  expect_error("camera: {rotation_body_from_camera: [1, 0, 0, 0, 1, 0, 0, 0, 2]}", "rotation_body_from_camera");
+  expect_error("camera: {fx_px: -1}", "fx_px");
+  expect_error("keyframe_th_count: 0", "keyframe_th_count");
+  expect_error("map_pool_size: 1", "map_pool_size");
+  expect_error("no_such_key: 1", "no_such_key");
+}
+
+TEST(DepthProcessor, WallPointsLieOnTheWall) {
+  Scene scene;
+  scene.planes.push_back({Vector3d::UnitX(), 5.0});
+  const Rendered r = render_f32(scene);
+  DepthProcessor processor(r.config);
+  ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+  EXPECT_FALSE(processor.blind());
+  ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
+  double worst = 0;
+  for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
+    worst = std::max(worst, scene.surface_distance(processor.obstacle_points()[i].cast<double>()));
+  std::printf("wall: worst point-to-surface distance %.2e m\n", worst);
+  EXPECT_LT(worst, 1e-5 * 5.0 * 4);  // float rounding only: points are exact surface samples
+  EXPECT_EQ(processor.edge_count(), 0u);  // a plain wall has no depth step
+}
+
+TEST(DepthProcessor, ThinPolesOneToFivePixelsWideSurvive) {
+  const PerceptionConfig c = default_config();
+  for (int width_px = 1; width_px <= 5; ++width_px) {
+    for (const double depth : {3.0, 8.0, 15.0}) {
+      // A pole `width_px` pixels wide at `depth`, centred on column 203 (not a cell centre).
+      const double u = 203;
+      const double lateral = -(u - c.cx_px) / c.fx_px * depth;  // body y of that column
+      Scene scene;
+      scene.poles.push_back({depth, lateral, 0.5 * width_px * depth / c.fx_px * 0.95});
+      scene.planes.push_back({Vector3d::UnitX(), 19.0});  // far wall behind
+      const Rendered r = render_f32(scene, c);
+      DepthProcessor processor(c);
+      ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+      int on_pole = 0;
+      for (std::size_t i = 0; i < processor.obstacle_count(); ++i) {
+        const Vector3d p = processor.obstacle_points()[i].cast<double>();
+        if (std::abs(std::hypot(p.x() - depth, p.y() - lateral) - scene.poles[0].radius) < 1e-3) ++on_pole;
+      }
+      // The pole spans every cell row of its cell column(s): 48 cells at least.
+      EXPECT_GE(on_pole, 48) << "pole " << width_px << " px at " << depth << " m";
+    }
+  }
+}
+
+TEST(DepthProcessor, BoxAndWallPointsLieOnTheirSurfacesAndCoverEveryPixel) {
+  Scene scene;
+  scene.boxes.push_back({Vector3d(4, -1, -0.5), Vector3d(5, 0.5, 0.7)});
+  scene.poles.push_back({6.0, 1.2, 0.02});  // 1 px at 6 m
+  scene.planes.push_back({Vector3d::UnitX(), 12.0});
+  const Rendered r = render_f32(scene);
+  DepthProcessor processor(r.config);
+  ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+  for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
+    ASSERT_LT(scene.surface_distance(processor.obstacle_points()[i].cast<double>()), 1e-4);
+  // Coverage bound: each valid pixel's cell kept a depth no farther than the pixel's.
+  const auto& xs = processor.cell_x_begin();
+  const auto& ys = processor.cell_y_begin();
+  for (int cy = 0; cy < 48; ++cy)
+    for (int cx = 0; cx < 64; ++cx) {
+      float nearest = std::numeric_limits<float>::infinity();
+      for (int v = ys[cy]; v < ys[cy + 1]; ++v)
+        for (int u = xs[cx]; u < xs[cx + 1]; ++u) nearest = std::min(nearest, r.depth[static_cast<std::size_t>(v * 640 + u)]);
+      ASSERT_FLOAT_EQ(processor.downsampled_depth().at<float>(cy, cx), nearest) << cx << "," << cy;
+      const Eigen::Vector2i kept = processor.kept_pixel(cx, cy);
+      ASSERT_FLOAT_EQ(r.depth[static_cast<std::size_t>(kept.y() * 640 + kept.x())], nearest);
+    }
+}
+
+TEST(DepthProcessor, EdgePointsLieOutsideTheDilatedPoleAndNearItsBorder) {
+  const PerceptionConfig c = default_config();
+  const int h = (c.dilation_kernel_px() - 1) / 2;  // cells the pole grows by on each side
+  const double cell = 10.0;                          // full-resolution pixels per cell
+  for (const double depth : {3.0, 6.0}) {
+    Scene scene;
+    const double radius = 0.1;
+    scene.poles.push_back({depth, 0.0, radius});
+    scene.planes.push_back({Vector3d::UnitX(), 18.0});
+    const Rendered r = render_f32(scene, c);
+    DepthProcessor processor(c);
+    ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+    ASSERT_GT(processor.edge_count(), 0u);
+    int beside_pole = 0;
+    for (std::size_t i = 0; i < processor.edge_count(); ++i) {
+      const Vector3d e = processor.edge_points()[i].cast<double>();
+      // Never inside an obstacle.
+      EXPECT_GT(std::hypot(e.x() - depth, e.y()), radius);
+      EXPECT_LT(e.x(), 18.0);
+      // At the pole's front depth, beside it: outside the dilated silhouette (more than h
+      // cells from the pole's image edge) and near it (within h + 2 cells).
+      const double pole_half_px = std::asin(radius / depth) * c.fx_px;
+      const double gap_px = std::abs(e.y()) / e.x() * c.fx_px - pole_half_px;
+      // Depth: the nearest pole depth within the kernel (between its front and its axis).
+      EXPECT_GE(e.x(), depth - radius - 1e-4);
+      EXPECT_LE(e.x(), depth);
+      EXPECT_GT(gap_px, h * cell) << "edge point inside the dilated pole";
+      EXPECT_LT(gap_px, (h + 2) * cell) << "edge point far from the dilated border";
+      ++beside_pole;
+    }
+    std::printf("pole at %.0f m: %zu edge points, kernel %d px\n", depth, processor.edge_count(),
+                c.dilation_kernel_px());
+    EXPECT_GE(beside_pole, 2 * 48 - 4);  // both sides, every cell row (bar the borders)
+  }
+}
+
+TEST(DepthProcessor, U16WithScaleGivesTheSamePointsAsF32) {
+  Scene scene;
+  scene.poles.push_back({4.0, 0.5, 0.2});
+  scene.planes.push_back({Vector3d::UnitX(), 9.0});
+  const PerceptionConfig c = default_config();
+  const auto world_from_camera = synthetic::camera_at(c, Vector3d::Zero());
+  auto depth = synthetic::render(scene, c, world_from_camera);
+  for (auto& d : depth) d = static_cast<float>(std::round(d * 5000.0) / 5000.0);  // TUM quantisation
+  DepthProcessor a(c), b(c);
+  a.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), kLevel);
+  b.process(synthetic::to_u16_image(depth, 640, 480, 1.0 / 5000.0), Vector3d::Zero(), kLevel);
+  ASSERT_EQ(a.obstacle_count(), b.obstacle_count());
+  for (std::size_t i = 0; i < a.obstacle_count(); ++i)
+    EXPECT_LT((a.obstacle_points()[i] - b.obstacle_points()[i]).norm(), 1e-4f);
+}
+
+TEST(DepthProcessor, InvalidPixelsAreIgnored) {
+  const PerceptionConfig c = default_config();
+  Scene scene;
+  scene.planes.push_back({Vector3d::UnitX(), 5.0});
+  auto depth = synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero()));
+  // Poison one pixel per cell with each kind of invalid value: none of them may be kept.
+  const float poison[] = {0.0f, std::nanf(""), -1.0f, 0.05f, 25.0f, std::numeric_limits<float>::infinity()};
+  for (int v = 0; v < 480; v += 10)
+    for (int u = 0; u < 640; u += 10) depth[static_cast<std::size_t>(v * 640 + u)] = poison[(u / 10 + v / 10) % 6];
+  DepthProcessor processor(c);
+  processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), kLevel);
+  ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
+  for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
+    EXPECT_NEAR(processor.obstacle_points()[i].x(), 5.0, 1e-4);
+  // u16: 0 and 65535 are invalid too.
+  auto image = synthetic::to_u16_image(synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero())), 640, 480, 0.001);
+  for (std::size_t i = 0; i < 640 * 480; i += 7) image.u16()[i] = (i % 2) ? 0 : 65535;
+  processor.process(image, Vector3d::Zero(), kLevel);
+  ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
+  for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
+    EXPECT_NEAR(processor.obstacle_points()[i].x(), 5.0, 2e-3);
+}
+
+TEST(DepthProcessor, BlindWhenTheCentreSeesNothingButNotWhenItSeesFarSpace) {
+  const PerceptionConfig c = default_config();
+  DepthProcessor processor(c);
+  const std::size_t n = 640 * 480;
+  // All zero (covered lens / no return), all NaN, all too close: blind, no points.
+  std::vector<float> zeros(n, 0.0f), nans(n, std::nanf("")), close(n, 0.05f), sky(n, std::numeric_limits<float>::infinity());
+  for (const auto* depth : {&zeros, &nans, &close}) {
+    EXPECT_EQ(processor.process(synthetic::to_f32_image(*depth, 640, 480), Vector3d::Zero(), kLevel), FrameError::kNone);
+    EXPECT_TRUE(processor.blind());
+    EXPECT_EQ(processor.obstacle_count(), 0u);
+  }
+  msg::DepthImage u16_zero = synthetic::to_u16_image(zeros, 640, 480, 0.001);
+  processor.process(u16_zero, Vector3d::Zero(), kLevel);
+  EXPECT_TRUE(processor.blind());
+  // Open sky (beyond depth_max) is seen free space: not blind.
+  processor.process(synthetic::to_f32_image(sky, 640, 480), Vector3d::Zero(), kLevel);
+  EXPECT_FALSE(processor.blind());
+  // A wall with the centre covered: blind although the border sees the wall.
+  Scene scene;
+  scene.planes.push_back({Vector3d::UnitX(), 5.0});
+  auto depth = synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero()));
+  for (int v = 100; v < 380; ++v)
+    for (int u = 140; u < 500; ++u) depth[static_cast<std::size_t>(v * 640 + u)] = 0.0f;
+  processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), kLevel);
+  EXPECT_TRUE(processor.blind());
+  EXPECT_GT(processor.obstacle_count(), 0u);
+}
+
+TEST(DepthProcessor, BadFramesAreReportedAndBlind) {
+  const PerceptionConfig c = default_config();
+  DepthProcessor processor(c);
+  std::vector<float> wall(640 * 480, 5.0f);
+  const msg::DepthImage good = synthetic::to_f32_image(wall, 640, 480);
+  ASSERT_EQ(processor.process(good, Vector3d::Zero(), kLevel), FrameError::kNone);
+
+  msg::DepthImage small = synthetic::to_f32_image(std::vector<float>(320 * 240, 5.0f), 320, 240);
+  EXPECT_EQ(processor.process(small, Vector3d::Zero(), kLevel), FrameError::kWrongSize);
+  EXPECT_TRUE(processor.blind());
+  EXPECT_EQ(processor.obstacle_count(), 0u);
+
+  msg::DepthImage odd = good;
+  odd.encoding = static_cast<msg::DepthEncoding>(7);
+  EXPECT_EQ(processor.process(odd, Vector3d::Zero(), kLevel), FrameError::kWrongEncoding);
+  msg::DepthImage as_u16 = good;  // f32 bytes claimed u16 with no scale
+  as_u16.encoding = msg::DepthEncoding::kU16;
+  as_u16.scale_m = 0.0;
+  EXPECT_EQ(processor.process(as_u16, Vector3d::Zero(), kLevel), FrameError::kBadScale);
+  msg::DepthImage truncated = good;
+  truncated.bytes.resize(1000);
+  EXPECT_EQ(processor.process(truncated, Vector3d::Zero(), kLevel), FrameError::kShortBuffer);
+  EXPECT_EQ(processor.process(msg::DepthImage{}, Vector3d::Zero(), kLevel), FrameError::kWrongSize);
+  EXPECT_EQ(processor.process(good, Vector3d(std::nan(""), 0, 0), kLevel), FrameError::kBadPose);
+  EXPECT_EQ(processor.process(good, Vector3d::Zero(), Eigen::Quaterniond(0, 0, 0, 0)), FrameError::kBadPose);
+  EXPECT_TRUE(processor.blind());
+  EXPECT_EQ(processor.frame_cloud().obstacle_count, 0u);
+  // And it recovers on the next good frame.
+  EXPECT_EQ(processor.process(good, Vector3d::Zero(), kLevel), FrameError::kNone);
+  EXPECT_FALSE(processor.blind());
+}
+
+TEST(DepthProcessor, PoseAndExtrinsicsPlaceThePointsInTheWorld) {
+  const PerceptionConfig c = default_config();
+  // A sphere-free check: a wall at world y = 7 seen by a body at (1, 2, 3) yawed +90 deg
+  // (body x = world y): every point has world y = 7.
+  Scene scene;
+  scene.planes.push_back({Vector3d::UnitY(), 7.0});
+  const Eigen::Quaterniond yaw(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ()));
+  Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
+  world_from_body.linear() = yaw.toRotationMatrix();
+  world_from_body.translation() = Vector3d(1, 2, 3);
+  const auto depth = synthetic::render(scene, c, world_from_body * c.body_from_camera);
+  DepthProcessor processor(c);
+  ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d(1, 2, 3), yaw), FrameError::kNone);
+  ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
+  for (std::size_t i = 0; i < processor.obstacle_count(); ++i) EXPECT_NEAR(processor.obstacle_points()[i].y(), 7.0, 1e-4);
+  EXPECT_TRUE(processor.field_of_view().contains(Vector3d(1, 6, 3)));
+  EXPECT_FALSE(processor.field_of_view().contains(Vector3d(1, -1, 3)));
+}
+
+}  // namespace
+}  // namespace kestrel::perception
