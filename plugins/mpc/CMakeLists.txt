@@ -1,0 +1,16 @@
+# The MPC (paper section V): kestrel_mpc is the solver core (condensed NLP + Ipopt +
+# planner, usable by tests and benchmarks without the executive's scheduler);
+# kestrel_mpc_plugin registers the "mpc" plugin.
+kestrel_library(kestrel_mpc
+  SOURCES condensed_nlp.cpp mpc_planner.cpp mpc_settings.cpp
+  DEPS kestrel_point_mass kestrel_messages kestrel_executive Eigen3::Eigen PkgConfig::IPOPT)
+kestrel_embed_text(kestrel_mpc ${CMAKE_CURRENT_SOURCE_DIR}/mpc.yaml kestrel_mpc_yaml)
+# Ipopt's headers are third-party: SYSTEM so their warnings are not ours.
+get_target_property(_ipopt_inc PkgConfig::IPOPT INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(kestrel_mpc SYSTEM PUBLIC ${_ipopt_inc})
+
+if(TARGET kestrel_obstacle_map)
+  kestrel_plugin(kestrel_mpc_plugin SOURCES mpc_plugin.cpp DEPS kestrel_mpc kestrel_obstacle_map)
+else()
+  message(STATUS "kestrel: kestrel_obstacle_map missing; the mpc plugin is not built")
+endif()

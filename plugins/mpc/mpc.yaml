@@ -1,0 +1,66 @@
+# The MPC plugin's parameters (paper section V; values from the paper and the public
+# avoid-mpc configuration, see ../shared/DESIGN.md). Compiled into the plugin; a
+# schedule's `params:` and `--set mpc.key=value` overlay them. Units are in the names.
+
+# ---- horizon -------------------------------------------------------------------------
+horizon_s: 1.0               # T (paper: 1.0 s)
+dt_s: 0.033                  # MPC step (paper: 0.033 s); N = round(T / dt) = 30
+rk4_substeps: 1              # RK4 sub-steps per MPC step
+
+# ---- task ----------------------------------------------------------------------------
+goal_m: [10.0, 0.0, 1.0]     # used when the `goal` port is unconnected and no scene file is set
+speed_mps: 2.0               # desired speed (shared param speed_mps overrides; paper: 2..12)
+vehicle_radius_m: 0.1        # shared param vehicle_radius_m overrides
+safe_distance_m: 0.15        # d_s (paper 0.15; the reference config deploys 0.2)
+
+# ---- waypoints and obstacle queries -------------------------------------------------
+edge_adjustment: true        # replace waypoints within d_s + radius of an obstacle by the nearest edge point
+nearest_count: 3             # M nearest obstacle points per stage (paper: 3)
+max_rounds: 3                # solve / re-query rounds per control step (re-solve while the nearest points change)
+
+# ---- cost (every weight multiplies a squared error; frames in the comments) -----------
+# Waypoint following, in the heading frame of the line toward the goal (forward, lateral, vertical).
+waypoint_position_weight: [0.0, 10.0, 50.0]
+waypoint_yaw_weight: 100.0
+waypoint_velocity_weight: [0.0, 1.0, 1.0]
+waypoint_accel_weight: [0.0, 1.0, 1.0]    # around hover (0, 0, g)
+# Terminal: the last waypoint (world axes; x and y weights are equal so the frame does not matter).
+goal_position_weight: [50.0, 50.0, 100.0]
+goal_yaw_weight: 100.0
+goal_velocity_weight: [1.0, 1.0, 1.0]     # toward desired speed along the goal direction
+# Input smoothness around hover: (a_cmd_x, a_cmd_y, a_cmd_z, yaw_cmd); yaw_cmd around the reference yaw.
+input_weight: [0.3, 0.3, 0.5, 1.0]
+# Collision: lambda * sum_i sqrt((v . n_i)^2 + eps^2) * softplus(beta (r_q - |p - o_i|)),
+# n_i the unit vector from the vehicle to obstacle point i; eps smooths |v . n| at its kink.
+collision_weight: 1.2                      # lambda (paper)
+collision_beta_per_m: 32.0                 # beta (paper)
+repulsion_radius_m: 1.0                    # r_q (paper 1.0; the reference config deploys 0.5, see docs/mpc.md)
+collision_speed_smoothing_mps: 0.5         # eps: smooths |v . n|; also a floor, so a vehicle at rest is still repelled
+
+# ---- input bounds (specific thrust INCLUDING gravity: hover = (0, 0, 9.81)) ---------
+accel_xy_max_mps2: 10.0      # |a_xy| <= 10 (reference)
+accel_z_min_mps2: 5.0
+accel_z_max_mps2: 15.0
+exact_xy_bound: true         # true: the disc a_x^2 + a_y^2 <= max^2 as N inequality constraints; false: the box only
+
+# ---- fallback brake: a = -kp v - kd (a - g e_z) + g e_z, clamped to the bounds ----------
+brake_kp_per_s: 0.3
+brake_kd: 0.3
+warning_interval_s: 1.0      # rate limit of the fallback warning (also limited by Diagnostics)
+
+# ---- Ipopt ---------------------------------------------------------------------------
+ipopt:
+  max_iter: 10               # paper: 10
+  tol: 1.0e-6
+  acceptable_tol: 1.0e-4
+  mu_strategy: monotone      # monotone | adaptive
+  mu_init: 1.0e-3            # barrier start when warm-started (cold starts use 0.1)
+  warm_start: true           # shifted previous solution, primal AND dual
+  warm_start_bound_push: 1.0e-6
+  warm_start_mult_bound_push: 1.0e-6
+  mumps_mem_percent: 100
+  mumps_pivot_order: 5       # 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto
+  mumps_scaling: 0           # 0: no scaling (the reference scaling 77 costs time on this tiny dense KKT)
+  print_level: 0
+  reoptimize: true           # ReOptimizeTNLP after the first solve (same structure, reuses setup)
+inject_solver_failure: false # tests only: every NLP evaluation fails, so the fallback path is exercised

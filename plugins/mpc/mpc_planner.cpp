@@ -1,0 +1,312 @@
+#include "plugins/mpc/mpc_planner.hpp"
+
+#include <IpSolveStatistics.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "executive/error.hpp"
+
+namespace kestrel::mpc {
+
+using models::State;
+
+// ---- PointListSource -------------------------------------------------------------------
+
+int PointListSource::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
+                                       double* distances_m) const {
+  // Insertion into a sorted array of at most m (<= kMaxNearest) entries.
+  int count = 0;
+  for (const auto& o : obstacles_) {
+    const double d = (o - p).norm();
+    if (count == m && d >= distances_m[m - 1]) continue;
+    int i = count < m ? count++ : m - 1;
+    while (i > 0 && distances_m[i - 1] > d) {
+      distances_m[i] = distances_m[i - 1];
+      points[i] = points[i - 1];
+      --i;
+    }
+    distances_m[i] = d;
+    points[i] = o;
+  }
+  return count;
+}
+
+bool PointListSource::nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& e : edges_) {
+    const double d = (e - p).squaredNorm();
+    if (d < best) {
+      best = d;
+      *edge_point = e;
+    }
+  }
+  return !edges_.empty();
+}
+
+double PointListSource::nearest_distance(const Eigen::Vector3d& p) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& o : obstacles_) best = std::min(best, (o - p).squaredNorm());
+  return std::sqrt(best);
+}
+
+// ---- MpcPlanner ------------------------------------------------------------------------
+
+MpcPlanner::MpcPlanner(const MpcSettings& settings) : settings_(settings) {
+  nlp_ = new CondensedMpcNlp(settings_);
+  nlp_->set_inject_failure(settings_.inject_solver_failure);
+  app_ = IpoptApplicationFactory();
+  const IpoptSettings& ip = settings_.ipopt;
+  auto opt = app_->Options();
+  opt->SetIntegerValue("print_level", ip.print_level);
+  opt->SetStringValue("sb", "yes");  // no banner
+  opt->SetIntegerValue("max_iter", ip.max_iter);
+  opt->SetNumericValue("tol", ip.tol);
+  opt->SetNumericValue("acceptable_tol", ip.acceptable_tol);
+  opt->SetStringValue("mu_strategy", ip.mu_strategy);
+  opt->SetStringValue("hessian_approximation", "exact");
+  opt->SetStringValue("linear_solver", "mumps");
+  opt->SetNumericValue("mumps_mem_percent", ip.mumps_mem_percent);
+  opt->SetIntegerValue("mumps_pivot_order", ip.mumps_pivot_order);
+  opt->SetIntegerValue("mumps_scaling", ip.mumps_scaling);
+  opt->SetNumericValue("warm_start_bound_push", ip.warm_start_bound_push);
+  opt->SetNumericValue("warm_start_mult_bound_push", ip.warm_start_mult_bound_push);
+  if (app_->Initialize() != Ipopt::Solve_Succeeded)
+    throw ConfigError("mpc: Ipopt initialisation failed (check the ipopt.* options)");
+  previous_ = nlp_->result();
+  scratch_ = StageObstacles{};
+}
+
+void MpcPlanner::set_nearest_count(int m) {
+  settings_.nearest_count = std::clamp(m, 0, kMaxNearest);
+}
+
+Eigen::Vector3d MpcPlanner::clamp_accel(const Eigen::Vector3d& a) const {
+  Eigen::Vector3d out = a;
+  const double amax = settings_.accel_xy_max_mps2;
+  if (settings_.exact_xy_bound) {
+    const double n = out.head<2>().norm();
+    if (n > amax) out.head<2>() *= amax / n;
+  } else {
+    out(0) = std::clamp(out(0), -amax, amax);
+    out(1) = std::clamp(out(1), -amax, amax);
+  }
+  out(2) = std::clamp(out(2), settings_.accel_z_min_mps2, settings_.accel_z_max_mps2);
+  return out;
+}
+
+models::Input MpcPlanner::brake(const State& x) const {
+  const Eigen::Vector3d g(0, 0, settings_.model.gravity_mps2);
+  const Eigen::Vector3d v = x.segment<3>(models::kVx);
+  const Eigen::Vector3d a = x.segment<3>(models::kAx);
+  const Eigen::Vector3d cmd = clamp_accel(-settings_.brake_kp_per_s * v - settings_.brake_kd * (a - g) + g);
+  models::Input u;
+  u << cmd, models::wrap_angle(x(models::kYaw));
+  return u;
+}
+
+void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, double speed,
+                                  const ObstacleSource& obstacles) {
+  MpcProblem& pr = nlp_->problem();
+  const int n = nlp_->horizon();
+  const Eigen::Vector3d p0 = x0.segment<3>(models::kPx);
+  const double yaw0 = x0(models::kYaw);
+  const Eigen::Vector3d to_goal = goal - p0;
+  const double dist = to_goal.norm();
+  const Eigen::Vector3d dir = dist > 1e-9 ? Eigen::Vector3d(to_goal / dist) : Eigen::Vector3d::Zero();
+  // Heading of the waypoint frame and the reference yaw: the horizontal goal direction
+  // (unwrapped to within pi of the current yaw, so no 2 pi jump), or the current yaw
+  // when the goal is straight above/below or reached.
+  const double horiz = to_goal.head<2>().norm();
+  const double heading = horiz > 1e-6 ? std::atan2(to_goal.y(), to_goal.x()) : yaw0;
+  pr.x0 = x0;
+  pr.heading_rad = heading;
+  pr.yaw_ref_rad = yaw0 + models::wrap_angle(heading - yaw0);
+  const double step = speed * settings_.dt_s;
+  for (int k = 1; k <= n; ++k) {
+    const double s = k * step;
+    const bool reached = s >= dist;
+    pr.waypoint_position_m[k] = reached ? goal : Eigen::Vector3d(p0 + s * dir);
+    pr.waypoint_velocity_mps[k] = reached ? Eigen::Vector3d::Zero() : Eigen::Vector3d(speed * dir);
+  }
+  if (settings_.edge_adjustment) {
+    const double unsafe = settings_.collision_distance_m();
+    for (int k = 1; k <= n; ++k) {
+      Eigen::Vector3d edge;
+      if (obstacles.nearest_distance(pr.waypoint_position_m[k]) < unsafe &&
+          obstacles.nearest_edge(pr.waypoint_position_m[k], &edge))
+        pr.waypoint_position_m[k] = edge;
+    }
+  }
+  // The terminal target is the last waypoint (paper V-B).
+  pr.goal_position_m = pr.waypoint_position_m[n];
+  pr.goal_velocity_mps = pr.waypoint_velocity_mps[n];
+}
+
+bool MpcPlanner::query_stages(const ObstacleSource& obstacles, const Eigen::Vector3d* positions) {
+  MpcProblem& pr = nlp_->problem();
+  const int m = settings_.nearest_count;
+  bool changed = false;
+  for (int k = 1; k <= nlp_->horizon(); ++k) {
+    scratch_.count = m > 0 ? obstacles.nearest_obstacles(positions[k], m, scratch_.points.data(),
+                                                         dist_scratch_.data())
+                           : 0;
+    StageObstacles& st = pr.obstacles[k];
+    bool same = scratch_.count == st.count;
+    for (int i = 0; same && i < st.count; ++i) same = scratch_.points[i] == st.points[i];
+    if (!same) {
+      st = scratch_;
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+void MpcPlanner::prepare_start(const State& x0) {
+  const int n = nlp_->horizon();
+  NlpIterate& start = nlp_->start();
+  const MpcProblem& pr = nlp_->problem();
+  if (have_previous_ && settings_.ipopt.warm_start) {
+    // Shift by one stage: u_j <- u_{j+1}, the last repeated; same for the multipliers.
+    // Yaw commands move with the 2 pi jumps of the wrapped state yaw.
+    const double turns = std::round((x0(models::kYaw) - previous_yaw0_) / (2 * M_PI));
+    for (int a = 0; a < 4; ++a)
+      for (int j = 0; j < n; ++j) {
+        const int src = CondensedMpcNlp::var(a, std::min(j + 1, n - 1), n);
+        const int dst = CondensedMpcNlp::var(a, j, n);
+        start.u[dst] = previous_.u[src] + (a == 3 ? turns * 2 * M_PI : 0.0);
+        start.z_lower[dst] = previous_.z_lower[src];
+        start.z_upper[dst] = previous_.z_upper[src];
+      }
+    for (int j = 0; j < nlp_->num_constraints(); ++j)
+      start.lambda[j] = previous_.lambda[std::min(j + 1, n - 1)];
+    start.has_duals = true;
+  } else {
+    const double hover_z = settings_.model.gravity_mps2 / settings_.model.gain_a(2);
+    for (int j = 0; j < n; ++j) {
+      start.u[CondensedMpcNlp::var(0, j, n)] = 0;
+      start.u[CondensedMpcNlp::var(1, j, n)] = 0;
+      start.u[CondensedMpcNlp::var(2, j, n)] =
+          std::clamp(hover_z, settings_.accel_z_min_mps2, settings_.accel_z_max_mps2);
+      start.u[CondensedMpcNlp::var(3, j, n)] = pr.yaw_ref_rad / settings_.model.gain_yaw;
+    }
+    start.has_duals = false;
+  }
+}
+
+int MpcPlanner::solve_current(bool warm, int* iterations) {
+  auto opt = app_->Options();
+  const bool use_duals = warm && nlp_->start().has_duals;
+  opt->SetStringValue("warm_start_init_point", use_duals ? "yes" : "no");
+  opt->SetNumericValue("mu_init", use_duals ? settings_.ipopt.mu_init : 0.1);
+  Ipopt::ApplicationReturnStatus status;
+  if (solved_once_ && settings_.ipopt.reoptimize) {
+    status = app_->ReOptimizeTNLP(nlp_);
+  } else {
+    status = app_->OptimizeTNLP(nlp_);
+    solved_once_ = true;
+  }
+  int iters = 0;
+  auto stats = app_->Statistics();
+  if (Ipopt::IsValid(stats)) iters = stats->IterationCount();
+  if (iterations) *iterations = iters;
+  return static_cast<int>(status);
+}
+
+static bool usable(int status) {
+  switch (static_cast<Ipopt::ApplicationReturnStatus>(status)) {
+    case Ipopt::Solve_Succeeded:
+    case Ipopt::Solved_To_Acceptable_Level:
+    case Ipopt::Maximum_Iterations_Exceeded:
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+    case Ipopt::Feasible_Point_Found:
+      return true;
+    default:
+      return false;
+  }
+}
+
+void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed,
+                      const ObstacleSource& obstacles, PlanResult& out) {
+  const int n = nlp_->horizon();
+  out.steps = n;
+  out.iterations = 0;
+  out.rounds = 0;
+  out.solve_s = 0;
+  out.fallback = msg::MpcFallback::kNone;
+  out.clearance_m = std::numeric_limits<double>::infinity();
+
+  build_references(x0, goal, speed, obstacles);
+  query_stages(obstacles, nlp_->problem().waypoint_position_m.data());
+  nlp_->problem_changed(true);
+  prepare_start(x0);
+
+  bool warm = have_previous_ && settings_.ipopt.warm_start;
+  int status = 0;
+  for (int round = 0; round < settings_.max_rounds; ++round) {
+    int iters = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    status = solve_current(warm, &iters);
+    out.solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.iterations += iters;
+    out.rounds = round + 1;
+    if (!usable(status)) break;
+    nlp_->predict(nlp_->result().u.data(), out.states.data());
+    if (round + 1 == settings_.max_rounds) break;
+    for (int k = 0; k <= n; ++k) positions_[k] = out.states[k].segment<3>(models::kPx);
+    if (!query_stages(obstacles, positions_.data())) break;
+    nlp_->problem_changed(false);
+    // Next round starts from this round's solution, primal and dual.
+    NlpIterate& start = nlp_->start();
+    const NlpIterate& res = nlp_->result();
+    std::copy(res.u.begin(), res.u.end(), start.u.begin());
+    std::copy(res.z_lower.begin(), res.z_lower.end(), start.z_lower.begin());
+    std::copy(res.z_upper.begin(), res.z_upper.end(), start.z_upper.begin());
+    std::copy(res.lambda.begin(), res.lambda.end(), start.lambda.begin());
+    start.has_duals = true;
+    warm = settings_.ipopt.warm_start;
+  }
+  out.solver_status = status;
+
+  bool ok = usable(status);
+  if (ok) {
+    const auto& u = nlp_->result().u;
+    for (int i = 0; i < nlp_->num_variables(); ++i) ok = ok && std::isfinite(u[i]);
+  }
+  if (!ok) {
+    out.fallback = msg::MpcFallback::kSolverFailed;
+  } else {
+    for (int k = 1; k <= n; ++k)
+      out.clearance_m = std::min(out.clearance_m,
+                                 obstacles.nearest_distance(out.states[k].segment<3>(models::kPx)));
+    if (out.clearance_m < settings_.collision_distance_m()) out.fallback = msg::MpcFallback::kStillColliding;
+  }
+
+  if (out.fallback != msg::MpcFallback::kNone) {
+    out.command = brake(x0);
+    have_previous_ = false;
+    if (out.fallback == msg::MpcFallback::kSolverFailed) {
+      // Show the brake's own course as the "plan" (the model under the brake command).
+      out.states[0] = x0;
+      for (int k = 0; k < n; ++k)
+        out.states[k + 1] = models::rk4_step(out.states[k], out.command, settings_.dt_s,
+                                             settings_.rk4_substeps, settings_.model);
+    }
+    return;
+  }
+  const auto& u = nlp_->result().u;
+  const Eigen::Vector3d a(u[CondensedMpcNlp::var(0, 0, n)], u[CondensedMpcNlp::var(1, 0, n)],
+                          u[CondensedMpcNlp::var(2, 0, n)]);
+  out.command << clamp_accel(a), models::wrap_angle(u[CondensedMpcNlp::var(3, 0, n)]);
+  std::copy(u.begin(), u.end(), previous_.u.begin());
+  const NlpIterate& res = nlp_->result();
+  std::copy(res.z_lower.begin(), res.z_lower.end(), previous_.z_lower.begin());
+  std::copy(res.z_upper.begin(), res.z_upper.end(), previous_.z_upper.begin());
+  std::copy(res.lambda.begin(), res.lambda.end(), previous_.lambda.begin());
+  previous_yaw0_ = x0(models::kYaw);
+  have_previous_ = true;
+}
+
+}  // namespace kestrel::mpc

@@ -1,0 +1,118 @@
+#pragma once
+// One MPC control step (paper section V), independent of the plugin plumbing:
+//   1. N waypoints from the current position toward the goal at the desired speed;
+//   2. waypoints closer than radius + d_s to an obstacle -> their nearest edge point
+//      (all of them, not only the first as the public reference does; switchable);
+//   3. the M nearest obstacle points of every waypoint;
+//   4. solve the condensed NLP with Ipopt (warm-started, primal and dual);
+//   5. re-query the M nearest points on the predicted trajectory and re-solve while they
+//      change (at most max_rounds solves);
+//   6. accept the first input, or brake when the solver failed or the plan still passes
+//      closer than radius + d_s to an obstacle point.
+//
+// Obstacles come through the ObstacleSource interface, so the planner runs on the
+// perception's ObstacleMap (plugin) or on plain point lists (tests, benchmarks).
+//
+// One IpoptApplication is created in the constructor and reused for every solve
+// (ReOptimizeTNLP after the first). plan() allocates nothing of its own; Ipopt still
+// allocates its iterate vectors and the MUMPS factor per solve (docs/mpc.md).
+#include <IpIpoptApplication.hpp>
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "models/point_mass/point_mass.hpp"
+#include "plugins/messages/messages.hpp"
+#include "plugins/mpc/condensed_nlp.hpp"
+#include "plugins/mpc/mpc_settings.hpp"
+
+namespace kestrel::mpc {
+
+class ObstacleSource {
+ public:
+  virtual ~ObstacleSource() = default;
+  // Up to m nearest obstacle points to p, nearest first; returns how many.
+  virtual int nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
+                                double* distances_m) const = 0;
+  virtual bool nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point) const = 0;
+  virtual double nearest_distance(const Eigen::Vector3d& p) const = 0;
+};
+
+// Brute-force source over point lists (tests and benchmarks; O(points) per query).
+class PointListSource final : public ObstacleSource {
+ public:
+  PointListSource() = default;
+  PointListSource(std::vector<Eigen::Vector3d> obstacles, std::vector<Eigen::Vector3d> edges)
+      : obstacles_(std::move(obstacles)), edges_(std::move(edges)) {}
+  int nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
+                        double* distances_m) const override;
+  bool nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point) const override;
+  double nearest_distance(const Eigen::Vector3d& p) const override;
+  const std::vector<Eigen::Vector3d>& obstacles() const { return obstacles_; }
+
+ private:
+  std::vector<Eigen::Vector3d> obstacles_;
+  std::vector<Eigen::Vector3d> edges_;
+};
+
+struct PlanResult {
+  msg::MpcFallback fallback = msg::MpcFallback::kNone;
+  models::Input command = models::Input::Zero();  // a_cmd (3, incl. gravity), yaw_cmd wrapped
+  int iterations = 0;         // Ipopt iterations summed over the rounds
+  int rounds = 0;             // solves this step
+  int solver_status = 0;      // Ipopt ApplicationReturnStatus of the last solve
+  double clearance_m = 0;     // min distance of predicted positions 1..N to obstacle points
+  double solve_s = 0;         // wall time of the Ipopt calls
+  int steps = 0;              // N
+  std::array<models::State, kMaxStages + 1> states{};  // predicted x_0..x_N
+};
+
+class MpcPlanner {
+ public:
+  // Creates the Ipopt application and the NLP; throws ConfigError on bad settings.
+  explicit MpcPlanner(const MpcSettings& settings);
+
+  // One control step from state x0 toward `goal` at `speed_mps`.
+  void plan(const models::State& x0, const Eigen::Vector3d& goal, double speed_mps,
+            const ObstacleSource& obstacles, PlanResult& out);
+
+  // The reference brake: a = -kp v - kd (a - g e_z) + g e_z, clamped; yaw held.
+  models::Input brake(const models::State& x) const;
+  // Clamps an acceleration command to the bounds (disc or box in xy, [min, max] in z).
+  Eigen::Vector3d clamp_accel(const Eigen::Vector3d& a) const;
+
+  // Forget the previous solution: the next plan() starts cold (from hover).
+  void reset_warm_start() { have_previous_ = false; }
+
+  // Low level, for tests and benchmarks: solve the NLP's current problem once, from
+  // nlp().start() (warm: with its duals). Returns the Ipopt status; *iterations set.
+  int solve_current(bool warm, int* iterations);
+
+  CondensedMpcNlp& nlp() { return *nlp_; }
+  const MpcSettings& settings() const { return settings_; }
+  // Switches that may change between steps (ablations in benchmarks).
+  void set_nearest_count(int m);
+  void set_edge_adjustment(bool on) { settings_.edge_adjustment = on; }
+
+ private:
+  void build_references(const models::State& x0, const Eigen::Vector3d& goal, double speed_mps,
+                        const ObstacleSource& obstacles);
+  // Queries the M nearest points of every stage at `positions` (k = 1..N); returns
+  // true when any stage's set differs from the problem's current one.
+  bool query_stages(const ObstacleSource& obstacles, const Eigen::Vector3d* positions);
+  void prepare_start(const models::State& x0);
+
+  MpcSettings settings_;
+  Ipopt::SmartPtr<CondensedMpcNlp> nlp_;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
+  bool solved_once_ = false;
+  bool have_previous_ = false;
+  double previous_yaw0_ = 0;
+  NlpIterate previous_;
+  std::array<Eigen::Vector3d, kMaxStages + 1> positions_{};
+  std::array<double, kMaxNearest> dist_scratch_{};
+  StageObstacles scratch_{};
+};
+
+}  // namespace kestrel::mpc

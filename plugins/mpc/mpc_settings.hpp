@@ -1,0 +1,88 @@
+#pragma once
+// Every tunable number of the MPC (plugins/mpc/mpc.yaml, compiled in), parsed once at
+// configure time. Units are in the names; the YAML file documents each value's source.
+#include <Eigen/Core>
+#include <cmath>
+#include <string>
+
+#include "executive/params.hpp"
+#include "models/point_mass/point_mass.hpp"
+
+namespace kestrel::mpc {
+
+constexpr int kMaxStages = 64;   // N <= kMaxStages (msg::kMaxHorizon is 64 too)
+constexpr int kMaxNearest = 16;  // M <= kMaxNearest (models::ObstacleMap::kMaxNearest)
+
+struct IpoptSettings {
+  int max_iter = 10;
+  double tol = 1e-6;
+  double acceptable_tol = 1e-4;
+  std::string mu_strategy = "monotone";
+  double mu_init = 1e-3;
+  bool warm_start = true;
+  double warm_start_bound_push = 1e-6;
+  double warm_start_mult_bound_push = 1e-6;
+  int mumps_mem_percent = 100;
+  int mumps_pivot_order = 5;
+  int mumps_scaling = 0;
+  int print_level = 0;
+  bool reoptimize = true;
+};
+
+struct MpcSettings {
+  double horizon_s = 1.0;  // T; N = round(T / dt)
+  double dt_s = 0.033;
+  int rk4_substeps = 1;
+
+  Eigen::Vector3d goal_m{10.0, 0.0, 1.0};
+  double speed_mps = 2.0;
+  double vehicle_radius_m = 0.1;
+  double safe_distance_m = 0.15;
+
+  bool edge_adjustment = true;
+  int nearest_count = 3;
+  int max_rounds = 3;
+
+  Eigen::Vector3d waypoint_position_weight{0, 10, 50};  // forward, lateral, vertical
+  double waypoint_yaw_weight = 100;
+  Eigen::Vector3d waypoint_velocity_weight{0, 1, 1};
+  Eigen::Vector3d waypoint_accel_weight{0, 1, 1};
+  Eigen::Vector3d goal_position_weight{50, 50, 100};
+  double goal_yaw_weight = 100;
+  Eigen::Vector3d goal_velocity_weight{1, 1, 1};
+  Eigen::Vector4d input_weight{0.3, 0.3, 0.5, 1.0};
+
+  double collision_weight = 1.2;
+  double collision_beta_per_m = 32;
+  double repulsion_radius_m = 1.0;
+  double collision_speed_smoothing_mps = 0.5;
+
+  double accel_xy_max_mps2 = 10;
+  double accel_z_min_mps2 = 5;
+  double accel_z_max_mps2 = 15;
+  bool exact_xy_bound = true;
+
+  double brake_kp_per_s = 0.3;
+  double brake_kd = 0.3;
+  double warning_interval_s = 1.0;
+
+  IpoptSettings ipopt;
+  bool inject_solver_failure = false;
+
+  models::PointMassParams model;
+
+  int stages() const { return static_cast<int>(std::lround(horizon_s / dt_s)); }
+  // Closer than this to an obstacle point counts as a collision (radius + d_s).
+  double collision_distance_m() const { return vehicle_radius_m + safe_distance_m; }
+};
+
+// The shipped defaults (plugins/mpc/mpc.yaml) as text.
+const char* mpc_default_yaml();
+// The defaults as Params (source named for error messages).
+Params mpc_default_params();
+// Parses a full parameter map (defaults overlaid by the schedule). Throws ConfigError
+// naming the key on a bad value. The point-mass model comes from its own defaults
+// (models/params/point_mass.yaml).
+MpcSettings load_mpc_settings(const Params& params);
+
+}  // namespace kestrel::mpc
