@@ -1,6 +1,7 @@
 #include "plugins/logger/logger.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -77,11 +78,11 @@ void Logger::configure(PluginContext& ctx) {
   const auto capacity = [&](const char* key) {
     const std::int64_t n = p.get_int(key);
     if (n < 2) p.fail(key, "must be >= 2 (got " + std::to_string(n) + ")");
-    return static_cast<std::size_t>(n);
+    return std::bit_ceil(static_cast<std::size_t>(n));  // SpscRing needs a power of two
   };
-  trajectory_ring_ = std::make_unique<RecordRing<msg::VehicleState>>(capacity("trajectory_ring_capacity"));
-  command_ring_ = std::make_unique<RecordRing<CommandRecord>>(capacity("command_ring_capacity"));
-  horizon_ring_ = std::make_unique<RecordRing<msg::PredictedHorizon>>(capacity("horizon_ring_capacity"));
+  trajectory_ring_ = std::make_unique<SpscRing<msg::VehicleState>>(capacity("trajectory_ring_capacity"));
+  command_ring_ = std::make_unique<SpscRing<CommandRecord>>(capacity("command_ring_capacity"));
+  horizon_ring_ = std::make_unique<SpscRing<msg::PredictedHorizon>>(capacity("horizon_ring_capacity"));
   solve_ms_.reserve(static_cast<std::size_t>(std::max<std::int64_t>(0, p.get_int("max_solve_time_samples"))));
 
   forward_unit_ = p.get_vec3("forward_direction");
@@ -147,7 +148,7 @@ void Logger::flush_pending(bool all) {
     }
     const bool waited = pending_waited_[static_cast<std::size_t>(i)];
     if (r.has_status || all || waited) {
-      if (!command_ring_->push(r)) ++dropped_commands_;
+      if (!command_ring_->try_push(r)) ++dropped_commands_;
     } else {
       pending_[static_cast<std::size_t>(kept)] = r;
       pending_waited_[static_cast<std::size_t>(kept++)] = true;
@@ -160,7 +161,7 @@ void Logger::step(const StepContext&) {
   msg::VehicleState s;
   while (true_state_->pop(s)) {
     stats_.add(s, forward_unit_);
-    if (trajectory_seen_++ % trajectory_every_n_ == 0 && !trajectory_ring_->push(s)) ++dropped_trajectory_;
+    if (trajectory_seen_++ % trajectory_every_n_ == 0 && !trajectory_ring_->try_push(s)) ++dropped_trajectory_;
   }
   msg::MpcStatus st;
   while (status_->pop(st)) take_status(st);
@@ -169,13 +170,13 @@ void Logger::step(const StepContext&) {
   flush_pending(false);
   msg::PredictedHorizon& h = step_horizon_;
   while (horizon_->pop(h)) {
-    if (horizons_seen_++ % horizon_every_n_ == 0 && !horizon_ring_->push(h)) ++dropped_horizons_;
+    if (horizons_seen_++ % horizon_every_n_ == 0 && !horizon_ring_->try_push(h)) ++dropped_horizons_;
   }
 }
 
 void Logger::drain_once() {
   msg::VehicleState s;
-  while (trajectory_ring_->pop(s)) {
+  while (trajectory_ring_->try_pop(s)) {
     if (trajectory_file_ == nullptr) continue;
     const auto& p = s.position_m;
     const auto& q = s.orientation;
@@ -187,7 +188,7 @@ void Logger::drain_once() {
     ++rows_trajectory_;
   }
   CommandRecord r;
-  while (command_ring_->pop(r)) {
+  while (command_ring_->try_pop(r)) {
     if (commands_file_ == nullptr) continue;
     const auto& a = r.command.accel_mps2;
     std::fprintf(commands_file_, "%.6f,%.9g,%.9g,%.9g,%.9g,%s,", to_seconds(r.command.t_ns), a.x(), a.y(), a.z(),
@@ -201,7 +202,7 @@ void Logger::drain_once() {
     ++rows_commands_;
   }
   msg::PredictedHorizon& h = writer_horizon_;
-  while (horizon_ring_->pop(h)) {
+  while (horizon_ring_->try_pop(h)) {
     if (horizons_file_ == nullptr) continue;
     const int steps = std::clamp(h.steps, 0, msg::kMaxHorizon);
     for (int k = 0; k <= steps; ++k) {

@@ -10,7 +10,7 @@
 // With an empty run_dir the logger writes no files and only computes its report.
 //
 // Real time: step() does no I/O, locking or allocation. It copies records into three
-// lock-free SPSC rings (record_ring.hpp) that a background writer thread drains every
+// lock-free SPSC rings (executive/spsc_ring.hpp) that a background writer thread drains every
 // writer_period_ms, appending whole lines and flushing after each pass, so a killed run
 // leaves files readable up to the last pass. A full ring drops the record and counts it.
 //
@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "executive/plugin.hpp"
-#include "plugins/logger/record_ring.hpp"
+#include "executive/spsc_ring.hpp"
 #include "plugins/messages/messages.hpp"
 
 namespace kestrel::logger {
@@ -85,9 +85,9 @@ class Logger final : public Plugin {
   int writer_period_ms_ = 5;
   Eigen::Vector3d forward_unit_ = Eigen::Vector3d::UnitX();
 
-  std::unique_ptr<RecordRing<msg::VehicleState>> trajectory_ring_;
-  std::unique_ptr<RecordRing<CommandRecord>> command_ring_;
-  std::unique_ptr<RecordRing<msg::PredictedHorizon>> horizon_ring_;
+  std::unique_ptr<SpscRing<msg::VehicleState>> trajectory_ring_;
+  std::unique_ptr<SpscRing<CommandRecord>> command_ring_;
+  std::unique_ptr<SpscRing<msg::PredictedHorizon>> horizon_ring_;
   std::uint64_t dropped_trajectory_ = 0, dropped_commands_ = 0, dropped_horizons_ = 0;
   std::int64_t trajectory_seen_ = 0, horizons_seen_ = 0;
 

@@ -1,0 +1,70 @@
+# The default flight: the paper's 30 Hz perception -> MPC loop over a simulated quadrotor
+# in a procedural forest (docs/flight.md). Run it with
+#   kestrel run executive/examples/forest.yaml --forest-seed 1 --speed 7
+# (--scene FILE flies a given scene; --noise stereo adds depth and position noise).
+#
+# Timing (logical execution time): camera renders at the frame's start (deadline 3 ms),
+# perception builds the KD-trees from that frame (offset 3 ms, deadline 5 ms), the MPC
+# plans from them (offset 8 ms, deadline 25 ms), so frame -> command takes one 33 ms frame
+# like the paper's real system. The plant runs at 500 Hz and samples the newest command.
+name: forest
+clock: sim          # lockstep simulated time: faster than real time and bit-reproducible
+workers: 1
+# Upper bound of the flight; `kestrel run` with a scene sets it from the course length
+# and the speed (2.5 x the time at the target speed + 5 s), so a stuck flight times out.
+duration_s: 60
+shared_params:
+  scene_file: ""          # set by --scene / --forest-seed
+  speed_mps: 7.0          # desired speed (paper: 2..12)
+  seed: 1                 # every random generator derives from it
+  noise: none             # none | stereo (depth noise + 0.05 m position noise)
+  vehicle_radius_m: 0.1   # body sphere (paper: about 0.1 m)
+tasks:
+  - name: dynamics
+    plugin: dynamics
+    rate_hz: 500
+    priority: 10
+    params: {}
+  - name: camera
+    plugin: camera
+    rate_hz: 30
+    offset_ms: 0
+    deadline_ms: 3
+    priority: 5
+    params: {}
+  - name: perception
+    plugin: perception
+    rate_hz: 30
+    offset_ms: 3
+    deadline_ms: 5
+    priority: 5
+    params: {}
+  - name: mpc
+    plugin: mpc
+    rate_hz: 30
+    offset_ms: 8
+    deadline_ms: 25
+    priority: 5
+    params: {}
+  - name: collision_monitor
+    plugin: collision_monitor
+    rate_hz: 500
+    priority: 1
+    params: {}
+  - name: logger
+    plugin: logger
+    rate_hz: 50
+    priority: 0
+    params: {}
+channels:
+  - {from: dynamics.true_state, to: camera.state, kind: latest}
+  - {from: camera.depth, to: perception.depth, kind: latest}
+  - {from: perception.obstacles, to: mpc.obstacles, kind: latest}
+  - {from: dynamics.estimate, to: mpc.state, kind: latest}
+  - {from: mpc.command, to: dynamics.command, kind: latest}
+  - {from: dynamics.true_state, to: collision_monitor.state, kind: fifo, capacity: 16}
+  # The logger runs at 50 Hz: 10 plant states per job; the rings leave room for more.
+  - {from: dynamics.true_state, to: logger.true_state, kind: fifo, capacity: 64}
+  - {from: mpc.command, to: logger.command, kind: fifo, capacity: 8}
+  - {from: mpc.status, to: logger.status, kind: fifo, capacity: 8}
+  - {from: mpc.horizon, to: logger.horizon, kind: fifo, capacity: 8}
