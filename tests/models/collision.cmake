@@ -1,0 +1,1 @@
+kestrel_test(collision_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/collision_test.cpp DEPS kestrel_collision)
