@@ -1,1 +1,3 @@
 kestrel_test(collision_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/collision_test.cpp DEPS kestrel_collision)
+kestrel_test(collision_real_flights_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/collision_real_flights_test.cpp
+             DEPS kestrel_collision kestrel_trajectory)
