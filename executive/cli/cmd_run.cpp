@@ -1,16 +1,99 @@
-// Placeholder until the issue that owns `kestrel run` lands.
+// kestrel run SCHEDULE.yaml: runs a schedule (executive/runner.hpp) and writes its run
+// folder. Exit code: the outcome's (0 when the run completed its duration; a plugin that
+// ends the run chooses, e.g. 1 for a collision), 2 for a bad schedule or option.
+// Flight-specific options live in their own files as RunExtensions (run_extensions.hpp).
 #include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "executive/cli/commands.hpp"
+#include "executive/cli/run_extensions.hpp"
+#include "executive/runner.hpp"
 
 namespace kestrel::cli {
+namespace {
+
+struct RunCommandOptions {
+  std::string schedule_path;
+  std::string clock;
+  std::optional<int> workers;
+  std::optional<double> duration_s;
+  std::string out_dir;
+  std::vector<std::string> sets;
+  std::vector<std::string> shared;
+  // Aliases for shared_params keys the flight plugins read.
+  std::string scene_file;
+  std::optional<double> speed_mps;
+  std::string noise;
+  std::optional<std::int64_t> seed;
+  bool quiet = false;
+};
+
+std::string to_text(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// The options as the runner takes them; the aliases become shared_params entries, after
+// the explicit --shared ones (so an alias wins over --shared of the same key).
+RunOptions make_run_options(const RunCommandOptions& o) {
+  RunOptions r;
+  if (o.clock == "sim") r.overrides.clock = ClockKind::kSim;
+  if (o.clock == "real") r.overrides.clock = ClockKind::kReal;
+  r.overrides.workers = o.workers;
+  r.overrides.duration_s = o.duration_s;
+  r.overrides.sets = o.sets;
+  r.overrides.shared = o.shared;
+  if (!o.scene_file.empty()) r.overrides.shared.push_back("scene_file=" + o.scene_file);
+  if (o.speed_mps) r.overrides.shared.push_back("speed_mps=" + to_text(*o.speed_mps));
+  if (!o.noise.empty()) r.overrides.shared.push_back("noise=" + o.noise);
+  if (o.seed) r.overrides.shared.push_back("seed=" + std::to_string(*o.seed));
+  r.out_dir = o.out_dir;
+  r.print_table = !o.quiet;
+  return r;
+}
+
+int run_command(const RunCommandOptions& o) {
+  Schedule schedule = load_schedule(o.schedule_path);
+  RunOptions options = make_run_options(o);
+  for (auto& extension : run_extensions())
+    if (extension.before_run) extension.before_run(schedule, options);
+  const RunResult result = run_schedule(schedule, options);
+  for (auto& extension : run_extensions())
+    if (extension.after_run) extension.after_run(result);
+  return result.exit_code;
+}
+
+}  // namespace
 
 Command add_run_command(CLI::App& app) {
-  app.add_subcommand("run", "(not built yet)");
-  return [] {
-    std::fprintf(stderr, "kestrel run: not implemented yet\n");
-    return 2;
-  };
+  auto o = std::make_shared<RunCommandOptions>();
+  CLI::App* run = app.add_subcommand(
+      "run",
+      "Run a schedule (tasks, rates, channels) and write its run folder: schedule.yaml, timing.csv, "
+      "timing.json, summary.json. Exit code: 0 completed, the outcome's code when a plugin ends the run "
+      "(1: flight failed), 2 bad schedule or option.");
+  run->add_option("schedule", o->schedule_path, "The schedule file (YAML; see docs/executive.md)")->required();
+  run->add_option("--clock", o->clock, "Override the schedule's clock: sim (virtual, lockstep) or real")
+      ->check(CLI::IsMember({"sim", "real"}));
+  run->add_option("--workers", o->workers, "Override the number of worker threads (>= 1)");
+  run->add_option("--duration", o->duration_s, "Override the run length, seconds (> 0)");
+  run->add_option("--out", o->out_dir, "Run folder (default: runs/<schedule name>)");
+  run->add_option("--set", o->sets, "Set a task parameter: task.key=value (repeatable; key may be dotted)")
+      ->allow_extra_args(false);
+  run->add_option("--shared", o->shared, "Set a shared parameter: key=value (repeatable)")->allow_extra_args(false);
+  run->add_option("--scene", o->scene_file, "Scene file (alias of --shared scene_file=FILE)");
+  run->add_option("--speed", o->speed_mps, "Desired speed, m/s (alias of --shared speed_mps=V)");
+  run->add_option("--noise", o->noise, "Sensor noise: none or stereo (alias of --shared noise=...)")
+      ->check(CLI::IsMember({"none", "stereo"}));
+  run->add_option("--seed", o->seed, "Random seed (alias of --shared seed=N)");
+  run->add_flag("--quiet,-q", o->quiet, "Do not print the timing table and the outcome line");
+  for (auto& extension : run_extensions())
+    if (extension.add_options) extension.add_options(*run);
+  return [o] { return run_command(*o); };
 }
 
 }  // namespace kestrel::cli

@@ -1,5 +1,5 @@
-// slow_task: busy-waits `busy_us` microseconds of wall-clock time in every `every_n`-th
-// job (for deadline-miss tests), then publishes one Sample on `out`. It can also fail on
+// slow_task: busy-waits `busy_us` microseconds of wall-clock time in job `first_slow_job`
+// and every `every_n`-th job after it (for deadline-miss tests), then publishes one Sample on `out`. It can also fail on
 // purpose: `fail_at_job` throws from step() at that job, `fail_in_configure` throws from
 // configure() (for the error-path tests).
 #include <time.h>
@@ -14,8 +14,8 @@ namespace {
 
 constexpr const char* kDefaults = R"(
 busy_us: 1000            # busy-wait per slow job, microseconds
-every_n: 1               # every n-th job is slow (1: all)
-first_slow_job: 0        # jobs before this one are fast
+first_slow_job: 0        # the first slow job
+every_n: 1               # then every n-th job after it is slow (1: all)
 fail_at_job: -1          # -1: never throw from step()
 fail_in_configure: false
 )";
@@ -40,7 +40,7 @@ class SlowTask final : public Plugin {
   }
   void step(const StepContext& ctx) override {
     if (ctx.job_index == fail_at_job_) throw std::runtime_error("slow_task: fail_at_job reached");
-    if (ctx.job_index >= first_slow_job_ && ctx.job_index % every_n_ == 0) {
+    if (ctx.job_index >= first_slow_job_ && (ctx.job_index - first_slow_job_) % every_n_ == 0) {
       const std::int64_t until = now_ns() + busy_ns_;
       while (now_ns() < until) {
       }

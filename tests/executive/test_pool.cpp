@@ -1,0 +1,83 @@
+// Pool/Handle: reference counting returns slots to the pool exactly when the last handle
+// goes, and handles may be copied and dropped on several threads (run under TSan).
+#include <gtest/gtest.h>
+
+#include <thread>
+#include <vector>
+
+#include "executive/pool.hpp"
+
+namespace kestrel {
+namespace {
+
+TEST(Pool, SlotReturnsWhenTheLastHandleGoes) {
+  Pool<int> pool(2);
+  auto a = pool.acquire();
+  ASSERT_TRUE(a);
+  *a.value = 5;
+  EXPECT_EQ(pool.in_use(), 1u);
+  Handle<int> copy = a.handle;
+  Handle<int> moved = std::move(a.handle);
+  EXPECT_FALSE(a.handle);
+  EXPECT_EQ(*copy, 5);
+  EXPECT_EQ(pool.in_use(), 1u);
+  copy.reset();
+  EXPECT_EQ(pool.in_use(), 1u);  // `moved` still holds it
+  moved.reset();
+  EXPECT_EQ(pool.in_use(), 0u);
+}
+
+TEST(Pool, ExhaustedPoolSaysSoAndCounts) {
+  Pool<int> pool(2);
+  auto a = pool.acquire();
+  auto b = pool.acquire();
+  ASSERT_TRUE(a);
+  ASSERT_TRUE(b);
+  EXPECT_NE(a.handle.slot_index(), b.handle.slot_index());
+  auto c = pool.acquire();
+  EXPECT_FALSE(c);
+  EXPECT_EQ(pool.exhausted_count(), 1u);
+  a.handle.reset();
+  auto d = pool.acquire();
+  EXPECT_TRUE(d);  // the freed slot is reused
+}
+
+TEST(Pool, HandlesOutliveThePool) {
+  Handle<int> kept;
+  {
+    Pool<int> pool(1);
+    auto a = pool.acquire();
+    *a.value = 42;
+    kept = a.handle;
+  }
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(*kept, 42);
+}
+
+TEST(Pool, CopiesOnTwoThreadsReleaseTheSlotOnce) {
+  Pool<std::vector<int>> pool(4, [](std::vector<int>& v) { v.assign(16, 0); });
+  for (int round = 0; round < 2000; ++round) {
+    auto a = pool.acquire();
+    ASSERT_TRUE(a);
+    (*a.value)[0] = round;
+    Handle<std::vector<int>> h1 = a.handle, h2 = a.handle;
+    a.handle.reset();
+    int seen1 = -1, seen2 = -1;
+    std::thread t1([&] {
+      Handle<std::vector<int>> local = std::move(h1);
+      seen1 = (*local)[0];
+    });
+    std::thread t2([&] {
+      Handle<std::vector<int>> local = std::move(h2);
+      seen2 = (*local)[0];
+    });
+    t1.join();
+    t2.join();
+    ASSERT_EQ(seen1, round);
+    ASSERT_EQ(seen2, round);
+    ASSERT_EQ(pool.in_use(), 0u);
+  }
+}
+
+}  // namespace
+}  // namespace kestrel
