@@ -11,7 +11,7 @@ name: forest
 clock: sim          # lockstep simulated time: faster than real time and bit-reproducible
 workers: 1
 # Upper bound of the flight; `kestrel run` with a scene sets it from the course length
-# and the speed (2.5 x the time at the target speed + 5 s), so a stuck flight times out.
+# and the speed (the collision monitor's timeout, 3 x length / speed + 10 s, plus 1 s).
 duration_s: 60
 shared_params:
   scene_file: ""          # set by --scene / --forest-seed

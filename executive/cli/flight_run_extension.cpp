@@ -1,0 +1,146 @@
+// The flight options of `kestrel run` (a RunExtension, see run_extensions.hpp):
+//
+//   kestrel run executive/examples/forest.yaml [--scene FILE | --forest-seed N]
+//       [--speed V] [--noise none|stereo] [--out DIR] [--no-pictures]
+//
+// Before the run: --forest-seed generates the default forest (models/scene's procedural
+// generator, the paper's density) into the run folder as scene.yaml and flies it; with
+// --scene the scene is checked (exit 2 on a bad file) and copied there. Unless --duration
+// is given, the run length becomes 1 s more than the collision monitor's default derived
+// timeout (3 x course length / speed + 10 s), so the monitor ends a stuck flight as a
+// timeout rather than it hovering for the schedule's whole duration.
+// After the run: summary.json gains its `flight` section, topdown.png and side.png are
+// drawn, and a short summary is printed. Exit: 0 reached, 1 collision or timeout,
+// 2 bad input. A run without a scene (not a flight) is left alone.
+//
+// This file is compiled into the program itself (not the kestrel_eval library) so its
+// static registrar is always linked.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "executive/cli/flight_pictures.hpp"
+#include "executive/cli/flight_run_folder.hpp"
+#include "executive/cli/flight_summary.hpp"
+#include "executive/cli/run_extensions.hpp"
+#include "models/scene/procedural.hpp"
+#include "models/scene/scene.hpp"
+
+namespace kestrel::cli {
+namespace {
+
+struct FlightState {
+  std::optional<std::uint64_t> forest_seed;
+  bool no_pictures = false;
+  // Resolved in before_run.
+  bool is_flight = false;
+  std::string scene_file;    // what the plugins read
+  std::string scene_label;   // for titles
+  double speed_mps = 0;
+  double vehicle_radius_m = 0.1;
+  models::Scene scene;
+};
+FlightState& state() {
+  static FlightState s;
+  return s;
+}
+
+// The value a shared key will have: the last command-line alias/--shared wins over the
+// schedule's shared_params.
+std::string shared_value(const Schedule& s, const RunOptions& o, const std::string& key) {
+  std::string value = s.shared_params.get_string(key, "");
+  for (const auto& kv : o.overrides.shared)
+    if (kv.rfind(key + "=", 0) == 0) value = kv.substr(key.size() + 1);
+  return value;
+}
+
+void before_flight(Schedule& schedule, RunOptions& options) {
+  FlightState& f = state();
+  std::string scene_file = shared_value(schedule, options, "scene_file");
+  if (f.forest_seed && !scene_file.empty())
+    throw ConfigError("kestrel run: give --scene FILE or --forest-seed N, not both");
+  if (!f.forest_seed && scene_file.empty()) return;  // not a flight
+  f.is_flight = true;
+  if (options.out_dir.empty()) options.out_dir = "runs/" + schedule.name;
+  const std::string copy = options.out_dir + "/scene.yaml";
+  std::filesystem::create_directories(options.out_dir);
+  if (f.forest_seed) {
+    models::ProceduralOptions po;
+    po.kind = "forest";
+    po.seed = *f.forest_seed;
+    f.scene = models::generate_scene(po);
+    models::save_scene(f.scene, copy);
+    f.scene_file = copy;
+    f.scene_label = "forest seed " + std::to_string(*f.forest_seed);
+    options.overrides.shared.push_back("scene_file=" + copy);
+  } else {
+    f.scene = models::load_scene(scene_file);  // ConfigError (exit 2) on a bad scene
+    if (std::filesystem::weakly_canonical(scene_file) != std::filesystem::weakly_canonical(copy))
+      models::save_scene(f.scene, copy);
+    f.scene_file = scene_file;
+    f.scene_label = std::filesystem::path(scene_file).filename().string();
+  }
+  const std::string speed = shared_value(schedule, options, "speed_mps");
+  f.speed_mps = speed.empty() ? 0.0 : std::atof(speed.c_str());
+  if (!(f.speed_mps > 0)) throw ConfigError("kestrel run: the flight needs a speed > 0 (--speed V; got '" + speed + "')");
+  const std::string radius = shared_value(schedule, options, "vehicle_radius_m");
+  if (!radius.empty()) f.vehicle_radius_m = std::atof(radius.c_str());
+  if (!options.overrides.duration_s) {
+    const double course_m = (f.scene.goal - f.scene.start).norm();
+    options.overrides.duration_s = 3.0 * course_m / f.speed_mps + 10.0 + 1.0;
+  }
+}
+
+void after_flight(const RunResult& run) {
+  FlightState& f = state();
+  if (!f.is_flight || run.run_dir.empty()) return;
+  const std::string dir = run.run_dir;
+  std::vector<TrajectorySample> trajectory;
+  std::vector<HorizonPath> horizons;
+  if (std::filesystem::exists(dir + "/trajectory.csv")) trajectory = read_trajectory_csv(dir + "/trajectory.csv");
+  if (std::filesystem::exists(dir + "/horizons.csv")) horizons = read_horizons_csv(dir + "/horizons.csv");
+  const FlightSummary summary = summarize_flight(run, f.scene, trajectory, f.speed_mps, f.vehicle_radius_m);
+  write_text_file(dir + "/summary.json", add_flight_section(run.summary_json(), summary));
+
+  char title[160];
+  std::snprintf(title, sizeof title, "%s, %.3g m/s: %s after %.1f s", f.scene_label.c_str(), f.speed_mps,
+                summary.outcome.c_str(), summary.time_s);
+  std::string pictures;
+  if (!f.no_pictures) {
+    FlightPictureMarks marks;
+    marks.title = title;
+    marks.contact_m = summary.contact_m;
+    const auto paths = draw_flight_pictures(f.scene, trajectory, horizons, marks, dir);
+    pictures = paths.topdown + ", " + paths.side;
+  }
+  std::printf("kestrel: flight %s: %s after %.2f s (%s); %.1f m flown, forward speed %.2f +- %.2f m/s (target %.3g), "
+              "max %.2f m/s; min clearance %.3f m (%s); %.1f m from the goal; %lld MPC fallbacks\n",
+              f.scene_label.c_str(), summary.outcome.c_str(), summary.time_s,
+              summary.detail.empty() ? "-" : summary.detail.c_str(), summary.distance_m,
+              summary.forward_speed_mean_mps, summary.forward_speed_std_mps, f.speed_mps, summary.max_speed_mps,
+              summary.min_clearance_m, summary.min_clearance_source.c_str(), summary.goal_distance_m,
+              static_cast<long long>(summary.fallback_count));
+  if (!pictures.empty()) std::printf("kestrel: pictures %s\n", pictures.c_str());
+  std::fflush(stdout);
+  // `kestrel run` returns the run's own exit code; a flight whose duration ran out
+  // ("completed", exit 0) is a timeout and must fail.
+  if (summary.exit_code != run.exit_code) std::exit(summary.exit_code);
+}
+
+const RunExtensionRegistrar flight_extension{{
+    "flight",
+    [](CLI::App& run) {
+      run.add_option("--forest-seed", state().forest_seed,
+                     "Fly a fresh procedural forest (paper density 1/25 per m^2) from this seed; it is written "
+                     "to the run folder as scene.yaml");
+      run.add_flag("--no-pictures", state().no_pictures, "Do not draw topdown.png and side.png");
+    },
+    before_flight,
+    after_flight,
+}};
+
+}  // namespace
+}  // namespace kestrel::cli
