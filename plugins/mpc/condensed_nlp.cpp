@@ -95,8 +95,10 @@ CondensedMpcNlp::CondensedMpcNlp(const MpcSettings& settings) : settings_(settin
   build_gram(kYaw, kYaw);
 
   const int nv = num_variables();
-  hess_track_ = Mat::Zero(nv, nv);
-  hess_work_ = Mat::Zero(nv, nv);
+  hess_track_ = Mat::Zero(4 * n, 4 * n);
+  hess_work_ = Mat::Zero(3 * n, 3 * n);
+  yaw_u_.assign(n, 0.0);
+  yaw_rhs_ = Eigen::VectorXd::Zero(n);
   states_.assign(n + 1, State::Zero());
   adjoint_.assign(n + 2, State::Zero());
   u_cache_.assign(nv, std::numeric_limits<double>::quiet_NaN());
@@ -107,6 +109,9 @@ CondensedMpcNlp::CondensedMpcNlp(const MpcSettings& settings) : settings_(settin
     it->lambda.assign(n_constraints_, 0.0);
   }
   rebuild_track_hessian();
+  // The yaw block does not depend on the heading (its weight is a scalar): factor once.
+  yaw_llt_.compute(hess_track_.block(3 * n, 3 * n, n, n));
+  if (yaw_llt_.info() != Eigen::Success) throw ConfigError("mpc: yaw QP is not positive definite");
 }
 
 Eigen::Matrix<double, 10, 10> CondensedMpcNlp::waypoint_weight(double heading) const {
@@ -159,7 +164,10 @@ Eigen::Vector4d CondensedMpcNlp::hover_input() const {
 }
 
 void CondensedMpcNlp::problem_changed(bool heading_changed) {
-  if (heading_changed) rebuild_track_hessian();
+  if (heading_changed) {
+    rebuild_track_hessian();
+    solve_yaw();
+  }
   std::fill(u_cache_.begin(), u_cache_.end(), std::numeric_limits<double>::quiet_NaN());
 }
 
@@ -185,11 +193,47 @@ void CondensedMpcNlp::rebuild_track_hessian() {
     for (int j = 0; j < n; ++j) hess_track_(a * n + j, a * n + j) += 2.0 * settings_.input_weight(a);
 }
 
+// Yaw QP: J(w) = sum_k W_y (yaw_k - ref)^2 + W_gy (yaw_N - ref)^2 + q sum_j (w_j - ref/k)^2,
+// yaw_k = free_k + sum_{j<k} S[k-1-j] w_j. Its gradient at w = 0 by the same sums; then
+// w = -H^{-1} g(0) (H the constant yaw Hessian block).
+void CondensedMpcNlp::solve_yaw() {
+  const int n = n_stages_;
+  const double ref = problem_.yaw_ref_rad;
+  const double wy = settings_.waypoint_yaw_weight, wgy = settings_.goal_yaw_weight;
+  const double q = settings_.input_weight(3), hover = ref / settings_.model.gain_yaw;
+  // Free response of yaw (all yaw commands 0).
+  double yaw = problem_.x0(models::kYaw);
+  const double a = a_(models::kYaw, models::kYaw), c = c_(models::kYaw);
+  for (int j = 0; j < n; ++j) yaw_rhs_(j) = 2 * q * (0 - hover);
+  for (int k = 1; k <= n; ++k) {
+    yaw = a * yaw + c;
+    const double r = 2 * (wy + (k == n ? wgy : 0.0)) * (yaw - ref);
+    for (int j = 0; j < k; ++j) yaw_rhs_(j) += r * sens_[models::kYaw][k - 1 - j];
+  }
+  yaw_rhs_ = -yaw_rhs_;
+  yaw_llt_.solveInPlace(yaw_rhs_);
+  for (int j = 0; j < n; ++j) yaw_u_[j] = yaw_rhs_(j);
+}
+
+double CondensedMpcNlp::yaw_cost(const double* w) const {
+  const int n = n_stages_;
+  const double ref = problem_.yaw_ref_rad;
+  double yaw = problem_.x0(models::kYaw), f = 0;
+  for (int k = 1; k <= n; ++k) {
+    yaw = a_(models::kYaw, models::kYaw) * yaw + b_(models::kYaw, models::kYawCmd) * w[k - 1] + c_(models::kYaw);
+    const double e = yaw - ref;
+    f += (settings_.waypoint_yaw_weight + (k == n ? settings_.goal_yaw_weight : 0.0)) * e * e;
+    const double du = w[k - 1] - ref / settings_.model.gain_yaw;
+    f += settings_.input_weight(3) * du * du;
+  }
+  return f;
+}
+
 void CondensedMpcNlp::predict(const double* u, State* states) const {
   const int n = n_stages_;
   states[0] = problem_.x0;
   for (int k = 0; k < n; ++k) {
-    const models::Input uk(u[k], u[n + k], u[2 * n + k], u[3 * n + k]);
+    const models::Input uk(u[k], u[n + k], u[2 * n + k], yaw_u_[k]);
     states[k + 1] = a_ * states[k] + b_ * uk + c_;
   }
 }
@@ -270,7 +314,7 @@ double CondensedMpcNlp::objective(const double* u) const {
   const Eigen::Vector4d hover = hover_input();
   for (int a = 0; a < 4; ++a)
     for (int j = 0; j < n; ++j) {
-      const double du = u[a * n + j] - hover(a);
+      const double du = (a < 3 ? u[a * n + j] : yaw_u_[j]) - hover(a);
       f += settings_.input_weight(a) * du * du;
     }
   return f;
@@ -296,7 +340,7 @@ void CondensedMpcNlp::gradient(const double* u, double* grad) const {
   const Eigen::Vector4d hover = hover_input();
   for (int j = 0; j < n; ++j) {
     const models::Input bl = b_.transpose() * adjoint_[j + 1];
-    for (int a = 0; a < 4; ++a)
+    for (int a = 0; a < 3; ++a)
       grad[a * n + j] = 2.0 * settings_.input_weight(a) * (u[a * n + j] - hover(a)) + bl(a);
   }
 }
@@ -329,7 +373,7 @@ void CondensedMpcNlp::hessian_dense(const double* u, double obj_factor, const do
                                     Eigen::MatrixXd& hess) const {
   ensure_states(u);
   const int n = n_stages_;
-  hess = obj_factor * hess_track_;
+  hess = obj_factor * hess_track_.topLeftCorner(3 * n, 3 * n);
   CollisionTerm col;
   for (int k = 1; k <= n; ++k) {
     collision_stage(k, states_[k], true, col);
@@ -370,7 +414,7 @@ bool CondensedMpcNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Inde
   n = num_variables();
   m = n_constraints_;
   nnz_jac_g = 2 * m;
-  nnz_h_lag = 3 * ns * (3 * ns + 1) / 2 + ns * (ns + 1) / 2;
+  nnz_h_lag = 3 * ns * (3 * ns + 1) / 2;
   index_style = C_STYLE;
   return true;
 }
@@ -386,8 +430,6 @@ bool CondensedMpcNlp::get_bounds_info(Ipopt::Index, Ipopt::Number* x_l, Ipopt::N
     x_u[n + j] = axy;
     x_l[2 * n + j] = settings_.accel_z_min_mps2;
     x_u[2 * n + j] = settings_.accel_z_max_mps2;
-    x_l[3 * n + j] = -kInf;
-    x_u[3 * n + j] = kInf;
   }
   for (int j = 0; j < m; ++j) {
     g_l[j] = -kInf;
@@ -452,16 +494,11 @@ bool CondensedMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::
                              Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) {
   if (inject_failure_) return false;
   const int n = n_stages_;
-  const int nxyz = 3 * n, nv = 4 * n;
+  const int nxyz = 3 * n;
   if (values == nullptr) {
     int idx = 0;
     for (int c = 0; c < nxyz; ++c)
       for (int r = c; r < nxyz; ++r, ++idx) {
-        iRow[idx] = r;
-        jCol[idx] = c;
-      }
-    for (int c = nxyz; c < nv; ++c)
-      for (int r = c; r < nv; ++r, ++idx) {
         iRow[idx] = r;
         jCol[idx] = c;
       }
@@ -472,10 +509,6 @@ bool CondensedMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::
   for (int c = 0; c < nxyz; ++c) {
     const double* col = &hess_work_(0, c);
     for (int r = c; r < nxyz; ++r) values[idx++] = col[r];
-  }
-  for (int c = nxyz; c < nv; ++c) {
-    const double* col = &hess_work_(0, c);
-    for (int r = c; r < nv; ++r) values[idx++] = col[r];
   }
   return true;
 }

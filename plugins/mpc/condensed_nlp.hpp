@@ -24,9 +24,13 @@
 // softplus argument is below -40 (softplus < 4e-18) are dropped consistently from value,
 // gradient and Hessian (below double rounding of the rest).
 //
-// Variables are ordered input-major: u[alpha * N + j] is input alpha (0..2 a_cmd x/y/z,
-// 3 yaw_cmd) of stage j. The Hessian structure is the dense lower triangle of the 3N x 3N
-// acceleration block plus the lower triangle of the N x N yaw block.
+// Yaw is decoupled from everything else (its dynamics, its cost terms and its unbounded
+// command), so its part of the problem is a strictly convex QP solved exactly, in closed
+// form, by problem_changed() (a Cholesky factor precomputed at construction): Ipopt only
+// sees the 3N acceleration commands, which shrinks its dense KKT system from 4N to 3N.
+//
+// Variables are ordered input-major: u[alpha * N + j] is a_cmd component alpha (0..2) of
+// stage j. The Hessian structure is the dense lower triangle of the 3N x 3N matrix.
 //
 // Allocation: every buffer is sized in the constructor; set_problem() and the evaluation
 // callbacks do not allocate. (Ipopt itself allocates its iterates and the MUMPS workspace
@@ -34,6 +38,7 @@
 #include <IpTNLP.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/Cholesky>
 #include <array>
 #include <vector>
 
@@ -72,7 +77,7 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   explicit CondensedMpcNlp(const MpcSettings& settings);
 
   int horizon() const { return n_stages_; }
-  int num_variables() const { return 4 * n_stages_; }
+  int num_variables() const { return 3 * n_stages_; }  // Ipopt's variables (a_cmd)
   int num_constraints() const { return n_constraints_; }
   static int var(int input, int stage, int n_stages) { return input * n_stages + stage; }
 
@@ -86,11 +91,16 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   // The last solve's final iterate and status.
   const NlpIterate& result() const { return result_; }
   Ipopt::SolverReturn result_status() const { return result_status_; }
+  // The optimal yaw commands of the current problem (N values, unwrapped around the
+  // problem's yaw reference), solved in problem_changed().
+  const std::vector<double>& yaw_commands() const { return yaw_u_; }
+  // The yaw part of the cost as a function of the yaw commands (tests: optimality).
+  double yaw_cost(const double* yaw_u) const;
   // Makes every evaluation fail (tests: the fallback path).
   void set_inject_failure(bool on) { inject_failure_ = on; }
 
   // ---- the mathematics, also used directly by tests ---------------------------------
-  // States x_0..x_N of the inputs u (states has N+1 entries).
+  // States x_0..x_N of the inputs u (3N a_cmd values; yaw from yaw_commands()).
   void predict(const double* u, models::State* states) const;
   double objective(const double* u) const;
   void gradient(const double* u, double* grad) const;
@@ -140,6 +150,7 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   };
 
   void rebuild_track_hessian();
+  void solve_yaw();
   // Adds stage k's collision terms at state x; hess only when want_hess.
   void collision_stage(int k, const models::State& x, bool want_hess, CollisionTerm& out) const;
   // The waypoint weight matrix W (10 x 10) in world axes for heading psi.
@@ -163,6 +174,9 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   // gram_[r][s] (N x N): sum_{k=1..N} S_k[r] S_k[s]^T for state rows r, s of the same
   // or different inputs (only pairs with a nonzero weight are built).
   std::array<std::array<Mat, models::kStateDim>, models::kStateDim> gram_;
+  Eigen::LLT<Mat> yaw_llt_;  // of the (constant) yaw block of the tracking Hessian
+  std::vector<double> yaw_u_;
+  mutable Eigen::VectorXd yaw_rhs_;
   Mat hess_track_;  // 4N x 4N, symmetric, for the current heading (obj_factor 1)
   mutable Mat hess_work_;
   mutable std::vector<models::State> states_;

@@ -17,6 +17,7 @@ safe_distance_m: 0.15        # d_s (paper 0.15; the reference config deploys 0.2
 edge_adjustment: true        # replace waypoints within d_s + radius of an obstacle by the nearest edge point
 nearest_count: 3             # M nearest obstacle points per stage (paper: 3)
 max_rounds: 3                # solve / re-query rounds per control step (re-solve while the nearest points change)
+requery_tolerance_m: 0.05    # a re-query "changes" a stage when a new point is this much closer than the old ones
 
 # ---- cost (every weight multiplies a squared error; frames in the comments) -----------
 # Waypoint following, in the heading frame of the line toward the goal (forward, lateral, vertical).
@@ -41,7 +42,10 @@ collision_speed_smoothing_mps: 0.5         # eps: smooths |v . n|; also a floor,
 accel_xy_max_mps2: 10.0      # |a_xy| <= 10 (reference)
 accel_z_min_mps2: 5.0
 accel_z_max_mps2: 15.0
-exact_xy_bound: true         # true: the disc a_x^2 + a_y^2 <= max^2 as N inequality constraints; false: the box only
+# false: the box |a_x|, |a_y| <= max in the NLP and the sent command clamped to the disc;
+# true: also the disc a_x^2 + a_y^2 <= max^2 as N inequality constraints (measured ~2x the
+# iterations and time, docs/mpc.md).
+exact_xy_bound: false
 
 # ---- fallback brake: a = -kp v - kd (a - g e_z) + g e_z, clamped to the bounds ----------
 brake_kp_per_s: 0.3
@@ -58,9 +62,12 @@ ipopt:
   warm_start: true           # shifted previous solution, primal AND dual
   warm_start_bound_push: 1.0e-6
   warm_start_mult_bound_push: 1.0e-6
-  mumps_mem_percent: 100
+  mumps_mem_percent: 5
   mumps_pivot_order: 5       # 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto
   mumps_scaling: 0           # 0: no scaling (the reference scaling 77 costs time on this tiny dense KKT)
   print_level: 0
+  mumps_permuting_scaling: 0 # 0: no maximum-transversal permutation/scaling (measured, docs/mpc.md)
+  min_refinement_steps: 0    # iterative refinement only when the residual asks for it
+  max_refinement_steps: 10
   reoptimize: true           # ReOptimizeTNLP after the first solve (same structure, reuses setup)
 inject_solver_failure: false # tests only: every NLP evaluation fails, so the fallback path is exercised

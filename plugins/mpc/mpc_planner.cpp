@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 
@@ -62,15 +63,19 @@ MpcPlanner::MpcPlanner(const MpcSettings& settings) : settings_(settings) {
   auto opt = app_->Options();
   opt->SetIntegerValue("print_level", ip.print_level);
   opt->SetStringValue("sb", "yes");  // no banner
+  if (std::getenv("KESTREL_MPC_TIMING")) opt->SetStringValue("print_timing_statistics", "yes");
   opt->SetIntegerValue("max_iter", ip.max_iter);
   opt->SetNumericValue("tol", ip.tol);
   opt->SetNumericValue("acceptable_tol", ip.acceptable_tol);
   opt->SetStringValue("mu_strategy", ip.mu_strategy);
   opt->SetStringValue("hessian_approximation", "exact");
   opt->SetStringValue("linear_solver", "mumps");
-  opt->SetNumericValue("mumps_mem_percent", ip.mumps_mem_percent);
+  opt->SetIntegerValue("mumps_mem_percent", ip.mumps_mem_percent);
   opt->SetIntegerValue("mumps_pivot_order", ip.mumps_pivot_order);
   opt->SetIntegerValue("mumps_scaling", ip.mumps_scaling);
+  opt->SetIntegerValue("mumps_permuting_scaling", ip.mumps_permuting_scaling);
+  opt->SetIntegerValue("min_refinement_steps", ip.min_refinement_steps);
+  opt->SetIntegerValue("max_refinement_steps", ip.max_refinement_steps);
   opt->SetNumericValue("warm_start_bound_push", ip.warm_start_bound_push);
   opt->SetNumericValue("warm_start_mult_bound_push", ip.warm_start_mult_bound_push);
   if (app_->Initialize() != Ipopt::Solve_Succeeded)
@@ -84,15 +89,11 @@ void MpcPlanner::set_nearest_count(int m) {
 }
 
 Eigen::Vector3d MpcPlanner::clamp_accel(const Eigen::Vector3d& a) const {
+  // The vehicle's bound is the disc |a_xy| <= max whatever the NLP used (box or disc).
   Eigen::Vector3d out = a;
   const double amax = settings_.accel_xy_max_mps2;
-  if (settings_.exact_xy_bound) {
-    const double n = out.head<2>().norm();
-    if (n > amax) out.head<2>() *= amax / n;
-  } else {
-    out(0) = std::clamp(out(0), -amax, amax);
-    out(1) = std::clamp(out(1), -amax, amax);
-  }
+  const double n = out.head<2>().norm();
+  if (n > amax) out.head<2>() *= amax / n;
   out(2) = std::clamp(out(2), settings_.accel_z_min_mps2, settings_.accel_z_max_mps2);
   return out;
 }
@@ -148,6 +149,7 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
 bool MpcPlanner::query_stages(const ObstacleSource& obstacles, const Eigen::Vector3d* positions) {
   MpcProblem& pr = nlp_->problem();
   const int m = settings_.nearest_count;
+  const double active_range = settings_.repulsion_radius_m + 40.0 / settings_.collision_beta_per_m;
   bool changed = false;
   for (int k = 1; k <= nlp_->horizon(); ++k) {
     scratch_.count = m > 0 ? obstacles.nearest_obstacles(positions[k], m, scratch_.points.data(),
@@ -156,27 +158,31 @@ bool MpcPlanner::query_stages(const ObstacleSource& obstacles, const Eigen::Vect
     StageObstacles& st = pr.obstacles[k];
     bool same = scratch_.count == st.count;
     for (int i = 0; same && i < st.count; ++i) same = scratch_.points[i] == st.points[i];
-    if (!same) {
-      st = scratch_;
+    if (same) continue;
+    // A change matters when a new point is closer to the predicted position than every
+    // old one by more than requery_tolerance_m, within the range where the collision term
+    // is not dropped (r_q + 40 / beta). Other changes are taken silently.
+    double new_nearest = std::numeric_limits<double>::infinity();
+    double old_nearest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < scratch_.count; ++i) new_nearest = std::min(new_nearest, dist_scratch_[i]);
+    for (int i = 0; i < st.count; ++i) old_nearest = std::min(old_nearest, (st.points[i] - positions[k]).norm());
+    if (new_nearest < active_range && new_nearest < old_nearest - settings_.requery_tolerance_m)
       changed = true;
-    }
+    st = scratch_;
   }
   return changed;
 }
 
-void MpcPlanner::prepare_start(const State& x0) {
+void MpcPlanner::prepare_start() {
   const int n = nlp_->horizon();
   NlpIterate& start = nlp_->start();
-  const MpcProblem& pr = nlp_->problem();
   if (have_previous_ && settings_.ipopt.warm_start) {
     // Shift by one stage: u_j <- u_{j+1}, the last repeated; same for the multipliers.
-    // Yaw commands move with the 2 pi jumps of the wrapped state yaw.
-    const double turns = std::round((x0(models::kYaw) - previous_yaw0_) / (2 * M_PI));
-    for (int a = 0; a < 4; ++a)
+    for (int a = 0; a < 3; ++a)
       for (int j = 0; j < n; ++j) {
         const int src = CondensedMpcNlp::var(a, std::min(j + 1, n - 1), n);
         const int dst = CondensedMpcNlp::var(a, j, n);
-        start.u[dst] = previous_.u[src] + (a == 3 ? turns * 2 * M_PI : 0.0);
+        start.u[dst] = previous_.u[src];
         start.z_lower[dst] = previous_.z_lower[src];
         start.z_upper[dst] = previous_.z_upper[src];
       }
@@ -190,7 +196,6 @@ void MpcPlanner::prepare_start(const State& x0) {
       start.u[CondensedMpcNlp::var(1, j, n)] = 0;
       start.u[CondensedMpcNlp::var(2, j, n)] =
           std::clamp(hover_z, settings_.accel_z_min_mps2, settings_.accel_z_max_mps2);
-      start.u[CondensedMpcNlp::var(3, j, n)] = pr.yaw_ref_rad / settings_.model.gain_yaw;
     }
     start.has_duals = false;
   }
@@ -241,7 +246,7 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   build_references(x0, goal, speed, obstacles);
   query_stages(obstacles, nlp_->problem().waypoint_position_m.data());
   nlp_->problem_changed(true);
-  prepare_start(x0);
+  prepare_start();
 
   bool warm = have_previous_ && settings_.ipopt.warm_start;
   int status = 0;
@@ -299,13 +304,12 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   const auto& u = nlp_->result().u;
   const Eigen::Vector3d a(u[CondensedMpcNlp::var(0, 0, n)], u[CondensedMpcNlp::var(1, 0, n)],
                           u[CondensedMpcNlp::var(2, 0, n)]);
-  out.command << clamp_accel(a), models::wrap_angle(u[CondensedMpcNlp::var(3, 0, n)]);
+  out.command << clamp_accel(a), models::wrap_angle(nlp_->yaw_commands()[0]);
   std::copy(u.begin(), u.end(), previous_.u.begin());
   const NlpIterate& res = nlp_->result();
   std::copy(res.z_lower.begin(), res.z_lower.end(), previous_.z_lower.begin());
   std::copy(res.z_upper.begin(), res.z_upper.end(), previous_.z_upper.begin());
   std::copy(res.lambda.begin(), res.lambda.end(), previous_.lambda.begin());
-  previous_yaw0_ = x0(models::kYaw);
   have_previous_ = true;
 }
 

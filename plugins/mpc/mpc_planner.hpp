@@ -79,7 +79,7 @@ class MpcPlanner {
 
   // The reference brake: a = -kp v - kd (a - g e_z) + g e_z, clamped; yaw held.
   models::Input brake(const models::State& x) const;
-  // Clamps an acceleration command to the bounds (disc or box in xy, [min, max] in z).
+  // Clamps an acceleration command to the bounds (the disc in xy, [min, max] in z).
   Eigen::Vector3d clamp_accel(const Eigen::Vector3d& a) const;
 
   // Forget the previous solution: the next plan() starts cold (from hover).
@@ -101,14 +101,13 @@ class MpcPlanner {
   // Queries the M nearest points of every stage at `positions` (k = 1..N); returns
   // true when any stage's set differs from the problem's current one.
   bool query_stages(const ObstacleSource& obstacles, const Eigen::Vector3d* positions);
-  void prepare_start(const models::State& x0);
+  void prepare_start();
 
   MpcSettings settings_;
   Ipopt::SmartPtr<CondensedMpcNlp> nlp_;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   bool solved_once_ = false;
   bool have_previous_ = false;
-  double previous_yaw0_ = 0;
   NlpIterate previous_;
   std::array<Eigen::Vector3d, kMaxStages + 1> positions_{};
   std::array<double, kMaxNearest> dist_scratch_{};

@@ -20,26 +20,11 @@
 #include "executive/plugin.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "plugins/messages/messages.hpp"
+#include "plugins/mpc/map_source.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
 
 namespace kestrel::mpc {
 namespace {
-
-class MapSource final : public ObstacleSource {
- public:
-  explicit MapSource(const models::ObstacleMap* map) : map_(map) {}
-  int nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
-                        double* distances_m) const override {
-    return map_->nearest_obstacles(p, m, points, distances_m);
-  }
-  bool nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point) const override {
-    return map_->nearest_edge(p, edge_point);
-  }
-  double nearest_distance(const Eigen::Vector3d& p) const override { return map_->nearest_distance(p); }
-
- private:
-  const models::ObstacleMap* map_;
-};
 
 Eigen::Vector3d scene_goal(const std::string& path) {
   YAML::Node root;

@@ -39,6 +39,7 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.edge_adjustment = p.get_bool("edge_adjustment");
   s.nearest_count = static_cast<int>(p.get_in_range("nearest_count", 0, kMaxNearest));
   s.max_rounds = static_cast<int>(p.get_in_range("max_rounds", 1, 20));
+  s.requery_tolerance_m = nonnegative(p, "requery_tolerance_m");
 
   s.waypoint_position_weight = nonnegative_vec3(p, "waypoint_position_weight");
   s.waypoint_yaw_weight = nonnegative(p, "waypoint_yaw_weight");
@@ -87,6 +88,10 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.ipopt.mumps_scaling = static_cast<int>(p.get_in_range("ipopt.mumps_scaling", -2, 77));
   s.ipopt.print_level = static_cast<int>(p.get_in_range("ipopt.print_level", 0, 12));
   s.ipopt.reoptimize = p.get_bool("ipopt.reoptimize");
+  s.ipopt.mumps_permuting_scaling = static_cast<int>(p.get_in_range("ipopt.mumps_permuting_scaling", 0, 7));
+  s.ipopt.min_refinement_steps = static_cast<int>(p.get_in_range("ipopt.min_refinement_steps", 0, 100));
+  s.ipopt.max_refinement_steps = static_cast<int>(p.get_in_range("ipopt.max_refinement_steps", 0, 100));
+
   s.inject_solver_failure = p.get_bool("inject_solver_failure");
   s.model = models::load_point_mass_params();
   return s;

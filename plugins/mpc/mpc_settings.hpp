@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "executive/params.hpp"
 #include "models/point_mass/point_mass.hpp"
@@ -27,6 +29,9 @@ struct IpoptSettings {
   int mumps_scaling = 0;
   int print_level = 0;
   bool reoptimize = true;
+  int mumps_permuting_scaling = 0;
+  int min_refinement_steps = 0;
+  int max_refinement_steps = 10;
 };
 
 struct MpcSettings {
@@ -42,6 +47,7 @@ struct MpcSettings {
   bool edge_adjustment = true;
   int nearest_count = 3;
   int max_rounds = 3;
+  double requery_tolerance_m = 0.05;
 
   Eigen::Vector3d waypoint_position_weight{0, 10, 50};  // forward, lateral, vertical
   double waypoint_yaw_weight = 100;

@@ -34,7 +34,6 @@ void random_problem(CondensedMpcNlp& nlp, std::mt19937& rng, std::vector<double>
     u[CondensedMpcNlp::var(0, j, n)] = 5 * uni(rng);
     u[CondensedMpcNlp::var(1, j, n)] = 5 * uni(rng);
     u[CondensedMpcNlp::var(2, j, n)] = 10 + 4 * uni(rng);
-    u[CondensedMpcNlp::var(3, j, n)] = 2 * uni(rng);
   }
   std::vector<State> xs(n + 1);
   nlp.predict(u.data(), xs.data());  // uses x0 only
@@ -61,7 +60,7 @@ TEST(MpcNlp, CondensedPredictionMatchesPointMassRk4) {
   const auto settings = test::default_settings();
   State x = nlp.problem().x0;
   for (int k = 0; k < n; ++k) {
-    models::Input uk(u[k], u[n + k], u[2 * n + k], u[3 * n + k]);
+    models::Input uk(u[k], u[n + k], u[2 * n + k], nlp.yaw_commands()[k]);
     x = models::rk4_step(x, uk, settings.dt_s, settings.rk4_substeps, settings.model);
     EXPECT_LT((x - xs[k + 1]).norm(), 1e-9 * (1 + x.norm())) << "stage " << k + 1;
   }
@@ -70,7 +69,7 @@ TEST(MpcNlp, CondensedPredictionMatchesPointMassRk4) {
 TEST(MpcNlp, HorizonIsThirtyStagesForPaperValues) {
   CondensedMpcNlp nlp(test::default_settings());
   EXPECT_EQ(nlp.horizon(), 30);
-  EXPECT_EQ(nlp.num_variables(), 120);
+  EXPECT_EQ(nlp.num_variables(), 90);  // a_cmd only: yaw is solved in closed form
 }
 
 class MpcNlpDerivatives : public ::testing::TestWithParam<int> {};
@@ -78,7 +77,9 @@ class MpcNlpDerivatives : public ::testing::TestWithParam<int> {};
 TEST_P(MpcNlpDerivatives, GradientJacobianHessianMatchCentralDifferences) {
   const int seed = GetParam();
   SCOPED_TRACE("seed " + std::to_string(seed));
-  CondensedMpcNlp nlp(test::default_settings());
+  MpcSettings settings = test::default_settings();
+  settings.exact_xy_bound = true;  // include the disc constraints in the check
+  CondensedMpcNlp nlp(settings);
   std::mt19937 rng(seed);
   std::vector<double> u;
   random_problem(nlp, rng, u);
@@ -152,6 +153,36 @@ TEST_P(MpcNlpDerivatives, GradientJacobianHessianMatchCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, MpcNlpDerivatives, ::testing::Values(1, 2, 3, 4, 5));
+
+// The yaw commands solved in closed form are the minimiser of the yaw cost (zero gradient
+// by central differences, and any perturbation raises the cost), with no 2 pi jump when
+// the reference crosses +-pi.
+TEST(MpcNlp, YawCommandsMinimiseTheYawCostAcrossTheWrap) {
+  CondensedMpcNlp nlp(test::default_settings());
+  std::mt19937 rng(3);
+  std::vector<double> u;
+  random_problem(nlp, rng, u);
+  MpcProblem& pr = nlp.problem();
+  pr.x0(models::kYaw) = 3.1;                                      // just below +pi
+  pr.yaw_ref_rad = 3.1 + models::wrap_angle(-3.1 - 3.1);          // -3.1 unwrapped: 3.183
+  nlp.problem_changed(true);
+  std::vector<double> w = nlp.yaw_commands();
+  const double f0 = nlp.yaw_cost(w.data());
+  for (std::size_t j = 0; j < w.size(); ++j) {
+    std::vector<double> wp = w, wm = w;
+    wp[j] += 1e-5;
+    wm[j] -= 1e-5;
+    EXPECT_NEAR((nlp.yaw_cost(wp.data()) - nlp.yaw_cost(wm.data())) / 2e-5, 0.0, 1e-5) << j;
+    wp[j] += 0.01;
+    EXPECT_GT(nlp.yaw_cost(wp.data()), f0);
+  }
+  std::vector<models::State> xs(nlp.horizon() + 1);
+  nlp.predict(u.data(), xs.data());
+  for (const auto& x : xs) {
+    EXPECT_GE(x(models::kYaw), 3.09);
+    EXPECT_LE(x(models::kYaw), 3.19);
+  }
+}
 
 // The sparse triplets handed to Ipopt are exactly the dense Hessian's lower triangle,
 // and the structure covers every nonzero of the dense matrix.

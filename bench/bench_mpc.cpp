@@ -1,0 +1,183 @@
+// MPC solve-time benchmarks (docs/mpc.md has the numbers and the command).
+//   Reference/*: the reference scenario (start (0,0,1) at rest, goal (5,0.1,1),
+//     100 points on a vertical cylinder of radius 0.1 m at (1,0), straight-line waypoints,
+//     100 warm-up solves then 200 timed warm-started solves of the same NLP).
+//   Forest/*: closed-loop flight through a pillar field with M = 1, 3, 5 nearest points,
+//     with and without edge adjustment (the paper's Fig. 9), one plan() per step.
+// Each benchmark runs its whole sequence once and reports median / p90 / p99 (ms) and
+// iterations as counters; google-benchmark's own time column is the whole sequence.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "models/obstacle_map/obstacle_map.hpp"
+#include "models/point_mass/point_mass.hpp"
+#include "plugins/mpc/map_source.hpp"
+#include "plugins/mpc/mpc_planner.hpp"
+
+namespace {
+
+using namespace kestrel;
+using namespace kestrel::mpc;
+using models::State;
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const auto i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+void report(benchmark::State& st, const std::vector<double>& ms, const std::vector<double>& iters) {
+  st.counters["median_ms"] = percentile(ms, 0.5);
+  st.counters["p90_ms"] = percentile(ms, 0.9);
+  st.counters["p99_ms"] = percentile(ms, 0.99);
+  double s = 0;
+  for (double i : iters) s += i;
+  st.counters["iter_mean"] = s / iters.size();
+  st.counters["iter_median"] = percentile(iters, 0.5);
+}
+
+MpcSettings settings_from(const char* overrides_yaml) {
+  Params p = mpc_default_params();
+  if (overrides_yaml && *overrides_yaml)
+    p = Params::overlay(p, Params::from_text(overrides_yaml, "<bench>"));
+  return load_mpc_settings(p);
+}
+
+std::vector<Eigen::Vector3d> cylinder(double cx, double cy, double r, double z0, double z1, int nh,
+                                      int na, double a1) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int h = 0; h < nh; ++h)
+    for (int a = 0; a < na; ++a) {
+      const double t = a1 * a / (na - 1);  // numpy.linspace(0, a1, na): both ends included
+      pts.emplace_back(cx + r * std::cos(t), cy + r * std::sin(t), z0 + (z1 - z0) * h / (nh - 1));
+    }
+  return pts;
+}
+
+State rest_at(const Eigen::Vector3d& p) {
+  State x = State::Zero();
+  x.segment<3>(models::kPx) = p;
+  x(models::kAz) = 9.81;
+  return x;
+}
+
+// The reference scenario. `full_step`: the whole plan() (waypoints, queries, up to
+// max_rounds solves, shifted warm start); otherwise one NLP solve of the fixed problem
+// warm-started from the previous solution (what the reference script times).
+void run_reference(benchmark::State& st, const char* overrides, bool full_step) {
+  const MpcSettings s = settings_from(overrides);
+  const PointListSource src(cylinder(1, 0, 0.1, 0, 3, 10, 10, 2 * 3.14), {});
+  const State x0 = rest_at({0, 0, 1});
+  const Eigen::Vector3d goal(5, 0.1, 1);
+  std::vector<double> ms, iters;
+  double clearance = 0;
+  int fallbacks = 0, rounds = 0;
+  for (auto _ : st) {
+    MpcPlanner planner(s);
+    PlanResult r;
+    planner.plan(x0, goal, s.speed_mps, src, r);  // sets up the problem at the straight line
+    for (int i = 0; i < 300; ++i) {
+      int it = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      if (full_step) {
+        planner.plan(x0, goal, s.speed_mps, src, r);
+        it = r.iterations;
+        rounds += i >= 100 ? r.rounds : 0;
+        fallbacks += i >= 100 && r.fallback != msg::MpcFallback::kNone;
+      } else {
+        CondensedMpcNlp& nlp = planner.nlp();
+        NlpIterate& start = nlp.start();
+        const NlpIterate& res = nlp.result();
+        std::copy(res.u.begin(), res.u.end(), start.u.begin());
+        std::copy(res.z_lower.begin(), res.z_lower.end(), start.z_lower.begin());
+        std::copy(res.z_upper.begin(), res.z_upper.end(), start.z_upper.begin());
+        std::copy(res.lambda.begin(), res.lambda.end(), start.lambda.begin());
+        start.has_duals = true;
+        planner.solve_current(true, &it);
+      }
+      const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (i >= 100) {
+        ms.push_back(t);
+        iters.push_back(it);
+      }
+    }
+    std::vector<State> xs(planner.nlp().horizon() + 1);
+    planner.nlp().predict(planner.nlp().result().u.data(), xs.data());
+    clearance = 1e9;
+    for (std::size_t k = 1; k < xs.size(); ++k)
+      clearance = std::min(clearance, src.nearest_distance(xs[k].segment<3>(models::kPx)));
+  }
+  report(st, ms, iters);
+  st.counters["clearance_m"] = clearance;
+  if (full_step) {
+    st.counters["rounds_mean"] = rounds / 200.0;
+    st.counters["fallbacks"] = fallbacks;
+  }
+}
+
+void BM_Reference_Solve(benchmark::State& st) { run_reference(st, "", false); }
+void BM_Reference_Step(benchmark::State& st) { run_reference(st, "", true); }
+void BM_Reference_Solve_r05(benchmark::State& st) { run_reference(st, "repulsion_radius_m: 0.5", false); }
+void BM_Reference_Step_r05(benchmark::State& st) { run_reference(st, "repulsion_radius_m: 0.5", true); }
+BENCHMARK(BM_Reference_Solve)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference_Step)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference_Solve_r05)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference_Step_r05)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// A pillar field (seeded), flown in closed loop with the planner's own model.
+void BM_Forest(benchmark::State& st) {
+  const int m = static_cast<int>(st.range(0));
+  const bool edge = st.range(1) != 0;
+  MpcSettings s = settings_from("");
+  s.nearest_count = m;
+  s.edge_adjustment = edge;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.8, 0.8);
+  std::vector<Eigen::Vector3d> obstacles, edges;
+  for (double x = 3; x < 20; x += 2.5)
+    for (double y = -4; y <= 4; y += 2.5) {
+      const double cx = x + jitter(rng), cy = y + jitter(rng);
+      for (const auto& p : cylinder(cx, cy, 0.2, 0, 3, 12, 17, 2 * M_PI)) obstacles.push_back(p);
+      for (const auto& p : cylinder(cx, cy, 0.7, 0, 3, 12, 17, 2 * M_PI)) edges.push_back(p);
+    }
+  models::ObstacleMap map;
+  map.build_from_points(obstacles, edges);
+  const MapSource src(&map);
+  std::vector<double> ms, iters;
+  double min_clear = 1e9;
+  int fallbacks = 0;
+  for (auto _ : st) {
+    MpcPlanner planner(s);
+    State x = rest_at({0, 0.3, 1});
+    PlanResult r;
+    for (int i = 0; i < 240; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      planner.plan(x, {22, 0.3, 1}, 3.0, src, r);
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      iters.push_back(r.iterations);
+      fallbacks += r.fallback != msg::MpcFallback::kNone;
+      x = models::rk4_step(x, r.command, s.dt_s, s.rk4_substeps, s.model);
+      min_clear = std::min(min_clear, src.nearest_distance(x.segment<3>(models::kPx)));
+    }
+    st.counters["final_x_m"] = x(models::kPx);
+  }
+  report(st, ms, iters);
+  st.counters["min_clearance_m"] = min_clear;
+  st.counters["fallbacks"] = fallbacks;
+}
+BENCHMARK(BM_Forest)
+    ->ArgsProduct({{1, 3, 5}, {1, 0}})
+    ->ArgNames({"M", "edge"})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,199 @@
+// The planner (solver core) in closed loop with its own model on synthetic obstacle point
+// lists: free flight, a pillar, a wall with a too-narrow gap, warm vs cold starts, yaw
+// wrapping and the fallbacks. Iteration counts are deterministic and asserted; times never.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "models/point_mass/point_mass.hpp"
+#include "plugins/mpc/mpc_planner.hpp"
+#include "tests/plugins/mpc_test_util.hpp"
+
+namespace kestrel::mpc {
+namespace {
+
+using models::State;
+
+State hover_at(const Eigen::Vector3d& p, double yaw = 0) {
+  State x = State::Zero();
+  x.segment<3>(models::kPx) = p;
+  x(models::kYaw) = yaw;
+  x(models::kAz) = 9.81;
+  return x;
+}
+
+struct Flight {
+  std::vector<State> states;       // actual states, one per control step
+  std::vector<PlanResult> plans;   // every step's plan
+  int iterations = 0;
+  int fallbacks = 0;
+  double min_clearance_m = 1e9;    // of the actual positions to the obstacle points
+};
+
+// Closed loop: plan, apply the first input over one MPC step with the model's RK4.
+Flight fly(MpcPlanner& planner, State x, const Eigen::Vector3d& goal, double speed,
+           const PointListSource& source, int steps) {
+  Flight f;
+  const auto& s = planner.settings();
+  for (int i = 0; i < steps; ++i) {
+    f.states.push_back(x);
+    f.plans.emplace_back();
+    PlanResult& r = f.plans.back();
+    planner.plan(x, goal, speed, source, r);
+    f.iterations += r.iterations;
+    if (r.fallback != msg::MpcFallback::kNone) ++f.fallbacks;
+    x = models::rk4_step(x, r.command, s.dt_s, s.rk4_substeps, s.model);
+    f.min_clearance_m = std::min(f.min_clearance_m, source.nearest_distance(x.segment<3>(models::kPx)));
+  }
+  f.states.push_back(x);
+  return f;
+}
+
+PointListSource pillar_source() {
+  // A pillar of radius 0.3 m at (3, 0); edge points on a dilated ring (radius 0.8 m).
+  return PointListSource(test::cylinder_points(3, 0, 0.3, 0, 3, 16, 24),
+                         test::cylinder_points(3, 0, 0.8, 0, 3, 16, 24));
+}
+
+TEST(MpcPlanner, FreeSpaceConvergesToStraightLineAtDesiredSpeed) {
+  MpcPlanner planner(test::default_settings());
+  const PointListSource empty;
+  const double speed = 3.0;
+  Flight f = fly(planner, hover_at({0, 0, 1}), {40, 0, 1}, speed, empty, 90);
+  EXPECT_EQ(f.fallbacks, 0);
+  const PlanResult& last = f.plans.back();
+  for (int k = 1; k <= last.steps; ++k) {
+    const State& x = last.states[k];
+    EXPECT_NEAR(x(models::kPy), 0.0, 0.02) << "stage " << k;
+    EXPECT_NEAR(x(models::kPz), 1.0, 0.02) << "stage " << k;
+    EXPECT_NEAR(x(models::kVx), speed, 0.1 * speed) << "stage " << k;
+    EXPECT_NEAR(x(models::kVy), 0.0, 0.05) << "stage " << k;
+  }
+  EXPECT_NEAR(f.states.back()(models::kVx), speed, 0.1 * speed);
+}
+
+TEST(MpcPlanner, PillarIsClearedByRadiusPlusSafeDistance) {
+  int iterations[2] = {0, 0};
+  for (bool edge : {true, false}) {
+    SCOPED_TRACE(edge ? "edge adjustment on" : "edge adjustment off");
+    MpcSettings s = test::default_settings();
+    s.edge_adjustment = edge;
+    MpcPlanner planner(s);
+    const PointListSource src = pillar_source();
+    Flight f = fly(planner, hover_at({0, 0, 1}), {8, 0.1, 1}, 2.0, src, 300);
+    EXPECT_GE(f.min_clearance_m, s.collision_distance_m());
+    for (const auto& p : f.plans)
+      if (p.fallback == msg::MpcFallback::kNone) {
+        EXPECT_GE(p.clearance_m, s.collision_distance_m());
+      }
+    // Without the Edge KD-tree the solver may sit in the local minimum in front of the
+    // pillar (paper V-C); with it, the vehicle gets past.
+    if (edge) {
+      EXPECT_GT(f.states.back()(models::kPx), 4.0) << "did not get past the pillar";
+    }
+    std::printf("pillar, edge %d: iterations %d, fallbacks %d, min clearance %.3f m\n", edge,
+                f.iterations, f.fallbacks, f.min_clearance_m);
+    iterations[edge] = f.iterations;
+  }
+  // Paper Fig. 9: the Edge KD-tree's waypoints are a better initial guess.
+  EXPECT_LE(iterations[1], iterations[0]);
+}
+
+// A wall across the path with a slot 0.3 m wide: narrower than the vehicle plus margins
+// (2 (radius + d_s) = 0.5 m). The vehicle must not pass through the slot: it stops in
+// front or goes around the wall's end; it never crosses the wall plane near the slot.
+TEST(MpcPlanner, GapNarrowerThanVehiclePlusMarginsIsNotFlownThrough) {
+  const MpcSettings s = test::default_settings();
+  std::vector<Eigen::Vector3d> wall, edges;
+  for (double y = -3; y <= 3.001; y += 0.1)
+    for (double z = 0; z <= 3.001; z += 0.1)
+      if (std::abs(y) > 0.15) wall.emplace_back(3, y, z);
+  // The perception's dilation fills such a slot; the edge points lie beyond the wall ends.
+  for (double z = 0; z <= 3.001; z += 0.25) {
+    edges.emplace_back(3, 3.6, z);
+    edges.emplace_back(3, -3.6, z);
+  }
+  const PointListSource src(wall, edges);
+  MpcPlanner planner(s);
+  Flight f = fly(planner, hover_at({0, 0, 1}), {6, 0, 1}, 2.0, src, 150);
+  EXPECT_GE(f.min_clearance_m, s.collision_distance_m());
+  for (const State& x : f.states)
+    if (std::abs(x(models::kPy)) < 1.0) {
+      EXPECT_LT(x(models::kPx), 3.0 - s.collision_distance_m()) << "through the slot at y " << x(models::kPy);
+    }
+  for (const auto& p : f.plans) {
+    if (p.fallback != msg::MpcFallback::kNone) continue;
+    for (int k = 1; k <= p.steps; ++k)
+      if (std::abs(p.states[k](models::kPy)) < 1.0) {
+        EXPECT_LT(p.states[k](models::kPx), 3.0) << "a plan through the slot";
+      }
+  }
+}
+
+// Warm start (shifted previous solution, primal and dual) needs fewer Ipopt iterations
+// than a cold start from hover on the same sequence of states.
+TEST(MpcPlanner, WarmStartNeedsFewerIterationsThanCold) {
+  const MpcSettings s = test::default_settings();
+  const PointListSource src = pillar_source();
+  MpcPlanner recorder(s);
+  const Flight f = fly(recorder, hover_at({0, 0, 1}), {8, 0.1, 1}, 2.0, src, 60);
+  MpcPlanner warm(s), cold(s);
+  int warm_iters = 0, cold_iters = 0;
+  PlanResult r;
+  for (std::size_t i = 0; i + 1 < f.states.size(); ++i) {
+    warm.plan(f.states[i], {8, 0.1, 1}, 2.0, src, r);
+    warm_iters += r.iterations;
+    cold.reset_warm_start();
+    cold.plan(f.states[i], {8, 0.1, 1}, 2.0, src, r);
+    cold_iters += r.iterations;
+  }
+  std::printf("warm %d iterations, cold %d iterations over %zu steps\n", warm_iters, cold_iters,
+              f.states.size() - 1);
+  EXPECT_LT(warm_iters, cold_iters);
+  EXPECT_EQ(warm_iters, f.iterations) << "iteration counts are deterministic";
+}
+
+TEST(MpcPlanner, InjectedSolverFailureBrakes) {
+  MpcSettings s = test::default_settings();
+  s.inject_solver_failure = true;
+  MpcPlanner planner(s);
+  State x = hover_at({0, 0, 1});
+  x.segment<3>(models::kVx) = Eigen::Vector3d(3, -1, 0.5);
+  x.segment<3>(models::kAx) = Eigen::Vector3d(1, 0, 10.5);
+  PlanResult r;
+  planner.plan(x, {10, 0, 1}, 2.0, PointListSource(), r);
+  EXPECT_EQ(r.fallback, msg::MpcFallback::kSolverFailed);
+  // a = -kp v - kd (a - g e_z) + g e_z with kp = kd = 0.3
+  const Eigen::Vector3d expected(-0.3 * 3 - 0.3 * 1, 0.3 * 1, -0.3 * 0.5 - 0.3 * (10.5 - 9.81) + 9.81);
+  EXPECT_LT((r.command.head<3>() - expected).norm(), 1e-12);
+  EXPECT_EQ(r.command(3), 0.0);
+}
+
+TEST(MpcPlanner, BrakeIsClampedToTheBounds) {
+  MpcPlanner planner(test::default_settings());
+  State x = hover_at({0, 0, 1});
+  x.segment<3>(models::kVx) = Eigen::Vector3d(40, 40, -40);
+  const models::Input u = planner.brake(x);
+  EXPECT_LE(u.head<2>().norm(), 10.0 + 1e-12);
+  EXPECT_LE(u(2), 15.0);
+  EXPECT_GE(u(2), 5.0);
+}
+
+TEST(MpcPlanner, CommandedYawDoesNotJumpAcrossPi) {
+  MpcPlanner planner(test::default_settings());
+  // Heading at yaw 3.1, goal straight behind-left at heading -3.1 (0.083 rad away across pi).
+  const State x = hover_at({0, 0, 1}, 3.1);
+  const Eigen::Vector3d goal(10 * std::cos(-3.1), 10 * std::sin(-3.1), 1);
+  PlanResult r;
+  planner.plan(x, goal, 2.0, PointListSource(), r);
+  ASSERT_EQ(r.fallback, msg::MpcFallback::kNone);
+  // The command leads the lagged yaw a little, but stays next to +-pi (no turn through 0).
+  EXPECT_LT(std::abs(models::wrap_angle(r.command(3) - (-3.1))), 0.5);
+  for (int k = 0; k <= r.steps; ++k) {
+    EXPECT_GT(r.states[k](models::kYaw), 3.05) << k;
+    EXPECT_LT(r.states[k](models::kYaw), 3.45) << k;
+  }
+}
+
+}  // namespace
+}  // namespace kestrel::mpc
