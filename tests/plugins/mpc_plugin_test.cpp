@@ -1,0 +1,201 @@
+// The `mpc` plugin driven through hand-fed ports (no scheduler): the wiring, the goal
+// sources and every fallback (never a crash, always a command and a reason).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "executive/plugin.hpp"
+#include "executive/pool.hpp"
+#include "executive/testing.hpp"
+#include "models/obstacle_map/obstacle_map.hpp"
+#include "plugins/messages/messages.hpp"
+#include "tests/plugins/mpc_test_util.hpp"
+
+namespace kestrel {
+namespace {
+
+using testing::Feed;
+
+class CountingDiagnostics final : public Diagnostics {
+ public:
+  void warn(std::string_view, std::string_view message) override {
+    ++count;
+    last = std::string(message);
+  }
+  int count = 0;
+  std::string last;
+};
+
+struct Harness {
+  explicit Harness(const std::string& params_yaml = "", const std::string& shared_yaml = "")
+      : ctx("mpc", params_yaml.empty() ? Params() : Params::from_text(params_yaml, "test"), 33'333'333, "",
+            shared_yaml.empty() ? Params() : Params::from_text(shared_yaml, "shared")),
+        maps(4) {
+    plugin = PluginRegistry::instance().create("mpc");
+    plugin->configure(ctx);
+    ctx.find_input<msg::VehicleState>("state")->bind(&state);
+    ctx.find_input<msg::ObstacleSnapshot>("obstacles")->bind(&obstacles);
+    command = ctx.find_output<msg::AccelerationCommand>("command");
+    horizon = ctx.find_output<msg::PredictedHorizon>("horizon");
+    status = ctx.find_output<msg::MpcStatus>("status");
+  }
+  void bind_goal() { ctx.find_input<msg::Goal>("goal")->bind(&goal); }
+  void push_snapshot(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector3d>& edges,
+                     bool blind = false) {
+    auto slot = maps.acquire();
+    ASSERT_TRUE(slot);
+    slot.value->build_from_points(pts, edges, blind);
+    obstacles.push(msg::ObstacleSnapshot{0, slot.handle});
+  }
+  void step(std::int64_t k = 0) {
+    command->clear_staged();
+    horizon->clear_staged();
+    status->clear_staged();
+    StepContext sc = testing::step_at(k * 33'333'333, 33'333'333, k);
+    sc.diagnostics = &diagnostics;
+    plugin->step(sc);
+    ASSERT_EQ(command->staged().size(), 1u);
+    ASSERT_EQ(status->staged().size(), 1u);
+  }
+  const msg::AccelerationCommand& cmd() const { return command->staged().back(); }
+  const msg::MpcStatus& stat() const { return status->staged().back(); }
+
+  PluginContext ctx;
+  Pool<models::ObstacleMap> maps;
+  std::unique_ptr<Plugin> plugin;
+  Feed<msg::VehicleState> state;
+  Feed<msg::ObstacleSnapshot> obstacles;
+  Feed<msg::Goal> goal;
+  OutputPort<msg::AccelerationCommand>* command = nullptr;
+  OutputPort<msg::PredictedHorizon>* horizon = nullptr;
+  OutputPort<msg::MpcStatus>* status = nullptr;
+  CountingDiagnostics diagnostics;
+};
+
+msg::VehicleState moving_state() {
+  msg::VehicleState s;
+  s.position_m = Eigen::Vector3d(0, 0, 1);
+  s.velocity_mps = Eigen::Vector3d(2, 0.5, -0.2);
+  s.thrust_accel_mps2 = Eigen::Vector3d(0.5, 0, 10);
+  return s;
+}
+
+// a = -kp v - kd (a - g e_z) + g e_z, kp = kd = 0.3
+Eigen::Vector3d expected_brake(const msg::VehicleState& s) {
+  const Eigen::Vector3d g(0, 0, 9.81);
+  return -0.3 * s.velocity_mps - 0.3 * (s.thrust_accel_mps2 - g) + g;
+}
+
+TEST(MpcPlugin, IsRegisteredWithItsPorts) {
+  Harness h;
+  EXPECT_NE(h.ctx.find_input<msg::Goal>("goal"), nullptr);
+  EXPECT_NE(h.horizon, nullptr);
+}
+
+TEST(MpcPlugin, NoStateYetHoldsHover) {
+  Harness h;
+  h.step();
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kNoState);
+  EXPECT_EQ(h.cmd().source, msg::CommandSource::kHold);
+  EXPECT_EQ(h.cmd().accel_mps2, Eigen::Vector3d(0, 0, 9.81));
+}
+
+TEST(MpcPlugin, NanStateBrakesWithReason) {
+  Harness h;
+  msg::VehicleState s = moving_state();
+  s.velocity_mps.x() = std::numeric_limits<double>::quiet_NaN();
+  h.state.push(s);
+  h.push_snapshot({{5, 0, 1}}, {});
+  h.step();
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kBadState);
+  EXPECT_EQ(h.cmd().source, msg::CommandSource::kBrake);
+  EXPECT_TRUE(h.cmd().accel_mps2.allFinite());
+  EXPECT_EQ(h.diagnostics.count, 1);
+}
+
+TEST(MpcPlugin, NoSnapshotBrakes) {
+  Harness h;
+  h.state.push(moving_state());
+  h.step();
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kNoSnapshot);
+  EXPECT_LT((h.cmd().accel_mps2 - expected_brake(moving_state())).norm(), 1e-12);
+}
+
+TEST(MpcPlugin, BlindSnapshotBrakesNeverFliesBlind) {
+  Harness h;
+  h.state.push(moving_state());
+  h.push_snapshot({}, {}, /*blind=*/true);
+  h.step();
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kBlind);
+  EXPECT_EQ(h.cmd().source, msg::CommandSource::kBrake);
+  EXPECT_LT((h.cmd().accel_mps2 - expected_brake(moving_state())).norm(), 1e-12);
+}
+
+TEST(MpcPlugin, FallbackWarningsAreRateLimited) {
+  Harness h;
+  h.state.push(moving_state());
+  h.push_snapshot({}, {}, true);
+  for (int k = 0; k < 45; ++k) h.step(k);  // 1.5 s of blind frames at 30 Hz
+  EXPECT_EQ(h.diagnostics.count, 2);      // at 0 s and after warning_interval_s = 1 s
+  EXPECT_NE(h.diagnostics.last.find("blind"), std::string::npos);
+}
+
+TEST(MpcPlugin, InjectedSolverFailureBrakesWithReason) {
+  Harness h("inject_solver_failure: true");
+  h.state.push(moving_state());
+  h.push_snapshot({{5, 0, 1}}, {});
+  h.step();
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kSolverFailed);
+  EXPECT_EQ(h.cmd().source, msg::CommandSource::kBrake);
+  EXPECT_LT((h.cmd().accel_mps2 - expected_brake(moving_state())).norm(), 1e-12);
+}
+
+TEST(MpcPlugin, PillarSnapshotGivesASafePlanFromTheGoalPort) {
+  Harness h;
+  h.bind_goal();
+  msg::VehicleState s;
+  s.position_m = Eigen::Vector3d(0, 0, 1);
+  h.state.push(s);
+  h.goal.push(msg::Goal{Eigen::Vector3d(8, 0.1, 1), 2.0, false});
+  h.push_snapshot(mpc::test::cylinder_points(3, 0, 0.3, 0, 3, 16, 24),
+                  mpc::test::cylinder_points(3, 0, 0.8, 0, 3, 16, 24));
+  h.step();
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kNone);
+  EXPECT_EQ(h.cmd().source, msg::CommandSource::kMpc);
+  EXPECT_GT(h.stat().iterations, 0);
+  EXPECT_GE(h.stat().rounds, 1);
+  EXPECT_GE(h.stat().predicted_clearance_m, 0.25);
+  ASSERT_EQ(h.horizon->staged().size(), 1u);
+  const auto& hz = h.horizon->staged().back();
+  EXPECT_EQ(hz.steps, 30);
+  EXPECT_GT(hz.position_m[30].x(), 0.1) << "the plan moves toward the goal";
+  EXPECT_GT(h.cmd().accel_mps2.x(), 0.0);
+}
+
+TEST(MpcPlugin, GoalFromTheSceneFileWhenNoPortOrParam) {
+  const std::string path = std::string(KESTREL_BINARY_DIR) + "/mpc_plugin_test_scene.yaml";
+  {
+    std::ofstream f(path);
+    f << "# a scene: only the goal matters to the MPC\nstart: [0, 0, 1]\ngoal: [0, 6, 1]\n";
+  }
+  Harness h("", "scene_file: " + path + "\nspeed_mps: 3.0\n");
+  msg::VehicleState s;
+  s.position_m = Eigen::Vector3d(0, 0, 1);
+  h.state.push(s);
+  h.push_snapshot({{20, 20, 20}}, {});
+  h.step();
+  ASSERT_EQ(h.stat().fallback, msg::MpcFallback::kNone);
+  EXPECT_GT(h.cmd().accel_mps2.y(), 1.0) << "accelerates toward +y (the scene's goal)";
+  EXPECT_LT(std::abs(h.cmd().accel_mps2.x()), 0.5);
+}
+
+TEST(MpcPlugin, UnknownParameterIsAConfigError) {
+  EXPECT_THROW(Harness h("lamda: 1.0"), ConfigError);
+}
+
+}  // namespace
+}  // namespace kestrel
