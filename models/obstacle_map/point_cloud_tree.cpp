@@ -5,7 +5,7 @@
 namespace kestrel::models {
 namespace {
 
-constexpr std::size_t kLeafMaxSize = 10;
+constexpr std::size_t kLeafMaxSize = 24;
 
 // "Is there any point within r?": the search stops at the first hit.
 class AnyWithinResult {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -19,6 +20,48 @@ int get_int_at_least(const Params& p, const std::string& key, int lo) {
   if (v < lo) p.fail(key, "must be >= " + std::to_string(lo) + " (got " + std::to_string(v) + ")");
   return static_cast<int>(v);
 }
+
+// One image row folded into the column-wise nearest of its band: the hot loop (307 200
+// pixels a frame), written branch-free over same-width signed 32-bit lanes so it
+// vectorises, and cloned for AVX2 (chosen at load time; SSE2 otherwise).
+// Keys: a valid depth's own value (u16 raw, or the f32 bit pattern: for non-negative
+// floats the integer order is the float order, and negatives and NaN fall outside
+// [lo, hi] by themselves); kFar for "beyond depth_max" (seen free space); kInvalid for
+// nothing seen. kFar and kInvalid exceed every valid key, so a cell's minimum tells all.
+struct F32Band {
+  std::int32_t lo, hi;  // bit patterns of depth_min, depth_max
+  static constexpr std::int32_t kFar = 0x7f800000;      // +inf's bits
+  static constexpr std::int32_t kInvalid = 0x7f800001;  // a NaN's bits
+  __attribute__((target_clones("avx2", "default")))
+  void band_row(const std::int32_t* __restrict row, int width, std::int32_t y, std::int32_t* __restrict column_min,
+                std::int32_t* __restrict column_row) const {
+    for (int x = 0; x < width; ++x) {
+      const std::int32_t bits = row[x];
+      const bool far = (bits > hi) & (bits <= kFar);  // +inf included, NaN and negatives not
+      const std::int32_t key = ((bits >= lo) & (bits <= hi)) ? bits : (far ? kFar : kInvalid);
+      const bool nearer = key < column_min[x];
+      column_min[x] = nearer ? key : column_min[x];
+      column_row[x] = nearer ? y : column_row[x];
+    }
+  }
+};
+struct U16Band {
+  std::int32_t lo, hi;  // >= 1 and <= 65534: 0 and 65535 are never valid
+  static constexpr std::int32_t kFar = 0x10000;
+  static constexpr std::int32_t kInvalid = 0x10001;
+  __attribute__((target_clones("avx2", "default")))
+  void band_row(const std::uint16_t* __restrict row, int width, std::int32_t y, std::int32_t* __restrict column_min,
+                std::int32_t* __restrict column_row) const {
+    for (int x = 0; x < width; ++x) {
+      const std::int32_t raw = row[x];
+      const bool far = (raw > hi) & (raw != 0xFFFF);
+      const std::int32_t key = ((raw >= lo) & (raw <= hi)) ? raw : (far ? kFar : kInvalid);
+      const bool nearer = key < column_min[x];
+      column_min[x] = nearer ? key : column_min[x];
+      column_row[x] = nearer ? y : column_row[x];
+    }
+  }
+};
 
 }  // namespace
 
@@ -113,10 +156,8 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config) : config_(config)
   for (int i = 0; i <= w; ++i) cell_x_begin_[static_cast<std::size_t>(i)] = i * config_.width_px / w;
   for (int j = 0; j <= h; ++j) cell_y_begin_[static_cast<std::size_t>(j)] = j * config_.height_px / h;
   const auto width = static_cast<std::size_t>(config_.width_px);
-  column_min_f32_.resize(width);
-  column_min_u16_.resize(width);
+  column_min_.resize(width);
   column_row_.resize(width);
-  column_far_.resize(width);
   const auto cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   cell_pixel_.assign(cells, -1);
   cell_far_.assign(cells, 0);
@@ -152,53 +193,40 @@ void DepthProcessor::fail(FrameError error) {
   edge_mask_.setTo(0);
 }
 
-// Pass 1 (vectorisable): per band of rows that forms one cell row, the column-wise nearest
-// valid value and its row. Pass 2 (short): per cell, the nearest over its columns.
-// `classify(pixel)` returns the comparison key: the raw value when valid, the type's
-// maximum when not, and flags `far` when the pixel is beyond depth_max.
-template <typename Pixel, typename Classify>
-void DepthProcessor::downsample(const Pixel* pixels, Classify classify, double metres_per_unit) {
+// Pass 1 (vectorised, band_row above): per band of rows forming one cell row, the
+// column-wise smallest key and its row. Pass 2 (short): per cell, the smallest over its
+// columns; the cell keeps that pixel, or records "far" / "nothing seen".
+template <typename Pixel, typename Band>
+void DepthProcessor::downsample(const Pixel* pixels, Band band, double metres_per_unit) {
   const int width = config_.width_px;
   const int w = config_.ds_width_px;
-  Pixel* column_min = nullptr;
-  if constexpr (std::is_same_v<Pixel, float>) column_min = column_min_f32_.data();
-  else column_min = column_min_u16_.data();
+  std::int32_t* column_min = column_min_.data();
   std::int32_t* column_row = column_row_.data();
-  std::uint8_t* column_far = column_far_.data();
-  constexpr Pixel kInvalid = std::numeric_limits<Pixel>::has_infinity
-                                 ? std::numeric_limits<Pixel>::infinity()
-                                 : std::numeric_limits<Pixel>::max();
   for (int cy = 0; cy < config_.ds_height_px; ++cy) {
-    std::fill(column_min, column_min + width, kInvalid);
+    std::fill(column_min, column_min + width, Band::kInvalid);
     std::fill(column_row, column_row + width, 0);
-    std::fill(column_far, column_far + width, std::uint8_t{0});
-    for (int y = cell_y_begin_[static_cast<std::size_t>(cy)]; y < cell_y_begin_[static_cast<std::size_t>(cy) + 1]; ++y) {
-      const Pixel* row = pixels + static_cast<std::ptrdiff_t>(y) * width;
-      for (int x = 0; x < width; ++x) {
-        std::uint8_t far = 0;
-        const Pixel key = classify(row[x], far);
-        const bool nearer = key < column_min[x];
-        column_min[x] = nearer ? key : column_min[x];
-        column_row[x] = nearer ? y : column_row[x];
-        column_far[x] |= far;
-      }
-    }
+    for (int y = cell_y_begin_[static_cast<std::size_t>(cy)]; y < cell_y_begin_[static_cast<std::size_t>(cy) + 1]; ++y)
+      band.band_row(pixels + static_cast<std::ptrdiff_t>(y) * width, width, y, column_min, column_row);
     for (int cx = 0; cx < w; ++cx) {
-      Pixel best = kInvalid;
+      std::int32_t best = Band::kInvalid;
       int best_x = -1;
-      std::uint8_t far = 0;
       for (int x = cell_x_begin_[static_cast<std::size_t>(cx)]; x < cell_x_begin_[static_cast<std::size_t>(cx) + 1]; ++x) {
         if (column_min[x] < best) {
           best = column_min[x];
           best_x = x;
         }
-        far |= column_far[x];
       }
       const std::size_t cell = static_cast<std::size_t>(cy * w + cx);
-      cell_far_[cell] = far;
-      if (best_x >= 0) {
+      cell_far_[cell] = best == Band::kFar;
+      if (best < Band::kFar) {
         cell_pixel_[cell] = column_row[best_x] * width + best_x;
-        depth_ds_.at<float>(cy, cx) = static_cast<float>(static_cast<double>(best) * metres_per_unit);
+        if constexpr (std::is_same_v<Band, F32Band>) {
+          float metres;
+          std::memcpy(&metres, &best, sizeof metres);
+          depth_ds_.at<float>(cy, cx) = metres;
+        } else {
+          depth_ds_.at<float>(cy, cx) = static_cast<float>(best * metres_per_unit);
+        }
       } else {
         cell_pixel_[cell] = -1;
         depth_ds_.at<float>(cy, cx) = far_m_;
@@ -250,22 +278,15 @@ FrameError DepthProcessor::process(const msg::DepthImage& image, const Eigen::Ve
     // Valid raw values: [ceil(min / scale), floor(max / scale)], never 0 or 65535.
     const double lo = std::max(1.0, std::ceil(config_.depth_min_m / metres_per_unit));
     const double hi = std::min(65534.0, std::floor(config_.depth_max_m / metres_per_unit));
-    const auto raw_lo = static_cast<std::uint16_t>(std::min(lo, 65535.0));
-    const auto raw_hi = static_cast<std::uint16_t>(std::max(hi, 0.0));
-    downsample(image.u16(),
-               [raw_lo, raw_hi](std::uint16_t raw, std::uint8_t& far) -> std::uint16_t {
-                 far = static_cast<std::uint8_t>(raw > raw_hi && raw != 0xFFFF);
-                 return (raw >= raw_lo && raw <= raw_hi) ? raw : std::uint16_t{0xFFFF};
-               },
-               metres_per_unit);
+    const auto raw_lo = static_cast<std::int32_t>(std::min(lo, 65535.0));
+    const auto raw_hi = static_cast<std::int32_t>(std::max(hi, 0.0));
+    downsample(image.u16(), U16Band{raw_lo, raw_hi}, metres_per_unit);
   } else {
     const auto lo = static_cast<float>(config_.depth_min_m), hi = static_cast<float>(config_.depth_max_m);
-    downsample(image.f32(),
-               [lo, hi](float d, std::uint8_t& far) -> float {
-                 far = static_cast<std::uint8_t>(d > hi);  // +inf is far; NaN is not
-                 return (d >= lo && d <= hi) ? d : std::numeric_limits<float>::infinity();
-               },
-               1.0);
+    std::int32_t lo_bits, hi_bits;
+    std::memcpy(&lo_bits, &lo, sizeof lo);
+    std::memcpy(&hi_bits, &hi, sizeof hi);
+    downsample(reinterpret_cast<const std::int32_t*>(image.bytes.data()), F32Band{lo_bits, hi_bits}, 1.0);
   }
   back_project_cells(metres_per_unit, image.bytes.data(), is_u16);
   find_edges();

@@ -1,0 +1,3 @@
+kestrel_bench(bench_perception
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_perception.cpp
+  DEPS kestrel_perception)
