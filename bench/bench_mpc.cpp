@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -25,6 +26,14 @@ using namespace kestrel;
 using namespace kestrel::mpc;
 using models::State;
 
+// Thread CPU time: this shared 2-core machine runs other builds at the same time, so wall
+// time measures their load too; CPU time of this thread is what the solve costs.
+double thread_cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const double pos = q * (v.size() - 1);
@@ -33,7 +42,9 @@ double percentile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
-void report(benchmark::State& st, const std::vector<double>& ms, const std::vector<double>& iters) {
+void report(benchmark::State& st, const std::vector<double>& ms, const std::vector<double>& iters,
+            const std::vector<double>& wall_ms) {
+  st.counters["wall_median_ms"] = percentile(wall_ms, 0.5);
   st.counters["median_ms"] = percentile(ms, 0.5);
   st.counters["p90_ms"] = percentile(ms, 0.9);
   st.counters["p99_ms"] = percentile(ms, 0.99);
@@ -76,7 +87,7 @@ void run_reference(benchmark::State& st, const char* overrides, bool full_step) 
   const PointListSource src(cylinder(1, 0, 0.1, 0, 3, 10, 10, 2 * 3.14), {});
   const State x0 = rest_at({0, 0, 1});
   const Eigen::Vector3d goal(5, 0.1, 1);
-  std::vector<double> ms, iters;
+  std::vector<double> ms, iters, wall;
   double clearance = 0;
   int fallbacks = 0, rounds = 0;
   for (auto _ : st) {
@@ -86,6 +97,7 @@ void run_reference(benchmark::State& st, const char* overrides, bool full_step) 
     for (int i = 0; i < 300; ++i) {
       int it = 0;
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_cpu_ms();
       if (full_step) {
         planner.plan(x0, goal, s.speed_mps, src, r);
         it = r.iterations;
@@ -102,9 +114,11 @@ void run_reference(benchmark::State& st, const char* overrides, bool full_step) 
         start.has_duals = true;
         planner.solve_current(true, &it);
       }
+      const double c = thread_cpu_ms() - c0;
       const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (i >= 100) {
-        ms.push_back(t);
+        ms.push_back(c);
+        wall.push_back(t);
         iters.push_back(it);
       }
     }
@@ -114,7 +128,7 @@ void run_reference(benchmark::State& st, const char* overrides, bool full_step) 
     for (std::size_t k = 1; k < xs.size(); ++k)
       clearance = std::min(clearance, src.nearest_distance(xs[k].segment<3>(models::kPx)));
   }
-  report(st, ms, iters);
+  report(st, ms, iters, wall);
   st.counters["clearance_m"] = clearance;
   if (full_step) {
     st.counters["rounds_mean"] = rounds / 200.0;
@@ -139,10 +153,11 @@ void BM_Forest(benchmark::State& st) {
   s.nearest_count = m;
   s.edge_adjustment = edge;
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> jitter(-0.8, 0.8);
+  // The paper's density, 1/25 trees per m^2: one per 5 m x 5 m cell, jittered.
+  std::uniform_real_distribution<double> jitter(-1.5, 1.5);
   std::vector<Eigen::Vector3d> obstacles, edges;
-  for (double x = 3; x < 20; x += 2.5)
-    for (double y = -4; y <= 4; y += 2.5) {
+  for (double x = 4; x < 30; x += 5)
+    for (double y = -10; y <= 10; y += 5) {
       const double cx = x + jitter(rng), cy = y + jitter(rng);
       for (const auto& p : cylinder(cx, cy, 0.2, 0, 3, 12, 17, 2 * M_PI)) obstacles.push_back(p);
       for (const auto& p : cylinder(cx, cy, 0.7, 0, 3, 12, 17, 2 * M_PI)) edges.push_back(p);
@@ -150,17 +165,19 @@ void BM_Forest(benchmark::State& st) {
   models::ObstacleMap map;
   map.build_from_points(obstacles, edges);
   const MapSource src(&map);
-  std::vector<double> ms, iters;
+  std::vector<double> ms, iters, wall;
   double min_clear = 1e9;
   int fallbacks = 0;
   for (auto _ : st) {
     MpcPlanner planner(s);
     State x = rest_at({0, 0.3, 1});
     PlanResult r;
-    for (int i = 0; i < 240; ++i) {
+    for (int i = 0; i < 300; ++i) {
       const auto t0 = std::chrono::steady_clock::now();
-      planner.plan(x, {22, 0.3, 1}, 3.0, src, r);
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      const double c0 = thread_cpu_ms();
+      planner.plan(x, {32, 0.3, 1}, 3.0, src, r);
+      ms.push_back(thread_cpu_ms() - c0);
+      wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       iters.push_back(r.iterations);
       fallbacks += r.fallback != msg::MpcFallback::kNone;
       x = models::rk4_step(x, r.command, s.dt_s, s.rk4_substeps, s.model);
@@ -168,7 +185,7 @@ void BM_Forest(benchmark::State& st) {
     }
     st.counters["final_x_m"] = x(models::kPx);
   }
-  report(st, ms, iters);
+  report(st, ms, iters, wall);
   st.counters["min_clearance_m"] = min_clear;
   st.counters["fallbacks"] = fallbacks;
 }
