@@ -103,9 +103,12 @@ void Params::set_from_string(const std::string& dotted_key, const std::string& v
   }
   YAML::Node parsed;
   try {
-    parsed = YAML::Load(value);
+    parsed.reset(YAML::Load(value));
+    // A scalar from the command line has no place in the schedule file: drop the mark
+    // YAML::Load gave it (line 1 of the value), so errors do not point at line 1.
+    if (parsed.IsScalar()) parsed.reset(YAML::Node(parsed.Scalar()));
   } catch (const YAML::Exception&) {
-    parsed = YAML::Node(value);
+    parsed.reset(YAML::Node(value));
   }
   chain.back()[parts.back()] = parsed;
 }

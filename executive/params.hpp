@@ -26,6 +26,21 @@ class Params {
                           const std::string& scope = "");
   static Params from_file(const std::string& path, const std::string& scope = "");
 
+  // Copies share the YAML tree (cheap). Assignment REBINDS this object to the other's tree
+  // (YAML::Node::reset): yaml-cpp's own Node::operator= would instead overwrite the node
+  // shared with every other copy, silently changing them.
+  Params(const Params&) = default;
+  Params(Params&&) = default;
+  Params& operator=(const Params& other) {
+    if (this != &other) {
+      root_.reset(other.root_);
+      source_ = other.source_;
+      scope_ = other.scope_;
+    }
+    return *this;
+  }
+  Params& operator=(Params&& other) { return *this = static_cast<const Params&>(other); }
+
   // Returns defaults with every key of `overrides` replaced (maps merge recursively).
   // Keys present in `overrides` but absent from the defaults are an error when
   // `strict` (catches typos such as `lamda:`), naming the key and its line.

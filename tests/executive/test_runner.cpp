@@ -102,16 +102,26 @@ std::string run_error(const std::string& text, const ScheduleOverrides& override
   return "no error";
 }
 
+ScheduleOverrides with_sets(std::vector<std::string> sets) {
+  ScheduleOverrides o;
+  o.sets = std::move(sets);
+  return o;
+}
+
 TEST(RunnerErrors, MessagesNameWhatAndWhere) {
+  ScheduleOverrides zero_workers;
+  zero_workers.workers = 0;
+  ScheduleOverrides bad_shared;
+  bad_shared.shared = {"=3"};
   EXPECT_NE(run_error("duration_s: 1\ntasks: [{name: a, plugin: nope, rate_hz: 1}]\n")
                 .find("r.yaml:2: tasks[0].plugin: unknown plugin 'nope' (known: "),
             std::string::npos);
-  EXPECT_EQ(run_error(kSchedule, {.sets = {"snk.x=1"}}), "--set snk.x=1: no task 'snk' (tasks: src, sink)");
-  EXPECT_EQ(run_error(kSchedule, {.sets = {"sinkx"}}), "--set: expected task.key=value (got 'sinkx')");
-  EXPECT_EQ(run_error(kSchedule, {.sets = {"sink.reed=pop"}}),
+  EXPECT_EQ(run_error(kSchedule, with_sets({"snk.x=1"})), "--set snk.x=1: no task 'snk' (tasks: src, sink)");
+  EXPECT_EQ(run_error(kSchedule, with_sets({"sinkx"})), "--set: expected task.key=value (got 'sinkx')");
+  EXPECT_EQ(run_error(kSchedule, with_sets({"sink.reed=pop"})),
             "task 'sink' (plugin checksum_sink): r.yaml: sink.reed: unknown parameter (not in the plugin's defaults)");
-  EXPECT_EQ(run_error(kSchedule, {.workers = 0}), "--workers: must be >= 1 (got 0)");
-  EXPECT_EQ(run_error(kSchedule, {.shared = {"=3"}}), "--shared: expected key=value (got '=3')");
+  EXPECT_EQ(run_error(kSchedule, zero_workers), "--workers: must be >= 1 (got 0)");
+  EXPECT_EQ(run_error(kSchedule, bad_shared), "--shared: expected key=value (got '=3')");
   const std::string type_mismatch = R"(duration_s: 1
 tasks:
   - {name: src, plugin: counter_source, rate_hz: 1}

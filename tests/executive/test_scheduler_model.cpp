@@ -109,7 +109,7 @@ TEST(SchedulerTime, ThirtyHertzOverAMillionReleasesLandsExactlyOnOffsetPlusKPeri
   std::int64_t wrong = 0;
   for (std::int64_t k = 0; k < kReleases; ++k) wrong += p->releases[static_cast<std::size_t>(k)] != kOffset + k * kPeriod;
   EXPECT_EQ(wrong, 0);
-  EXPECT_EQ(p->releases.back(), 33'333'299'901'234LL);  // 1'234'567 + 999'999 * 33'333'333
+  EXPECT_EQ(p->releases.back(), 33'333'300'901'234LL);  // 1'234'567 + 999'999 * 33'333'333
   EXPECT_EQ(r.tasks[0].jobs, kReleases);
 }
 
