@@ -230,7 +230,7 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
     models::ProceduralOptions po;
     po.kind = o.scene_kind;
     po.seed = t.scene_seed;
-    po.density_per_m2 = o.density_per_m2;
+    if (o.density_per_m2 > 0) po.density_per_m2 = o.density_per_m2;
     models::save_scene(models::generate_scene(po), (out / t.scene_file).string());
   }
 

@@ -93,24 +93,31 @@ Canvas make_canvas(Vec2 lo, Vec2 hi, int long_side_px, double max_px_per_m, int 
   return c;
 }
 
-void draw_grid(Canvas& c, const char* x_label, const char* y_label) {
+void draw_grid(Canvas& c, const char* x_label, const char* y_label, bool lines) {
   const double span = std::max(c.hi.x() - c.lo.x(), c.hi.y() - c.lo.y());
   const double step = span > 120 ? 20 : span > 40 ? 10 : span > 15 ? 5 : 1;
   const int bottom = c.top + static_cast<int>(c.plot_height_px());
   for (double x = std::ceil(c.lo.x() / step) * step; x <= c.hi.x(); x += step) {
     const int u = c.to_px(Vec2(x, 0)).x;
-    cv::line(c.image, {u, c.top}, {u, bottom}, kGrid, 1);
+    if (lines) {
+      cv::line(c.image, {u, c.top}, {u, bottom}, kGrid, 1);
+      continue;
+    }
     char label[32];
     std::snprintf(label, sizeof label, "%g", x + 0.0);  // no "-0"
     cv::putText(c.image, label, {u + 2, bottom + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1, cv::LINE_AA);
   }
   for (double y = std::ceil(c.lo.y() / step) * step; y <= c.hi.y(); y += step) {
     const int v = c.to_px(Vec2(0, y)).y;
-    cv::line(c.image, {0, v}, {c.image.cols, v}, kGrid, 1);
+    if (lines) {
+      cv::line(c.image, {0, v}, {c.image.cols, v}, kGrid, 1);
+      continue;
+    }
     char label[32];
     std::snprintf(label, sizeof label, "%g", y + 0.0);
     cv::putText(c.image, label, {2, v - 2}, cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1, cv::LINE_AA);
   }
+  if (lines) return;
   char axes[96];
   std::snprintf(axes, sizeof axes, "%s / %s [m], grid %g m", x_label, y_label, step);
   cv::putText(c.image, axes, {c.image.cols - 260, bottom + 30}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1,
@@ -176,6 +183,14 @@ void draw_flight(Canvas& c, const std::vector<TrajectorySample>& trajectory, con
   }
 }
 
+// Clears the title band and the legend band (obstacles outside the plot spill there).
+void clear_bands(Canvas& c) {
+  const int bottom = c.top + static_cast<int>(std::ceil(c.plot_height_px()));
+  cv::rectangle(c.image, cv::Rect(0, 0, c.image.cols, c.top), kBackground, cv::FILLED);
+  cv::rectangle(c.image, cv::Rect(0, bottom + 1, c.image.cols, c.image.rows - bottom - 1), kBackground, cv::FILLED);
+  cv::line(c.image, {0, bottom}, {c.image.cols, bottom}, cv::Scalar(120, 120, 120), 1);
+}
+
 void draw_legend(Canvas& c, double max_speed, bool has_contact) {
   const int y = c.image.rows - 28;
   const int x0 = 10, width = 200;
@@ -224,6 +239,13 @@ FlightPicturePaths draw_flight_pictures(const models::Scene& scene, const std::v
   for (const auto& s : trajectory) region.extend(s.position_m);
   for (const auto& h : horizons)
     for (const auto& p : h.position_m) region.extend(p);
+  // At least 10 m either side of the start -> goal line: the obstacles the flight saw.
+  {
+    Eigen::Vector3d side(-(scene.goal - scene.start).y(), (scene.goal - scene.start).x(), 0);
+    side = side.norm() > 1e-9 ? side.normalized() : Eigen::Vector3d::UnitY();
+    for (const Eigen::Vector3d& p : {scene.start, scene.goal})
+      for (double s : {-10.0, 10.0}) region.extend(p + s * side);
+  }
 
   // Along-track axis for the side view: horizontal start -> goal direction.
   Eigen::Vector3d along = scene.goal - scene.start;
@@ -237,9 +259,11 @@ FlightPicturePaths draw_flight_pictures(const models::Scene& scene, const std::v
     const double margin = marks.success_radius_m + 2.0;
     Canvas c = make_canvas(Vec2(region.min().x() - margin, region.min().y() - margin),
                            Vec2(region.max().x() + margin, region.max().y() + margin), 1400, 40.0, 300);
-    draw_grid(c, "x", "y");
+    draw_grid(c, "x", "y", true);
     draw_obstacles(c, scene, top_view, [](const models::Shape&) { return true; });
     draw_flight(c, trajectory, horizons, scene, marks, top_view, max_speed, true);
+    clear_bands(c);
+    draw_grid(c, "x", "y", false);
     cv::putText(c.image, marks.title + " (top view)", {10, 26}, cv::FONT_HERSHEY_SIMPLEX, 0.6, kText, 1, cv::LINE_AA);
     draw_legend(c, max_speed, marks.contact_m.has_value());
     write_png(c.image, paths.topdown);
@@ -266,13 +290,15 @@ FlightPicturePaths draw_flight_pictures(const models::Scene& scene, const std::v
     const double z_lo = std::min(scene.ground_plane ? scene.ground_z_m : region.min().z(), region.min().z()) - 0.5;
     const double z_hi = std::max(region.max().z(), z_lo + 4.0) + 1.0;
     Canvas c = make_canvas(Vec2(lo_s - 3, z_lo), Vec2(hi_s + 3, z_hi), 1400, 40.0, 240);
-    draw_grid(c, "along start->goal", "z");
+    draw_grid(c, "along start->goal", "z", true);
     draw_obstacles(c, scene, side_view, near_path);
     if (scene.ground_plane) {
       const int v = c.to_px(Vec2(0, scene.ground_z_m)).y;
       cv::line(c.image, {0, v}, {c.image.cols, v}, cv::Scalar(60, 110, 60), 2);
     }
     draw_flight(c, trajectory, horizons, scene, marks, side_view, max_speed, false);
+    clear_bands(c);
+    draw_grid(c, "along start->goal", "z", false);
     cv::putText(c.image, marks.title + " (side view, obstacles within 2 m of the path)", {10, 26},
                 cv::FONT_HERSHEY_SIMPLEX, 0.6, kText, 1, cv::LINE_AA);
     draw_legend(c, max_speed, marks.contact_m.has_value());

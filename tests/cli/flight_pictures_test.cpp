@@ -53,11 +53,11 @@ TEST(FlightPictures, DrawObstaclesPathAndContactWhereTheyAre) {
   const cv::Mat side = cv::imread(paths.side);
   ASSERT_FALSE(side.empty());
   // Recover the top view's mapping from its layout: x spans [-7, 37] m (goal ring 5 m +
-  // 2 m margin) over the image width, 40 px title band on top.
+  // 2 m margin), y [-17, 17] m (10 m either side of the course + margin); 40 px title band.
   const double px_per_m = std::min(40.0, 1400.0 / 44.0);
   const auto at = [&](double x, double y) {
     const int u = static_cast<int>(std::lround((x + 7.0) * px_per_m));
-    const int v = 40 + static_cast<int>(std::lround((7.0 - y) * px_per_m));
+    const int v = 40 + static_cast<int>(std::lround((17.0 - y) * px_per_m));
     return top.at<cv::Vec3b>(v, u);
   };
   EXPECT_TRUE(is_grey(at(15, 3))) << "the tree's centre is obstacle-coloured";
