@@ -38,6 +38,12 @@ struct TriangleMesh {
   std::string path;  // as written in the scene file (relative to it)
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> triangles;
+  // The placement as written in the file (world = position + orientation * (scale .* v)),
+  // kept so save_scene() writes the mesh back by path and pose.
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  std::string resolved_path;  // the file actually read (scene dir / path)
 };
 
 using Shape = std::variant<Cylinder, Box, Sphere, Capsule, TriangleMesh>;
@@ -45,6 +51,7 @@ using Shape = std::variant<Cylinder, Box, Sphere, Capsule, TriangleMesh>;
 struct Obstacle {
   Shape shape;
   int source_line = 0;  // line in the scene file (0 when generated)
+  std::string name;     // optional label ("tree_3/branch_2"), written back when set
 };
 
 struct Scene {
@@ -56,6 +63,7 @@ struct Scene {
   Eigen::AlignedBox3d bounds{Eigen::Vector3d(-100, -100, -1), Eigen::Vector3d(100, 100, 20)};
   bool ground_plane = true;
   double ground_z_m = 0.0;
+  std::string description;  // free text: how the scene was made (generator, seed, ...)
 };
 
 // Loads a scene file (YAML); meshes are read relative to the file. Throws ConfigError.
@@ -64,6 +72,10 @@ Scene load_scene(const std::string& path);
 Scene parse_scene(const std::string& yaml_text, const std::string& path);
 // Writes a scene file that load_scene() reads back to the same scene (meshes by path).
 void save_scene(const Scene& scene, const std::string& path);
+// The text save_scene() writes (mesh paths made relative to `path`'s folder). Numbers are
+// written in the shortest form that reads back to the same double, so the same scene
+// always gives the same bytes.
+std::string scene_to_text(const Scene& scene, const std::string& path);
 
 // Axis-aligned bounding box of one obstacle.
 Eigen::AlignedBox3d bounding_box(const Shape& shape);
@@ -71,5 +83,12 @@ Eigen::AlignedBox3d bounding_box(const Shape& shape);
 // for tests and cross-checks; meshes: unsigned distance to the nearest triangle.
 double distance_to_shape(const Shape& shape, const Eigen::Vector3d& p);
 const char* shape_kind(const Shape& shape);  // "cylinder", "box", ...
+
+// Parses a mesh file (OBJ, STL, anything assimp reads) into vertices/triangles in the
+// file's own frame, unplaced. Throws ConfigError naming the file.
+void read_mesh_file(const std::string& path, std::vector<Eigen::Vector3d>* vertices,
+                    std::vector<Eigen::Vector3i>* triangles);
+// Applies mesh.position/orientation/scale to raw file vertices.
+void place_mesh(TriangleMesh* mesh, const std::vector<Eigen::Vector3d>& file_vertices);
 
 }  // namespace kestrel::models
