@@ -132,10 +132,12 @@ std::vector<FrameInput> tum_frames(PerceptionConfig* c) {
 }
 
 // Frame -> both trees: DepthProcessor::process + ObstacleMapBuilder::build (keyframe step
-// included). Arg 0: synthetic forest (f32); 1: TUM fr1_rpy (u16).
+// included). Arg 0: synthetic forest (f32); 1: TUM fr1_rpy (u16); 2: the forest with
+// keyframes_enabled = false (single-frame ablation: no keyframe step).
 void BM_FrameToTrees(benchmark::State& state) {
   PerceptionConfig c = default_config();
-  const auto frames = state.range(0) == 0 ? forest_frames(c) : tum_frames(&c);
+  if (state.range(0) == 2) c.keyframes.enabled = false;
+  const auto frames = state.range(0) != 1 ? forest_frames(c) : tum_frames(&c);
   if (frames.empty()) {
     state.SkipWithError("no real data");
     return;
@@ -168,7 +170,7 @@ void BM_FrameToTrees(benchmark::State& state) {
   state.counters["edge_points"] = static_cast<double>(edges) / std::max(1L, frames_done);
   state.counters["keyframes_created"] = static_cast<double>(builder.stats().keyframes_created);
 }
-BENCHMARK(BM_FrameToTrees)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_FrameToTrees)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 
 // The build alone (both KD-trees + keyframe step) on the forest frames.
 void BM_BuildOnly(benchmark::State& state) {
@@ -215,7 +217,7 @@ BENCHMARK(BM_ProcessOnly)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 // 30 waypoints x 3 nearest obstacle points. Arg 0: the current frame only (waypoints
 // straight ahead, inside the view). Arg 1: 100 keyframes (the camera turned on the spot
-// through 100 headings, so no keyframe is behind it) and a path that leaves the view
+// through 100 headings, none wholly behind it) and a path that leaves the view
 // (forward, then a 90-degree turn), so keyframes are searched.
 void BM_Query30x3(benchmark::State& state) {
   PerceptionConfig c = default_config();
@@ -232,9 +234,10 @@ void BM_Query30x3(benchmark::State& state) {
     map = builder.build(processor.frame_cloud());
     for (int i = 0; i < 30; ++i) waypoints.emplace_back(0.2 * (i + 1), 0.02 * i, 0.0);
   } else {
-    // Headings from -170 to +180 degrees... ending at 0 (looking along +x) as the current frame.
+    // 101 headings from -100 to 0 degrees (1 degree apart; the last, looking along +x, is the
+    // current frame): every frame differs, so the map ends with max_keyframes = 100.
     for (int k = 0; k <= 100; ++k) {
-      const double yaw = (k - 100) * (2 * M_PI / 101.0) ;
+      const double yaw = (k - 100) * (M_PI / 180.0);
       const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()));
       Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
       world_from_body.linear() = q.toRotationMatrix();

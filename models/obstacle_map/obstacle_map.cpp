@@ -119,7 +119,15 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
       for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
         const Keyframe& kf = **it;
         if (&kf == &current) continue;
-        if (nearest.full() && kf.cloud.box_distance_sq(q) >= nearest.worstDist()) continue;
+        if (nearest.full()) {
+          // Skip a keyframe that cannot hold a nearer point: its points lie in its bounding
+          // box and in its own view frustum, and a point outside a convex frustum is at
+          // least its largest plane violation (-inside_margin) away from it.
+          const double worst = static_cast<double>(nearest.worstDist());
+          if (kf.cloud.box_distance_sq(q) >= nearest.worstDist()) continue;
+          const double kf_margin = kf.fov.inside_margin(p);
+          if (kf_margin < 0.0 && kf_margin * kf_margin >= worst) continue;
+        }
         nearest.set_source(&kf.cloud);
         kf.cloud.search(nearest, q);
       }

@@ -11,7 +11,7 @@
 // Queries are const, allocation-free, spawn no thread and are safe from several reader
 // threads at once. Work per query is bounded: one KD-tree search of the current frame and,
 // when needed, at most max_keyframes more searches (each skipped when its bounding box is
-// farther than the current M-th candidate).
+// or its own view frustum is farther than the current M-th candidate).
 //
 // Which trees a query searches (paper IV-2, with one strengthening): the current frame
 // always; the keyframes when the query point is outside the current field of view — and
