@@ -1,6 +1,6 @@
 // `kestrel eval`: success-rate sweeps over procedural scenes (paper section VI).
 //
-//   kestrel eval [--scene-kind forest] [--density D] [--speeds 2,5,7,10,12] [--trials 10]
+//   kestrel eval [--scene-kind forest] [--density D] [--length L] [--speeds 2,5,7,10,12] [--trials 10]
 //                [--ablations gt,noisy,no-edge,single-frame,single-nearest] [--seed S]
 //                [--jobs N] [--shard K/N] [--summaries-only] [--schedule FILE] [--out DIR]
 //   kestrel eval merge DIR... --out DIR
@@ -27,6 +27,7 @@ namespace {
 struct EvalArgs {
   std::string scene_kind = "forest";
   double density = -1;
+  double length = -1;
   std::string speeds = "2,5,7,10,12";
   int trials = 10;
   std::string ablations = "gt,noisy,no-edge,single-frame,single-nearest";
@@ -53,6 +54,7 @@ EvalOptions to_options(const EvalArgs& a) {
   EvalOptions o;
   o.scene_kind = a.scene_kind;
   o.density_per_m2 = a.density;
+  o.length_m = a.length;
   o.speeds_mps.clear();
   for (const auto& s : split_list(a.speeds)) {
     try {
@@ -86,6 +88,7 @@ Command add_eval_command(CLI::App& app) {
   CLI::App* eval = app.add_subcommand("eval", "Success-rate sweeps: ablations x speeds x trials (paper Table I)");
   eval->add_option("--scene-kind", args->scene_kind, "forest | blocks | rings | pillars | corridor")->capture_default_str();
   eval->add_option("--density", args->density, "obstacles per m^2 (default: the kind's, forest 1/25)");
+  eval->add_option("--length", args->length, "course length in m (default: the kind's, forest 50 m)");
   eval->add_option("--speeds", args->speeds, "target speeds in m/s, comma separated")->capture_default_str();
   eval->add_option("--trials", args->trials, "trials per speed and ablation")->capture_default_str();
   eval->add_option("--ablations", args->ablations, "comma separated")->capture_default_str();

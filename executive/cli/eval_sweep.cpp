@@ -231,6 +231,7 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
     po.kind = o.scene_kind;
     po.seed = t.scene_seed;
     if (o.density_per_m2 > 0) po.density_per_m2 = o.density_per_m2;
+    if (o.length_m > 0) po.length_m = o.length_m;
     models::save_scene(models::generate_scene(po), (out / t.scene_file).string());
   }
 
@@ -345,12 +346,13 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
   for (double v : o.speeds_mps) speed_strings.push_back(num(v));
   for (const auto& a : o.ablations) ablation_strings.push_back(json_string(a));
   const std::string density = o.density_per_m2 > 0 ? num(o.density_per_m2) : std::string("null");
+  const std::string length = o.length_m > 0 ? num(o.length_m) : std::string("null");
 
   // results.json: the sweep's options and every trial (no wall-clock values).
   {
     std::ostringstream s;
     s << "{\n  \"sweep\": {\"scene_kind\": " << json_string(o.scene_kind) << ", \"density_per_m2\": " << density
-      << ", \"speeds_mps\": [" << join(speed_strings, ", ") << "], \"trials\": " << o.trials << ", \"ablations\": ["
+      << ", \"length_m\": " << length << ", \"speeds_mps\": [" << join(speed_strings, ", ") << "], \"trials\": " << o.trials << ", \"ablations\": ["
       << join(ablation_strings, ", ") << "], \"seed\": " << o.seed << ", \"shard\": \"" << o.shard_index << "/"
       << o.shard_count << "\"},\n  \"trials\": [\n";
     for (std::size_t i = 0; i < results.size(); ++i)
@@ -383,6 +385,7 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
   {
     std::ostringstream s;
     s << "# Success rate (%), " << o.scene_kind << (o.density_per_m2 > 0 ? ", density " + num(o.density_per_m2) : "")
+      << (o.length_m > 0 ? ", course " + num(o.length_m) + " m" : "")
       << ", " << o.trials << " trials per cell, seed " << o.seed;
     if (o.shard_count > 1) s << ", shard " << o.shard_index << "/" << o.shard_count;
     s << "\n\nSuccess: within 5 m of the goal, no contact (the paper's criterion).\n\n| speed (m/s) |";
@@ -463,6 +466,7 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, cons
       sweep_key = e.c_str();
       merged.scene_kind = sweep["scene_kind"].as<std::string>();
       merged.density_per_m2 = sweep["density_per_m2"].IsNull() ? -1 : sweep["density_per_m2"].as<double>();
+      merged.length_m = !sweep["length_m"] || sweep["length_m"].IsNull() ? -1 : sweep["length_m"].as<double>();
       merged.speeds_mps = sweep["speeds_mps"].as<std::vector<double>>();
       merged.trials = sweep["trials"].as<int>();
       merged.ablations = sweep["ablations"].as<std::vector<std::string>>();

@@ -1,3 +1,11 @@
+# True when the program links every plugin the flight schedule names.
+get_property(kestrel_linked_plugins GLOBAL PROPERTY KESTREL_PLUGINS)
+set(KESTREL_FLIGHT_PLUGINS_BUILT TRUE)
+foreach(p camera perception mpc dynamics collision_monitor logger)
+  if(NOT kestrel_linked_plugins MATCHES "${p}")
+    set(KESTREL_FLIGHT_PLUGINS_BUILT FALSE)
+  endif()
+endforeach()
 # The flight helpers of the `kestrel` program: run-folder readers and pictures.
 if(TARGET kestrel_eval)
   kestrel_test(test_flight_pictures SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_pictures_test.cpp
@@ -5,4 +13,10 @@ if(TARGET kestrel_eval)
 endif()
 if(TARGET kestrel_eval)
   kestrel_test(test_flight_summary SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_summary_test.cpp DEPS kestrel_eval)
+endif()
+# The whole flight (needs every flight plugin in the program, camera included).
+if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
+  add_test(NAME cli_flight_run COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/flight_run.sh ${CMAKE_BINARY_DIR}/kestrel
+           ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_flight)
+  set_tests_properties(cli_flight_run PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "flight test: OK")
 endif()
