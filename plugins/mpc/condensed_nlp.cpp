@@ -39,7 +39,9 @@ CondensedMpcNlp::CondensedMpcNlp(const MpcSettings& settings) : settings_(settin
     throw ConfigError(
         "mpc: the condensed NLP needs the affine point-mass model; drag_enabled must be false "
         "in models/params/point_mass.yaml (the reference configuration flies without drag)");
-  n_constraints_ = settings.exact_xy_bound ? n_stages_ : 0;
+  block_ = std::clamp(settings.input_block_steps, 1, n_stages_);
+  n_blocks_ = (n_stages_ + block_ - 1) / block_;
+  n_constraints_ = settings.exact_xy_bound ? n_blocks_ : 0;
 
   // A, B, c of x+ = A x + B u + c from the exact RK4 Jacobians at 0, then check affinity
   // at random points (guards against a model change that breaks the condensing).
@@ -96,7 +98,11 @@ CondensedMpcNlp::CondensedMpcNlp(const MpcSettings& settings) : settings_(settin
 
   const int nv = num_variables();
   hess_track_ = Mat::Zero(4 * n, 4 * n);
-  hess_work_ = Mat::Zero(3 * n, 3 * n);
+  hess_work_ = Mat::Zero(nv, nv);
+  hess_stage_ = Mat::Zero(3 * n, 3 * n);
+  u_stage_.assign(3 * n, 0.0);
+  predict_stage_.assign(3 * n, 0.0);
+  grad_stage_.assign(3 * n, 0.0);
   yaw_u_.assign(n, 0.0);
   yaw_rhs_ = Eigen::VectorXd::Zero(n);
   states_.assign(n + 1, State::Zero());
@@ -229,7 +235,18 @@ double CondensedMpcNlp::yaw_cost(const double* w) const {
   return f;
 }
 
+void CondensedMpcNlp::expand(const double* u, double* stage) const {
+  const int n = n_stages_, nb = n_blocks_;
+  for (int a = 0; a < 3; ++a)
+    for (int j = 0; j < n; ++j) stage[a * n + j] = u[a * nb + j / block_];
+}
+
 void CondensedMpcNlp::predict(const double* u, State* states) const {
+  expand(u, predict_stage_.data());
+  predict_stages(predict_stage_.data(), states);
+}
+
+void CondensedMpcNlp::predict_stages(const double* u, State* states) const {
   const int n = n_stages_;
   states[0] = problem_.x0;
   for (int k = 0; k < n; ++k) {
@@ -241,7 +258,8 @@ void CondensedMpcNlp::predict(const double* u, State* states) const {
 void CondensedMpcNlp::ensure_states(const double* u) const {
   const std::size_t bytes = sizeof(double) * u_cache_.size();
   if (std::memcmp(u, u_cache_.data(), bytes) == 0) return;
-  predict(u, states_.data());
+  expand(u, u_stage_.data());
+  predict_stages(u_stage_.data(), states_.data());
   std::memcpy(u_cache_.data(), u, bytes);
 }
 
@@ -314,7 +332,7 @@ double CondensedMpcNlp::objective(const double* u) const {
   const Eigen::Vector4d hover = hover_input();
   for (int a = 0; a < 4; ++a)
     for (int j = 0; j < n; ++j) {
-      const double du = (a < 3 ? u[a * n + j] : yaw_u_[j]) - hover(a);
+      const double du = (a < 3 ? u_stage_[a * n + j] : yaw_u_[j]) - hover(a);
       f += settings_.input_weight(a) * du * du;
     }
   return f;
@@ -341,21 +359,26 @@ void CondensedMpcNlp::gradient(const double* u, double* grad) const {
   for (int j = 0; j < n; ++j) {
     const models::Input bl = b_.transpose() * adjoint_[j + 1];
     for (int a = 0; a < 3; ++a)
-      grad[a * n + j] = 2.0 * settings_.input_weight(a) * (u[a * n + j] - hover(a)) + bl(a);
+      grad_stage_[a * n + j] = 2.0 * settings_.input_weight(a) * (u_stage_[a * n + j] - hover(a)) + bl(a);
   }
+  // Blocked inputs: d/du_block = sum over the block's stages.
+  const int nb = n_blocks_;
+  std::fill(grad, grad + num_variables(), 0.0);
+  for (int a = 0; a < 3; ++a)
+    for (int j = 0; j < n; ++j) grad[a * nb + j / block_] += grad_stage_[a * n + j];
 }
 
 void CondensedMpcNlp::constraints(const double* u, double* g) const {
-  const int n = n_stages_;
-  for (int j = 0; j < n_constraints_; ++j) g[j] = u[j] * u[j] + u[n + j] * u[n + j];
+  const int nb = n_blocks_;
+  for (int j = 0; j < n_constraints_; ++j) g[j] = u[j] * u[j] + u[nb + j] * u[nb + j];
 }
 
 void CondensedMpcNlp::jacobian_dense(const double* u, Eigen::MatrixXd& jac) const {
-  const int n = n_stages_;
+  const int nb = n_blocks_;
   jac = Eigen::MatrixXd::Zero(n_constraints_, num_variables());
   for (int j = 0; j < n_constraints_; ++j) {
     jac(j, j) = 2 * u[j];
-    jac(j, n + j) = 2 * u[n + j];
+    jac(j, nb + j) = 2 * u[nb + j];
   }
 }
 
@@ -373,7 +396,9 @@ void CondensedMpcNlp::hessian_dense(const double* u, double obj_factor, const do
                                     Eigen::MatrixXd& hess) const {
   ensure_states(u);
   const int n = n_stages_;
-  hess = obj_factor * hess_track_.topLeftCorner(3 * n, 3 * n);
+  Mat& hs = block_ == 1 ? hess : hess_stage_;
+  if (block_ == 1 && hess.rows() != 3 * n) hess.resize(3 * n, 3 * n);
+  hs = obj_factor * hess_track_.topLeftCorner(3 * n, 3 * n);
   CollisionTerm col;
   for (int k = 1; k <= n; ++k) {
     collision_stage(k, states_[k], true, col);
@@ -388,12 +413,21 @@ void CondensedMpcNlp::hessian_dense(const double* u, double obj_factor, const do
           const double tp = sens_[sp][k - 1 - j], tv = sens_[sv][k - 1 - j];
           const double c0 = obj_factor * (hpp * tp + hpv * tv);
           const double c1 = obj_factor * (hvp * tp + hvv * tv);
-          double* col_ptr = &hess(a * n, b * n + j);
+          double* col_ptr = &hs(a * n, b * n + j);
           for (int i = 0; i < k; ++i) col_ptr[i] += sens_[rp][k - 1 - i] * c0 + sens_[rv][k - 1 - i] * c1;
         }
       }
   }
-  add_constraint_diag(hess, n, n_constraints_, lambda);
+  if (block_ != 1) {
+    const int nb = n_blocks_, nv = num_variables();
+    if (hess.rows() != nv) hess.resize(nv, nv);
+    hess.setZero();
+    for (int c = 0; c < 3 * n; ++c) {
+      const int cb = (c / n) * nb + (c % n) / block_;
+      for (int r = 0; r < 3 * n; ++r) hess((r / n) * nb + (r % n) / block_, cb) += hs(r, c);
+    }
+  }
+  add_constraint_diag(hess, n_blocks_, n_constraints_, lambda);
 }
 
 double CondensedMpcNlp::min_stage_clearance(const State* states) const {
@@ -410,18 +444,17 @@ double CondensedMpcNlp::min_stage_clearance(const State* states) const {
 
 bool CondensedMpcNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
                                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) {
-  const int ns = n_stages_;
   n = num_variables();
   m = n_constraints_;
   nnz_jac_g = 2 * m;
-  nnz_h_lag = 3 * ns * (3 * ns + 1) / 2;
+  nnz_h_lag = n * (n + 1) / 2;
   index_style = C_STYLE;
   return true;
 }
 
 bool CondensedMpcNlp::get_bounds_info(Ipopt::Index, Ipopt::Number* x_l, Ipopt::Number* x_u,
                                       Ipopt::Index m, Ipopt::Number* g_l, Ipopt::Number* g_u) {
-  const int n = n_stages_;
+  const int n = n_blocks_;
   const double axy = settings_.accel_xy_max_mps2;
   for (int j = 0; j < n; ++j) {
     x_l[j] = -axy;
@@ -472,7 +505,7 @@ bool CondensedMpcNlp::eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipo
                                  Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
                                  Ipopt::Number* values) {
   if (inject_failure_) return false;
-  const int n = n_stages_;
+  const int n = n_blocks_;
   if (values == nullptr) {
     for (int j = 0; j < m; ++j) {
       iRow[2 * j] = j;
@@ -493,8 +526,7 @@ bool CondensedMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::
                              Ipopt::Index, const Ipopt::Number* lambda, bool, Ipopt::Index,
                              Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) {
   if (inject_failure_) return false;
-  const int n = n_stages_;
-  const int nxyz = 3 * n;
+  const int nxyz = num_variables();
   if (values == nullptr) {
     int idx = 0;
     for (int c = 0; c < nxyz; ++c)

@@ -29,8 +29,9 @@
 // form, by problem_changed() (a Cholesky factor precomputed at construction): Ipopt only
 // sees the 3N acceleration commands, which shrinks its dense KKT system from 4N to 3N.
 //
-// Variables are ordered input-major: u[alpha * N + j] is a_cmd component alpha (0..2) of
-// stage j. The Hessian structure is the dense lower triangle of the 3N x 3N matrix.
+// Variables are ordered input-major: u[alpha * B + b] is a_cmd component alpha (0..2) of
+// input block b (B blocks of input_block_steps stages; 1 step per block = the paper's
+// formulation, B = N). The Hessian structure is the dense lower triangle.
 //
 // Allocation: every buffer is sized in the constructor; set_problem() and the evaluation
 // callbacks do not allocate. (Ipopt itself allocates its iterates and the MUMPS workspace
@@ -77,7 +78,10 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   explicit CondensedMpcNlp(const MpcSettings& settings);
 
   int horizon() const { return n_stages_; }
-  int num_variables() const { return 3 * n_stages_; }  // Ipopt's variables (a_cmd)
+  int num_variables() const { return 3 * n_blocks_; }  // Ipopt's variables (a_cmd)
+  // Input blocking: stages j of block j / block_size() share one a_cmd (1 = every stage free).
+  int blocks() const { return n_blocks_; }
+  int block_size() const { return block_; }
   int num_constraints() const { return n_constraints_; }
   static int var(int input, int stage, int n_stages) { return input * n_stages + stage; }
 
@@ -151,6 +155,8 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
 
   void rebuild_track_hessian();
   void solve_yaw();
+  void expand(const double* u, double* stage) const;              // blocks -> stages
+  void predict_stages(const double* u_stage, models::State* states) const;
   // Adds stage k's collision terms at state x; hess only when want_hess.
   void collision_stage(int k, const models::State& x, bool want_hess, CollisionTerm& out) const;
   // The waypoint weight matrix W (10 x 10) in world axes for heading psi.
@@ -164,6 +170,10 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   MpcSettings settings_;
   int n_stages_ = 0;
   int n_constraints_ = 0;
+  int block_ = 1;
+  int n_blocks_ = 0;
+  mutable std::vector<double> u_stage_, predict_stage_, grad_stage_;
+  mutable Mat hess_stage_;
   // x_{k+1} = A x_k + B u_k + c
   models::StateJacobian a_;
   models::InputJacobian b_;

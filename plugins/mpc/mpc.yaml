@@ -6,6 +6,7 @@
 horizon_s: 1.0               # T (paper: 1.0 s)
 dt_s: 0.033                  # MPC step (paper: 0.033 s); N = round(T / dt) = 30
 rk4_substeps: 1              # RK4 sub-steps per MPC step
+input_block_steps: 1         # move blocking: this many consecutive stages share one a_cmd (1 = paper: every stage free)
 
 # ---- task ----------------------------------------------------------------------------
 goal_m: [10.0, 0.0, 1.0]     # used when the `goal` port is unconnected and no scene file is set
@@ -55,8 +56,8 @@ warning_interval_s: 1.0      # rate limit of the fallback warning (also limited 
 # ---- Ipopt ---------------------------------------------------------------------------
 ipopt:
   max_iter: 10               # paper: 10
-  tol: 1.0e-6
-  acceptable_tol: 1.0e-4
+  tol: 1.0e-4                # Ipopt scaled NLP error; 1e-6 took 29 % more iterations for the same flight (docs/mpc.md)
+  acceptable_tol: 1.0e-3
   mu_strategy: monotone      # monotone | adaptive
   mu_init: 1.0e-3            # barrier start when warm-started (cold starts use 0.1)
   warm_start: true           # shifted previous solution, primal AND dual

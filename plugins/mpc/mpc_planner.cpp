@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
+#include <string>
 #include <cmath>
 #include <limits>
 
@@ -63,7 +63,6 @@ MpcPlanner::MpcPlanner(const MpcSettings& settings) : settings_(settings) {
   auto opt = app_->Options();
   opt->SetIntegerValue("print_level", ip.print_level);
   opt->SetStringValue("sb", "yes");  // no banner
-  if (std::getenv("KESTREL_MPC_TIMING")) opt->SetStringValue("print_timing_statistics", "yes");
   opt->SetIntegerValue("max_iter", ip.max_iter);
   opt->SetNumericValue("tol", ip.tol);
   opt->SetNumericValue("acceptable_tol", ip.acceptable_tol);
@@ -174,27 +173,29 @@ bool MpcPlanner::query_stages(const ObstacleSource& obstacles, const Eigen::Vect
 }
 
 void MpcPlanner::prepare_start() {
-  const int n = nlp_->horizon();
   NlpIterate& start = nlp_->start();
   if (have_previous_ && settings_.ipopt.warm_start) {
     // Shift by one stage: u_j <- u_{j+1}, the last repeated; same for the multipliers.
+    // With input blocks the value for block b is the old block holding stage b*size + 1.
+    const int nb = nlp_->blocks(), size = nlp_->block_size();
     for (int a = 0; a < 3; ++a)
-      for (int j = 0; j < n; ++j) {
-        const int src = CondensedMpcNlp::var(a, std::min(j + 1, n - 1), n);
-        const int dst = CondensedMpcNlp::var(a, j, n);
+      for (int j = 0; j < nb; ++j) {
+        const int src = CondensedMpcNlp::var(a, std::min((j * size + 1) / size, nb - 1), nb);
+        const int dst = CondensedMpcNlp::var(a, j, nb);
         start.u[dst] = previous_.u[src];
         start.z_lower[dst] = previous_.z_lower[src];
         start.z_upper[dst] = previous_.z_upper[src];
       }
     for (int j = 0; j < nlp_->num_constraints(); ++j)
-      start.lambda[j] = previous_.lambda[std::min(j + 1, n - 1)];
+      start.lambda[j] = previous_.lambda[std::min((j * size + 1) / size, nb - 1)];
     start.has_duals = true;
   } else {
     const double hover_z = settings_.model.gravity_mps2 / settings_.model.gain_a(2);
-    for (int j = 0; j < n; ++j) {
-      start.u[CondensedMpcNlp::var(0, j, n)] = 0;
-      start.u[CondensedMpcNlp::var(1, j, n)] = 0;
-      start.u[CondensedMpcNlp::var(2, j, n)] =
+    const int nb = nlp_->blocks();
+    for (int j = 0; j < nb; ++j) {
+      start.u[CondensedMpcNlp::var(0, j, nb)] = 0;
+      start.u[CondensedMpcNlp::var(1, j, nb)] = 0;
+      start.u[CondensedMpcNlp::var(2, j, nb)] =
           std::clamp(hover_z, settings_.accel_z_min_mps2, settings_.accel_z_max_mps2);
     }
     start.has_duals = false;
@@ -302,8 +303,9 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     return;
   }
   const auto& u = nlp_->result().u;
-  const Eigen::Vector3d a(u[CondensedMpcNlp::var(0, 0, n)], u[CondensedMpcNlp::var(1, 0, n)],
-                          u[CondensedMpcNlp::var(2, 0, n)]);
+  const int nb = nlp_->blocks();
+  const Eigen::Vector3d a(u[CondensedMpcNlp::var(0, 0, nb)], u[CondensedMpcNlp::var(1, 0, nb)],
+                          u[CondensedMpcNlp::var(2, 0, nb)]);
   out.command << clamp_accel(a), models::wrap_angle(nlp_->yaw_commands()[0]);
   std::copy(u.begin(), u.end(), previous_.u.begin());
   const NlpIterate& res = nlp_->result();

@@ -29,6 +29,7 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.horizon_s = p.get_positive("horizon_s");
   s.dt_s = p.get_positive("dt_s");
   s.rk4_substeps = static_cast<int>(p.get_in_range("rk4_substeps", 1, 100));
+  s.input_block_steps = static_cast<int>(p.get_in_range("input_block_steps", 1, kMaxStages));
   if (s.stages() < 2 || s.stages() > kMaxStages)
     p.fail("horizon_s", "horizon_s / dt_s must give 2.." + std::to_string(kMaxStages) +
                             " stages (got " + std::to_string(s.stages()) + ")");

@@ -17,8 +17,8 @@ constexpr int kMaxNearest = 16;  // M <= kMaxNearest (models::ObstacleMap::kMaxN
 
 struct IpoptSettings {
   int max_iter = 10;
-  double tol = 1e-6;
-  double acceptable_tol = 1e-4;
+  double tol = 1e-4;
+  double acceptable_tol = 1e-3;
   std::string mu_strategy = "monotone";
   double mu_init = 1e-3;
   bool warm_start = true;
@@ -38,6 +38,7 @@ struct MpcSettings {
   double horizon_s = 1.0;  // T; N = round(T / dt)
   double dt_s = 0.033;
   int rk4_substeps = 1;
+  int input_block_steps = 1;  // stages sharing one input (move blocking); 1 = paper
 
   Eigen::Vector3d goal_m{10.0, 0.0, 1.0};
   double speed_mps = 2.0;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 
 #include "models/point_mass/point_mass.hpp"
 #include "plugins/mpc/condensed_nlp.hpp"
@@ -30,10 +31,11 @@ void random_problem(CondensedMpcNlp& nlp, std::mt19937& rng, std::vector<double>
   pr.goal_position_m = pr.waypoint_position_m[n];
   pr.goal_velocity_mps = pr.waypoint_velocity_mps[n];
   u.assign(nlp.num_variables(), 0);
-  for (int j = 0; j < n; ++j) {
-    u[CondensedMpcNlp::var(0, j, n)] = 5 * uni(rng);
-    u[CondensedMpcNlp::var(1, j, n)] = 5 * uni(rng);
-    u[CondensedMpcNlp::var(2, j, n)] = 10 + 4 * uni(rng);
+  const int nb = nlp.blocks();
+  for (int j = 0; j < nb; ++j) {
+    u[CondensedMpcNlp::var(0, j, nb)] = 5 * uni(rng);
+    u[CondensedMpcNlp::var(1, j, nb)] = 5 * uni(rng);
+    u[CondensedMpcNlp::var(2, j, nb)] = 10 + 4 * uni(rng);
   }
   std::vector<State> xs(n + 1);
   nlp.predict(u.data(), xs.data());  // uses x0 only
@@ -72,13 +74,15 @@ TEST(MpcNlp, HorizonIsThirtyStagesForPaperValues) {
   EXPECT_EQ(nlp.num_variables(), 90);  // a_cmd only: yaw is solved in closed form
 }
 
-class MpcNlpDerivatives : public ::testing::TestWithParam<int> {};
+// (seed, input_block_steps): 1 = the paper's per-stage inputs, 3 = move blocking.
+class MpcNlpDerivatives : public ::testing::TestWithParam<std::tuple<int, int>> {};
 
 TEST_P(MpcNlpDerivatives, GradientJacobianHessianMatchCentralDifferences) {
-  const int seed = GetParam();
-  SCOPED_TRACE("seed " + std::to_string(seed));
+  const int seed = std::get<0>(GetParam());
+  SCOPED_TRACE("seed " + std::to_string(seed) + ", block " + std::to_string(std::get<1>(GetParam())));
   MpcSettings settings = test::default_settings();
   settings.exact_xy_bound = true;  // include the disc constraints in the check
+  settings.input_block_steps = std::get<1>(GetParam());
   CondensedMpcNlp nlp(settings);
   std::mt19937 rng(seed);
   std::vector<double> u;
@@ -152,7 +156,8 @@ TEST_P(MpcNlpDerivatives, GradientJacobianHessianMatchCentralDifferences) {
   EXPECT_LT(jerr, 1e-6);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, MpcNlpDerivatives, ::testing::Values(1, 2, 3, 4, 5));
+INSTANTIATE_TEST_SUITE_P(Seeds, MpcNlpDerivatives,
+                         ::testing::Combine(::testing::Values(1, 2, 3, 4, 5), ::testing::Values(1, 3)));
 
 // The yaw commands solved in closed form are the minimiser of the yaw cost (zero gradient
 // by central differences, and any perturbation raises the cost), with no 2 pi jump when
@@ -187,7 +192,9 @@ TEST(MpcNlp, YawCommandsMinimiseTheYawCostAcrossTheWrap) {
 // The sparse triplets handed to Ipopt are exactly the dense Hessian's lower triangle,
 // and the structure covers every nonzero of the dense matrix.
 TEST(MpcNlp, SparseHessianTripletsMatchDenseLowerTriangle) {
-  CondensedMpcNlp nlp(test::default_settings());
+  MpcSettings settings = test::default_settings();
+  settings.exact_xy_bound = true;
+  CondensedMpcNlp nlp(settings);
   std::mt19937 rng(11);
   std::vector<double> u;
   random_problem(nlp, rng, u);
