@@ -82,7 +82,7 @@ State rest_at(const Eigen::Vector3d& p) {
 // The reference scenario. `full_step`: the whole plan() (waypoints, queries, up to
 // max_rounds solves, shifted warm start); otherwise one NLP solve of the fixed problem
 // warm-started from the previous solution (what the reference script times).
-void run_reference(benchmark::State& st, const char* overrides, bool full_step) {
+void run_reference(benchmark::State& st, const char* overrides, bool full_step, bool cold = false) {
   const MpcSettings s = settings_from(overrides);
   const PointListSource src(cylinder(1, 0, 0.1, 0, 3, 10, 10, 2 * 3.14), {});
   const State x0 = rest_at({0, 0, 1});
@@ -107,12 +107,23 @@ void run_reference(benchmark::State& st, const char* overrides, bool full_step) 
         CondensedMpcNlp& nlp = planner.nlp();
         NlpIterate& start = nlp.start();
         const NlpIterate& res = nlp.result();
-        std::copy(res.u.begin(), res.u.end(), start.u.begin());
-        std::copy(res.z_lower.begin(), res.z_lower.end(), start.z_lower.begin());
-        std::copy(res.z_upper.begin(), res.z_upper.end(), start.z_upper.begin());
-        std::copy(res.lambda.begin(), res.lambda.end(), start.lambda.begin());
-        start.has_duals = true;
-        planner.solve_current(true, &it);
+        if (cold) {  // from hover, no duals: what one solve costs when it has work to do
+          const int nb = nlp.blocks();
+          for (int j = 0; j < nb; ++j) {
+            start.u[CondensedMpcNlp::var(0, j, nb)] = 0;
+            start.u[CondensedMpcNlp::var(1, j, nb)] = 0;
+            start.u[CondensedMpcNlp::var(2, j, nb)] = 9.81;
+          }
+          start.has_duals = false;
+          planner.solve_current(false, &it);
+        } else {  // from the previous solution, primal and dual
+          std::copy(res.u.begin(), res.u.end(), start.u.begin());
+          std::copy(res.z_lower.begin(), res.z_lower.end(), start.z_lower.begin());
+          std::copy(res.z_upper.begin(), res.z_upper.end(), start.z_upper.begin());
+          std::copy(res.lambda.begin(), res.lambda.end(), start.lambda.begin());
+          start.has_duals = true;
+          planner.solve_current(true, &it);
+        }
       }
       const double c = thread_cpu_ms() - c0;
       const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -140,7 +151,9 @@ void BM_Reference_Solve(benchmark::State& st) { run_reference(st, "", false); }
 void BM_Reference_Step(benchmark::State& st) { run_reference(st, "", true); }
 void BM_Reference_Solve_r05(benchmark::State& st) { run_reference(st, "repulsion_radius_m: 0.5", false); }
 void BM_Reference_Step_r05(benchmark::State& st) { run_reference(st, "repulsion_radius_m: 0.5", true); }
+void BM_Reference_Solve_Cold(benchmark::State& st) { run_reference(st, "", false, true); }
 BENCHMARK(BM_Reference_Solve)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference_Solve_Cold)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reference_Step)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reference_Solve_r05)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reference_Step_r05)->Iterations(1)->Unit(benchmark::kMillisecond);
