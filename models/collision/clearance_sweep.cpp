@@ -132,4 +132,19 @@ SweepStep ClearanceSweep::add_sample(const Eigen::Vector3d& position_m) {
   return step;
 }
 
+double first_contact_fraction(CollisionWorld& world, int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                              double radius_m) {
+  if (world.swept_distance(body, a, a, radius_m).distance_m <= 0.0) return 0.0;
+  double lo = 0.0;  // free
+  double hi = 1.0;  // touching
+  for (int i = 0; i < 50 && hi - lo > 1e-12; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (world.swept_distance(body, a, a + mid * (b - a), radius_m).distance_m <= 0.0)
+      hi = mid;
+    else
+      lo = mid;
+  }
+  return hi;
+}
+
 }  // namespace kestrel::models

@@ -93,4 +93,10 @@ class ClearanceSweep {
   std::int64_t queries_ = 0;
 };
 
+// Where on the segment a -> b the vehicle first touches `body`: the smallest u in [0, 1]
+// with the capsule a -> a + u (b - a) in contact (it only grows with u, so bisection is
+// exact for linear motion; ~40 FCL queries). Requires contact at u = 1.
+double first_contact_fraction(CollisionWorld& world, int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                              double radius_m);
+
 }  // namespace kestrel::models

@@ -5,26 +5,6 @@
 #include "executive/error.hpp"
 
 namespace kestrel::models {
-namespace {
-
-// Smallest u in [0, 1] such that the capsule from a to a + u (b - a) touches `body`
-// (the capsule only grows with u, so contact is monotone in u). Requires contact at u = 1.
-double first_touch(CollisionWorld& world, int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                   double radius_m) {
-  if (world.swept_distance(body, a, a, radius_m).distance_m <= 0.0) return 0.0;
-  double lo = 0.0;  // free
-  double hi = 1.0;  // touching
-  for (int i = 0; i < 50 && hi - lo > 1e-12; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (world.swept_distance(body, a, a + mid * (b - a), radius_m).distance_m <= 0.0)
-      hi = mid;
-    else
-      lo = mid;
-  }
-  return hi;
-}
-
-}  // namespace
 
 PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64_t>& t_ns,
                              const std::vector<Eigen::Vector3d>& positions_m, double radius_m, int closest_count) {
@@ -64,7 +44,7 @@ PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64
     const std::size_t prev = k == 0 ? 0 : k - 1;
     double latest = 0.0;
     for (int body : last_bodies)
-      latest = std::max(latest, 1.0 - first_touch(world, body, positions_m[k], positions_m[prev], radius_m));
+      latest = std::max(latest, 1.0 - first_contact_fraction(world, body, positions_m[k], positions_m[prev], radius_m));
     open.end = point_at(last_sample, k == 0 ? 0.0 : latest);
     open.body_count = static_cast<int>(touched.size());
     out.contacts.push_back(open);
@@ -86,7 +66,7 @@ PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64
       const std::size_t prev = k == 0 ? 0 : k - 1;
       double earliest = 1.0;
       for (const SweptDistance& c : contacts) {
-        const double u = k == 0 ? 0.0 : first_touch(world, c.body, positions_m[prev], positions_m[k], radius_m);
+        const double u = k == 0 ? 0.0 : first_contact_fraction(world, c.body, positions_m[prev], positions_m[k], radius_m);
         if (u < earliest || open.first_body < 0) {
           earliest = u;
           open.first_body = c.body;
