@@ -162,7 +162,7 @@ BENCHMARK(BM_Reference_Step_r05)->Iterations(1)->Unit(benchmark::kMillisecond);
 void BM_Forest(benchmark::State& st) {
   const int m = static_cast<int>(st.range(0));
   const bool edge = st.range(1) != 0;
-  MpcSettings s = settings_from("");
+  MpcSettings s = settings_from(st.range(2) ? "" : "ipopt: {warm_start_duals: false}");
   s.nearest_count = m;
   s.edge_adjustment = edge;
   std::mt19937 rng(5);
@@ -203,8 +203,9 @@ void BM_Forest(benchmark::State& st) {
   st.counters["fallbacks"] = fallbacks;
 }
 BENCHMARK(BM_Forest)
-    ->ArgsProduct({{1, 3, 5}, {1, 0}})
-    ->ArgNames({"M", "edge"})
+    ->ArgsProduct({{1, 3, 5}, {1, 0}, {1}})
+    ->Args({3, 1, 0})  // primal-only warm start (the reference's way), for comparison
+    ->ArgNames({"M", "edge", "duals"})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

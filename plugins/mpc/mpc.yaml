@@ -61,6 +61,7 @@ ipopt:
   mu_strategy: monotone      # monotone | adaptive
   mu_init: 1.0e-3            # barrier start when warm-started (cold starts use 0.1)
   warm_start: true           # shifted previous solution, primal AND dual
+  warm_start_duals: true     # false: primal only (as the reference does), for comparison
   warm_start_bound_push: 1.0e-6
   warm_start_mult_bound_push: 1.0e-6
   mumps_mem_percent: 5

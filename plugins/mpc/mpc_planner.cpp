@@ -204,7 +204,7 @@ void MpcPlanner::prepare_start() {
 
 int MpcPlanner::solve_current(bool warm, int* iterations) {
   auto opt = app_->Options();
-  const bool use_duals = warm && nlp_->start().has_duals;
+  const bool use_duals = warm && nlp_->start().has_duals && settings_.ipopt.warm_start_duals;
   opt->SetStringValue("warm_start_init_point", use_duals ? "yes" : "no");
   opt->SetNumericValue("mu_init", use_duals ? settings_.ipopt.mu_init : 0.1);
   Ipopt::ApplicationReturnStatus status;

@@ -82,6 +82,7 @@ MpcSettings load_mpc_settings(const Params& p) {
     p.fail("ipopt.mu_strategy", "must be 'monotone' or 'adaptive' (got '" + s.ipopt.mu_strategy + "')");
   s.ipopt.mu_init = p.get_positive("ipopt.mu_init");
   s.ipopt.warm_start = p.get_bool("ipopt.warm_start");
+  s.ipopt.warm_start_duals = p.get_bool("ipopt.warm_start_duals");
   s.ipopt.warm_start_bound_push = p.get_positive("ipopt.warm_start_bound_push");
   s.ipopt.warm_start_mult_bound_push = p.get_positive("ipopt.warm_start_mult_bound_push");
   s.ipopt.mumps_mem_percent = static_cast<int>(p.get_in_range("ipopt.mumps_mem_percent", 0, 10000));

@@ -22,6 +22,7 @@ struct IpoptSettings {
   std::string mu_strategy = "monotone";
   double mu_init = 1e-3;
   bool warm_start = true;
+  bool warm_start_duals = true;  // false: primal only (the reference's way), for comparison
   double warm_start_bound_push = 1e-6;
   double warm_start_mult_bound_push = 1e-6;
   int mumps_mem_percent = 100;

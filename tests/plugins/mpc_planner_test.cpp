@@ -131,25 +131,31 @@ TEST(MpcPlanner, GapNarrowerThanVehiclePlusMarginsIsNotFlownThrough) {
 }
 
 // Warm start (shifted previous solution, primal and dual) needs fewer Ipopt iterations
-// than a cold start from hover on the same sequence of states.
+// than a cold start from hover, and than a primal-only warm start (the reference's), on
+// the same sequence of states.
 TEST(MpcPlanner, WarmStartNeedsFewerIterationsThanCold) {
   const MpcSettings s = test::default_settings();
   const PointListSource src = pillar_source();
   MpcPlanner recorder(s);
   const Flight f = fly(recorder, hover_at({0, 0, 1}), {8, 0.1, 1}, 2.0, src, 60);
-  MpcPlanner warm(s), cold(s);
-  int warm_iters = 0, cold_iters = 0;
+  MpcSettings primal_only_settings = s;
+  primal_only_settings.ipopt.warm_start_duals = false;
+  MpcPlanner warm(s), cold(s), primal_only(primal_only_settings);
+  int warm_iters = 0, cold_iters = 0, primal_iters = 0;
   PlanResult r;
   for (std::size_t i = 0; i + 1 < f.states.size(); ++i) {
     warm.plan(f.states[i], {8, 0.1, 1}, 2.0, src, r);
     warm_iters += r.iterations;
+    primal_only.plan(f.states[i], {8, 0.1, 1}, 2.0, src, r);
+    primal_iters += r.iterations;
     cold.reset_warm_start();
     cold.plan(f.states[i], {8, 0.1, 1}, 2.0, src, r);
     cold_iters += r.iterations;
   }
-  std::printf("warm %d iterations, cold %d iterations over %zu steps\n", warm_iters, cold_iters,
-              f.states.size() - 1);
+  std::printf("warm %d, primal-only warm %d, cold %d iterations over %zu steps\n", warm_iters,
+              primal_iters, cold_iters, f.states.size() - 1);
   EXPECT_LT(warm_iters, cold_iters);
+  EXPECT_LT(warm_iters, primal_iters) << "the dual warm start must pay off";
   EXPECT_EQ(warm_iters, f.iterations) << "iteration counts are deterministic";
 }
 
