@@ -155,6 +155,39 @@ TEST(CollisionVerify, PathThroughSphereCentreIsDeepestAtTheCentre) {
   EXPECT_NEAR(r.contacts[0].begin.t_rel_s, entry, 1e-6);
 }
 
+TEST(CollisionVerify, PathThroughRotatedBoxAndCapsuleHasTheirDepths) {
+  // Box 1 x 2 x 3 turned 30 degrees about z, crossed through its centre: the centre is
+  // 0.5 m (half the smallest edge) inside, so the deepest clearance is -(0.5 + r).
+  km::Box box;
+  box.center = {0, 0, 2};
+  box.size_m = {1, 2, 3};
+  box.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 6, Vector3d::UnitZ()));
+  const auto rb = verify(scene_of({box}), line({-3, 0, 2}, {3, 0, 2}, 0.25));
+  ASSERT_EQ(rb.contacts.size(), 1u);
+  EXPECT_NEAR(rb.minimum.distance_m, -(0.5 + kR), kTol);
+  // A capsule obstacle (radius 0.4) crossed 0.1 m off its axis: -(0.4 - 0.1 + r).
+  km::Capsule cap;
+  cap.a = {0, -2, 1};
+  cap.b = {0, 2, 1};
+  cap.radius_m = 0.4;
+  const auto rc = verify(scene_of({cap}), line({-3, 0.5, 1.1}, {3, 0.5, 1.1}, 0.37));
+  ASSERT_EQ(rc.contacts.size(), 1u);
+  EXPECT_NEAR(rc.minimum.distance_m, -(0.4 - 0.1 + kR), kTol);
+  EXPECT_NEAR(rc.contacts[0].begin.position_m.x(), -std::sqrt(0.5 * 0.5 - 0.1 * 0.1), 1e-6);
+}
+
+TEST(CollisionVerify, StartingInsideAnObstacleIsContactFromTheFirstSample) {
+  km::Sphere sphere;
+  sphere.center = {0, 0, 2};
+  sphere.radius_m = 1.0;
+  const auto r = verify(scene_of({sphere}), line({0, 0, 2}, {3, 0, 2}, 0.2));
+  ASSERT_EQ(r.contacts.size(), 1u);
+  EXPECT_EQ(r.contacts[0].begin.sample, 0);
+  EXPECT_NEAR(r.contacts[0].begin.t_rel_s, 0.0, 1e-12);
+  EXPECT_NEAR(r.contacts[0].end.t_rel_s, 1.1, 1e-6);
+  EXPECT_NEAR(r.minimum.distance_m, -1.1, kTol);
+}
+
 TEST(CollisionVerify, TwoSeparateContactsAreTwoIntervals) {
   const auto scene = scene_of({cylinder({0, 0, 2}, 0.5, 4.0), cylinder({0, 4, 2}, 0.5, 4.0)});
   const auto r = verify(scene, line({0, -3, 1}, {0, 7, 1}, 0.1));
