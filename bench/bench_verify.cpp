@@ -119,6 +119,7 @@ static void BM_SweepPerSample_Forest200(benchmark::State& state) {
   std::vector<double> ns;
   ns.reserve(f.path.size());
   std::size_t k = 0;
+  std::int64_t queries = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     const km::SweepStep step = sweep.add_sample(f.path[k]);
@@ -127,6 +128,7 @@ static void BM_SweepPerSample_Forest200(benchmark::State& state) {
     if (ns.size() < ns.capacity()) ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
     if (++k == f.path.size()) {
       k = 0;
+      queries += sweep.queries();
       sweep.reset();
     }
   }
@@ -134,7 +136,8 @@ static void BM_SweepPerSample_Forest200(benchmark::State& state) {
   state.counters["median_ns"] = percentile(ns, 0.5);
   state.counters["p99_ns"] = percentile(ns, 0.99);
   state.counters["max_ns"] = percentile(ns, 1.0);
-  state.counters["fcl_queries_per_sample"] = static_cast<double>(sweep.queries()) / static_cast<double>(std::max<std::size_t>(k, 1));
+  state.counters["fcl_queries_per_sample"] =
+      static_cast<double>(queries + sweep.queries()) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_SweepPerSample_Forest200)->Arg(1)->Arg(5)->Iterations(1'000'000);
 
