@@ -251,6 +251,9 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
 
   bool warm = have_previous_ && settings_.ipopt.warm_start;
   int status = 0;
+  // The accepted iterate: this round's result, or, when a later round fails, the previous
+  // round's (kept in the start iterate), whose prediction is still in out.states.
+  const NlpIterate* accepted = nullptr;
   for (int round = 0; round < settings_.max_rounds; ++round) {
     int iters = 0;
     const auto t0 = std::chrono::steady_clock::now();
@@ -258,7 +261,11 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     out.solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out.iterations += iters;
     out.rounds = round + 1;
-    if (!usable(status)) break;
+    if (!usable(status)) {
+      if (round > 0) accepted = &nlp_->start();
+      break;
+    }
+    accepted = &nlp_->result();
     nlp_->predict(nlp_->result().u.data(), out.states.data());
     if (round + 1 == settings_.max_rounds) break;
     for (int k = 0; k <= n; ++k) positions_[k] = out.states[k].segment<3>(models::kPx);
@@ -276,9 +283,9 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   }
   out.solver_status = status;
 
-  bool ok = usable(status);
+  bool ok = accepted != nullptr;
   if (ok) {
-    const auto& u = nlp_->result().u;
+    const auto& u = accepted->u;
     for (int i = 0; i < nlp_->num_variables(); ++i) ok = ok && std::isfinite(u[i]);
   }
   if (!ok) {
@@ -302,13 +309,13 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     }
     return;
   }
-  const auto& u = nlp_->result().u;
+  const auto& u = accepted->u;
   const int nb = nlp_->blocks();
   const Eigen::Vector3d a(u[CondensedMpcNlp::var(0, 0, nb)], u[CondensedMpcNlp::var(1, 0, nb)],
                           u[CondensedMpcNlp::var(2, 0, nb)]);
   out.command << clamp_accel(a), models::wrap_angle(nlp_->yaw_commands()[0]);
   std::copy(u.begin(), u.end(), previous_.u.begin());
-  const NlpIterate& res = nlp_->result();
+  const NlpIterate& res = *accepted;
   std::copy(res.z_lower.begin(), res.z_lower.end(), previous_.z_lower.begin());
   std::copy(res.z_upper.begin(), res.z_upper.end(), previous_.z_upper.begin());
   std::copy(res.lambda.begin(), res.lambda.end(), previous_.lambda.begin());

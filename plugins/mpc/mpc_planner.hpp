@@ -8,7 +8,8 @@
 //   5. re-query the M nearest points on the predicted trajectory and re-solve while they
 //      change (at most max_rounds solves);
 //   6. accept the first input, or brake when the solver failed or the plan still passes
-//      closer than radius + d_s to an obstacle point.
+//      closer than radius + d_s to an obstacle point (a failing later round falls back
+//      to the previous round's plan, which is checked the same way).
 //
 // Obstacles come through the ObstacleSource interface, so the planner runs on the
 // perception's ObstacleMap (plugin) or on plain point lists (tests, benchmarks).
