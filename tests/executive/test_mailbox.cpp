@@ -49,7 +49,7 @@ struct Wide {  // a value that is torn if the reader ever sees half a write
 };
 
 #if defined(__SANITIZE_THREAD__)
-constexpr std::uint64_t kWrites = 200'000;
+constexpr std::uint64_t kWrites = 1'000'000;
 #else
 constexpr std::uint64_t kWrites = 2'000'000;
 #endif

@@ -110,11 +110,8 @@ TEST(SpscRing, LayoutSeparatesProducerAndConsumerLines) {
   EXPECT_EQ(alignof(SpscRing<int>), kCacheLineBytes);
 }
 
-#if defined(__SANITIZE_THREAD__)
-constexpr std::uint64_t kStressItems = 1'000'000;  // ThreadSanitizer is ~10x slower
-#else
+// 10 million items in both builds (about 1 s here, 7 s under ThreadSanitizer).
 constexpr std::uint64_t kStressItems = 10'000'000;
-#endif
 
 TEST(SpscRing, TwoThreadStressKeepsOrderAndChecksum) {
   SpscRing<std::uint64_t> ring(1024);
