@@ -6,6 +6,8 @@
 //     with and without edge adjustment (the paper's Fig. 9), one plan() per step.
 // Each benchmark runs its whole sequence once and reports median / p90 / p99 (ms) and
 // iterations as counters; google-benchmark's own time column is the whole sequence.
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -19,6 +21,7 @@
 #include "models/point_mass/point_mass.hpp"
 #include "plugins/mpc/map_source.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
+#include "plugins/mpc/multiple_shooting_nlp.hpp"
 
 namespace {
 
@@ -157,6 +160,78 @@ BENCHMARK(BM_Reference_Solve_Cold)->Iterations(1)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_Reference_Step)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reference_Solve_r05)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reference_Step_r05)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The same reference NLP in multiple-shooting form (states as variables, RK4 as equality
+// constraints), solved by an Ipopt application with the planner's options: the measured
+// reason for condensing. cold: from hover every time; warm: from the previous solution,
+// primal and dual.
+void run_reference_multiple_shooting(benchmark::State& st, bool cold) {
+  const MpcSettings s = settings_from("");
+  const PointListSource src(cylinder(1, 0, 0.1, 0, 3, 10, 10, 2 * 3.14), {});
+  const State x0 = rest_at({0, 0, 1});
+  std::vector<double> ms_cpu, iters, wall;
+  double clearance = 0;
+  for (auto _ : st) {
+    MpcPlanner planner(s);
+    PlanResult r;
+    planner.plan(x0, {5, 0.1, 1}, s.speed_mps, src, r);  // the problem with its obstacle points
+    Ipopt::SmartPtr<MultipleShootingMpcNlp> ms = new MultipleShootingMpcNlp(planner.nlp());
+    auto app = IpoptApplicationFactory();
+    auto opt = app->Options();
+    opt->SetIntegerValue("print_level", 0);
+    opt->SetStringValue("sb", "yes");
+    opt->SetIntegerValue("max_iter", s.ipopt.max_iter);
+    opt->SetNumericValue("tol", s.ipopt.tol);
+    opt->SetNumericValue("acceptable_tol", s.ipopt.acceptable_tol);
+    opt->SetStringValue("mu_strategy", s.ipopt.mu_strategy);
+    opt->SetIntegerValue("mumps_mem_percent", s.ipopt.mumps_mem_percent);
+    opt->SetIntegerValue("mumps_pivot_order", s.ipopt.mumps_pivot_order);
+    opt->SetIntegerValue("mumps_scaling", s.ipopt.mumps_scaling);
+    opt->SetIntegerValue("mumps_permuting_scaling", s.ipopt.mumps_permuting_scaling);
+    opt->SetIntegerValue("min_refinement_steps", s.ipopt.min_refinement_steps);
+    opt->SetNumericValue("warm_start_bound_push", s.ipopt.warm_start_bound_push);
+    opt->SetNumericValue("warm_start_mult_bound_push", s.ipopt.warm_start_mult_bound_push);
+    opt->SetStringValue("jac_c_constant", "yes");
+    app->Initialize();
+    std::vector<double> hover(planner.nlp().num_variables(), 0.0);
+    for (int j = 0; j < planner.nlp().horizon(); ++j) hover[2 * planner.nlp().horizon() + j] = 9.81;
+    ms->from_inputs(hover.data(), ms->start().data());
+    app->OptimizeTNLP(ms);
+    for (int i = 0; i < 300; ++i) {
+      if (cold) {
+        ms->from_inputs(hover.data(), ms->start().data());
+        opt->SetStringValue("warm_start_init_point", "no");
+        opt->SetNumericValue("mu_init", 0.1);
+      } else {
+        ms->start() = ms->result();
+        opt->SetStringValue("warm_start_init_point", "yes");
+        opt->SetNumericValue("mu_init", s.ipopt.mu_init);
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_cpu_ms();
+      app->ReOptimizeTNLP(ms);
+      const double c = thread_cpu_ms() - c0;
+      const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (i >= 100) {
+        ms_cpu.push_back(c);
+        wall.push_back(t);
+        iters.push_back(app->Statistics()->IterationCount());
+      }
+    }
+    clearance = 1e9;
+    for (int k = 1; k <= planner.nlp().horizon(); ++k) {
+      const Eigen::Vector3d p(ms->result()[ms->s_index(0, k)], ms->result()[ms->s_index(1, k)],
+                              ms->result()[ms->s_index(2, k)]);
+      clearance = std::min(clearance, src.nearest_distance(p));
+    }
+  }
+  report(st, ms_cpu, iters, wall);
+  st.counters["clearance_m"] = clearance;
+}
+void BM_Reference_MultipleShooting_Cold(benchmark::State& st) { run_reference_multiple_shooting(st, true); }
+void BM_Reference_MultipleShooting_Warm(benchmark::State& st) { run_reference_multiple_shooting(st, false); }
+BENCHMARK(BM_Reference_MultipleShooting_Cold)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference_MultipleShooting_Warm)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // A pillar field (seeded), flown in closed loop with the planner's own model.
 void BM_Forest(benchmark::State& st) {

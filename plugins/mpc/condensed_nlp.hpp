@@ -72,6 +72,8 @@ struct NlpIterate {
   bool has_duals = false;
 };
 
+class MultipleShootingMpcNlp;
+
 class CondensedMpcNlp final : public Ipopt::TNLP {
  public:
   // Throws ConfigError when the model is not affine (drag on) or N is out of range.
@@ -143,6 +145,7 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
                          Ipopt::IpoptCalculatedQuantities* ip_cq) override;
 
  private:
+  friend class MultipleShootingMpcNlp;  // shares the stage costs, model and yaw solution
   using Mat = Eigen::MatrixXd;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
   using Vec6 = Eigen::Matrix<double, 6, 1>;

@@ -6,7 +6,10 @@
 #include <tuple>
 
 #include "models/point_mass/point_mass.hpp"
+#include <IpIpoptApplication.hpp>
+
 #include "plugins/mpc/condensed_nlp.hpp"
+#include "plugins/mpc/multiple_shooting_nlp.hpp"
 #include "tests/plugins/mpc_test_util.hpp"
 
 namespace kestrel::mpc {
@@ -215,6 +218,72 @@ TEST(MpcNlp, SparseHessianTripletsMatchDenseLowerTriangle) {
   }
   Eigen::MatrixXd lower = dense.triangularView<Eigen::Lower>();
   EXPECT_LT((lower - from_triplets).cwiseAbs().maxCoeff(), 1e-12 * (1 + dense.cwiseAbs().maxCoeff()));
+}
+
+// The multiple-shooting form (kept for the measured comparison): the same objective at
+// consistent states, zero defects there, exact derivatives, and the same optimum.
+TEST(MpcNlp, MultipleShootingFormIsTheSameProblemWithExactDerivatives) {
+  Ipopt::SmartPtr<CondensedMpcNlp> cptr = new CondensedMpcNlp(test::default_settings());
+  CondensedMpcNlp& nlp = *cptr;
+  std::mt19937 rng(21);
+  std::vector<double> u;
+  random_problem(nlp, rng, u);
+  Ipopt::SmartPtr<MultipleShootingMpcNlp> mptr = new MultipleShootingMpcNlp(nlp);
+  MultipleShootingMpcNlp& ms = *mptr;
+  const int nv = ms.num_variables(), m = ms.num_constraints();
+  std::vector<double> w(nv), g(m);
+  ms.from_inputs(u.data(), w.data());
+  ms.constraints(w.data(), g.data());
+  for (double d : g) EXPECT_NEAR(d, 0.0, 1e-9);
+  EXPECT_NEAR(ms.objective(w.data()), nlp.objective(u.data()), 1e-9 * std::abs(nlp.objective(u.data())));
+
+  std::normal_distribution<double> noise(0, 0.05);
+  for (int i = 3 * nlp.horizon(); i < nv; ++i) w[i] += noise(rng);  // off the dynamics
+  std::vector<double> grad(nv), gp(nv), gm(nv), wp, wm;
+  ms.gradient(w.data(), grad.data());
+  Eigen::MatrixXd hess, hfd(nv, nv), jac, jfd(m, nv);
+  ms.hessian_dense(w.data(), 1.0, hess);
+  ms.jacobian_dense(jac);
+  std::vector<double> cp(m), cm(m);
+  double gerr = 0, gmax = 0;
+  for (int i = 0; i < nv; ++i) {
+    const double h = 1e-6 * (1 + std::abs(w[i]));
+    wp = w;
+    wm = w;
+    wp[i] += h;
+    wm[i] -= h;
+    const double fd = (ms.objective(wp.data()) - ms.objective(wm.data())) / (2 * h);
+    gerr = std::max(gerr, std::abs(fd - grad[i]));
+    gmax = std::max(gmax, std::abs(fd));
+    ms.gradient(wp.data(), gp.data());
+    ms.gradient(wm.data(), gm.data());
+    for (int r = 0; r < nv; ++r) hfd(r, i) = (gp[r] - gm[r]) / (2 * h);
+    ms.constraints(wp.data(), cp.data());
+    ms.constraints(wm.data(), cm.data());
+    for (int r = 0; r < m; ++r) jfd(r, i) = (cp[r] - cm[r]) / (2 * h);
+  }
+  EXPECT_LT(gerr, 1e-6 * std::max(1.0, gmax));
+  EXPECT_LT((hess - hfd).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, hfd.cwiseAbs().maxCoeff()));
+  EXPECT_LT((jac - jfd).cwiseAbs().maxCoeff(), 1e-6);
+
+  // Both forms solved to tight tolerance from the same start reach the same optimum.
+  auto app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", 0);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetNumericValue("tol", 1e-9);
+  app->Options()->SetIntegerValue("max_iter", 200);
+  ASSERT_EQ(app->Initialize(), Ipopt::Solve_Succeeded);
+  std::fill(nlp.start().u.begin(), nlp.start().u.end(), 0.0);
+  for (int j = 0; j < nlp.horizon(); ++j) nlp.start().u[2 * nlp.horizon() + j] = 9.81;
+  const auto s1 = app->OptimizeTNLP(cptr);
+  ASSERT_TRUE(s1 == Ipopt::Solve_Succeeded || s1 == Ipopt::Solved_To_Acceptable_Level) << s1;
+  ms.from_inputs(nlp.start().u.data(), ms.start().data());
+  const auto s2 = app->OptimizeTNLP(mptr);
+  ASSERT_TRUE(s2 == Ipopt::Solve_Succeeded || s2 == Ipopt::Solved_To_Acceptable_Level) << s2;
+  const double f1 = nlp.objective(nlp.result().u.data()), f2 = ms.objective(ms.result().data());
+  EXPECT_NEAR(f1, f2, 1e-5 * std::abs(f1));
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(nlp.result().u[a * nlp.horizon()], ms.result()[ms.u_index(a, 0)], 1e-3) << a;
 }
 
 }  // namespace
