@@ -2,7 +2,7 @@
 //
 //   kestrel eval [--scene-kind forest] [--density D] [--length L] [--speeds 2,5,7,10,12] [--trials 10]
 //                [--ablations gt,noisy,no-edge,single-frame,single-nearest] [--seed S]
-//                [--jobs N] [--shard K/N] [--summaries-only] [--schedule FILE] [--out DIR]
+//                [--jobs N] [--shard K/N] [--set task.key=value] [--summaries-only] [--schedule FILE] [--out DIR]
 //   kestrel eval merge DIR... --out DIR
 //
 // Exit: 0 the sweep ran (whatever its success rate), 2 bad options or a flight that could
@@ -33,6 +33,7 @@ struct EvalArgs {
   std::string ablations = "gt,noisy,no-edge,single-frame,single-nearest";
   std::uint64_t seed = 1;
   int jobs = 1;
+  std::vector<std::string> sets;
   std::string shard = "1/1";
   bool summaries_only = false;
   std::string schedule;
@@ -71,6 +72,7 @@ EvalOptions to_options(const EvalArgs& a) {
   for (const auto& name : o.ablations) ablation_by_name(name);  // validates
   o.seed = a.seed;
   o.jobs = a.jobs;
+  o.sets = a.sets;
   if (std::sscanf(a.shard.c_str(), "%d/%d", &o.shard_index, &o.shard_count) != 2)
     throw ConfigError("--shard: expected K/N (got '" + a.shard + "')");
   o.summaries_only = a.summaries_only;
@@ -96,6 +98,7 @@ Command add_eval_command(CLI::App& app) {
   eval->add_option("--jobs", args->jobs, "flights run in parallel processes")->capture_default_str();
   eval->add_option("--shard", args->shard, "run only the K-th of N slices (K/N, 1-based); join with `eval merge`")
       ->capture_default_str();
+  eval->add_option("--set", args->sets, "task.key=value for every flight (repeatable), e.g. a candidate parameter");
   eval->add_flag("--summaries-only", args->summaries_only, "keep only each flight's summary.json");
   eval->add_option("--schedule", args->schedule, "flight schedule (default executive/examples/forest.yaml)");
   eval->add_option("--out", args->out, "sweep folder")->capture_default_str();

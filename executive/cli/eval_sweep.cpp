@@ -125,6 +125,10 @@ std::vector<std::string> flight_arguments(const EvalOptions& o, const PlannedTri
   std::vector<std::string> args{"run",     o.schedule, "--scene", (out / t.scene_file).string(),
                                 "--speed", num(t.speed_mps, "%.17g"), "--noise", t.ablation.noise,
                                 "--seed",  std::to_string(t.scene_seed), "--out", (out / t.run_dir).string()};
+  for (const auto& s : o.sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
   for (const auto& s : t.ablation.sets) {
     args.push_back("--set");
     args.push_back(s);
@@ -354,7 +358,11 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
     s << "{\n  \"sweep\": {\"scene_kind\": " << json_string(o.scene_kind) << ", \"density_per_m2\": " << density
       << ", \"length_m\": " << length << ", \"speeds_mps\": [" << join(speed_strings, ", ") << "], \"trials\": " << o.trials << ", \"ablations\": ["
       << join(ablation_strings, ", ") << "], \"seed\": " << o.seed << ", \"shard\": \"" << o.shard_index << "/"
-      << o.shard_count << "\"},\n  \"trials\": [\n";
+      << o.shard_count << "\"";
+    std::vector<std::string> sets;
+    for (const auto& x : o.sets) sets.push_back(json_string(x));
+    if (!sets.empty()) s << ", \"sets\": [" << join(sets, ", ") << "]";
+    s << "},\n  \"trials\": [\n";
     for (std::size_t i = 0; i < results.size(); ++i)
       s << "    " << trial_json(results[i]) << (i + 1 < results.size() ? ",\n" : "\n");
     s << "  ]\n}\n";
@@ -388,6 +396,7 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
       << (o.length_m > 0 ? ", course " + num(o.length_m) + " m" : "")
       << ", " << o.trials << " trials per cell, seed " << o.seed;
     if (o.shard_count > 1) s << ", shard " << o.shard_index << "/" << o.shard_count;
+    for (const auto& x : o.sets) s << ", --set " << x;
     s << "\n\nSuccess: within 5 m of the goal, no contact (the paper's criterion).\n\n| speed (m/s) |";
     for (const auto& a : o.ablations) s << " " << a << " |";
     s << "\n|---|";
@@ -471,6 +480,7 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, cons
       merged.trials = sweep["trials"].as<int>();
       merged.ablations = sweep["ablations"].as<std::vector<std::string>>();
       merged.seed = sweep["seed"].as<std::uint64_t>();
+      if (sweep["sets"]) merged.sets = sweep["sets"].as<std::vector<std::string>>();
     } else if (sweep_key != e.c_str()) {
       throw ConfigError(path.string() + ": a different sweep (" + e.c_str() + " vs " + sweep_key + ")");
     }

@@ -41,6 +41,7 @@ struct EvalOptions {
   std::vector<std::string> ablations{"gt", "noisy", "no-edge", "single-frame", "single-nearest"};
   std::uint64_t seed = 1;
   int jobs = 1;
+  std::vector<std::string> sets;    // --set task.key=value for every flight (before the ablation's own)
   int shard_index = 1;  // K of --shard K/N (1-based)
   int shard_count = 1;  // N
   bool summaries_only = false;
