@@ -1,5 +1,6 @@
 // Executive benchmarks (docs/executive.md, "Measured"):
 //   ring/*     push+pop across two threads: SpscRing vs std::mutex + std::deque
+//   ring_one_thread/*  the same operations on one thread (their cost without contention)
 //   latency/*  one-way latency between two threads (half a ping-pong round trip), p50/p99
 //   scheduler  the executive's overhead per job under the sim clock (empty jobs)
 #include <benchmark/benchmark.h>
@@ -81,6 +82,41 @@ void BM_MutexDequeTwoThreads(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kItemsPerIteration));
 }
 BENCHMARK(BM_MutexDequeTwoThreads)->Name("ring/mutex_deque")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// ---- the queue operations alone: push a batch then pop it, one thread (no contention) ----
+void BM_SpscRingSameThread(benchmark::State& state) {
+  SpscRing<std::uint64_t> ring(1024);
+  std::uint64_t checksum = 0;
+  for (auto _ : state) {
+    for (std::uint64_t i = 0; i < 512; ++i) ring.try_push(i);
+    std::uint64_t v = 0;
+    while (ring.try_pop(v)) checksum += v;
+  }
+  benchmark::DoNotOptimize(checksum);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 512);
+}
+BENCHMARK(BM_SpscRingSameThread)->Name("ring_one_thread/spsc");
+
+void BM_MutexDequeSameThread(benchmark::State& state) {
+  std::mutex mutex;
+  std::deque<std::uint64_t> queue;
+  std::uint64_t checksum = 0;
+  for (auto _ : state) {
+    for (std::uint64_t i = 0; i < 512; ++i) {
+      std::lock_guard<std::mutex> lock(mutex);
+      queue.push_back(i);
+    }
+    for (;;) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (queue.empty()) break;
+      checksum += queue.front();
+      queue.pop_front();
+    }
+  }
+  benchmark::DoNotOptimize(checksum);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 512);
+}
+BENCHMARK(BM_MutexDequeSameThread)->Name("ring_one_thread/mutex_deque");
 
 // ---- latency: ping-pong over two queues; one-way latency = round trip / 2 ----
 template <typename Queue>

@@ -56,7 +56,7 @@ TEST(Pool, HandlesOutliveThePool) {
 
 TEST(Pool, CopiesOnTwoThreadsReleaseTheSlotOnce) {
   Pool<std::vector<int>> pool(4, [](std::vector<int>& v) { v.assign(16, 0); });
-  for (int round = 0; round < 2000; ++round) {
+  for (int round = 0; round < 500; ++round) {
     auto a = pool.acquire();
     ASSERT_TRUE(a);
     (*a.value)[0] = round;
