@@ -170,7 +170,7 @@ struct Scheduler::Impl {
       param.sched_priority = std::min(priority, sched_get_priority_max(SCHED_FIFO));
       const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
       if (rc != 0)
-        warn_once(warned_priority, "SCHED_FIFO priority " + std::to_string(priority) + " not granted (" +
+        warn_once(warned_priority, std::string("SCHED_FIFO scheduling (realtime.fifo_priority) not granted (") +
                                        std::strerror(rc) +
                                        "); running at normal priority (needs CAP_SYS_NICE or an rtprio limit)");
     }
