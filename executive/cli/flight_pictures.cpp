@@ -94,8 +94,9 @@ Canvas make_canvas(Vec2 lo, Vec2 hi, int long_side_px, double max_px_per_m, int 
 }
 
 void draw_grid(Canvas& c, const char* x_label, const char* y_label, bool lines) {
-  const double span = std::max(c.hi.x() - c.lo.x(), c.hi.y() - c.lo.y());
-  const double step = span > 120 ? 20 : span > 40 ? 10 : span > 15 ? 5 : 1;
+  const auto step_for = [](double span) { return span > 120 ? 20.0 : span > 40 ? 10.0 : span > 15 ? 5.0 : 1.0; };
+  const double step = step_for(c.hi.x() - c.lo.x());
+  const double y_step = step_for(c.hi.y() - c.lo.y());
   const int bottom = c.top + static_cast<int>(c.plot_height_px());
   for (double x = std::ceil(c.lo.x() / step) * step; x <= c.hi.x(); x += step) {
     const int u = c.to_px(Vec2(x, 0)).x;
@@ -107,7 +108,7 @@ void draw_grid(Canvas& c, const char* x_label, const char* y_label, bool lines) 
     std::snprintf(label, sizeof label, "%g", x + 0.0);  // no "-0"
     cv::putText(c.image, label, {u + 2, bottom + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1, cv::LINE_AA);
   }
-  for (double y = std::ceil(c.lo.y() / step) * step; y <= c.hi.y(); y += step) {
+  for (double y = std::ceil(c.lo.y() / y_step) * y_step; y <= c.hi.y(); y += y_step) {
     const int v = c.to_px(Vec2(0, y)).y;
     if (lines) {
       cv::line(c.image, {0, v}, {c.image.cols, v}, kGrid, 1);
@@ -119,8 +120,8 @@ void draw_grid(Canvas& c, const char* x_label, const char* y_label, bool lines) 
   }
   if (lines) return;
   char axes[96];
-  std::snprintf(axes, sizeof axes, "%s / %s [m], grid %g m", x_label, y_label, step);
-  cv::putText(c.image, axes, {c.image.cols - 260, bottom + 30}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1,
+  std::snprintf(axes, sizeof axes, "%s / %s [m], grid %g / %g m", x_label, y_label, step, y_step);
+  cv::putText(c.image, axes, {c.image.cols - 330, bottom + 30}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1,
               cv::LINE_AA);
 }
 
