@@ -19,7 +19,8 @@ rotation_body_from_camera: [0, 0, 1,
 translation_body_from_camera_m: [0.0, 0.0, 0.0]   # mounting offset of the optical centre
 
 min_depth_m: 0.1      # returns nearer than this are missing (0)
-max_depth_m: 40.0     # rays end here; nothing hit within it -> +inf (free space seen)
+max_depth_m: 20.0     # rays end here; nothing hit within it -> +inf (free space seen).
+                      # = perception depth_max_m: farther returns are "far" to it anyway
 render_ground: true   # draw the scene's ground plane when the scene has one
 cylinder_segments: 16 # tessellation: prism sides (error <= r (1/cos(pi/16) - 1) = 1.96 % r)
 sphere_rings: 8       # tessellation: pole-to-pole rings of spheres / capsule caps

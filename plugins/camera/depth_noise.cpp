@@ -23,6 +23,47 @@ double normal_quantile(double p) {
   return 0.5 * (lo + hi);
 }
 
+// Constants of one stereo pass, shared by every row.
+struct StereoRowConstants {
+  float fb, levels, inv_levels, max_range, min_disparity, edge_rel;
+  int win;
+  const float* noise_px;           // sigma * N(0, 1) per pixel of the row
+  const std::uint8_t* edge_drop;   // 1: drop the pixel if it is on a depth edge
+};
+
+// Rounds to the nearest integer (ties to even) for |x| < 2^22 without SSE4.1's roundps:
+// adding 1.5 * 2^23 pushes the fraction out of the mantissa.
+inline float round_magic(float x) {
+  const float magic = 12582912.0f;
+  return (x + magic) - magic;
+}
+
+// One row, branch-free per pixel (vectorisable). Sky (+inf) and missing (0) neighbours
+// count as depth edges: |other - z| is large. Win < 0: the window from c.win (generic).
+template <int Win>
+void stereo_row(const float* row, const float* up, const float* down, const float* padded, float* out, int W,
+                const StereoRowConstants& c) {
+  const int win = Win >= 0 ? Win : c.win;
+  for (int u = 0; u < W; ++u) {
+    const float z = row[u];
+    float lo = std::min(up[u], down[u]), hi = std::max(up[u], down[u]);
+    for (int k = 1; k <= win; ++k) {
+      const float l = padded[win + u - k], r = padded[win + u + k];
+      lo = std::min(lo, std::min(l, r));
+      hi = std::max(hi, std::max(l, r));
+    }
+    const float tolerance = c.edge_rel * z;
+    const bool edge = (hi - z > tolerance) | (z - lo > tolerance);
+    const float d = c.fb / z + c.noise_px[u];
+    const float dq = round_magic(d * c.levels) * c.inv_levels;
+    float noisy = c.fb / dq;
+    noisy = (dq <= c.min_disparity) | (z > c.max_range) | (edge & (c.edge_drop[u] != 0)) ? 0.0f : noisy;
+    // Missing (0, or NaN) stays missing and sky (+inf) stays sky: only finite z > 0 change.
+    const bool measurable = (z > 0.0f) & (z < std::numeric_limits<float>::infinity());
+    out[u] = measurable ? noisy : z;
+  }
+}
+
 }  // namespace
 
 NoiseModel parse_noise_model(const std::string& name) {
@@ -46,6 +87,10 @@ DepthNoise::DepthNoise(const NoiseOptions& options, int width_px, int height_px,
   const std::size_t n = static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px);
   if (options.model == NoiseModel::kStereo) {
     clean_.resize(n);
+    const int win = std::max(0, options.stereo.edge_window_px);
+    row_padded_.resize(static_cast<std::size_t>(width_px + 2 * win));
+    row_noise_.resize(static_cast<std::size_t>(width_px));
+    row_drop_.resize(static_cast<std::size_t>(width_px));
     normal_.resize(std::size_t{1} << kNormalBits);
     for (std::size_t i = 0; i < normal_.size(); ++i)
       normal_[i] = static_cast<float>(normal_quantile((static_cast<double>(i) + 0.5) / static_cast<double>(normal_.size())));
@@ -77,40 +122,43 @@ void DepthNoise::apply_stereo(float* depth) {
   const auto fb = static_cast<float>(options_.focal_px * s.baseline_m);  // px * m
   const auto sigma = static_cast<float>(s.disparity_sigma_px);
   const auto levels = static_cast<float>(s.subpixel_levels);
+  const auto inv_levels = 1.0f / levels;
   const auto max_range = static_cast<float>(s.max_range_m);
   const float min_disparity = fb / max_range;
   const auto edge_rel = static_cast<float>(s.edge_threshold_rel);
-  const auto edge_threshold = static_cast<std::uint64_t>(std::llround(s.edge_dropout_prob * 65536.0));
+  const auto edge_threshold = static_cast<std::uint32_t>(std::llround(s.edge_dropout_prob * 65536.0));
   const int win = s.edge_window_px;
-  const float* c = clean_.data();
-  auto differs = [edge_rel](float z, float other) {
-    // Sky (+inf) and missing (0) neighbours count as an edge: |other - z| is large.
-    return std::abs(other - z) > edge_rel * z;
-  };
+  const int W = width_;
+  const StereoRowConstants c{fb, levels, inv_levels, max_range, min_disparity, edge_rel, win, row_noise_.data(),
+                             row_drop_.data()};
+  float* padded = row_padded_.data();       // the row with its border pixels repeated
+  float* noise_px = row_noise_.data();      // sigma * N(0, 1) per pixel
+  std::uint8_t* edge_drop = row_drop_.data();  // 1: drop this pixel if it is on an edge
   for (int v = 0; v < height_; ++v) {
-    for (int u = 0; u < width_; ++u) {
-      const std::size_t at = static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(u);
-      const float z = c[at];
-      if (!(z > 0.0f) || std::isinf(z)) continue;  // missing stays missing, sky stays sky
+    const float* row = clean_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+    const float* up = v > 0 ? row - W : row;  // the image border is no edge
+    const float* down = v + 1 < height_ ? row + W : row;
+    float* out = depth + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+    for (int k = 0; k < win; ++k) {
+      padded[k] = row[0];
+      padded[win + W + k] = row[W - 1];
+    }
+    std::memcpy(padded + win, row, static_cast<std::size_t>(W) * sizeof(float));
+    // Random draws: 32 bits per pixel (14 for the normal table, 16 for the edge dropout).
+    for (int u = 0; u < W; u += 2) {
       const std::uint64_t bits = rng_.next_u64();
-      if (z > max_range) {
-        depth[at] = 0.0f;
-        continue;
+      for (int h = 0; h < 2 && u + h < W; ++h) {
+        const auto r = static_cast<std::uint32_t>(bits >> (32 * h));
+        noise_px[u + h] = sigma * normal_[r & kNormalMask];
+        edge_drop[u + h] = ((r >> kNormalBits) & 0xFFFFu) < edge_threshold;
       }
-      bool edge = false;
-      for (int k = 1; k <= win && !edge; ++k) {
-        if (u - k >= 0) edge = differs(z, c[at - static_cast<std::size_t>(k)]);
-        if (!edge && u + k < width_) edge = differs(z, c[at + static_cast<std::size_t>(k)]);
-      }
-      if (!edge && v > 0) edge = differs(z, c[at - static_cast<std::size_t>(width_)]);
-      if (!edge && v + 1 < height_) edge = differs(z, c[at + static_cast<std::size_t>(width_)]);
-      if (edge && ((bits >> 16) & 0xFFFF) < edge_threshold) {
-        depth[at] = 0.0f;
-        continue;
-      }
-      const float d = fb / z + sigma * normal_[bits & kNormalMask];
-      const float dq = std::nearbyint(d * levels) / levels;
-      depth[at] = dq <= min_disparity ? 0.0f : fb / dq;
+    }
+    switch (win) {  // the window as a constant lets the compiler unroll and vectorise
+      case 0: stereo_row<0>(row, up, down, padded, out, W, c); break;
+      case 1: stereo_row<1>(row, up, down, padded, out, W, c); break;
+      case 2: stereo_row<2>(row, up, down, padded, out, W, c); break;
+      case 3: stereo_row<3>(row, up, down, padded, out, W, c); break;
+      default: stereo_row<-1>(row, up, down, padded, out, W, c); break;
     }
   }
 }

@@ -62,6 +62,8 @@ class DepthNoise {
   models::Random rng_;
   std::vector<float> clean_;   // copy of the rendered image (edge tests need it unchanged)
   std::vector<float> normal_;  // normal quantiles
+  std::vector<float> row_padded_, row_noise_;  // per-row scratch (see apply_stereo)
+  std::vector<std::uint8_t> row_drop_;
 };
 
 }  // namespace kestrel::camera

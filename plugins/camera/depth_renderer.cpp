@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -52,16 +53,9 @@ DepthRenderer::DepthRenderer(const models::Scene& scene, const RenderOptions& op
     attach_triangles(device_, scene_, t, static_cast<unsigned>(k));
   }
   if (options.render_ground && scene.ground_plane) {
-    // Two triangles well beyond the bounds (the renderer's range), at ground height.
-    const double pad = 1000.0;
-    const Eigen::Vector3d lo = scene.bounds.min(), hi = scene.bounds.max();
-    const double z = scene.ground_z_m;
-    models::Triangles g;
-    g.vertices = {{lo.x() - pad, lo.y() - pad, z}, {hi.x() + pad, lo.y() - pad, z},
-                  {hi.x() + pad, hi.y() + pad, z}, {lo.x() - pad, hi.y() + pad, z}};
-    g.triangles = {{0, 1, 2}, {0, 2, 3}};
+    // The ground plane is intersected in closed form in render(); it only needs an id.
     ground_id_ = static_cast<std::uint32_t>(scene.obstacles.size());
-    attach_triangles(device_, scene_, g, ground_id_);
+    ground_z_m_ = scene.ground_z_m;
   }
   rtcCommitScene(scene_);
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE || !last_error.empty()) {
@@ -88,43 +82,76 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
   const Eigen::Vector3f c1 = R.col(1).cast<float>() / static_cast<float>(k.fy_px);
   const Eigen::Vector3f c2 = (R.col(2) - R.col(0) * (k.cx_px / k.fx_px) - R.col(1) * (k.cy_px / k.fy_px)).cast<float>();
   const Eigen::Vector3f o = origin.cast<float>();
+  // The ground is a plane: intersected in closed form (exact, and it shortens every ray
+  // that looks down, so Embree searches less).
+  const bool ground = ground_id_ != kNoHit;
+  const float ground_height = static_cast<float>(origin.z() - ground_z_m_);  // <= 0: below ground, depth 0
 
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRayHit16 packet;
   alignas(64) int valid[16];
+  alignas(64) float lane_u[16], lane_v[16], ground_t[16];
+  // Per-frame constants: Embree writes only tfar and the hit, so these stay set.
+  for (int i = 0; i < 16; ++i) {
+    lane_u[i] = static_cast<float>(i & 3);
+    lane_v[i] = static_cast<float>(i >> 2);
+    packet.ray.org_x[i] = o.x();
+    packet.ray.org_y[i] = o.y();
+    packet.ray.org_z[i] = o.z();
+    packet.ray.tnear[i] = 0.0f;
+    packet.ray.time[i] = 0.0f;
+    packet.ray.mask[i] = 0xFFFFFFFFu;
+    packet.ray.id[i] = static_cast<unsigned>(i);
+    packet.ray.flags[i] = 0;
+    packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
   const int W = k.width_px, H = k.height_px;
   for (int v0 = 0; v0 < H; v0 += 4) {
     for (int u0 = 0; u0 < W; u0 += 4) {
-      for (int i = 0; i < 16; ++i) {
-        const int u = u0 + (i & 3), v = v0 + (i >> 2);
-        valid[i] = (u < W && v < H) ? -1 : 0;
-        const Eigen::Vector3f d = c2 + c0 * static_cast<float>(u) + c1 * static_cast<float>(v);
-        packet.ray.org_x[i] = o.x();
-        packet.ray.org_y[i] = o.y();
-        packet.ray.org_z[i] = o.z();
-        packet.ray.dir_x[i] = d.x();
-        packet.ray.dir_y[i] = d.y();
-        packet.ray.dir_z[i] = d.z();
-        packet.ray.tnear[i] = 0.0f;
-        packet.ray.tfar[i] = max_depth;
-        packet.ray.time[i] = 0.0f;
-        packet.ray.mask[i] = 0xFFFFFFFFu;
-        packet.ray.id[i] = static_cast<unsigned>(i);
-        packet.ray.flags[i] = 0;
+      const float fu = static_cast<float>(u0), fv = static_cast<float>(v0);
+      const float bx = c2.x() + c0.x() * fu + c1.x() * fv;
+      const float by = c2.y() + c0.y() * fu + c1.y() * fv;
+      const float bz = c2.z() + c0.z() * fu + c1.z() * fv;
+      for (int i = 0; i < 16; ++i) {  // vectorisable: selects, no branches
+        packet.ray.dir_x[i] = bx + c0.x() * lane_u[i] + c1.x() * lane_v[i];
+        packet.ray.dir_y[i] = by + c0.y() * lane_u[i] + c1.y() * lane_v[i];
+        const float dz = bz + c0.z() * lane_u[i] + c1.z() * lane_v[i];
+        packet.ray.dir_z[i] = dz;
+        // Ground: z(t) = o_z + t dz reaches the ground at t = -height / dz (dz < 0).
+        const float tg = std::max(0.0f, -ground_height / dz);
+        const float t_ground = (ground && dz < 0.0f) ? tg : inf;
+        ground_t[i] = t_ground;
+        packet.ray.tfar[i] = t_ground < max_depth ? t_ground : max_depth;
         packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
+      const bool inside = u0 + 4 <= W && v0 + 4 <= H;
+      for (int i = 0; i < 16; ++i) valid[i] = (inside || (u0 + (i & 3) < W && v0 + (i >> 2) < H)) ? -1 : 0;
       rtcIntersect16(valid, scene_, &context, &packet);
+      if (inside && ids == nullptr) {
+        // The common case, branch-free: no Embree hit and no ground within range = sky.
+        for (int row = 0; row < 4; ++row) {
+          float* out = depth + static_cast<std::size_t>(v0 + row) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u0);
+          for (int c = 0; c < 4; ++c) {
+            const int i = 4 * row + c;
+            const bool seen = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID || ground_t[i] < max_depth;
+            const float z = packet.ray.tfar[i];
+            out[c] = !seen ? inf : (z < min_depth ? 0.0f : z);
+          }
+        }
+        continue;
+      }
       for (int i = 0; i < 16; ++i) {
         if (!valid[i]) continue;
         const int u = u0 + (i & 3), v = v0 + (i >> 2);
         const std::size_t at = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
-        const bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        // With no Embree hit, tfar is still min(ground, max_depth): the ground's depth.
+        std::uint32_t id = packet.hit.geomID[i];
+        if (id == RTC_INVALID_GEOMETRY_ID) id = ground_t[i] < max_depth ? ground_id_ : kNoHit;
         const float z = packet.ray.tfar[i];
-        depth[at] = !hit ? inf : (z < min_depth ? 0.0f : z);
-        if (ids != nullptr) ids[at] = hit ? packet.hit.geomID[i] : kNoHit;
+        depth[at] = id == kNoHit ? inf : (z < min_depth ? 0.0f : z);
+        if (ids != nullptr) ids[at] = id;
       }
     }
   }

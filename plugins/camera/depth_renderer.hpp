@@ -28,7 +28,7 @@ struct Intrinsics {
   int height_px = 480;
   double fx_px = 320, fy_px = 320, cx_px = 320, cy_px = 240;
   double min_depth_m = 0.1;
-  double max_depth_m = 40.0;
+  double max_depth_m = 20.0;
 };
 
 struct RenderOptions {
@@ -63,6 +63,7 @@ class DepthRenderer {
   RTCSceneTy* scene_ = nullptr;
   double error_bound_m_ = 0;
   std::uint32_t ground_id_ = kNoHit;
+  double ground_z_m_ = 0;
   std::size_t triangle_count_ = 0;
   std::string last_error_;  // written by Embree's error callback
 };
