@@ -119,14 +119,16 @@ double cylinder(const Cylinder& c, int n, Triangles* out) {
     const int c_lo = base + 2 * n, c_hi = base + 2 * n + 1;
     out->vertices.push_back(lo);
     out->vertices.push_back(hi);
+    // Emitted so that consecutive triangles share an edge (a, b, c), (a, c, d): a
+    // renderer may pair them into quads.
+    auto ring = [&](int k) { return base + 2 * (k % n); };  // bottom ring; +1 = top ring
     for (int k = 0; k < n; ++k) {
-      const int k1 = (k + 1) % n;
-      const int a = base + 2 * k, b = base + 2 * k1;  // bottom ring; +1 = top ring
+      const int a = ring(k), b = ring(k + 1);
       out->triangles.emplace_back(a, b, b + 1);
       out->triangles.emplace_back(a, b + 1, a + 1);
-      out->triangles.emplace_back(c_lo, b, a);
-      out->triangles.emplace_back(c_hi, a + 1, b + 1);
     }
+    for (int k = n - 1; k >= 0; --k) out->triangles.emplace_back(c_lo, ring(k + 1), ring(k));
+    for (int k = 0; k < n; ++k) out->triangles.emplace_back(c_hi, ring(k) + 1, ring(k + 1) + 1);
   }
   return R - c.radius_m;
 }
