@@ -51,10 +51,10 @@ Axes make_axes(double x0, double x1, double y0, double y1, const std::string& ti
                 cv::LINE_AA);
   }
   cv::rectangle(a.image, a.area, kAxis, 1);
-  cv::putText(a.image, title, {70, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, kText, 1, cv::LINE_AA);
+  cv::putText(a.image, title, {70, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, kText, 1, cv::LINE_AA);
   cv::putText(a.image, x_label, {a.area.x + a.area.width / 2 - 60, a.area.y + a.area.height + 50},
               cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
-  cv::putText(a.image, y_label, {5, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+  cv::putText(a.image, y_label, {5, 44}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
   return a;
 }
 
