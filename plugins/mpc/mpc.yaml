@@ -6,6 +6,13 @@
 horizon_s: 1.0               # T (paper: 1.0 s)
 dt_s: 0.033                  # MPC step (paper: 0.033 s); N = round(T / dt) = 30
 rk4_substeps: 1              # RK4 sub-steps per MPC step
+# The yaw response the MPC plans with (first-order, 1/s). The point-mass model's own value
+# (models/params/point_mass.yaml, 6.0, "not in the paper") is slower than a flight
+# controller's attitude loop; planning with a slower yaw than the vehicle has makes the
+# yaw command lead too much and the closed loop oscillate (seen in a simulated forest
+# flight: the yaw spun and the camera lost the trees ahead). 16.7 = 1 / 0.06 s, the
+# attitude lag of models/quadrotor.
+yaw_tau_inv_per_s: 16.7
 input_block_steps: 1         # move blocking: this many consecutive stages share one a_cmd (1 = paper: every stage free)
 
 # ---- task ----------------------------------------------------------------------------

@@ -96,6 +96,7 @@ MpcSettings load_mpc_settings(const Params& p) {
 
   s.inject_solver_failure = p.get_bool("inject_solver_failure");
   s.model = models::load_point_mass_params();
+  s.model.tau_inv_yaw_per_s = p.get_positive("yaw_tau_inv_per_s");
   return s;
 }
 
