@@ -14,6 +14,7 @@
 #include <chrono>
 #include <ctime>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -57,10 +58,14 @@ void report(benchmark::State& st, const std::vector<double>& ms, const std::vect
   st.counters["iter_median"] = percentile(iters, 0.5);
 }
 
+// Defaults, then `overrides_yaml`, then the YAML in $KESTREL_BENCH_MPC_SET (experiments,
+// e.g. KESTREL_BENCH_MPC_SET='{requery_tolerance_m: 0.1}').
 MpcSettings settings_from(const char* overrides_yaml) {
   Params p = mpc_default_params();
   if (overrides_yaml && *overrides_yaml)
     p = Params::overlay(p, Params::from_text(overrides_yaml, "<bench>"));
+  if (const char* env = std::getenv("KESTREL_BENCH_MPC_SET"))
+    p = Params::overlay(p, Params::from_text(env, "KESTREL_BENCH_MPC_SET"));
   return load_mpc_settings(p);
 }
 
