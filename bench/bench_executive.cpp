@@ -1,5 +1,6 @@
 // Executive benchmarks (docs/executive.md, "Measured"):
-//   ring/*     push+pop across two threads: SpscRing vs std::mutex + std::deque
+//   ring/*     push+pop across two threads: SpscRing (spinning, or yielding when full/empty)
+//              vs std::mutex + std::deque
 //   ring_one_thread/*  the same operations on one thread (their cost without contention)
 //   latency/*  one-way latency between two threads (half a ping-pong round trip), p50/p99
 //   scheduler  the executive's overhead per job under the sim clock (empty jobs)
@@ -82,6 +83,32 @@ void BM_MutexDequeTwoThreads(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kItemsPerIteration));
 }
 BENCHMARK(BM_MutexDequeTwoThreads)->Name("ring/mutex_deque")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The same, but a side that finds the ring full/empty yields its core (what a consumer
+// sharing cores with other work does; on an oversubscribed machine it lets the other side run).
+void BM_SpscRingTwoThreadsYield(benchmark::State& state) {
+  SpscRing<std::uint64_t> ring(static_cast<std::size_t>(state.range(0)));
+  std::uint64_t checksum = 0;
+  for (auto _ : state) {
+    std::thread producer([&] {
+      for (std::uint64_t i = 0; i < kItemsPerIteration; ++i)
+        while (!ring.try_push(i)) std::this_thread::yield();
+    });
+    std::uint64_t received = 0, v = 0;
+    while (received < kItemsPerIteration) {
+      if (ring.try_pop(v)) {
+        checksum += v;
+        ++received;
+      } else {
+        std::this_thread::yield();
+      }
+    }
+    producer.join();
+  }
+  benchmark::DoNotOptimize(checksum);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kItemsPerIteration));
+}
+BENCHMARK(BM_SpscRingTwoThreadsYield)->Name("ring/spsc_yield")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // ---- the queue operations alone: push a batch then pop it, one thread (no contention) ----
 void BM_SpscRingSameThread(benchmark::State& state) {
