@@ -51,9 +51,13 @@ tasks:
     rate_hz: 500
     priority: 1
     params: {}
+  # The logger runs at the plant's rate (the wiring table says 50 Hz): at 50 Hz the last
+  # plant states before the monitor's stop (up to 18 ms, the contact among them) were
+  # still in the channel when the run ended, so `kestrel verify` missed the contact the
+  # monitor saw. Its step is a few microseconds.
   - name: logger
     plugin: logger
-    rate_hz: 50
+    rate_hz: 500
     priority: 0
     params: {}
 channels:
@@ -63,7 +67,6 @@ channels:
   - {from: dynamics.estimate, to: mpc.state, kind: latest}
   - {from: mpc.command, to: dynamics.command, kind: latest}
   - {from: dynamics.true_state, to: collision_monitor.state, kind: fifo, capacity: 16}
-  # The logger runs at 50 Hz: 10 plant states per job; the rings leave room for more.
   - {from: dynamics.true_state, to: logger.true_state, kind: fifo, capacity: 64}
   - {from: mpc.command, to: logger.command, kind: fifo, capacity: 8}
   - {from: mpc.status, to: logger.status, kind: fifo, capacity: 8}
