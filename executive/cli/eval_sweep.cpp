@@ -501,7 +501,10 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, cons
       r.min_clearance_m = d("min_clearance_m");
       r.goal_distance_m = d("goal_distance_m");
       r.fallbacks = t["fallbacks"].as<std::int64_t>();
-      r.run_dir = (fs::path(dir) / t["run_dir"].as<std::string>()).lexically_relative(out).string();
+      r.run_dir = fs::absolute(fs::path(dir) / t["run_dir"].as<std::string>())
+                      .lexically_normal()
+                      .lexically_relative(fs::absolute(out).lexically_normal())
+                      .string();
       if (!seen.insert({r.ablation, r.speed_mps, r.trial}).second)
         throw ConfigError(path.string() + ": trial " + r.ablation + " " + speed_label(r.speed_mps) + " m/s #" +
                           std::to_string(r.trial) + " is also in another shard");
