@@ -110,6 +110,51 @@ void BM_SpscRingTwoThreadsYield(benchmark::State& state) {
 }
 BENCHMARK(BM_SpscRingTwoThreadsYield)->Name("ring/spsc_yield")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
 
+void BM_MutexDequeTwoThreadsYield(benchmark::State& state) {
+  std::mutex mutex;
+  std::deque<std::uint64_t> queue;
+  const std::size_t capacity = static_cast<std::size_t>(state.range(0));
+  std::uint64_t checksum = 0;
+  for (auto _ : state) {
+    std::thread producer([&] {
+      for (std::uint64_t i = 0; i < kItemsPerIteration;) {
+        bool pushed = false;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (queue.size() < capacity) {
+            queue.push_back(i);
+            pushed = true;
+          }
+        }
+        if (pushed)
+          ++i;
+        else
+          std::this_thread::yield();
+      }
+    });
+    std::uint64_t received = 0;
+    while (received < kItemsPerIteration) {
+      bool popped = false;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!queue.empty()) {
+          checksum += queue.front();
+          queue.pop_front();
+          popped = true;
+        }
+      }
+      if (popped)
+        ++received;
+      else
+        std::this_thread::yield();
+    }
+    producer.join();
+  }
+  benchmark::DoNotOptimize(checksum);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kItemsPerIteration));
+}
+BENCHMARK(BM_MutexDequeTwoThreadsYield)->Name("ring/mutex_deque_yield")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
+
 // ---- the queue operations alone: push a batch then pop it, one thread (no contention) ----
 void BM_SpscRingSameThread(benchmark::State& state) {
   SpscRing<std::uint64_t> ring(1024);
