@@ -6,29 +6,9 @@
 #include <cmath>
 #include <sstream>
 
+#include "executive/json.hpp"
+
 namespace kestrel {
-namespace {
-std::string json_escape(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-}  // namespace
 
 void Report::add(const std::string& key, double value) {
   if (!std::isfinite(value)) {
@@ -41,7 +21,7 @@ void Report::add(const std::string& key, double value) {
   fields_.emplace_back(key, s.str());
 }
 void Report::add(const std::string& key, std::int64_t value) { fields_.emplace_back(key, std::to_string(value)); }
-void Report::add(const std::string& key, const std::string& value) { fields_.emplace_back(key, json_escape(value)); }
+void Report::add(const std::string& key, const std::string& value) { fields_.emplace_back(key, json::quote(value)); }
 void Report::add_json(const std::string& key, const std::string& json) { fields_.emplace_back(key, json); }
 
 PluginRegistry& PluginRegistry::instance() {

@@ -12,6 +12,7 @@
 
 #include "executive/cli/commands.hpp"
 #include "executive/error.hpp"
+#include "executive/json.hpp"
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
 #include "models/scene/scene.hpp"
@@ -50,26 +51,7 @@ std::string obstacle_label(const km::CollisionWorld& world, const km::Scene& sce
   return s + ")";
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
+std::string json_string(const std::string& s) { return json::quote(s); }
 
 std::string json_number(double v, const char* format = "%.9g") {
   if (!std::isfinite(v)) return "null";
