@@ -73,14 +73,9 @@ std::string PluginRegistry::load_module(const std::string& path) {
                       ", this Kestrel needs " + std::to_string(kPluginAbiVersion));
   const std::string name = info->name;
   auto create = info->create;
-  auto destroy = info->destroy;
-  add(name, [create, destroy]() -> std::unique_ptr<Plugin> {
-    // The module's own delete runs in the module's heap context.
-    struct ModulePlugin;
-    Plugin* raw = create();
-    (void)destroy;  // Plugin has a virtual destructor; deleting through it is correct.
-    return std::unique_ptr<Plugin>(raw);
-  });
+  // Plugin has a virtual destructor, so deleting through unique_ptr<Plugin> runs the
+  // module's own destructor; the table's `destroy` is kept for C callers.
+  add(name, [create]() -> std::unique_ptr<Plugin> { return std::unique_ptr<Plugin>(create()); });
   return name;
 }
 
