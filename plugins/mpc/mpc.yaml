@@ -56,8 +56,35 @@ accel_z_max_mps2: 15.0
 exact_xy_bound: false
 
 # ---- fallback brake: a = -kp v - kd (a - g e_z) + g e_z, clamped to the bounds ----------
-brake_kp_per_s: 0.3
-brake_kd: 0.3
+# The reference's kp = 0.3 1/s decelerates 0.3 v (a 15 m stopping distance from 4.5 m/s):
+# the vehicle drifted into the trunk it was braking for (docs/results.md). 2.5 1/s asks for
+# the 10 m/s^2 bound above 4 m/s: from 12 m/s it stops in ~7 m, inside the 20 m depth range.
+brake_kp_per_s: 2.5          # reference: 0.3
+brake_kd: 0.3                # reference: 0.3
+
+# ---- detour heading (not in the paper; docs/mpc.md "Detour heading") -------------------
+# The waypoints run from the vehicle toward the goal. When that corridor is blocked (an
+# obstacle point closer than detour_clearance_m to the line within the lookahead), they
+# run along the nearest free heading instead (goal heading +- k * step, up to max), and the
+# detour keeps its side (left/right) unless the other side needs a smaller deviation by
+# more than the switch penalty: no more swinging side to side in front of a trunk, and no
+# hovering in the local minimum where the repulsion balances the goal pull.
+detour_enabled: true
+detour_lookahead_s: 1.0           # corridor length = max(detour_min_lookahead_m, speed * this) (s)
+detour_min_lookahead_m: 5.0       # (m)
+detour_clearance_m: 0.6           # corridor half-width: min distance to obstacle points (m)
+detour_step_rad: 0.0873           # candidate heading spacing (rad; 5 deg)
+detour_max_rad: 1.22              # largest deviation from the goal heading (rad; 70 deg)
+detour_switch_penalty_rad: 0.35   # hysteresis: the other side must be this much closer to the goal heading (rad; 20 deg)
+detour_sample_m: 0.2              # spacing of the corridor test points along a heading (m)
+
+# ---- rotor drag feed-forward (not in the paper's MPC; docs/mpc.md "Drag feed-forward") ---
+# The condensed NLP needs the drag-free (affine) model; the plant has rotor drag
+# R D R^T v, so the vehicle settled at ~0.7 x the desired speed. The command sent is the
+# plan's first input plus this drag estimate (body-frame D, 1/s, the plant's values in
+# models/params/quadrotor.yaml), and the measured thrust minus it is what the plan starts
+# from, so the model the plan uses sees a drag-free vehicle. [0, 0, 0] = off.
+drag_compensation_per_s: [0.35, 0.35, 0.10]
 warning_interval_s: 1.0      # rate limit of the fallback warning (also limited by Diagnostics)
 
 # ---- Ipopt ---------------------------------------------------------------------------

@@ -107,6 +107,67 @@ models::Input MpcPlanner::brake(const State& x) const {
   return u;
 }
 
+Eigen::Vector3d MpcPlanner::drag_feedforward(const State& x) const {
+  const Eigen::Vector3d& d = settings_.drag_compensation_per_s;
+  if (d.isZero()) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d a = x.segment<3>(models::kAx);
+  const double thrust = a.norm();
+  const Eigen::Vector3d z_b = thrust > 1e-6 ? Eigen::Vector3d(a / thrust) : Eigen::Vector3d::UnitZ();
+  const double yaw = x(models::kYaw);
+  Eigen::Vector3d y_b = z_b.cross(Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0));
+  if (y_b.norm() < 1e-6) y_b = z_b.cross(Eigen::Vector3d::UnitX());  // thrust horizontal: any frame
+  y_b.normalize();
+  Eigen::Matrix3d r;
+  r << y_b.cross(z_b), y_b, z_b;
+  return r * d.asDiagonal() * r.transpose() * x.segment<3>(models::kVx);
+}
+
+bool MpcPlanner::corridor_free(const Eigen::Vector3d& p0, const Eigen::Vector3d& d, double length,
+                               double clearance, const ObstacleSource& obstacles) const {
+  const double ds = settings_.detour_sample_m;
+  for (double s = ds; s <= length + 1e-9; s += ds)
+    if (obstacles.nearest_distance(p0 + s * d) < clearance) return false;
+  return true;
+}
+
+double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3d& dir, double speed,
+                                 double goal_distance, const ObstacleSource& obstacles) {
+  const double length =
+      std::min(goal_distance, std::max(settings_.detour_min_lookahead_m, speed * settings_.detour_lookahead_s));
+  // Next to an obstacle already (passing a trunk), a heading counts as free when it keeps
+  // at least the present distance: otherwise every heading would be blocked at its start.
+  const double here = obstacles.nearest_distance(p0);
+  const double clearance =
+      std::min(settings_.detour_clearance_m, std::max(settings_.collision_distance_m(), here - 0.05));
+  const auto rotated = [&](double angle) {
+    const double c = std::cos(angle), s = std::sin(angle);
+    return Eigen::Vector3d(c * dir.x() - s * dir.y(), s * dir.x() + c * dir.y(), dir.z());
+  };
+  if (corridor_free(p0, dir, length, clearance, obstacles)) {
+    detour_offset_rad_ = 0;
+    return 0;  // the side is remembered for the next blockage
+  }
+  const int steps = static_cast<int>(std::floor(settings_.detour_max_rad / settings_.detour_step_rad + 1e-9));
+  double left = -1, right = -1;  // smallest free deviation on each side, -1: none
+  for (int k = 1; k <= steps && (left < 0 || right < 0); ++k) {
+    const double off = k * settings_.detour_step_rad;
+    if (left < 0 && corridor_free(p0, rotated(off), length, clearance, obstacles)) left = off;
+    if (right < 0 && corridor_free(p0, rotated(-off), length, clearance, obstacles)) right = off;
+  }
+  if (left < 0 && right < 0) return detour_offset_rad_;  // nothing free: hold the last choice
+  const double penalty = settings_.detour_switch_penalty_rad;
+  const double cost_left = left < 0 ? 1e9 : left + (detour_side_ == -1 ? penalty : 0.0);
+  const double cost_right = right < 0 ? 1e9 : right + (detour_side_ == 1 ? penalty : 0.0);
+  if (cost_left <= cost_right) {
+    detour_side_ = 1;
+    detour_offset_rad_ = left;
+  } else {
+    detour_side_ = -1;
+    detour_offset_rad_ = -right;
+  }
+  return detour_offset_rad_;
+}
+
 void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, double speed,
                                   const ObstacleSource& obstacles) {
   MpcProblem& pr = nlp_->problem();
@@ -120,16 +181,25 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
   // (unwrapped to within pi of the current yaw, so no 2 pi jump), or the current yaw
   // when the goal is straight above/below or reached.
   const double horiz = to_goal.head<2>().norm();
-  const double heading = horiz > 1e-6 ? std::atan2(to_goal.y(), to_goal.x()) : yaw0;
+  double heading = horiz > 1e-6 ? std::atan2(to_goal.y(), to_goal.x()) : yaw0;
+  // Detour: the waypoints (and the frame and yaw reference) along a free heading instead.
+  Eigen::Vector3d path = dir;
+  double detour = 0;
+  if (settings_.detour_enabled && horiz > 1e-6) detour = choose_detour(p0, dir, speed, dist, obstacles);
+  if (detour != 0) {
+    const double c = std::cos(detour), s = std::sin(detour);
+    path = Eigen::Vector3d(c * dir.x() - s * dir.y(), s * dir.x() + c * dir.y(), dir.z());
+    heading += detour;
+  }
   pr.x0 = x0;
   pr.heading_rad = heading;
   pr.yaw_ref_rad = yaw0 + models::wrap_angle(heading - yaw0);
   const double step = speed * settings_.dt_s;
   for (int k = 1; k <= n; ++k) {
     const double s = k * step;
-    const bool reached = s >= dist;
-    pr.waypoint_position_m[k] = reached ? goal : Eigen::Vector3d(p0 + s * dir);
-    pr.waypoint_velocity_mps[k] = reached ? Eigen::Vector3d::Zero() : Eigen::Vector3d(speed * dir);
+    const bool reached = detour == 0 && s >= dist;
+    pr.waypoint_position_m[k] = reached ? goal : Eigen::Vector3d(p0 + s * path);
+    pr.waypoint_velocity_mps[k] = reached ? Eigen::Vector3d::Zero() : Eigen::Vector3d(speed * path);
   }
   if (settings_.edge_adjustment) {
     const double unsafe = settings_.collision_distance_m();
@@ -244,7 +314,11 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   out.fallback = msg::MpcFallback::kNone;
   out.clearance_m = std::numeric_limits<double>::infinity();
 
-  build_references(x0, goal, speed, obstacles);
+  // Plan for the drag-free model: the thrust the plant loses to drag is not the plan's.
+  const Eigen::Vector3d drag = drag_feedforward(x0);
+  State xp = x0;
+  xp.segment<3>(models::kAx) -= drag;
+  build_references(xp, goal, speed, obstacles);
   query_stages(obstacles, nlp_->problem().waypoint_position_m.data());
   nlp_->problem_changed(true);
   prepare_start();
@@ -313,7 +387,7 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   const int nb = nlp_->blocks();
   const Eigen::Vector3d a(u[CondensedMpcNlp::var(0, 0, nb)], u[CondensedMpcNlp::var(1, 0, nb)],
                           u[CondensedMpcNlp::var(2, 0, nb)]);
-  out.command << clamp_accel(a), models::wrap_angle(nlp_->yaw_commands()[0]);
+  out.command << clamp_accel(a + drag), models::wrap_angle(nlp_->yaw_commands()[0]);
   std::copy(u.begin(), u.end(), previous_.u.begin());
   const NlpIterate& res = *accepted;
   std::copy(res.z_lower.begin(), res.z_lower.end(), previous_.z_lower.begin());

@@ -10,6 +10,11 @@
 //   6. accept the first input, or brake when the solver failed or the plan still passes
 //      closer than radius + d_s to an obstacle point (a failing later round falls back
 //      to the previous round's plan, which is checked the same way).
+// Two additions that are not in the paper (docs/mpc.md):
+//   - detour heading: when the corridor toward the goal is blocked, step 1 lays the
+//     waypoints along the nearest free heading, keeping the side of the last detour;
+//   - drag feed-forward: the plant's rotor drag estimate is added to the sent command and
+//     taken out of the measured thrust before planning (the NLP's model has no drag).
 //
 // Obstacles come through the ObstacleSource interface, so the planner runs on the
 // perception's ObstacleMap (plugin) or on plain point lists (tests, benchmarks).
@@ -86,6 +91,24 @@ class MpcPlanner {
   // Forget the previous solution: the next plan() starts cold (from hover).
   void reset_warm_start() { have_previous_ = false; }
 
+  // The rotor drag acceleration R D R^T v the plant loses at state x (world axes), D the
+  // body-frame drag_compensation_per_s, the body z axis along the measured thrust and the
+  // body x axis toward the state's yaw. Zero when the compensation is off.
+  Eigen::Vector3d drag_feedforward(const models::State& x) const;
+
+  // Detour heading (step 1): the deviation (rad, + = left/counter-clockwise) from the
+  // horizontal goal direction `dir` the waypoints take from p0, 0 when the corridor toward
+  // the goal is free. Updates the remembered side. Used by plan(); public for tests.
+  double choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3d& dir, double speed_mps,
+                       double goal_distance_m, const ObstacleSource& obstacles);
+  // The side of the last detour: +1 left, -1 right, 0 none yet.
+  int detour_side() const { return detour_side_; }
+  double detour_offset_rad() const { return detour_offset_rad_; }
+  // True when every test point p0 + s d (s = sample, 2 sample, .., length) is at least
+  // `clearance_m` from the obstacle points.
+  bool corridor_free(const Eigen::Vector3d& p0, const Eigen::Vector3d& d, double length_m,
+                     double clearance_m, const ObstacleSource& obstacles) const;
+
   // Low level, for tests and benchmarks: solve the NLP's current problem once, from
   // nlp().start() (warm: with its duals). Returns the Ipopt status; *iterations set.
   int solve_current(bool warm, int* iterations);
@@ -109,6 +132,8 @@ class MpcPlanner {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   bool solved_once_ = false;
   bool have_previous_ = false;
+  int detour_side_ = 0;
+  double detour_offset_rad_ = 0;
   NlpIterate previous_;
   std::array<Eigen::Vector3d, kMaxStages + 1> positions_{};
   std::array<double, kMaxNearest> dist_scratch_{};

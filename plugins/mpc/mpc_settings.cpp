@@ -74,6 +74,16 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.brake_kd = nonnegative(p, "brake_kd");
   s.warning_interval_s = nonnegative(p, "warning_interval_s");
 
+  s.detour_enabled = p.get_bool("detour_enabled");
+  s.detour_lookahead_s = nonnegative(p, "detour_lookahead_s");
+  s.detour_min_lookahead_m = p.get_positive("detour_min_lookahead_m");
+  s.detour_clearance_m = nonnegative(p, "detour_clearance_m");
+  s.detour_step_rad = p.get_positive("detour_step_rad");
+  s.detour_max_rad = p.get_in_range("detour_max_rad", 0.0, 3.1);
+  s.detour_switch_penalty_rad = nonnegative(p, "detour_switch_penalty_rad");
+  s.detour_sample_m = p.get_positive("detour_sample_m");
+  s.drag_compensation_per_s = nonnegative_vec3(p, "drag_compensation_per_s");
+
   s.ipopt.max_iter = static_cast<int>(p.get_in_range("ipopt.max_iter", 1, 10000));
   s.ipopt.tol = p.get_positive("ipopt.tol");
   s.ipopt.acceptable_tol = p.get_positive("ipopt.acceptable_tol");

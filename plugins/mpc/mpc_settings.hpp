@@ -72,6 +72,22 @@ struct MpcSettings {
 
   double brake_kp_per_s = 0.3;
   double brake_kd = 0.3;
+
+  // Detour heading (docs/mpc.md "Detour heading"): when the straight corridor toward the
+  // goal is blocked, the waypoints follow the nearest free heading instead, keeping the
+  // side of the previous detour unless the other side is better by the switch penalty.
+  bool detour_enabled = true;
+  double detour_lookahead_s = 1.0;       // corridor length = max(min, speed * this)
+  double detour_min_lookahead_m = 5.0;
+  double detour_clearance_m = 0.6;       // corridor half-width (obstacle-point distance)
+  double detour_step_rad = 0.0873;       // candidate heading spacing (5 deg)
+  double detour_max_rad = 1.22;          // largest deviation from the goal heading (70 deg)
+  double detour_switch_penalty_rad = 0.35;
+  double detour_sample_m = 0.2;          // spacing of the corridor test points
+
+  // Feed-forward of the plant's rotor drag R D R^T v (body-frame D), added to the sent
+  // command and taken out of the measured thrust before planning; zero = off.
+  Eigen::Vector3d drag_compensation_per_s{0, 0, 0};
   double warning_interval_s = 1.0;
 
   IpoptSettings ipopt;

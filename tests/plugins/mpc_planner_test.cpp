@@ -169,8 +169,10 @@ TEST(MpcPlanner, InjectedSolverFailureBrakes) {
   PlanResult r;
   planner.plan(x, {10, 0, 1}, 2.0, PointListSource(), r);
   EXPECT_EQ(r.fallback, msg::MpcFallback::kSolverFailed);
-  // a = -kp v - kd (a - g e_z) + g e_z with kp = kd = 0.3
-  const Eigen::Vector3d expected(-0.3 * 3 - 0.3 * 1, 0.3 * 1, -0.3 * 0.5 - 0.3 * (10.5 - 9.81) + 9.81);
+  // a = -kp v - kd (a - g e_z) + g e_z (not clamped at these values)
+  const double kp = s.brake_kp_per_s, kd = s.brake_kd;
+  const Eigen::Vector3d expected(-kp * 3 - kd * 1, kp * 1, -kp * 0.5 - kd * (10.5 - 9.81) + 9.81);
+  ASSERT_LT(expected.head<2>().norm(), s.accel_xy_max_mps2);
   EXPECT_LT((r.command.head<3>() - expected).norm(), 1e-12);
   EXPECT_EQ(r.command(3), 0.0);
 }
@@ -198,6 +200,133 @@ TEST(MpcPlanner, CommandedYawDoesNotJumpAcrossPi) {
   for (int k = 0; k <= r.steps; ++k) {
     EXPECT_GT(r.states[k](models::kYaw), 3.05) << k;
     EXPECT_LT(r.states[k](models::kYaw), 3.45) << k;
+  }
+}
+
+// The brake stops within 1.5 x the distance the bound allows: from speed v at |a| <= a_max
+// the shortest stop is v^2 / (2 a_max), plus what the acceleration lag costs (the model's
+// a responds at 6.1 1/s: ~v / 6.1 m more); the 1.5 covers the proportional tail below
+// a_max / kp. The reference's kp = 0.3 needs several times more.
+TEST(MpcPlanner, BrakeStopsWithinTheBoundedDistance) {
+  for (double v0 : {5.0, 12.0}) {
+    SCOPED_TRACE(v0);
+    double distance[2] = {0, 0};
+    for (int reference = 0; reference < 2; ++reference) {
+      MpcSettings s = test::default_settings();
+      if (reference) s.brake_kp_per_s = 0.3;
+      const MpcPlanner planner(s);
+      State x = hover_at({0, 0, 1});
+      x(models::kVx) = v0;
+      int steps = 0;
+      for (; steps < 3000 && x.segment<3>(models::kVx).norm() > 0.05; ++steps)
+        x = models::rk4_step(x, planner.brake(x), s.dt_s, s.rk4_substeps, s.model);
+      EXPECT_LT(steps, 3000) << "never stopped";
+      distance[reference] = x(models::kPx);
+    }
+    const double bound = 1.5 * (v0 * v0 / (2 * 10.0) + v0 / 6.1);
+    std::printf("brake from %.0f m/s: %.2f m (kp 2.5), %.2f m (kp 0.3), bound %.2f m\n", v0,
+                distance[0], distance[1], bound);
+    EXPECT_LT(distance[0], bound);
+    EXPECT_GT(distance[1], 2 * bound) << "the reference gain should be much slower";
+  }
+}
+
+// The drag feed-forward equals the drag term of the point-mass model (its own body axes
+// and R D R^T v, differentiated independently): the derivative with drag on, minus the
+// derivative with drag off, is -feedforward.
+TEST(MpcPlanner, DragFeedforwardMatchesTheModelsDragTerm) {
+  MpcSettings s = test::default_settings();
+  s.drag_compensation_per_s = Eigen::Vector3d(0.35, 0.3, 0.1);
+  const MpcPlanner planner(s);
+  models::PointMassParams with_drag = s.model;
+  with_drag.drag_per_s = s.drag_compensation_per_s;
+  State x = hover_at({1, 2, 3}, 0.7);
+  x.segment<3>(models::kVx) = Eigen::Vector3d(6, -2, 1);
+  x.segment<3>(models::kAx) = Eigen::Vector3d(3, 2, 9);
+  const models::Input u = models::Input(0, 0, 9.81, 0);
+  const State d_drag = models::point_mass_derivative(x, u, with_drag);
+  const State d_free = models::point_mass_derivative(x, u, s.model);
+  const Eigen::Vector3d model_drag = d_free.segment<3>(models::kVx) - d_drag.segment<3>(models::kVx);
+  EXPECT_LT((planner.drag_feedforward(x) - model_drag).norm(), 1e-10)
+      << planner.drag_feedforward(x).transpose() << " vs " << model_drag.transpose();
+}
+
+// On a plant WITH drag (the point-mass model with the drag term on; the planner's model
+// has none), the feed-forward brings the steady speed of a free straight flight to the
+// desired speed; without it the vehicle settles well below.
+TEST(MpcPlanner, DragFeedforwardReachesTheDesiredSpeed) {
+  const double speed = 7.0;
+  double settled[2] = {0, 0};
+  for (int compensate = 0; compensate < 2; ++compensate) {
+    MpcSettings s = test::default_settings();
+    const Eigen::Vector3d drag(0.35, 0.35, 0.1);
+    if (compensate) s.drag_compensation_per_s = drag;
+    models::PointMassParams plant = s.model;
+    plant.drag_per_s = drag;
+    MpcPlanner planner(s);
+    State x = hover_at({0, 0, 1});
+    PlanResult r;
+    for (int i = 0; i < 150; ++i) {  // 5 s
+      planner.plan(x, {200, 0, 1}, speed, PointListSource(), r);
+      ASSERT_EQ(r.fallback, msg::MpcFallback::kNone);
+      x = models::rk4_step(x, r.command, s.dt_s, s.rk4_substeps, plant);
+    }
+    settled[compensate] = x(models::kVx);
+  }
+  std::printf("settled speed at %.0f m/s: %.2f m/s without, %.2f m/s with drag feed-forward\n", speed,
+              settled[0], settled[1]);
+  EXPECT_NEAR(settled[1], speed, 0.05 * speed);
+  EXPECT_LT(settled[0], 0.9 * speed);
+}
+
+// Detour heading: a trunk on the line toward the goal blocks the straight corridor; the
+// planner picks the smaller deviation, and keeps that side while the other side is better
+// by less than the switch penalty (hysteresis), switching only beyond it.
+TEST(MpcPlanner, DetourPicksTheFreeSideAndKeepsIt) {
+  MpcSettings s = test::default_settings();
+  // A penalty between the cases below (10 deg kept, 20 deg switched), away from the default.
+  s.detour_switch_penalty_rad = 0.2;
+  const Eigen::Vector3d p0(0, 0, 1), dir(1, 0, 0);
+  const auto trunk = [](double y) { return PointListSource(test::cylinder_points(4, y, 0.3, 0, 3, 16, 24), {}); };
+  // Geometry for reference: the distance of the trunk's surface to the ray at `angle`.
+  const auto ray_miss = [](double angle, double y) {
+    const Eigen::Vector2d d(std::cos(angle), std::sin(angle)), c(4, y);
+    return std::abs(d.x() * c.y() - d.y() * c.x()) - 0.3;
+  };
+  MpcPlanner planner(s);
+  // Trunk right of the line (y = -0.3): left needs 10 deg, right 20 deg -> left.
+  const double first = planner.choose_detour(p0, dir, 3.0, 40, trunk(-0.3));
+  EXPECT_NEAR(first, 2 * s.detour_step_rad, 1e-12);
+  EXPECT_EQ(planner.detour_side(), 1);
+  EXPECT_GE(ray_miss(first, -0.3), s.detour_clearance_m - 0.02);
+  EXPECT_LT(ray_miss(first - s.detour_step_rad, -0.3), s.detour_clearance_m + 0.02);
+  // Trunk left of the line (y = 0.3): right needs 10 deg, left 20 deg; 10 deg < the
+  // penalty, so the side is kept.
+  EXPECT_NEAR(planner.choose_detour(p0, dir, 3.0, 40, trunk(0.3)), 4 * s.detour_step_rad, 1e-12);
+  EXPECT_EQ(planner.detour_side(), 1);
+  // Without a remembered side the same scene goes right.
+  MpcPlanner fresh(s);
+  EXPECT_NEAR(fresh.choose_detour(p0, dir, 3.0, 40, trunk(0.3)), -2 * s.detour_step_rad, 1e-12);
+  // Trunk at y = 0.8: right 5 deg, left 25 deg; 20 deg > the penalty -> switch.
+  EXPECT_NEAR(planner.choose_detour(p0, dir, 3.0, 40, trunk(0.8)), -s.detour_step_rad, 1e-12);
+  EXPECT_EQ(planner.detour_side(), -1);
+  // A free line: no detour.
+  EXPECT_EQ(planner.choose_detour(p0, dir, 3.0, 40, trunk(3.0)), 0.0);
+}
+
+// In front of a trunk on the line at low speed the vehicle gets past it (no hovering in the
+// local minimum of repulsion vs goal pull) and keeps the clearance, edge points or not.
+TEST(MpcPlanner, TrunkOnTheLineIsPassedAtLowSpeed) {
+  for (bool edge : {true, false}) {
+    SCOPED_TRACE(edge);
+    MpcSettings s = test::default_settings();
+    s.edge_adjustment = edge;
+    MpcPlanner planner(s);
+    const PointListSource src(test::cylinder_points(4, 0, 0.3, 0, 3, 16, 24),
+                              test::cylinder_points(4, 0, 0.8, 0, 3, 16, 24));
+    Flight f = fly(planner, hover_at({0, 0, 1}), {12, 0, 1}, 2.0, src, 240);
+    EXPECT_GE(f.min_clearance_m, s.collision_distance_m());
+    EXPECT_GT(f.states.back()(models::kPx), 8.0) << "stuck in front of the trunk";
   }
 }
 

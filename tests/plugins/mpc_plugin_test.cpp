@@ -84,10 +84,11 @@ msg::VehicleState moving_state() {
   return s;
 }
 
-// a = -kp v - kd (a - g e_z) + g e_z, kp = kd = 0.3
+// a = -kp v - kd (a - g e_z) + g e_z with the shipped gains (not clamped at moving_state)
 Eigen::Vector3d expected_brake(const msg::VehicleState& s) {
+  const mpc::MpcSettings shipped = mpc::load_mpc_settings(mpc::mpc_default_params());
   const Eigen::Vector3d g(0, 0, 9.81);
-  return -0.3 * s.velocity_mps - 0.3 * (s.thrust_accel_mps2 - g) + g;
+  return -shipped.brake_kp_per_s * s.velocity_mps - shipped.brake_kd * (s.thrust_accel_mps2 - g) + g;
 }
 
 TEST(MpcPlugin, IsRegisteredWithItsPorts) {

@@ -8,7 +8,13 @@
 
 namespace kestrel::mpc::test {
 
-inline MpcSettings default_settings() { return load_mpc_settings(mpc_default_params()); }
+// The shipped defaults, with the drag feed-forward off: these tests fly the planner's own
+// drag-free model, on which the compensation would be an error (the drag tests set it).
+inline MpcSettings default_settings() {
+  MpcSettings s = load_mpc_settings(mpc_default_params());
+  s.drag_compensation_per_s.setZero();
+  return s;
+}
 
 // Points on a vertical cylinder (axis through (cx, cy)): `heights` x `angles` samples.
 inline std::vector<Eigen::Vector3d> cylinder_points(double cx, double cy, double radius, double z0,
