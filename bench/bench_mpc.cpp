@@ -60,8 +60,10 @@ void report(benchmark::State& st, const std::vector<double>& ms, const std::vect
 
 // Defaults, then `overrides_yaml`, then the YAML in $KESTREL_BENCH_MPC_SET (experiments,
 // e.g. KESTREL_BENCH_MPC_SET='{requery_tolerance_m: 0.1}').
+// The drag feed-forward is off: these closed loops fly the planner's own drag-free model.
 MpcSettings settings_from(const char* overrides_yaml) {
-  Params p = mpc_default_params();
+  Params p = Params::overlay(mpc_default_params(),
+                             Params::from_text("drag_compensation_per_s: [0.0, 0.0, 0.0]", "<bench>"));
   if (overrides_yaml && *overrides_yaml)
     p = Params::overlay(p, Params::from_text(overrides_yaml, "<bench>"));
   if (const char* env = std::getenv("KESTREL_BENCH_MPC_SET"))

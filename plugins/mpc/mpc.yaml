@@ -13,6 +13,12 @@ rk4_substeps: 1              # RK4 sub-steps per MPC step
 # flight: the yaw spun and the camera lost the trees ahead). 16.7 = 1 / 0.06 s, the
 # attitude lag of models/quadrotor.
 yaw_tau_inv_per_s: 16.7
+# The sent yaw command leads the vehicle's yaw by at most this (rad). The plan's first yaw
+# command leads by ~2.3x the heading error (the attitude lag is fast); beyond pi the wrapped
+# command makes the vehicle's attitude loop, which turns the shortest way, turn the OTHER
+# way (seen: a 140 deg detour side switch spun the vehicle to fly backwards, camera to the
+# rear, into a trunk). Not in the paper (its headings change slowly).
+yaw_command_max_lead_rad: 1.5
 input_block_steps: 1         # move blocking: this many consecutive stages share one a_cmd (1 = paper: every stage free)
 
 # ---- task ----------------------------------------------------------------------------

@@ -387,7 +387,10 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   const int nb = nlp_->blocks();
   const Eigen::Vector3d a(u[CondensedMpcNlp::var(0, 0, nb)], u[CondensedMpcNlp::var(1, 0, nb)],
                           u[CondensedMpcNlp::var(2, 0, nb)]);
-  out.command << clamp_accel(a + drag), models::wrap_angle(nlp_->yaw_commands()[0]);
+  // Unwrapped around the yaw reference (within pi of x0's yaw): the lead is a real turn.
+  const double yaw0 = x0(models::kYaw), max_lead = settings_.yaw_command_max_lead_rad;
+  const double lead = std::clamp(nlp_->yaw_commands()[0] - yaw0, -max_lead, max_lead);
+  out.command << clamp_accel(a + drag), models::wrap_angle(yaw0 + lead);
   std::copy(u.begin(), u.end(), previous_.u.begin());
   const NlpIterate& res = *accepted;
   std::copy(res.z_lower.begin(), res.z_lower.end(), previous_.z_lower.begin());

@@ -74,6 +74,7 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.brake_kd = nonnegative(p, "brake_kd");
   s.warning_interval_s = nonnegative(p, "warning_interval_s");
 
+  s.yaw_command_max_lead_rad = p.get_in_range("yaw_command_max_lead_rad", 0.0, 3.0);
   s.detour_enabled = p.get_bool("detour_enabled");
   s.detour_lookahead_s = nonnegative(p, "detour_lookahead_s");
   s.detour_min_lookahead_m = p.get_positive("detour_min_lookahead_m");

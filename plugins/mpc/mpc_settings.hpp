@@ -76,6 +76,7 @@ struct MpcSettings {
   // Detour heading (docs/mpc.md "Detour heading"): when the straight corridor toward the
   // goal is blocked, the waypoints follow the nearest free heading instead, keeping the
   // side of the previous detour unless the other side is better by the switch penalty.
+  double yaw_command_max_lead_rad = 1.5;  // |yaw_cmd - yaw| of the sent command
   bool detour_enabled = true;
   double detour_lookahead_s = 1.0;       // corridor length = max(min, speed * this)
   double detour_min_lookahead_m = 5.0;

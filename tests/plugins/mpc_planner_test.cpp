@@ -203,6 +203,27 @@ TEST(MpcPlanner, CommandedYawDoesNotJumpAcrossPi) {
   }
 }
 
+// A large heading change (150 deg, e.g. a detour switching sides): the sent yaw command
+// leads the yaw by at most the bound and turns the same (short) way as the heading error,
+// so an attitude loop that takes the shortest way to the command turns the right way.
+TEST(MpcPlanner, YawCommandLeadIsBoundedAndTurnsTheShortWay) {
+  const MpcSettings s = test::default_settings();
+  MpcPlanner planner(s);
+  for (double yaw : {0.0, 2.0, -2.8}) {
+    SCOPED_TRACE(yaw);
+    const double heading = models::wrap_angle(yaw + 2.6);  // 150 deg to the left
+    const State x = hover_at({0, 0, 1}, yaw);
+    const Eigen::Vector3d goal(20 * std::cos(heading), 20 * std::sin(heading), 1);
+    PlanResult r;
+    planner.reset_warm_start();
+    planner.plan(x, goal, 2.0, PointListSource(), r);
+    ASSERT_EQ(r.fallback, msg::MpcFallback::kNone);
+    const double turn = models::wrap_angle(r.command(3) - yaw);
+    EXPECT_GT(turn, 0.5) << "should turn left, toward the heading";
+    EXPECT_LE(turn, s.yaw_command_max_lead_rad + 1e-12);
+  }
+}
+
 // The brake stops within 1.5 x the distance the bound allows: from speed v at |a| <= a_max
 // the shortest stop is v^2 / (2 a_max), plus what the acceleration lag costs (the model's
 // a responds at 6.1 1/s: ~v / 6.1 m more); the 1.5 covers the proportional tail below
