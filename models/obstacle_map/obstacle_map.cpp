@@ -55,6 +55,12 @@ FieldOfView FieldOfView::from_camera(const Eigen::Isometry3d& world_from_camera,
   fov.camera_from_world_ = world_from_camera.inverse();
   fov.near_m_ = near_m;
   fov.far_m_ = far_m;
+  fov.fx_ = fx;
+  fov.fy_ = fy;
+  fov.cx_ = cx;
+  fov.cy_ = cy;
+  fov.width_ = width;
+  fov.height_ = height;
   // Image edges as slopes x/z (u = fx x/z + cx): left -0.5, right width-0.5, same in v.
   const double left = (-0.5 - cx) / fx, right = (width - 0.5 - cx) / fx;
   const double top = (-0.5 - cy) / fy, bottom = (height - 0.5 - cy) / fy;
@@ -182,6 +188,142 @@ void ObstacleMap::build_from_points(const std::vector<Eigen::Vector3d>& obstacle
   blind_ = blind;
 }
 
+// ---- FrameCoverage --------------------------------------------------------------------
+
+namespace {
+constexpr std::uint32_t kOutsideBin = std::numeric_limits<std::uint32_t>::max();
+constexpr float kMarginPx = 1.0f;  // rounding of the float projections (far below a pixel)
+
+// nanoflann's L2_Simple_Adaptor::evalMetric, operation for operation (same rounding).
+inline float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  float result = 0.0f;
+  for (int i = 0; i < 3; ++i) {
+    const float diff = a[i] - b[i];
+    result += diff * diff;
+  }
+  return result;
+}
+
+// The bins [first, last] that pixel coordinates [lo, hi] touch, clamped to the image
+// rectangle [min, max]; false when the range misses the image by more than the margin.
+inline bool bin_range(float lo, float hi, float min, float max, float bin, int bins, int* first, int* last) {
+  if (hi < min - kMarginPx || lo > max + kMarginPx) return false;
+  lo = std::clamp(lo, min, max);
+  hi = std::clamp(hi, min, max);
+  *first = std::clamp(static_cast<int>((lo - min) / bin), 0, bins - 1);
+  *last = std::clamp(static_cast<int>((hi - min) / bin), 0, bins - 1);
+  return true;
+}
+}  // namespace
+
+void FrameCoverage::reserve(std::size_t max_points) {
+  bin_begin_.assign(static_cast<std::size_t>(kGridWidth) * kGridHeight + 1, 0);
+  bin_points_.reserve(max_points);
+  point_bin_.reserve(max_points);
+  outside_.reserve(max_points);
+}
+
+void FrameCoverage::build(const Keyframe& frame) {
+  frame_ = &frame;
+  tree_fallbacks_ = 0;
+  const FieldOfView& fov = frame.fov;
+  const auto& points = frame.cloud.points();
+  use_grid_ = !fov.unlimited() && fov.width() > 0 && fov.height() > 0 && points.size() <= point_bin_.capacity();
+  if (!use_grid_) return;
+  rotation_ = fov.camera_from_world().linear().cast<float>();
+  translation_ = fov.camera_from_world().translation().cast<float>();
+  fx_ = static_cast<float>(fov.fx());
+  fy_ = static_cast<float>(fov.fy());
+  cx_ = static_cast<float>(fov.cx());
+  cy_ = static_cast<float>(fov.cy());
+  u_min_ = -0.5f;
+  v_min_ = -0.5f;
+  u_max_ = static_cast<float>(fov.width()) - 0.5f;
+  v_max_ = static_cast<float>(fov.height()) - 0.5f;
+  bin_width_px_ = static_cast<float>(fov.width()) / kGridWidth;
+  bin_height_px_ = static_cast<float>(fov.height()) / kGridHeight;
+
+  // Counting sort of the points by bin (no allocation: every vector is reserved).
+  std::fill(bin_begin_.begin(), bin_begin_.end(), 0u);
+  point_bin_.clear();
+  outside_.clear();
+  for (std::uint32_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f c = rotation_ * points[i] + translation_;
+    std::uint32_t bin = kOutsideBin;
+    if (c.z() > 0.0f) {
+      const float u = fx_ * c.x() / c.z() + cx_, v = fy_ * c.y() / c.z() + cy_;
+      int bx0, bx1, by0, by1;
+      if (bin_range(u, u, u_min_, u_max_, bin_width_px_, kGridWidth, &bx0, &bx1) &&
+          bin_range(v, v, v_min_, v_max_, bin_height_px_, kGridHeight, &by0, &by1))
+        bin = static_cast<std::uint32_t>(by0 * kGridWidth + bx0);
+    }
+    point_bin_.push_back(bin);
+    if (bin == kOutsideBin)
+      outside_.push_back(i);
+    else
+      ++bin_begin_[bin + 1];
+  }
+  for (std::size_t b = 1; b < bin_begin_.size(); ++b) bin_begin_[b] += bin_begin_[b - 1];
+  bin_points_.resize(points.size() - outside_.size());  // within the reserved capacity
+  // Fill using bin_begin_ as write cursors, then shift them back.
+  for (std::uint32_t i = 0; i < points.size(); ++i)
+    if (point_bin_[i] != kOutsideBin) bin_points_[bin_begin_[point_bin_[i]]++] = points[i];
+  for (std::size_t b = bin_begin_.size() - 1; b > 0; --b) bin_begin_[b] = bin_begin_[b - 1];
+  bin_begin_[0] = 0;
+}
+
+bool FrameCoverage::any_within(const Eigen::Vector3f& p, float radius) const {
+  if (frame_ == nullptr) return false;
+  const PointCloudTree& cloud = frame_->cloud;
+  if (!use_grid_) {
+    ++tree_fallbacks_;
+    return cloud.any_within(p, radius);
+  }
+  const float radius_sq = radius * radius;
+  const Eigen::Vector3f c = rotation_ * p + translation_;
+  // A slightly larger ball for the window: float distances below radius^2 may belong to
+  // points a rounding error beyond the radius.
+  const float r = radius * 1.001f + 1e-5f;
+  if (c.z() <= 2.0f * r) {
+    ++tree_fallbacks_;
+    return cloud.any_within(p, radius);
+  }
+  const float inv_z = 1.0f / c.z();
+  const float shrink = r * inv_z / (c.z() - r);
+  const float half_u = fx_ * shrink * std::sqrt(c.x() * c.x() + c.z() * c.z()) + kMarginPx;
+  const float half_v = fy_ * shrink * std::sqrt(c.y() * c.y() + c.z() * c.z()) + kMarginPx;
+  const float u = fx_ * c.x() * inv_z + cx_, v = fy_ * c.y() * inv_z + cy_;
+  int bx0, bx1, by0, by1;
+  const auto& points = cloud.points();
+  if (bin_range(u - half_u, u + half_u, u_min_, u_max_, bin_width_px_, kGridWidth, &bx0, &bx1) &&
+      bin_range(v - half_v, v + half_v, v_min_, v_max_, bin_height_px_, kGridHeight, &by0, &by1)) {
+    if ((bx1 - bx0 + 1) * (by1 - by0 + 1) > kMaxBins) {
+      ++tree_fallbacks_;
+      return cloud.any_within(p, radius);
+    }
+    // Points on p's own ray are the likeliest hits: scan the 3 x 3 bins around p's pixel
+    // first, then the whole window (a miss scans those nine twice; cheap).
+    auto scan = [&](int x0, int x1, int y0, int y1) {
+      for (int by = y0; by <= y1; ++by) {
+        const std::size_t row = static_cast<std::size_t>(by) * kGridWidth;
+        for (std::uint32_t k = bin_begin_[row + static_cast<std::size_t>(x0)];
+             k < bin_begin_[row + static_cast<std::size_t>(x1) + 1]; ++k)
+          if (squared_distance(p, bin_points_[k]) < radius_sq) return true;
+      }
+      return false;
+    };
+    int cx0, cx1, cy0, cy1;
+    if (bin_range(u, u, u_min_, u_max_, bin_width_px_, kGridWidth, &cx0, &cx1) &&
+        bin_range(v, v, v_min_, v_max_, bin_height_px_, kGridHeight, &cy0, &cy1) &&
+        scan(std::max(bx0, cx0 - 1), std::min(bx1, cx0 + 1), std::max(by0, cy0 - 1), std::min(by1, cy0 + 1)))
+      return true;
+    if (scan(bx0, bx1, by0, by1)) return true;
+  }
+  for (const std::uint32_t i : outside_)
+    if (squared_distance(p, points[i]) < radius_sq) return true;
+  return false;
+}
+
 // ---- ObstacleMapBuilder ---------------------------------------------------------------
 
 ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t max_points_per_frame,
@@ -199,6 +341,8 @@ ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t
                          3 * map_pool_capacity + 4,
                      [&](Keyframe& kf) { kf.cloud.reserve(max_points_per_frame); }) {
   keyframes_.reserve(static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) + 1);
+  coverage_.reserve(max_points_per_frame);
+  covered_.reserve(max_points_per_frame);
 }
 
 Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
@@ -272,9 +416,16 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const
   //    keyframe's points farther than th_dist from every current point (stop at th_count).
   const Keyframe& last = *keyframes_.back();
   const float th = static_cast<float>(policy_.th_dist_m);
+  // One coverage answer per point, kept for the pruning below (the count no longer stops
+  // at th_count: pruning, which follows whenever it is reached, needs every answer anyway).
+  if (policy_.coverage_by_projection) coverage_.build(now);
+  const auto& last_points = last.cloud.points();
+  covered_.clear();  // reserved to max_points: no allocation
   int differing = 0;
-  for (const auto& p : last.cloud.points()) {
-    if (!now.cloud.any_within(p, th) && ++differing >= policy_.th_count) break;
+  for (const auto& p : last_points) {
+    const bool near = policy_.coverage_by_projection ? coverage_.any_within(p, th) : now.cloud.any_within(p, th);
+    covered_.push_back(near);
+    differing += !near;
   }
   if (differing < policy_.th_count) return;
 
@@ -287,8 +438,8 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const
   }
   Keyframe& copy = *pruned.value;
   copy.cloud.clear();
-  for (const auto& p : last.cloud.points())
-    if (!now.cloud.any_within(p, th)) copy.cloud.push_back(p);
+  for (std::size_t i = 0; i < last_points.size(); ++i)
+    if (!covered_[i]) copy.cloud.push_back(last_points[i]);
   copy.cloud.build();
   copy.fov = last.fov;
   copy.vehicle_position_m = last.vehicle_position_m;

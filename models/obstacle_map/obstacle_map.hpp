@@ -48,9 +48,19 @@ class FieldOfView {
   double inside_margin(const Eigen::Vector3d& p_world) const;
   bool contains(const Eigen::Vector3d& p_world) const { return inside_margin(p_world) >= 0.0; }
   const Eigen::Isometry3d& world_from_camera() const { return world_from_camera_; }
+  const Eigen::Isometry3d& camera_from_world() const { return camera_from_world_; }
+  // The pinhole model it was made from (full-resolution pixels; meaningless when unlimited).
+  double fx() const { return fx_; }
+  double fy() const { return fy_; }
+  double cx() const { return cx_; }
+  double cy() const { return cy_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
 
  private:
   bool unlimited_ = true;
+  double fx_ = 1.0, fy_ = 1.0, cx_ = 0.0, cy_ = 0.0;
+  int width_ = 0, height_ = 0;
   Eigen::Isometry3d world_from_camera_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d camera_from_world_ = Eigen::Isometry3d::Identity();
   // Inward unit normals of the four side planes (through the camera centre), camera frame.
@@ -127,6 +137,54 @@ struct KeyframePolicy {
   double th_dist_m = 0.1;    // a keyframe point "differs" when farther than this from the frame
   int th_count = 10;         // new keyframe when at least this many points differ
   int max_keyframes = 100;
+  // How "is a current point within th_dist_m?" is answered: true through the current
+  // frame's image (FrameCoverage below), false by a KD-tree search per point (the old
+  // way, kept for the equivalence tests). Both give the same answers.
+  bool coverage_by_projection = true;
+};
+
+// "Has the current frame a point within r of p?" answered through the frame's own image
+// instead of its KD-tree: the test of paper IV-2 behind keyframe creation and pruning,
+// asked for every point of the previous keyframe on every frame.
+//
+// build() bins the frame's points by the pixel they project to in its own camera (a
+// kGridWidth x kGridHeight grid over the image). any_within(p, r) projects p and scans
+// only the bins that the ball of radius r around p can project into — in camera
+// coordinates x_q/z_q - x_p/z_p <= r sqrt(x_p^2 + z_p^2) / (z_p (z_p - r)) for every q in
+// the ball, likewise for y, plus a pixel of margin for rounding — and compares squared
+// float distances exactly as nanoflann's search does (dist < r^2). So the answer equals
+// PointCloudTree::any_within on the same frame (tests compare both on real sequences),
+// at a fraction of the cost: typically 1..9 bins of at most one point each.
+// Falls back to the tree when the frame's field of view is unlimited, when p is within
+// 2 r of the camera plane or behind it, or when the window is wider than kMaxBins bins.
+// Points of the frame that do not project into the image (behind the camera, outside the
+// image by more than a pixel) are kept in a side list checked on every call.
+// reserve() once; build() and any_within() allocate nothing.
+class FrameCoverage {
+ public:
+  static constexpr int kGridWidth = 64;
+  static constexpr int kGridHeight = 48;
+  static constexpr int kMaxBins = 256;
+
+  void reserve(std::size_t max_points);
+  void build(const Keyframe& frame);
+  bool any_within(const Eigen::Vector3f& p, float radius) const;
+  // Calls answered by the tree instead of the grid since build() (for tests and docs).
+  std::size_t tree_fallbacks() const { return tree_fallbacks_; }
+
+ private:
+  const Keyframe* frame_ = nullptr;
+  bool use_grid_ = false;
+  Eigen::Matrix3f rotation_ = Eigen::Matrix3f::Identity();  // camera <- world
+  Eigen::Vector3f translation_ = Eigen::Vector3f::Zero();
+  float fx_ = 1, fy_ = 1, cx_ = 0, cy_ = 0;
+  float u_min_ = 0, u_max_ = 0, v_min_ = 0, v_max_ = 0;  // image rectangle, pixel edges
+  float bin_width_px_ = 1, bin_height_px_ = 1;
+  std::vector<std::uint32_t> bin_begin_;    // kGridWidth * kGridHeight + 1 offsets
+  std::vector<Eigen::Vector3f> bin_points_;  // copies of the points, grouped by bin
+  std::vector<std::uint32_t> point_bin_;    // scratch: each point's bin (or kOutside)
+  std::vector<std::uint32_t> outside_;      // points not in any bin
+  mutable std::size_t tree_fallbacks_ = 0;
 };
 
 // One processed depth frame, as perception hands it over (world points, float).
@@ -184,6 +242,8 @@ class ObstacleMapBuilder {
 
   KeyframePolicy policy_;
   std::size_t max_points_;
+  FrameCoverage coverage_;  // of the current frame, rebuilt per frame when keyframes compare
+  std::vector<std::uint8_t> covered_;  // per point of the last keyframe (reserved)
   Pool<ObstacleMap> maps_;
   Pool<Keyframe> keyframe_pool_;
   std::vector<Handle<Keyframe>> keyframes_;  // the live list, oldest first

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -269,6 +270,91 @@ TEST(PerceptionRealData, KeyframesOverSequencesAreSane) {
     // Immutability: the first snapshot's keyframe is unchanged although it was pruned since.
     EXPECT_EQ(first->keyframe(0).cloud.size(), first_kf_points);
     EXPECT_EQ(s.keyframe_pool_exhausted, 0);
+  }
+}
+
+
+// The keyframe coverage test through the frame's image (FrameCoverage) answers exactly as
+// the KD-tree search it replaces: for every point of the previous frame (and the same
+// points shifted by up to 0.15 m, so answers near the 0.1 m threshold are asked), on every
+// pair of consecutive frames of each sequence, and on the same frames with the synthetic
+// forest's 20 m range.
+TEST(PerceptionRealData, ProjectionCoverageEqualsTreeSearch) {
+  const auto datasets = load_all();
+  if (datasets.empty()) GTEST_SKIP() << "no real depth data at " << KESTREL_DATA_DIR;
+  for (const auto& d : datasets) {
+    const PerceptionConfig c = config_for(d);
+    DepthProcessor processor(c);
+    models::Keyframe frame;
+    frame.cloud.reserve(64 * 48);
+    models::FrameCoverage coverage;
+    coverage.reserve(64 * 48);
+    std::vector<Eigen::Vector3f> previous;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> shift(-0.15f, 0.15f);
+    long asked = 0, covered = 0, fallbacks = 0;
+    for (const auto& f : d.frames) {
+      Vector3d position;
+      Eigen::Quaterniond orientation;
+      body_pose(c, f.world_from_camera, &position, &orientation);
+      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation), FrameError::kNone);
+      const models::FrameCloud cloud = processor.frame_cloud();
+      frame.cloud.clear();
+      for (std::size_t i = 0; i < cloud.obstacle_count; ++i) frame.cloud.push_back(cloud.obstacle_points[i]);
+      frame.cloud.build();
+      frame.fov = cloud.fov;
+      coverage.build(frame);
+      for (const auto& p : previous) {
+        for (int k = 0; k < 2; ++k) {
+          const Eigen::Vector3f q = k == 0 ? p : Eigen::Vector3f(p + Eigen::Vector3f(shift(rng), shift(rng), shift(rng)));
+          const bool by_tree = frame.cloud.any_within(q, 0.1f);
+          ASSERT_EQ(coverage.any_within(q, 0.1f), by_tree) << d.name << " point " << q.transpose();
+          ++asked;
+          covered += by_tree;
+        }
+      }
+      fallbacks += static_cast<long>(coverage.tree_fallbacks());
+      previous.assign(cloud.obstacle_points, cloud.obstacle_points + cloud.obstacle_count);
+    }
+    std::printf("%s: %ld coverage questions, %ld covered, %ld answered by the tree fallback\n", d.name.c_str(),
+                asked, covered, fallbacks);
+    EXPECT_GT(covered, 0) << d.name;
+    EXPECT_LT(covered, asked) << d.name;
+  }
+}
+
+// The builder's keyframe sequence is the same whichever way coverage is answered: same
+// counters, and every keyframe of every snapshot holds the same points.
+TEST(PerceptionRealData, KeyframesSameWithProjectionOrTreeCoverage) {
+  const auto datasets = load_all();
+  if (datasets.empty()) GTEST_SKIP() << "no real depth data at " << KESTREL_DATA_DIR;
+  for (const auto& d : datasets) {
+    PerceptionConfig c = config_for(d);
+    DepthProcessor processor(c);
+    models::KeyframePolicy by_tree = c.keyframes, by_projection = c.keyframes;
+    by_tree.coverage_by_projection = false;
+    by_projection.coverage_by_projection = true;
+    models::ObstacleMapBuilder tree_builder(by_tree, 64 * 48, 64 * 48, 6);
+    models::ObstacleMapBuilder projection_builder(by_projection, 64 * 48, 64 * 48, 6);
+    for (const auto& f : d.frames) {
+      Vector3d position;
+      Eigen::Quaterniond orientation;
+      body_pose(c, f.world_from_camera, &position, &orientation);
+      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation), FrameError::kNone);
+      const auto a = tree_builder.build(processor.frame_cloud());
+      const auto b = projection_builder.build(processor.frame_cloud());
+      ASSERT_TRUE(a && b);
+      ASSERT_EQ(a->keyframe_count(), b->keyframe_count()) << d.name;
+      for (std::size_t i = 0; i < a->keyframe_count(); ++i)
+        ASSERT_EQ(a->keyframe(i).cloud.points(), b->keyframe(i).cloud.points()) << d.name << " keyframe " << i;
+    }
+    const auto& s = tree_builder.stats();
+    const auto& t = projection_builder.stats();
+    EXPECT_EQ(s.keyframes_created, t.keyframes_created) << d.name;
+    EXPECT_EQ(s.keyframes_pruned, t.keyframes_pruned) << d.name;
+    EXPECT_EQ(s.keyframe_points_pruned, t.keyframe_points_pruned) << d.name;
+    EXPECT_EQ(s.keyframes_dropped_behind, t.keyframes_dropped_behind) << d.name;
+    EXPECT_EQ(s.keyframes_dropped_empty, t.keyframes_dropped_empty) << d.name;
   }
 }
 
