@@ -62,9 +62,12 @@ int run_command(const RunCommandOptions& o) {
   for (auto& extension : run_extensions())
     if (extension.before_run) extension.before_run(schedule, options);
   const RunResult result = run_schedule(schedule, options);
-  for (auto& extension : run_extensions())
-    if (extension.after_run) extension.after_run(result);
-  return result.exit_code;
+  int exit_code = result.exit_code;
+  for (auto& extension : run_extensions()) {
+    if (!extension.after_run) continue;
+    if (const std::optional<int> code = extension.after_run(result)) exit_code = *code;
+  }
+  return exit_code;
 }
 
 }  // namespace

@@ -9,6 +9,10 @@
 // is given, the run length becomes 1 s more than the collision monitor's default derived
 // timeout (3 x course length / speed + 10 s), so the monitor ends a stuck flight as a
 // timeout rather than it hovering for the schedule's whole duration.
+// A scene with a goal_arc (the corridor) gets a `goal` task (plugins/goal) when the
+// schedule has none: 30 Hz, fed the state estimate, its goal wired to the MPC's `goal`
+// input, so the goal moves along the arc ahead of the vehicle (the scene's goal stays the
+// reached criterion). --set goal.lead_m=... tunes it.
 // After the run: summary.json gains its `flight` section, topdown.png and side.png are
 // drawn, and a short summary is printed. Exit: 0 reached, 1 collision or timeout,
 // 2 bad input. A run without a scene (not a flight) is left alone.
@@ -57,6 +61,41 @@ std::string shared_value(const Schedule& s, const RunOptions& o, const std::stri
   return value;
 }
 
+const TaskSpec* task_of_plugin(const Schedule& s, const std::string& plugin) {
+  for (const auto& t : s.tasks)
+    if (t.plugin == plugin) return &t;
+  return nullptr;
+}
+
+// Adds the goal task of a goal_arc scene (see the header comment). Its deadline is 2 ms so
+// its goal (released at its deadline, LET) is there when the MPC of the same frame starts.
+void add_goal_task(Schedule& schedule) {
+  if (task_of_plugin(schedule, "goal") != nullptr) return;  // the schedule wires its own
+  const TaskSpec* mpc = task_of_plugin(schedule, "mpc");
+  const TaskSpec* dynamics = task_of_plugin(schedule, "dynamics");
+  if (mpc == nullptr || dynamics == nullptr) return;
+  for (const auto& c : schedule.channels)
+    if (c.to == mpc->name + ".goal") return;  // the MPC's goal comes from elsewhere
+  const std::string where = schedule.source + ": (added by kestrel run for the scene's goal_arc)";
+  TaskSpec t;
+  t.name = "goal";
+  t.plugin = "goal";
+  t.period_ns = period_from_rate_hz(30.0);
+  t.offset_ns = 0;
+  t.deadline_ns = 2'000'000;
+  t.priority = mpc->priority;
+  t.worker = mpc->worker;
+  t.params = Params(YAML::Node(YAML::NodeType::Map), schedule.source, t.name);
+  t.where_text = where + " tasks[goal]";
+  t.plugin_where = where + " tasks[goal].plugin";
+  const std::string mpc_name = mpc->name, dynamics_name = dynamics->name;
+  schedule.tasks.push_back(std::move(t));
+  ChannelSpec state{dynamics_name + ".estimate", "goal.state", ChannelKind::kLatest, 64, 0, where + " channels[goal.state]"};
+  ChannelSpec goal{"goal.goal", mpc_name + ".goal", ChannelKind::kLatest, 64, 0, where + " channels[" + mpc_name + ".goal]"};
+  schedule.channels.push_back(std::move(state));
+  schedule.channels.push_back(std::move(goal));
+}
+
 void before_flight(Schedule& schedule, RunOptions& options) {
   FlightState& f = state();
   std::string scene_file = shared_value(schedule, options, "scene_file");
@@ -83,6 +122,7 @@ void before_flight(Schedule& schedule, RunOptions& options) {
     f.scene_file = scene_file;
     f.scene_label = std::filesystem::path(scene_file).filename().string();
   }
+  if (f.scene.goal_arc) add_goal_task(schedule);
   const std::string speed = shared_value(schedule, options, "speed_mps");
   f.speed_mps = speed.empty() ? 0.0 : std::atof(speed.c_str());
   if (!(f.speed_mps > 0)) throw ConfigError("kestrel run: the flight needs a speed > 0 (--speed V; got '" + speed + "')");
@@ -94,9 +134,9 @@ void before_flight(Schedule& schedule, RunOptions& options) {
   }
 }
 
-void after_flight(const RunResult& run) {
+std::optional<int> after_flight(const RunResult& run) {
   FlightState& f = state();
-  if (!f.is_flight || run.run_dir.empty()) return;
+  if (!f.is_flight || run.run_dir.empty()) return std::nullopt;
   const std::string dir = run.run_dir;
   std::vector<TrajectorySample> trajectory;
   std::vector<HorizonPath> horizons;
@@ -125,9 +165,9 @@ void after_flight(const RunResult& run) {
               static_cast<long long>(summary.fallback_count));
   if (!pictures.empty()) std::printf("kestrel: pictures %s\n", pictures.c_str());
   std::fflush(stdout);
-  // `kestrel run` returns the run's own exit code; a flight whose duration ran out
-  // ("completed", exit 0) is a timeout and must fail.
-  if (summary.exit_code != run.exit_code) std::exit(summary.exit_code);
+  // The flight's outcome decides the exit code: a flight whose duration ran out (the
+  // run's "completed", exit 0) is a timeout and must fail.
+  return summary.exit_code;
 }
 
 const RunExtensionRegistrar flight_extension{{

@@ -254,8 +254,8 @@ Scene make_pillars(const Opts& o) {
 // left (centre (0, 30)), walls of 0.3 m thick, 5 m tall boxes on both sides, obstacles
 // (vertical cylinders, radius range, Poisson at the density) inside. The start is at
 // arc length 0 heading +x; the goal at arc length `length_m`. A goal that moves along
-// the arc (the paper's reference waypoints) is the flight's business: the arc is
-// stated in the description (centre, radius).
+// the arc (the paper's reference waypoints) is the flight's business (plugins/goal): the
+// scene states the arc (`goal_arc`, centre and turn; the radius is the start's distance).
 Scene make_corridor(const Opts& o) {
   Random rng(Random::derive(o.seed, "corridor"));
   constexpr double kArcRadius_m = 30.0;
@@ -319,6 +319,7 @@ Scene make_corridor(const Opts& o) {
     if (std::abs(r - kArcRadius_m) > half_w - radius - 0.5) continue;
     if (course.clear_of(c)) add(s, c, "obstacle_" + std::to_string(index++));
   }
+  s.goal_arc = GoalArc{centre, true};
   s.description = "corridor: seed " + std::to_string(o.seed) +
                   fmt(", circular corridor, centre (0, %.6g) m, centre-line radius %.6g m, width %.6g m, "
                       "goal at arc length %.6g m; obstacles %.6g /m^2",

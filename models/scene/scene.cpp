@@ -380,8 +380,8 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
   }
   if (!root.IsMap()) throw ConfigError(path + ":1: a scene file must be a YAML map (start, goal, obstacles, ...)");
   MapReader top(path, root, -1, "");
-  top.only_keys({"name", "description", "start", "start_yaw_rad", "goal", "bounds", "ground_plane", "ground_z_m",
-                 "obstacles"});
+  top.only_keys({"name", "description", "start", "start_yaw_rad", "goal", "goal_arc", "bounds", "ground_plane",
+                 "ground_z_m", "obstacles"});
   Scene scene;
   if (top.has("name")) scene.name = top.text("name");
   if (top.has("description")) scene.description = top.text("description");
@@ -399,6 +399,25 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
     if (!(lo.array() < hi.array()).all())
       top.fail_value("bounds", "needs min < max on every axis");
     scene.bounds = Eigen::AlignedBox3d(lo, hi);
+  }
+  if (top.has("goal_arc")) {
+    const YAML::Node a = root["goal_arc"];
+    if (!a.IsMap()) top.fail_value("goal_arc", "must be a map {center_m: [x, y], turn: left|right}");
+    MapReader ar(path, a, -1, "");
+    ar.only_keys({"center_m", "turn"});
+    GoalArc arc;
+    const auto c = ar.numbers("center_m", 2);
+    arc.center_m = Eigen::Vector2d(c[0], c[1]);
+    const std::string turn = ar.has("turn") ? ar.text("turn") : "left";
+    if (turn != "left" && turn != "right") ar.fail_value("turn", "must be left or right");
+    arc.counterclockwise = turn == "left";
+    const double r_start = (scene.start.head<2>() - arc.center_m).norm();
+    const double r_goal = (scene.goal.head<2>() - arc.center_m).norm();
+    if (!(r_start > 1e-6)) ar.fail_value("center_m", "must not be the start's position (the arc needs a radius)");
+    if (std::abs(r_goal - r_start) > 1e-3 * r_start + 1e-3)
+      ar.fail_value("center_m", "must be as far from the goal as from the start (start " + num(r_start) +
+                                    " m, goal " + num(r_goal) + " m: not one circle)");
+    scene.goal_arc = arc;
   }
   if (top.has("obstacles")) {
     const YAML::Node list = root["obstacles"];
@@ -426,6 +445,9 @@ std::string scene_to_text(const Scene& scene, const std::string& path) {
   out << "start: " << vec(scene.start) << "\n";
   out << "start_yaw_rad: " << num(scene.start_yaw_rad) << "\n";
   out << "goal: " << vec(scene.goal) << "\n";
+  if (scene.goal_arc)
+    out << "goal_arc: {center_m: [" << num(scene.goal_arc->center_m.x()) << ", " << num(scene.goal_arc->center_m.y())
+        << "], turn: " << (scene.goal_arc->counterclockwise ? "left" : "right") << "}\n";
   out << "bounds: {min: " << vec(scene.bounds.min()) << ", max: " << vec(scene.bounds.max()) << "}\n";
   out << "ground_plane: " << (scene.ground_plane ? "true" : "false") << "\n";
   out << "ground_z_m: " << num(scene.ground_z_m) << "\n";

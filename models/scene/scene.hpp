@@ -7,6 +7,7 @@
 // key and value (ConfigError -> exit code 2).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -54,6 +55,16 @@ struct Obstacle {
   std::string name;     // optional label ("tree_3/branch_2"), written back when set
 };
 
+// A goal that moves along a circular arc in the horizontal plane (the corridor scene):
+// the arc runs from the start's angle about `center_m` to the goal's angle, turning
+// counterclockwise (left, seen from above) or clockwise; the flight's goal task moves a
+// goal point along it ahead of the vehicle (plugins/goal). The scene's `goal` stays the
+// end point (the reached criterion). File: `goal_arc: {center_m: [x, y], turn: left}`.
+struct GoalArc {
+  Eigen::Vector2d center_m = Eigen::Vector2d::Zero();
+  bool counterclockwise = true;  // turn: left
+};
+
 struct Scene {
   std::string name;
   std::vector<Obstacle> obstacles;
@@ -64,6 +75,7 @@ struct Scene {
   bool ground_plane = true;
   double ground_z_m = 0.0;
   std::string description;  // free text: how the scene was made (generator, seed, ...)
+  std::optional<GoalArc> goal_arc;  // only for a goal that moves along an arc
 };
 
 // Loads a scene file (YAML); meshes are read relative to the file. Throws ConfigError.

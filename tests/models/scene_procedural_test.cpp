@@ -138,6 +138,16 @@ TEST(Corridor, GoalLiesOnTheArc) {
   EXPECT_NEAR((s.goal.head<2>() - centre).norm(), 30, 1e-3);
   const double angle = std::acos((s.start.head<2>() - centre).normalized().dot((s.goal.head<2>() - centre).normalized()));
   EXPECT_NEAR(angle * 30, 60, 1e-2);
+  // The scene states its arc for the goal task, and the file keeps it.
+  ASSERT_TRUE(s.goal_arc.has_value());
+  EXPECT_EQ(s.goal_arc->center_m, centre);
+  EXPECT_TRUE(s.goal_arc->counterclockwise);
+  const Scene back = parse_scene(scene_to_text(s, "c.yaml"), "c.yaml");
+  ASSERT_TRUE(back.goal_arc.has_value());
+  EXPECT_EQ(back.goal_arc->center_m, centre);
+  EXPECT_TRUE(back.goal_arc->counterclockwise);
+  // Other kinds have no arc.
+  EXPECT_FALSE(generate_scene(options("forest", 2)).goal_arc.has_value());
 }
 
 }  // namespace

@@ -177,6 +177,12 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nbounds: {min: [0, 0, 0], max: [1, -1, 1]}\n",
                   "bad.yaml:3: 'bounds' needs min < max on every axis (got {min: [0, 0, 0], max: [1, -1, 1]})"},
         ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nobstacles: 3\n", "bad.yaml:3: 'obstacles' must be a list (got 3)"},
+        ErrorCase{"start: [0, 0, 1]\ngoal: [10, 10, 1]\ngoal_arc: {center_m: [0, 10], turn: up}\n",
+                  "bad.yaml:3: 'turn' must be left or right (got up)"},
+        ErrorCase{"start: [0, 0, 1]\ngoal: [10, 10, 1]\ngoal_arc: {center_m: [0, 10, 0]}\n",
+                  "bad.yaml:3: 'center_m' must be a list of 2 numbers (got [0, 10, 0])"},
+        ErrorCase{"start: [0, 0, 1]\ngoal: [12, 10, 1]\ngoal_arc: {center_m: [0, 10]}\n",
+                  "'center_m' must be as far from the goal as from the start (start 10 m, goal 12 m: not one circle)"},
         ErrorCase{kHead + "  - {type: cylinder, center: [1, 0, 1], radius: 0.3, height: 2}\n"
                            "  - {type: cylinder, center: [2, 0, 1], radius: -1, height: 2}\n",
                   "bad.yaml:5: obstacle 1 (cylinder): 'radius' must be > 0 (got -1)"},
