@@ -4,31 +4,22 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include "executive/error.hpp"
 
 namespace kestrel::camera {
 namespace {
 
-constexpr int kNormalBits = 14;
-constexpr std::uint32_t kNormalMask = (1u << kNormalBits) - 1;
-
-// Standard normal quantile by bisection on erfc (configure time only).
-double normal_quantile(double p) {
-  double lo = -10, hi = 10;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+// Standard deviation of the sum of four independent uniform bytes: sqrt(4 (256^2 - 1) / 12).
+const double kByteSumSd = std::sqrt(4.0 * (256.0 * 256.0 - 1.0) / 12.0);
 
 // Constants of one stereo pass, shared by every row.
 struct StereoRowConstants {
   float fb, levels, inv_levels, max_range, min_disparity, edge_rel;
+  float sigma_per_sum;           // disparity sigma / sd of the byte sum
+  std::uint32_t edge_threshold;  // 16-bit: drop an edge pixel when the draw is below it
   int win;
-  const float* noise_px;           // sigma * N(0, 1) per pixel of the row
-  const std::uint8_t* edge_drop;   // 1: drop the pixel if it is on a depth edge
 };
 
 // Rounds to the nearest integer (ties to even) for |x| < 2^22 without SSE4.1's roundps:
@@ -38,29 +29,104 @@ inline float round_magic(float x) {
   return (x + magic) - magic;
 }
 
-// One row, branch-free per pixel (vectorisable). Sky (+inf) and missing (0) neighbours
-// count as depth edges: |other - z| is large. Win < 0: the window from c.win (generic).
+// The random bits of a pixel: a 32-bit integer hash (Wellons' "lowbias32") of the pixel
+// index mixed with a per-frame key. Counter-based, so the draws of a row are independent
+// lanes and the loop vectorises (a sequential generator, one call per two pixels, was
+// the pass's largest cost).
+inline std::uint32_t pixel_bits(std::uint32_t index, std::uint32_t key) {
+  std::uint32_t x = index * 0x9E3779B9u ^ key;
+  x ^= x >> 16;
+  x *= 0x7FEB352Du;
+  x ^= x >> 15;
+  x *= 0x846CA68Bu;
+  x ^= x >> 16;
+  return x;
+}
+
+// One row, branch-free per pixel (vectorisable). `padded` is the clean row with its
+// border pixels repeated `win` times on both sides; up/down the clean neighbour rows.
+// Sky (+inf) and missing (0) neighbours count as depth edges: |other - z| is large.
+// Win < 0: the window from c.win (generic).
 template <int Win>
-void stereo_row(const float* row, const float* up, const float* down, const float* padded, float* out, int W,
-                const StereoRowConstants& c) {
+[[gnu::always_inline]] inline void stereo_row(const float* padded, const float* up, const float* down, float* out, int W, std::uint32_t first_index,
+                std::uint32_t key, const StereoRowConstants& c) {
   const int win = Win >= 0 ? Win : c.win;
+  const float* row = padded + win;
   for (int u = 0; u < W; ++u) {
     const float z = row[u];
     float lo = std::min(up[u], down[u]), hi = std::max(up[u], down[u]);
     for (int k = 1; k <= win; ++k) {
-      const float l = padded[win + u - k], r = padded[win + u + k];
+      const float l = row[u - k], r = row[u + k];
       lo = std::min(lo, std::min(l, r));
       hi = std::max(hi, std::max(l, r));
     }
+    // Every select below is between 32-bit values (no bools mixed in), which is what
+    // lets GCC vectorise the loop.
     const float tolerance = c.edge_rel * z;
-    const bool edge = (hi - z > tolerance) | (z - lo > tolerance);
-    const float d = c.fb / z + c.noise_px[u];
+    // Random draws: the four bytes of one hash summed (Irwin-Hall of 4 uniforms: mean
+    // 510, sd 147.8 -> a standard normal to within 0.3 excess kurtosis, tails cut at
+    // 3.46 sigma) and 16 bits of a second hash for the edge dropout. Arithmetic only:
+    // a table lookup would be a gather, which GCC does not vectorise here.
+    const std::uint32_t index = first_index + static_cast<std::uint32_t>(u);
+    const std::uint32_t bits = pixel_bits(index, key);
+    const std::uint32_t byte_sum = (bits & 0xFFu) + ((bits >> 8) & 0xFFu) + ((bits >> 16) & 0xFFu) + (bits >> 24);
+    const float noise_px = c.sigma_per_sum * (static_cast<float>(static_cast<int>(byte_sum)) - 510.0f);
+    const std::uint32_t drop_draw = pixel_bits(index, key ^ 0x5BD1E995u) >> 16;
+    // The neighbours' largest depth step, when this pixel's dropout draw says "drop".
+    const float edge_step = drop_draw < c.edge_threshold ? std::max(hi - z, z - lo) : -1.0f;
+    const float d = c.fb / z + noise_px;
     const float dq = round_magic(d * c.levels) * c.inv_levels;
     float noisy = c.fb / dq;
-    noisy = (dq <= c.min_disparity) | (z > c.max_range) | (edge & (c.edge_drop[u] != 0)) ? 0.0f : noisy;
+    noisy = dq <= c.min_disparity ? 0.0f : noisy;
+    noisy = z > c.max_range ? 0.0f : noisy;
+    noisy = edge_step > tolerance ? 0.0f : noisy;  // a dropped depth-edge pixel
     // Missing (0, or NaN) stays missing and sky (+inf) stays sky: only finite z > 0 change.
-    const bool measurable = (z > 0.0f) & (z < std::numeric_limits<float>::infinity());
-    out[u] = measurable ? noisy : z;
+    float result = z < std::numeric_limits<float>::infinity() ? noisy : z;
+    result = z > 0.0f ? result : z;
+    out[u] = result;
+  }
+}
+
+// The per-row kernel, compiled twice: for the baseline x86-64 the project builds for
+// (SSE2: no 32-bit integer multiply, no gather, so the hash runs lane by lane) and for
+// AVX2 (8 lanes; picked at run time when the CPU has it). No FMA: contracting
+// d * levels + magic would change the rounding, and the bytes must not depend on the
+// CPU. Both give the same bytes (IEEE single precision, same operations).
+using StereoRowFn = void (*)(const float*, const float*, const float*, float*, int, std::uint32_t, std::uint32_t,
+                             const StereoRowConstants&);
+
+template <int Win>
+void stereo_row_baseline(const float* padded, const float* up, const float* down, float* out, int W,
+                         std::uint32_t first, std::uint32_t key, const StereoRowConstants& c) {
+  stereo_row<Win>(padded, up, down, out, W, first, key, c);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+template <int Win>
+[[gnu::target("avx2")]] void stereo_row_avx2(const float* padded, const float* up, const float* down, float* out,
+                                             int W, std::uint32_t first, std::uint32_t key,
+                                             const StereoRowConstants& c) {
+  stereo_row<Win>(padded, up, down, out, W, first, key, c);
+}
+#endif
+
+template <int Win>
+StereoRowFn pick_stereo_row() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (__builtin_cpu_supports("avx2")) return &stereo_row_avx2<Win>;
+#endif
+  return &stereo_row_baseline<Win>;
+}
+
+// The window as a constant lets the compiler unroll and vectorise; other windows run the
+// generic kernel.
+StereoRowFn stereo_row_for(int win) {
+  switch (win) {
+    case 0: return pick_stereo_row<0>();
+    case 1: return pick_stereo_row<1>();
+    case 2: return pick_stereo_row<2>();
+    case 3: return pick_stereo_row<3>();
+    default: return pick_stereo_row<-1>();
   }
 }
 
@@ -84,16 +150,9 @@ const char* to_string(NoiseModel m) {
 
 DepthNoise::DepthNoise(const NoiseOptions& options, int width_px, int height_px, std::uint64_t seed)
     : options_(options), width_(width_px), height_(height_px), rng_(seed) {
-  const std::size_t n = static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px);
   if (options.model == NoiseModel::kStereo) {
-    clean_.resize(n);
     const int win = std::max(0, options.stereo.edge_window_px);
-    row_padded_.resize(static_cast<std::size_t>(width_px + 2 * win));
-    row_noise_.resize(static_cast<std::size_t>(width_px));
-    row_drop_.resize(static_cast<std::size_t>(width_px));
-    normal_.resize(std::size_t{1} << kNormalBits);
-    for (std::size_t i = 0; i < normal_.size(); ++i)
-      normal_[i] = static_cast<float>(normal_quantile((static_cast<double>(i) + 0.5) / static_cast<double>(normal_.size())));
+    for (auto& r : clean_rows_) r.resize(static_cast<std::size_t>(width_px + 2 * win));
   }
 }
 
@@ -117,49 +176,43 @@ void DepthNoise::apply_dropouts(float* depth) {
 
 void DepthNoise::apply_stereo(float* depth) {
   const StereoNoise& s = options_.stereo;
-  const std::size_t n = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
-  std::memcpy(clean_.data(), depth, n * sizeof(float));
   const auto fb = static_cast<float>(options_.focal_px * s.baseline_m);  // px * m
-  const auto sigma = static_cast<float>(s.disparity_sigma_px);
   const auto levels = static_cast<float>(s.subpixel_levels);
-  const auto inv_levels = 1.0f / levels;
   const auto max_range = static_cast<float>(s.max_range_m);
-  const float min_disparity = fb / max_range;
-  const auto edge_rel = static_cast<float>(s.edge_threshold_rel);
-  const auto edge_threshold = static_cast<std::uint32_t>(std::llround(s.edge_dropout_prob * 65536.0));
   const int win = s.edge_window_px;
+  const StereoRowConstants c{fb,
+                             levels,
+                             1.0f / levels,
+                             max_range,
+                             fb / max_range,
+                             static_cast<float>(s.edge_threshold_rel),
+                             static_cast<float>(s.disparity_sigma_px / kByteSumSd),
+                             static_cast<std::uint32_t>(std::llround(s.edge_dropout_prob * 65536.0)),
+                             win};
+  const auto key = static_cast<std::uint32_t>(rng_.next_u64() >> 32);  // this frame's draws
+  const StereoRowFn row_kernel = stereo_row_for(win);
   const int W = width_;
-  const StereoRowConstants c{fb, levels, inv_levels, max_range, min_disparity, edge_rel, win, row_noise_.data(),
-                             row_drop_.data()};
-  float* padded = row_padded_.data();       // the row with its border pixels repeated
-  float* noise_px = row_noise_.data();      // sigma * N(0, 1) per pixel
-  std::uint8_t* edge_drop = row_drop_.data();  // 1: drop this pixel if it is on an edge
-  for (int v = 0; v < height_; ++v) {
-    const float* row = clean_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
-    const float* up = v > 0 ? row - W : row;  // the image border is no edge
-    const float* down = v + 1 < height_ ? row + W : row;
-    float* out = depth + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+  // The image is overwritten row by row, so the clean rows the edge test needs are kept
+  // in three padded row buffers: the row above, this row, and (read from the image, still
+  // clean) the row below. No copy of the whole image.
+  auto load = [&](float* padded, int v) {
+    const float* src = depth + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+    std::memcpy(padded + win, src, static_cast<std::size_t>(W) * sizeof(float));
     for (int k = 0; k < win; ++k) {
-      padded[k] = row[0];
-      padded[win + W + k] = row[W - 1];
+      padded[k] = src[0];
+      padded[win + W + k] = src[W - 1];
     }
-    std::memcpy(padded + win, row, static_cast<std::size_t>(W) * sizeof(float));
-    // Random draws: 32 bits per pixel (14 for the normal table, 16 for the edge dropout).
-    for (int u = 0; u < W; u += 2) {
-      const std::uint64_t bits = rng_.next_u64();
-      for (int h = 0; h < 2 && u + h < W; ++h) {
-        const auto r = static_cast<std::uint32_t>(bits >> (32 * h));
-        noise_px[u + h] = sigma * normal_[r & kNormalMask];
-        edge_drop[u + h] = ((r >> kNormalBits) & 0xFFFFu) < edge_threshold;
-      }
-    }
-    switch (win) {  // the window as a constant lets the compiler unroll and vectorise
-      case 0: stereo_row<0>(row, up, down, padded, out, W, c); break;
-      case 1: stereo_row<1>(row, up, down, padded, out, W, c); break;
-      case 2: stereo_row<2>(row, up, down, padded, out, W, c); break;
-      case 3: stereo_row<3>(row, up, down, padded, out, W, c); break;
-      default: stereo_row<-1>(row, up, down, padded, out, W, c); break;
-    }
+  };
+  float* above = clean_rows_[0].data();
+  float* current = clean_rows_[1].data();
+  for (int v = 0; v < height_; ++v) {
+    load(current, v);
+    float* out = depth + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+    const float* up = v > 0 ? above + win : current + win;  // the image border is no edge
+    const float* down = v + 1 < height_ ? out + W : current + win;
+    const auto first = static_cast<std::uint32_t>(v) * static_cast<std::uint32_t>(W);
+    row_kernel(current, up, down, out, W, first, key, c);
+    std::swap(above, current);
   }
 }
 

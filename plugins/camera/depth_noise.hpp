@@ -1,7 +1,7 @@
 #pragma once
 // Depth noise models applied to a rendered (clean) depth image, in place. Seeded; the
 // same seed and images give the same noise. apply() does no allocation, locking or I/O
-// (scratch buffers and the normal table are made in the constructor).
+// (its row buffers are made in the constructor).
 //
 //   none      the image is left as rendered.
 //   stereo    like a stereo matcher (SGM): per pixel the disparity d = f b / z gets
@@ -15,8 +15,12 @@
 //             smeared borders of real stereo). Sky (+inf: nothing within range) stays +inf.
 //   dropouts  every pixel independently missing (0) with probability `probability`.
 //
-// The Gaussian draws come from a 16384-entry table of exact normal quantiles indexed by
-// random bits (2 ns per pixel instead of Box-Muller's ~40): tails beyond 3.9 sigma are cut.
+// Stereo's random bits per pixel are 32-bit hashes of (pixel index, a per-frame key drawn
+// from the seeded generator): counter-based, so the pass is one vectorised loop per row.
+// The "Gaussian" disparity noise is the sum of a hash's four bytes, scaled (Irwin-Hall
+// of 4 uniforms: the normal's mean and sd, excess kurtosis -0.3, tails cut at 3.46 sigma)
+// — a Box-Muller per pixel would cost more than the rendering, a table lookup does not
+// vectorise.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -60,10 +64,7 @@ class DepthNoise {
   NoiseOptions options_;
   int width_, height_;
   models::Random rng_;
-  std::vector<float> clean_;   // copy of the rendered image (edge tests need it unchanged)
-  std::vector<float> normal_;  // normal quantiles
-  std::vector<float> row_padded_, row_noise_;  // per-row scratch (see apply_stereo)
-  std::vector<std::uint8_t> row_drop_;
+  std::vector<float> clean_rows_[2];  // clean rows above / at the one being written, padded
 };
 
 }  // namespace kestrel::camera
