@@ -20,3 +20,9 @@ if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
            ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_flight)
   set_tests_properties(cli_flight_run PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "flight test: OK")
 endif()
+# The corridor with its moving goal (plugins/goal added by `kestrel run` for a goal_arc scene).
+if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT AND TARGET kestrel_plugin_goal)
+  add_test(NAME cli_corridor_flight COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/corridor_flight.sh ${CMAKE_BINARY_DIR}/kestrel
+           ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_corridor_flight)
+  set_tests_properties(cli_corridor_flight PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "corridor test: OK")
+endif()
