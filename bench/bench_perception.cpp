@@ -169,6 +169,9 @@ void BM_FrameToTrees(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(points) / std::max(1L, frames_done);
   state.counters["edge_points"] = static_cast<double>(edges) / std::max(1L, frames_done);
   state.counters["keyframes_created"] = static_cast<double>(builder.stats().keyframes_created);
+  state.counters["pruned_shared"] = static_cast<double>(builder.stats().keyframes_pruned_shared);
+  state.counters["pruned_points_per_frame"] =
+      static_cast<double>(builder.stats().keyframe_points_pruned) / std::max(1L, frames_done);
 }
 BENCHMARK(BM_FrameToTrees)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 

@@ -7,6 +7,9 @@ namespace kestrel::models {
 namespace {
 
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
+// A pruned keyframe shares its predecessor's tree while at most this share of its points
+// went (speed only: answers are the same either way).
+constexpr double kMaxSharedRemovedFraction = 0.5;
 
 // The m nearest points over several trees: a nanoflann result set that copies the point
 // out of whichever tree is being searched, so one shared "worst distance" prunes every
@@ -14,11 +17,16 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 class NearestSet {
  public:
   explicit NearestSet(int capacity) : capacity_(capacity) {}
-  void set_source(const PointCloudTree* tree) { source_ = tree; }
+  // The tree searched next; `removed` (may be null) marks its points to skip.
+  void set_source(const PointCloudTree* tree, const std::uint8_t* removed = nullptr) {
+    source_ = tree;
+    removed_ = removed;
+  }
   bool full() const { return count_ == capacity_; }
   int size() const { return count_; }
   float worstDist() const { return full() ? distance_sq_[capacity_ - 1] : kInfinity; }
   bool addPoint(float distance_sq, std::uint32_t index) {
+    if (removed_ != nullptr && removed_[index]) return true;
     int i = std::min(count_, capacity_ - 1);
     if (count_ == capacity_ && distance_sq >= distance_sq_[i]) return true;
     while (i > 0 && distance_sq_[i - 1] > distance_sq) {
@@ -38,6 +46,7 @@ class NearestSet {
   int capacity_;
   int count_ = 0;
   const PointCloudTree* source_ = nullptr;
+  const std::uint8_t* removed_ = nullptr;
   float distance_sq_[ObstacleMap::kMaxNearest];
   Eigen::Vector3f points_[ObstacleMap::kMaxNearest];
 };
@@ -123,7 +132,7 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
         !nearest.full() || static_cast<double>(nearest.worstDist()) > margin * margin;
     if (outside_view || view_edge_nearer) {
       for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
-        const Keyframe& kf = **it;
+        const Keyframe& kf = *it->keyframe;
         if (&kf == &current) continue;
         if (nearest.full()) {
           // Skip a keyframe that cannot hold a nearer point: its points lie in its bounding
@@ -134,8 +143,9 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
           const double kf_margin = kf.fov.inside_margin(p);
           if (kf_margin < 0.0 && kf_margin * kf_margin >= worst) continue;
         }
-        nearest.set_source(&kf.cloud);
-        kf.cloud.search(nearest, q);
+        const PointCloudTree& tree = it->tree->cloud;
+        nearest.set_source(&tree, kf.shares_tree ? kf.removed.data() : nullptr);
+        tree.search(nearest, q);
       }
     }
   }
@@ -169,7 +179,7 @@ std::size_t ObstacleMap::obstacle_point_count() const {
   const Keyframe& current = current_frame();
   std::size_t n = current.cloud.size();
   for (const auto& kf : keyframes_)
-    if (kf.get() != &current) n += kf->cloud.size();
+    if (kf.keyframe.get() != &current) n += kf.keyframe->cloud.size();
   return n;
 }
 
@@ -337,9 +347,12 @@ ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t
               map.reserve(max_points_per_frame, max_edge_points,
                           static_cast<std::size_t>(std::max(policy.max_keyframes, 0)));
             }),
-      keyframe_pool_(2 * static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) +
+      keyframe_pool_(3 * static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) +
                          3 * map_pool_capacity + 4,
-                     [&](Keyframe& kf) { kf.cloud.reserve(max_points_per_frame); }) {
+                     [&](Keyframe& kf) {
+                       kf.cloud.reserve(max_points_per_frame);
+                       kf.removed.reserve(max_points_per_frame);
+                     }) {
   keyframes_.reserve(static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) + 1);
   coverage_.reserve(max_points_per_frame);
   covered_.reserve(max_points_per_frame);
@@ -366,6 +379,8 @@ Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
   current.fov = frame.fov;
   current.vehicle_position_m = frame.vehicle_position_m;
   current.frame_index = frame_index;
+  current.shares_tree = false;
+  current.removed.clear();
   stats_.points_dropped += static_cast<std::int64_t>(current.cloud.dropped());
 
   for (std::size_t i = 0; i < frame.edge_count; ++i) map.edges_.push_back(frame.edge_points[i]);
@@ -400,21 +415,21 @@ bool ObstacleMapBuilder::wholly_behind(const Keyframe& kf, const Eigen::Vector3d
 void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const FrameCloud& frame) {
   const Keyframe& now = *current;
   // 1. Keyframes wholly behind the vehicle are of no further use.
-  auto behind = [&](const Handle<Keyframe>& kf) {
-    return wholly_behind(*kf, frame.vehicle_position_m, frame.vehicle_forward);
+  auto behind = [&](const KeyframeRef& kf) {
+    return wholly_behind(*kf.keyframe, frame.vehicle_position_m, frame.vehicle_forward);
   };
   const auto kept_end = std::remove_if(keyframes_.begin(), keyframes_.end(), behind);
   stats_.keyframes_dropped_behind += keyframes_.end() - kept_end;
   keyframes_.erase(kept_end, keyframes_.end());
 
   if (keyframes_.empty()) {
-    keyframes_.push_back(current);
+    keyframes_.push_back({current, current});
     ++stats_.keyframes_created;
     return;
   }
   // 2. Does the current frame differ enough from the last keyframe? Count the last
   //    keyframe's points farther than th_dist from every current point (stop at th_count).
-  const Keyframe& last = *keyframes_.back();
+  const Keyframe& last = *keyframes_.back().keyframe;
   const float th = static_cast<float>(policy_.th_dist_m);
   // One coverage answer per point, kept for the pruning below (the count no longer stops
   // at th_count: pruning, which follows whenever it is reached, needs every answer anyway).
@@ -440,23 +455,37 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const
   copy.cloud.clear();
   for (std::size_t i = 0; i < last_points.size(); ++i)
     if (!covered_[i]) copy.cloud.push_back(last_points[i]);
-  copy.cloud.build();
+  const std::size_t removed = last_points.size() - copy.cloud.size();
+  // Few points gone: keep searching the last keyframe's tree and skip them (a tree build
+  // costs about as much as the rest of the frame); many gone, or the last keyframe itself
+  // borrows a tree: a tree of its own, so queries do not wade through removed points.
+  copy.shares_tree = !last.shares_tree &&
+                     static_cast<double>(removed) <= kMaxSharedRemovedFraction * static_cast<double>(last_points.size());
+  copy.removed.clear();
+  Handle<Keyframe> tree = pruned.handle;
+  if (copy.shares_tree) {
+    copy.removed.assign(covered_.begin(), covered_.end());  // within the reserved capacity
+    tree = keyframes_.back().tree;
+    ++stats_.keyframes_pruned_shared;
+  } else {
+    copy.cloud.build();
+  }
   copy.fov = last.fov;
   copy.vehicle_position_m = last.vehicle_position_m;
   copy.frame_index = last.frame_index;
-  stats_.keyframe_points_pruned += static_cast<std::int64_t>(last.cloud.size() - copy.cloud.size());
+  stats_.keyframe_points_pruned += static_cast<std::int64_t>(removed);
   ++stats_.keyframes_pruned;
   if (copy.cloud.empty()) {
     keyframes_.pop_back();
     ++stats_.keyframes_dropped_empty;
   } else {
-    keyframes_.back() = std::move(pruned.handle);
+    keyframes_.back() = {std::move(pruned.handle), std::move(tree)};
   }
   if (keyframes_.size() >= static_cast<std::size_t>(policy_.max_keyframes)) {
     keyframes_.erase(keyframes_.begin());
     ++stats_.keyframes_dropped_oldest;
   }
-  keyframes_.push_back(current);
+  keyframes_.push_back({current, current});
   ++stats_.keyframes_created;
 }
 

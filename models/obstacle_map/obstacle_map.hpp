@@ -72,11 +72,28 @@ class FieldOfView {
 // One frame's obstacle points with their KD-tree and where they were seen from. The
 // current frame of a map is a Keyframe slot too, so promoting it to a keyframe is a
 // handle copy, not a rebuild.
+//
+// A pruned keyframe (paper IV-2: its points near the new keyframe removed) is a new
+// version in another slot. When few points went, it keeps searching the KD-tree of the
+// version it was pruned from (no rebuild): `cloud` then holds only its surviving points
+// (for counts, bounds, iteration; no index of its own) and `removed` marks the points of
+// the shared tree that are no longer part of it. Queries skip those, so the answers are
+// those of a tree over the survivors.
 struct Keyframe {
   PointCloudTree cloud;
   FieldOfView fov;
   Eigen::Vector3d vehicle_position_m = Eigen::Vector3d::Zero();
   std::int64_t frame_index = -1;  // the builder's frame counter when it was captured
+  bool shares_tree = false;            // searches KeyframeRef::tree with `removed` skipped
+  std::vector<std::uint8_t> removed;   // per point of the shared tree (reserved)
+};
+
+// A keyframe as a map holds it: the version, and the slot whose KD-tree it searches
+// (the same slot unless the version shares its predecessor's tree). Holding both keeps
+// the shared tree alive exactly as long as some map or the live list needs it.
+struct KeyframeRef {
+  Handle<Keyframe> keyframe;
+  Handle<Keyframe> tree;
 };
 
 class ObstacleMap {
@@ -114,7 +131,7 @@ class ObstacleMap {
   // Inspection (tests, logs).
   const Keyframe& current_frame() const;
   const PointCloudTree& edges() const { return edges_; }
-  const Keyframe& keyframe(std::size_t i) const { return *keyframes_[i]; }  // oldest first
+  const Keyframe& keyframe(std::size_t i) const { return *keyframes_[i].keyframe; }  // oldest first
   std::int64_t frame_index() const { return current_frame().frame_index; }
 
  private:
@@ -125,7 +142,7 @@ class ObstacleMap {
   Handle<Keyframe> current_;  // empty: own_frame_ is the current frame
   Keyframe own_frame_;        // used by build_from_points and when the keyframe pool is dry
   PointCloudTree edges_;
-  std::vector<Handle<Keyframe>> keyframes_;  // oldest first; reserved to max_keyframes
+  std::vector<KeyframeRef> keyframes_;  // oldest first; reserved to max_keyframes
   bool blind_ = false;
 };
 
@@ -203,6 +220,7 @@ struct ObstacleMapStats {
   std::int64_t frames = 0;
   std::int64_t keyframes_created = 0;
   std::int64_t keyframes_pruned = 0;          // replaced by a pruned copy
+  std::int64_t keyframes_pruned_shared = 0;   // ... that kept searching its predecessor's tree
   std::int64_t keyframe_points_pruned = 0;
   std::int64_t keyframes_dropped_behind = 0;
   std::int64_t keyframes_dropped_empty = 0;   // pruned to nothing
@@ -215,9 +233,10 @@ struct ObstacleMapStats {
 // Owns the Pool<ObstacleMap> and the Pool<Keyframe>; build() turns one FrameCloud into a
 // published, immutable snapshot. Sizes are fixed at construction (configure time):
 //   maps: map_pool_capacity slots (writer + the readers' holdings, e.g. MPC 1 + channel 2);
-//   keyframes: 2 * max_keyframes + 3 * map_pool_capacity + 4 slots, enough for the live
-//   list, the keyframes still referenced by older snapshots (<= 2 new versions per frame)
-//   and one long-held snapshot. When it still runs dry the keyframe step of that frame is
+//   keyframes: 3 * max_keyframes + 3 * map_pool_capacity + 4 slots, enough for the live
+//   list with the trees its pruned versions share (<= 2 slots per keyframe), the
+//   keyframes still referenced by older snapshots (<= 2 new versions per frame) and one
+//   long-held snapshot. When it still runs dry the keyframe step of that frame is
 //   skipped and counted (never an allocation, never a crash).
 // build() is single-producer (one perception task). Allocation: none, except nanoflann's
 // node pools inside the tree builds (see point_cloud_tree.hpp).
@@ -246,7 +265,7 @@ class ObstacleMapBuilder {
   std::vector<std::uint8_t> covered_;  // per point of the last keyframe (reserved)
   Pool<ObstacleMap> maps_;
   Pool<Keyframe> keyframe_pool_;
-  std::vector<Handle<Keyframe>> keyframes_;  // the live list, oldest first
+  std::vector<KeyframeRef> keyframes_;  // the live list, oldest first
   ObstacleMapStats stats_;
 };
 
