@@ -147,6 +147,33 @@ int PerceptionConfig::dilation_kernel_px() const {
 
 // ---- processor ----------------------------------------------------------------------------
 
+void min_filter_square(const cv::Mat& src, int k, float* row_pad, cv::Mat& scratch, cv::Mat& dst) {
+  const int w = src.cols, h = src.rows, half = k / 2;
+  // Rows: pad each row with copies of its end pixels, then a running minimum over k
+  // shifted copies (a plain loop the compiler vectorises).
+  for (int y = 0; y < h; ++y) {
+    const float* in = src.ptr<float>(y);
+    float* out = scratch.ptr<float>(y);
+    for (int i = 0; i < half; ++i) {
+      row_pad[i] = in[0];
+      row_pad[half + w + i] = in[w - 1];
+    }
+    std::copy(in, in + w, row_pad + half);
+    std::copy(row_pad, row_pad + w, out);
+    for (int d = 1; d < k; ++d)
+      for (int x = 0; x < w; ++x) out[x] = std::min(out[x], row_pad[x + d]);
+  }
+  // Columns: each output row is the minimum of the k rows around it (clamped at the ends).
+  for (int y = 0; y < h; ++y) {
+    float* out = dst.ptr<float>(y);
+    std::copy(scratch.ptr<float>(std::max(0, y - half)), scratch.ptr<float>(std::max(0, y - half)) + w, out);
+    for (int r = y - half + 1; r <= y + half; ++r) {
+      const float* in = scratch.ptr<float>(std::clamp(r, 0, h - 1));
+      for (int x = 0; x < w; ++x) out[x] = std::min(out[x], in[x]);
+    }
+  }
+}
+
 DepthProcessor::DepthProcessor(const PerceptionConfig& config) : config_(config) {
   const int w = config_.ds_width_px, h = config_.ds_height_px;
   kernel_px_ = config_.dilation_kernel_px();
@@ -167,8 +194,8 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config) : config_(config)
   gray_.create(h, w, CV_8U);
   canny_.create(h, w, CV_8U);
   edge_mask_.create(h, w, CV_8U);
-  dilation_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(kernel_px_, kernel_px_));
-  kernel3_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  row_min_.create(h, w, CV_32F);
+  row_pad_.resize(static_cast<std::size_t>(w + std::max(kernel_px_, 3)));
   obstacle_points_.resize(cells);
   edge_points_.resize(cells);
   fail(FrameError::kNone);  // a valid empty (blind) result until the first frame
@@ -330,9 +357,9 @@ void DepthProcessor::back_project_cells(double metres_per_unit, const void* pixe
 
 void DepthProcessor::find_edges() {
   // Dilation = min-filter on depth: near obstacles grow by (kernel - 1) / 2 cells.
-  cv::erode(depth_ds_, dilated_, dilation_kernel_, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+  min_filter_square(depth_ds_, kernel_px_, row_pad_.data(), row_min_, dilated_);
   // The nearest dilated depth among the 3x3 neighbours, for the outer-side test below.
-  cv::erode(dilated_, near3_, kernel3_, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+  min_filter_square(dilated_, 3, row_pad_.data(), row_min_, near3_);
   const double range = config_.depth_max_m - config_.depth_min_m;
   dilated_.convertTo(gray_, CV_8U, 254.0 / range, -config_.depth_min_m * 254.0 / range);
   cv::Canny(gray_, canny_, config_.canny_low, config_.canny_high);

@@ -23,8 +23,9 @@
 // and it errs towards nearer obstacles within a cell, never farther ones.
 //
 // Real-time: everything is preallocated in the constructor (point buffers, cv::Mat
-// scratch images); process() does no I/O and no locking. OpenCV's erode and Canny
-// allocate internal scratch on each call (docs/perception.md has the measured count).
+// scratch images); process() does no I/O and no locking. The dilation is our own
+// min-filter (min_filter_square below, no allocation); OpenCV's Canny still allocates its
+// internal scratch on each call (docs/perception.md has the measured count).
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
@@ -84,6 +85,13 @@ struct PerceptionConfig {
   // Paper's value before clamping (for logs and docs).
   int dilation_kernel_unclamped_px() const;
 };
+
+// Min-filter of a CV_32F image over a k x k square (k odd), edge pixels replicated: the
+// same result as cv::erode with a rectangular kernel and BORDER_REPLICATE (tests compare
+// them), without OpenCV's per-call allocations. `row_pad` holds >= src.cols + k - 1
+// floats and `scratch` is src-sized CV_32F (both preallocated); dst must be src-sized
+// CV_32F and distinct from src.
+void min_filter_square(const cv::Mat& src, int k, float* row_pad, cv::Mat& scratch, cv::Mat& dst);
 
 enum class FrameError : std::uint8_t {
   kNone = 0,
@@ -157,7 +165,8 @@ class DepthProcessor {
   std::vector<std::int32_t> cell_pixel_;
   std::vector<std::uint8_t> cell_far_;
   cv::Mat depth_ds_, dilated_, near3_, gray_, canny_, edge_mask_;
-  cv::Mat dilation_kernel_, kernel3_;
+  cv::Mat row_min_;               // min_filter_square scratch
+  std::vector<float> row_pad_;    // one padded row for min_filter_square
   std::vector<Eigen::Vector3f> obstacle_points_, edge_points_;
   std::size_t obstacle_count_ = 0, edge_count_ = 0;
   Eigen::Isometry3d world_from_camera_ = Eigen::Isometry3d::Identity();

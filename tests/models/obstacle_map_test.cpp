@@ -227,6 +227,66 @@ TEST(ObstacleMapBuilder, QueriesSearchKeyframesOutsideTheViewAndEqualBruteForce)
   }
 }
 
+// Walls sliding sideways 1.2 m per frame (0.8 m overlap): each keyframe loses under half
+// its points when pruned, so its pruned version keeps searching the old tree with those
+// points skipped. Queries still equal brute force over the surviving points, and no
+// removed point is ever returned; the same sequence with wide shifts (most points pruned)
+// rebuilds instead.
+TEST(ObstacleMapBuilder, PrunedKeyframesSharingATreeAnswerAsBruteForce) {
+  for (const double shift : {1.2, 0.3}) {
+    SCOPED_TRACE("shift " + std::to_string(shift));
+    ObstacleMapBuilder builder(KeyframePolicy{}, 4096, 64, 4);
+    Handle<ObstacleMap> map;
+    for (int k = 0; k < 5; ++k) {
+      // Every other wall stands 0.05 m nearer: still within th_dist, so it covers (and
+      // prunes) the overlap, while the removed points differ from the ones replacing them.
+      const double x = 5.0 - 0.05 * (k % 2);
+      const Frame f = wall(x, -1 + shift * k, 1 + shift * k);
+      map = builder.build(f.cloud(Vector3d(0.01 * k, 0, 0)));
+      ASSERT_TRUE(map);
+    }
+    const auto& s = builder.stats();
+    EXPECT_EQ(s.keyframes_pruned, 4);
+    EXPECT_GT(s.keyframe_points_pruned, 0);
+    if (shift > 1.0) {
+      EXPECT_EQ(s.keyframes_pruned_shared, 4);
+    } else {
+      EXPECT_EQ(s.keyframes_pruned_shared, 0);
+    }
+    const Keyframe& current = map->current_frame();
+    std::vector<Vector3d> union_points, current_points;
+    for (const auto& p : current.cloud.points()) current_points.push_back(p.cast<double>());
+    union_points = current_points;
+    for (std::size_t i = 0; i < map->keyframe_count(); ++i)
+      if (&map->keyframe(i) != &current)
+        for (const auto& p : map->keyframe(i).cloud.points()) union_points.push_back(p.cast<double>());
+    EXPECT_EQ(map->obstacle_point_count(), union_points.size());
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> ux(-2, 8), uy(-3, 8), uz(-1, 3);
+    int searched_keyframes = 0;
+    for (int i = 0; i < 600; ++i) {
+      const Vector3d q(ux(rng), uy(rng), uz(rng));
+      Vector3d points[3];
+      double d[3];
+      ASSERT_EQ(map->nearest_obstacles(q, 3, points, d), 3);
+      const double margin = current.fov.inside_margin(q);
+      const auto cur_d = brute_force_distances(current_points, q);
+      if (!(margin < 0 || cur_d[2] > margin)) continue;
+      ++searched_keyframes;
+      const auto all_d = brute_force_distances(union_points, q);
+      for (int j = 0; j < 3; ++j) {
+        EXPECT_NEAR(d[j], all_d[static_cast<std::size_t>(j)], 1e-5);
+        // The point returned is one the map still holds (not a removed one).
+        const bool held = std::any_of(union_points.begin(), union_points.end(), [&](const Vector3d& p) {
+          return (p - points[j]).norm() < 1e-6;
+        });
+        EXPECT_TRUE(held) << points[j].transpose();
+      }
+    }
+    EXPECT_GT(searched_keyframes, 100);
+  }
+}
+
 TEST(ObstacleMapBuilder, DropsKeyframesWhollyBehindAndCapsTheirNumber) {
   KeyframePolicy policy;
   policy.max_keyframes = 3;

@@ -5,6 +5,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
 
 #include "perception_synthetic.hpp"
 #include "plugins/perception/depth_processor.hpp"
@@ -302,6 +306,32 @@ TEST(DepthProcessor, PoseAndExtrinsicsPlaceThePointsInTheWorld) {
   for (std::size_t i = 0; i < processor.obstacle_count(); ++i) EXPECT_NEAR(processor.obstacle_points()[i].y(), 7.0, 1e-4);
   EXPECT_TRUE(processor.field_of_view().contains(Vector3d(1, 6, 3)));
   EXPECT_FALSE(processor.field_of_view().contains(Vector3d(1, -1, 3)));
+}
+
+}  // namespace
+}  // namespace kestrel::perception
+
+namespace kestrel::perception {
+namespace {
+
+// Our allocation-free min-filter equals cv::erode (rectangular kernel, replicated border)
+// bit for bit, on random depth images with "nothing seen" cells, for kernels from 1 px to
+// wider than the image.
+TEST(MinFilter, EqualsOpenCvErode) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> depth(0.1f, 20.0f), coin(0.0f, 1.0f);
+  for (const cv::Size size : {cv::Size(64, 48), cv::Size(7, 5), cv::Size(1, 1), cv::Size(33, 2)}) {
+    for (const int k : {1, 3, 5, 15, 17, 99}) {
+      cv::Mat src(size, CV_32F), scratch(size, CV_32F), ours(size, CV_32F), theirs;
+      for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x) src.at<float>(y, x) = coin(rng) < 0.2f ? 180.0f : depth(rng);
+      std::vector<float> pad(static_cast<std::size_t>(size.width + k));
+      min_filter_square(src, k, pad.data(), scratch, ours);
+      cv::erode(src, theirs, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)), cv::Point(-1, -1), 1,
+                cv::BORDER_REPLICATE);
+      EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << size << " k " << k;
+    }
+  }
 }
 
 }  // namespace
