@@ -11,10 +11,6 @@
 namespace kestrel::camera {
 namespace {
 
-// Pixels per packet: kTileWidth x kTileHeight = 16 rays for rtcIntersect16.
-constexpr int kTileWidth = 4;
-constexpr int kTileHeight = 16 / kTileWidth;
-
 void on_embree_error(void* user, RTCError code, const char* message) {
   auto* last = static_cast<std::string*>(user);
   *last = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
@@ -56,16 +52,6 @@ DepthRenderer::DepthRenderer(const models::Scene& scene, const RenderOptions& op
     triangle_count_ += t.triangles.size();
     attach_triangles(device_, scene_, t, static_cast<unsigned>(k));
   }
-  // The box every obstacle lies in (grown by the tessellation bound: the prisms are
-  // circumscribed). A ray is clipped to it before Embree sees it; one that misses it
-  // cannot hit an obstacle and is not traced at all (sky above a forest).
-  Eigen::AlignedBox3d box;
-  for (const auto& o : scene.obstacles) box.extend(models::bounding_box(o.shape));
-  if (!box.isEmpty()) {
-    const double grow = error_bound_m_ + 1e-3 * (1.0 + box.diagonal().norm());
-    obstacles_min_ = (box.min().array() - grow).cast<float>();
-    obstacles_max_ = (box.max().array() + grow).cast<float>();
-  }
   if (options.render_ground && scene.ground_plane) {
     // The ground plane is intersected in closed form in render(); it only needs an id.
     ground_id_ = static_cast<std::uint32_t>(scene.obstacles.size());
@@ -100,9 +86,6 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
   // that looks down, so Embree searches less).
   const bool ground = ground_id_ != kNoHit;
   const float ground_height = static_cast<float>(origin.z() - ground_z_m_);  // <= 0: below ground, depth 0
-  // The obstacles' box relative to the origin (slab test per ray below).
-  const float lo_x = obstacles_min_.x() - o.x(), lo_y = obstacles_min_.y() - o.y(), lo_z = obstacles_min_.z() - o.z();
-  const float hi_x = obstacles_max_.x() - o.x(), hi_y = obstacles_max_.y() - o.y(), hi_z = obstacles_max_.z() - o.z();
 
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -112,8 +95,8 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
   alignas(64) float lane_u[16], lane_v[16], ground_t[16];
   // Per-frame constants: Embree writes only tfar and the hit, so these stay set.
   for (int i = 0; i < 16; ++i) {
-    lane_u[i] = static_cast<float>(i % kTileWidth);
-    lane_v[i] = static_cast<float>(i / kTileWidth);
+    lane_u[i] = static_cast<float>(i & 3);
+    lane_v[i] = static_cast<float>(i >> 2);
     packet.ray.org_x[i] = o.x();
     packet.ray.org_y[i] = o.y();
     packet.ray.org_z[i] = o.z();
@@ -125,65 +108,48 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
     packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
   }
   const int W = k.width_px, H = k.height_px;
-  for (int v0 = 0; v0 < H; v0 += kTileHeight) {
-    for (int u0 = 0; u0 < W; u0 += kTileWidth) {
+  for (int v0 = 0; v0 < H; v0 += 4) {
+    for (int u0 = 0; u0 < W; u0 += 4) {
       const float fu = static_cast<float>(u0), fv = static_cast<float>(v0);
       const float bx = c2.x() + c0.x() * fu + c1.x() * fv;
       const float by = c2.y() + c0.y() * fu + c1.y() * fv;
       const float bz = c2.z() + c0.z() * fu + c1.z() * fv;
-      const bool inside = u0 + kTileWidth <= W && v0 + kTileHeight <= H;
-      int traced = 0;
       for (int i = 0; i < 16; ++i) {  // vectorisable: selects, no branches
-        const float dx = bx + c0.x() * lane_u[i] + c1.x() * lane_v[i];
-        const float dy = by + c0.y() * lane_u[i] + c1.y() * lane_v[i];
+        packet.ray.dir_x[i] = bx + c0.x() * lane_u[i] + c1.x() * lane_v[i];
+        packet.ray.dir_y[i] = by + c0.y() * lane_u[i] + c1.y() * lane_v[i];
         const float dz = bz + c0.z() * lane_u[i] + c1.z() * lane_v[i];
-        packet.ray.dir_x[i] = dx;
-        packet.ray.dir_y[i] = dy;
         packet.ray.dir_z[i] = dz;
         // Ground: z(t) = o_z + t dz reaches the ground at t = -height / dz (dz < 0).
         const float tg = std::max(0.0f, -ground_height / dz);
         const float t_ground = (ground && dz < 0.0f) ? tg : inf;
         ground_t[i] = t_ground;
-        // Slab test against the obstacles' box: [enter, leave]. A NaN (0 * inf for a ray
-        // in a slab's plane) makes no comparison true, so it never drops a ray.
-        const float ix = 1.0f / dx, iy = 1.0f / dy, iz = 1.0f / dz;
-        const float ax = lo_x * ix, bxx = hi_x * ix, ay = lo_y * iy, byy = hi_y * iy, az = lo_z * iz, bzz = hi_z * iz;
-        const float enter = std::max(std::max(std::min(ax, bxx), std::min(ay, byy)), std::min(az, bzz));
-        const float leave = std::min(std::min(std::max(ax, bxx), std::max(ay, byy)), std::max(az, bzz));
-        const float t_far = std::min(t_ground < max_depth ? t_ground : max_depth, leave);
-        packet.ray.tfar[i] = t_far;
+        packet.ray.tfar[i] = t_ground < max_depth ? t_ground : max_depth;
         packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        const bool in_image = inside || (u0 + i % kTileWidth < W && v0 + i / kTileWidth < H);
-        const bool may_hit = !(enter > t_far) & !(leave < 0.0f);
-        valid[i] = (in_image & may_hit) ? -1 : 0;
-        traced += may_hit & in_image;
       }
-      if (traced > 0) rtcIntersect16(valid, scene_, &context, &packet);
+      const bool inside = u0 + 4 <= W && v0 + 4 <= H;
+      for (int i = 0; i < 16; ++i) valid[i] = (inside || (u0 + (i & 3) < W && v0 + (i >> 2) < H)) ? -1 : 0;
+      rtcIntersect16(valid, scene_, &context, &packet);
       if (inside && ids == nullptr) {
-        // The common case, branch-free: an Embree hit at tfar, else the ground within
-        // range, else sky.
-        for (int row = 0; row < kTileHeight; ++row) {
+        // The common case, branch-free: no Embree hit and no ground within range = sky.
+        for (int row = 0; row < 4; ++row) {
           float* out = depth + static_cast<std::size_t>(v0 + row) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u0);
-          for (int c = 0; c < kTileWidth; ++c) {
-            const int i = kTileWidth * row + c;
-            const bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-            const float z = hit ? packet.ray.tfar[i] : ground_t[i];
-            const bool seen = hit || ground_t[i] < max_depth;
+          for (int c = 0; c < 4; ++c) {
+            const int i = 4 * row + c;
+            const bool seen = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID || ground_t[i] < max_depth;
+            const float z = packet.ray.tfar[i];
             out[c] = !seen ? inf : (z < min_depth ? 0.0f : z);
           }
         }
         continue;
       }
       for (int i = 0; i < 16; ++i) {
-        const int u = u0 + i % kTileWidth, v = v0 + i / kTileWidth;
-        if (u >= W || v >= H) continue;
+        if (!valid[i]) continue;
+        const int u = u0 + (i & 3), v = v0 + (i >> 2);
         const std::size_t at = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
+        // With no Embree hit, tfar is still min(ground, max_depth): the ground's depth.
         std::uint32_t id = packet.hit.geomID[i];
-        float z = packet.ray.tfar[i];
-        if (id == RTC_INVALID_GEOMETRY_ID) {
-          id = ground_t[i] < max_depth ? ground_id_ : kNoHit;
-          z = ground_t[i];
-        }
+        if (id == RTC_INVALID_GEOMETRY_ID) id = ground_t[i] < max_depth ? ground_id_ : kNoHit;
+        const float z = packet.ray.tfar[i];
         depth[at] = id == kNoHit ? inf : (z < min_depth ? 0.0f : z);
         if (ids != nullptr) ids[at] = id;
       }

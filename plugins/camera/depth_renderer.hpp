@@ -65,8 +65,6 @@ class DepthRenderer {
   std::uint32_t ground_id_ = kNoHit;
   double ground_z_m_ = 0;
   std::size_t triangle_count_ = 0;
-  // Bounds of every obstacle (empty scene: an empty box, min > max).
-  Eigen::Array3f obstacles_min_ = Eigen::Array3f::Constant(1.0f), obstacles_max_ = Eigen::Array3f::Constant(-1.0f);
   std::string last_error_;  // written by Embree's error callback
 };
 
