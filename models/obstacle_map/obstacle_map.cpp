@@ -136,10 +136,13 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
         if (&kf == &current) continue;
         if (nearest.full()) {
           // Skip a keyframe that cannot hold a nearer point: its points lie in its bounding
-          // box and in its own view frustum, and a point outside a convex frustum is at
-          // least its largest plane violation (-inside_margin) away from it.
+          // box, in its own view frustum (a point outside a convex frustum is at least its
+          // largest plane violation, -inside_margin, away from it) and no nearer to its
+          // camera centre than min_range_m (triangle inequality; 1e-4 m spare for rounding).
           const double worst = static_cast<double>(nearest.worstDist());
           if (kf.cloud.box_distance_sq(q) >= nearest.worstDist()) continue;
+          const double shell = kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
+          if (shell > 0.0 && shell * shell >= worst) continue;
           const double kf_margin = kf.fov.inside_margin(p);
           if (kf_margin < 0.0 && kf_margin * kf_margin >= worst) continue;
         }
@@ -381,6 +384,7 @@ Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
   current.frame_index = frame_index;
   current.shares_tree = false;
   current.removed.clear();
+  current.min_range_m = min_range(current);
   stats_.points_dropped += static_cast<std::int64_t>(current.cloud.dropped());
 
   for (std::size_t i = 0; i < frame.edge_count; ++i) map.edges_.push_back(frame.edge_points[i]);
@@ -396,6 +400,13 @@ Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
   if (policy_.enabled)
     for (const auto& kf : keyframes_) map.keyframes_.push_back(kf);
   return std::move(map_slot.handle);
+}
+
+double ObstacleMapBuilder::min_range(const Keyframe& kf) {
+  const Eigen::Vector3d centre = kf.fov.world_from_camera().translation();
+  double nearest_sq = std::numeric_limits<double>::infinity();
+  for (const auto& p : kf.cloud.points()) nearest_sq = std::min(nearest_sq, (p.cast<double>() - centre).squaredNorm());
+  return std::sqrt(nearest_sq);
 }
 
 bool ObstacleMapBuilder::wholly_behind(const Keyframe& kf, const Eigen::Vector3d& position,
@@ -471,6 +482,7 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const
     copy.cloud.build();
   }
   copy.fov = last.fov;
+  copy.min_range_m = min_range(copy);
   copy.vehicle_position_m = last.vehicle_position_m;
   copy.frame_index = last.frame_index;
   stats_.keyframe_points_pruned += static_cast<std::int64_t>(removed);

@@ -84,6 +84,9 @@ struct Keyframe {
   FieldOfView fov;
   Eigen::Vector3d vehicle_position_m = Eigen::Vector3d::Zero();
   std::int64_t frame_index = -1;  // the builder's frame counter when it was captured
+  // Distance from the camera centre (fov.world_from_camera()) to the nearest of its points:
+  // no point is nearer to q than min_range_m - |q - centre| (a cull for queries).
+  double min_range_m = 0.0;
   bool shares_tree = false;            // searches KeyframeRef::tree with `removed` skipped
   std::vector<std::uint8_t> removed;   // per point of the shared tree (reserved)
 };
@@ -256,6 +259,7 @@ class ObstacleMapBuilder {
 
  private:
   void update_keyframes(const Handle<Keyframe>& current, const FrameCloud& frame);
+  static double min_range(const Keyframe& kf);  // sets Keyframe::min_range_m
   static bool wholly_behind(const Keyframe& kf, const Eigen::Vector3d& position,
                             const Eigen::Vector3d& forward);
 

@@ -3,6 +3,7 @@
 // dilated obstacles, blind and bad frames are reported, never crash.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -332,6 +333,62 @@ TEST(MinFilter, EqualsOpenCvErode) {
       EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << size << " k " << k;
     }
   }
+}
+
+}  // namespace
+}  // namespace kestrel::perception
+
+namespace kestrel::perception {
+namespace {
+
+// The benchmark's many-keyframe map (the camera turning on the spot in the synthetic
+// forest, every heading a keyframe): nearest_obstacles with all its culls (bounding box,
+// frustum, range shell) equals brute force over the current frame and the keyframes.
+TEST(ObstacleMapQueries, ManyKeyframesEqualBruteForce) {
+  PerceptionConfig c = PerceptionConfig::from_params(PerceptionConfig::default_params());
+  c.keyframes.th_count = 1;
+  DepthProcessor processor(c);
+  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6);
+  const auto scene = synthetic::forest(2);
+  Handle<models::ObstacleMap> map;
+  for (int k = 0; k <= 40; ++k) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd((k - 40) * 2.5 * M_PI / 180.0, Vector3d::UnitZ()));
+    Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
+    world_from_body.linear() = q.toRotationMatrix();
+    const auto depth = synthetic::render(scene, c, world_from_body * c.body_from_camera);
+    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), q), FrameError::kNone);
+    map = builder.build(processor.frame_cloud());
+    ASSERT_TRUE(map);
+  }
+  ASSERT_GE(map->keyframe_count(), 30u);
+  const auto& current = map->current_frame();
+  std::vector<Vector3d> current_points, all_points;
+  for (const auto& p : current.cloud.points()) current_points.push_back(p.cast<float>().cast<double>());
+  all_points = current_points;
+  for (std::size_t i = 0; i < map->keyframe_count(); ++i)
+    if (&map->keyframe(i) != &current)
+      for (const auto& p : map->keyframe(i).cloud.points()) all_points.push_back(p.cast<double>());
+  auto third_nearest = [](const std::vector<Vector3d>& cloud, const Vector3d& q, double* out) {
+    std::vector<double> d;
+    for (const auto& p : cloud) d.push_back((p - q).norm());
+    std::partial_sort(d.begin(), d.begin() + 3, d.end());
+    for (int i = 0; i < 3; ++i) out[i] = d[static_cast<std::size_t>(i)];
+  };
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-6, 6), z(-1, 1);
+  int keyframes_searched = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Vector3d q(u(rng), u(rng), z(rng));
+    double got[3], current_d[3], expected[3];
+    ASSERT_EQ(map->nearest_obstacles(q, 3, nullptr, got), 3);
+    third_nearest(current_points, q, current_d);
+    const double margin = current.fov.inside_margin(q);
+    const bool all = margin < 0 || current_d[2] > margin;
+    keyframes_searched += all;
+    if (all) third_nearest(all_points, q, expected);
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(got[j], all ? expected[j] : current_d[j], 1e-5) << q.transpose();
+  }
+  EXPECT_GT(keyframes_searched, 100);
 }
 
 }  // namespace
