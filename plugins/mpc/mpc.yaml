@@ -78,7 +78,10 @@ brake_kd: 0.3                # reference: 0.3
 detour_enabled: true
 detour_lookahead_s: 1.0           # corridor length = max(detour_min_lookahead_m, speed * this) (s)
 detour_min_lookahead_m: 5.0       # (m)
-detour_clearance_m: 0.6           # corridor half-width: min distance to obstacle points (m)
+# corridor half-width: min distance to obstacle points (m). 0.6 passed every gt/noisy cell at
+# 3..12 m/s but let the vehicle into a 1.3 m gap at 2 m/s where the repulsion (r_q 1.0)
+# held it (hover until timeout, seed 1002); 0.8 passes all of 2..12 (docs/mpc.md).
+detour_clearance_m: 0.8
 detour_step_rad: 0.0873           # candidate heading spacing (rad; 5 deg)
 detour_max_rad: 1.22              # largest deviation from the goal heading (rad; 70 deg)
 detour_switch_penalty_rad: 0.35   # hysteresis: the other side must be this much closer to the goal heading (rad; 20 deg)

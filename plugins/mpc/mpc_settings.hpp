@@ -80,7 +80,7 @@ struct MpcSettings {
   bool detour_enabled = true;
   double detour_lookahead_s = 1.0;       // corridor length = max(min, speed * this)
   double detour_min_lookahead_m = 5.0;
-  double detour_clearance_m = 0.6;       // corridor half-width (obstacle-point distance)
+  double detour_clearance_m = 0.8;       // corridor half-width (obstacle-point distance)
   double detour_step_rad = 0.0873;       // candidate heading spacing (5 deg)
   double detour_max_rad = 1.22;          // largest deviation from the goal heading (70 deg)
   double detour_switch_penalty_rad = 0.35;

@@ -305,8 +305,10 @@ TEST(MpcPlanner, DragFeedforwardReachesTheDesiredSpeed) {
 // by less than the switch penalty (hysteresis), switching only beyond it.
 TEST(MpcPlanner, DetourPicksTheFreeSideAndKeepsIt) {
   MpcSettings s = test::default_settings();
-  // A penalty between the cases below (10 deg kept, 20 deg switched), away from the default.
+  // A penalty between the cases below (10 deg kept, 20 deg switched), away from the default,
+  // and the corridor half-width the angles below were worked out for.
   s.detour_switch_penalty_rad = 0.2;
+  s.detour_clearance_m = 0.6;
   const Eigen::Vector3d p0(0, 0, 1), dir(1, 0, 0);
   const auto trunk = [](double y) { return PointListSource(test::cylinder_points(4, y, 0.3, 0, 3, 16, 24), {}); };
   // Geometry for reference: the distance of the trunk's surface to the ray at `angle`.
