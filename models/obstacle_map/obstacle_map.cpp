@@ -308,6 +308,11 @@ bool FrameCoverage::any_within(const Eigen::Vector3f& p, float radius) const {
   const float u = fx_ * c.x() * inv_z + cx_, v = fy_ * c.y() * inv_z + cy_;
   int bx0, bx1, by0, by1;
   const auto& points = cloud.points();
+  auto scan_outside = [&] {
+    for (const std::uint32_t i : outside_)
+      if (squared_distance(p, points[i]) < radius_sq) return true;
+    return false;
+  };
   if (bin_range(u - half_u, u + half_u, u_min_, u_max_, bin_width_px_, kGridWidth, &bx0, &bx1) &&
       bin_range(v - half_v, v + half_v, v_min_, v_max_, bin_height_px_, kGridHeight, &by0, &by1)) {
     if ((bx1 - bx0 + 1) * (by1 - by0 + 1) > kMaxBins) {
@@ -327,14 +332,15 @@ bool FrameCoverage::any_within(const Eigen::Vector3f& p, float radius) const {
     };
     int cx0, cx1, cy0, cy1;
     if (bin_range(u, u, u_min_, u_max_, bin_width_px_, kGridWidth, &cx0, &cx1) &&
-        bin_range(v, v, v_min_, v_max_, bin_height_px_, kGridHeight, &cy0, &cy1) &&
-        scan(std::max(bx0, cx0 - 1), std::min(bx1, cx0 + 1), std::max(by0, cy0 - 1), std::min(by1, cy0 + 1)))
-      return true;
+        bin_range(v, v, v_min_, v_max_, bin_height_px_, kGridHeight, &cy0, &cy1)) {
+      const int x0 = std::max(bx0, cx0 - 1), x1 = std::min(bx1, cx0 + 1);
+      const int y0 = std::max(by0, cy0 - 1), y1 = std::min(by1, cy0 + 1);
+      if (scan(x0, x1, y0, y1)) return true;
+      if (x0 == bx0 && x1 == bx1 && y0 == by0 && y1 == by1) return scan_outside();  // window done
+    }
     if (scan(bx0, bx1, by0, by1)) return true;
   }
-  for (const std::uint32_t i : outside_)
-    if (squared_distance(p, points[i]) < radius_sq) return true;
-  return false;
+  return scan_outside();
 }
 
 // ---- ObstacleMapBuilder ---------------------------------------------------------------
