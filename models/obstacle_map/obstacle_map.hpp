@@ -10,8 +10,9 @@
 //
 // Queries are const, allocation-free, spawn no thread and are safe from several reader
 // threads at once. Work per query is bounded: one KD-tree search of the current frame and,
-// when needed, at most max_keyframes more searches (each skipped when its bounding box is
-// or its own view frustum is farther than the current M-th candidate).
+// when needed, at most max_keyframes more searches (each skipped when its bounding box,
+// its own view frustum or its range shell — no point nearer its camera centre than
+// Keyframe::min_range_m — is farther than the current M-th candidate).
 //
 // Which trees a query searches (paper IV-2, with one strengthening): the current frame
 // always; the keyframes when the query point is outside the current field of view — and
