@@ -174,7 +174,8 @@ void min_filter_square(const cv::Mat& src, int k, float* row_pad, cv::Mat& scrat
   }
 }
 
-DepthProcessor::DepthProcessor(const PerceptionConfig& config) : config_(config) {
+DepthProcessor::DepthProcessor(const PerceptionConfig& config)
+    : config_(config), canny_detector_(config.ds_width_px, config.ds_height_px) {
   const int w = config_.ds_width_px, h = config_.ds_height_px;
   kernel_px_ = config_.dilation_kernel_px();
   far_m_ = static_cast<float>(4.0 * config_.depth_max_m + 100.0);
@@ -362,7 +363,7 @@ void DepthProcessor::find_edges() {
   min_filter_square(dilated_, 3, row_pad_.data(), row_min_, near3_);
   const double range = config_.depth_max_m - config_.depth_min_m;
   dilated_.convertTo(gray_, CV_8U, 254.0 / range, -config_.depth_min_m * 254.0 / range);
-  cv::Canny(gray_, canny_, config_.canny_low, config_.canny_high);
+  canny_detector_.run(gray_, config_.canny_low, config_.canny_high, canny_);  // = cv::Canny, aperture 3, L1
 
   // Canny marks the border on either side of a depth step. Take, around each Canny pixel,
   // the pixels on the OUTER side (their dilated depth is edge_min_step_m beyond their

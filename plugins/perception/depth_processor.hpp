@@ -23,9 +23,9 @@
 // and it errs towards nearer obstacles within a cell, never farther ones.
 //
 // Real-time: everything is preallocated in the constructor (point buffers, cv::Mat
-// scratch images); process() does no I/O and no locking. The dilation is our own
-// min-filter (min_filter_square below, no allocation); OpenCV's Canny still allocates its
-// internal scratch on each call (docs/perception.md has the measured count).
+// scratch images); process() does no I/O, no locking and no heap allocation. The
+// dilation is our own min-filter (min_filter_square below) and the edge detector our own
+// Canny (canny.hpp: pixel for pixel cv::Canny's output, without its per-call scratch).
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
@@ -37,6 +37,7 @@
 #include "executive/params.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "plugins/messages/messages.hpp"
+#include "plugins/perception/canny.hpp"
 
 namespace kestrel::perception {
 
@@ -155,6 +156,7 @@ class DepthProcessor {
   void fail(FrameError error);
 
   PerceptionConfig config_;
+  Canny8u canny_detector_;
   int kernel_px_ = 1;
   float far_m_ = 0;
   std::vector<int> cell_x_begin_, cell_y_begin_;

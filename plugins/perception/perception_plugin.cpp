@@ -5,8 +5,8 @@
 // build the snapshot (ObstacleMapBuilder) and publish it. A bad frame (wrong size or
 // encoding, short buffer, NaN pose) publishes a BLIND snapshot and a rate-limited warning;
 // an all-invalid image is blind by itself. step() does no I/O, no locking and no allocation
-// beyond nanoflann's node pools and cv::Canny's internal scratch (see depth_processor.hpp
-// and docs/perception.md, "Allocation on the frame path").
+// beyond nanoflann's node pools (see depth_processor.hpp and docs/perception.md,
+// "Allocation on the frame path").
 #include <memory>
 
 #include "executive/plugin.hpp"

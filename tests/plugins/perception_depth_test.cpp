@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "perception_synthetic.hpp"
+#include "plugins/perception/canny.hpp"
 #include "plugins/perception/depth_processor.hpp"
 
 namespace kestrel::perception {
@@ -333,6 +334,73 @@ TEST(MinFilter, EqualsOpenCvErode) {
       EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << size << " k " << k;
     }
   }
+}
+
+// Our Canny against cv::Canny (the reference it replaced: aperture 3, L1 magnitude) on
+// images that exercise every branch: noise (all four NMS sectors, ties), blocky steps like
+// the dilated depth, smooth ramps (magnitudes at the thresholds), saturated regions, tiny
+// and odd sizes (borders everywhere), swapped and fractional thresholds.
+cv::Mat test_image(int kind, cv::Size size, std::mt19937& rng) {
+  cv::Mat img(size, CV_8U);
+  std::uniform_int_distribution<int> byte(0, 255), coin(0, 9);
+  const int levels[] = {0, 8, 13, 40, 41, 120, 254, 255};
+  const int block = 1 + static_cast<int>(rng() % 6);
+  const int base_level = levels[rng() % 8];
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) {
+      int v = 0;
+      switch (kind) {
+        case 0: v = byte(rng); break;                                             // noise
+        case 1: v = levels[((x / block) * 7 + (y / block) * 3 + (rng() % 2)) % 8]; break;  // blocks
+        case 2: v = (x * 3 + y * 5 + static_cast<int>(rng() % 3)) % 256; break;   // ramps
+        case 3: v = coin(rng) == 0 ? byte(rng) : base_level; break;               // sparse spikes
+        default: v = ((x - size.width / 2) * (x - size.width / 2) + (y - size.height / 2) * (y - size.height / 2)) % 256;
+      }
+      img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(v);
+    }
+  return img;
+}
+
+TEST(Canny8u, EqualsOpenCvCannyOnSyntheticImages) {
+  std::mt19937 rng(11);
+  const std::pair<double, double> thresholds[] = {{10, 30}, {30, 10}, {0, 0}, {10.5, 30.9}, {1, 2},
+                                                  {50, 150}, {100, 100}, {0, 2040}};
+  long images = 0, edge_pixels = 0;
+  for (const cv::Size size : {cv::Size(64, 48), cv::Size(1, 1), cv::Size(2, 3), cv::Size(7, 5), cv::Size(33, 2),
+                              cv::Size(1, 17), cv::Size(640, 480)}) {
+    Canny8u canny(size.width, size.height);
+    for (int kind = 0; kind < 5; ++kind)
+      for (int repeat = 0; repeat < (size.area() > 10000 ? 1 : 20); ++repeat) {
+        const cv::Mat src = test_image(kind, size, rng);
+        for (const auto& [low, high] : thresholds) {
+          cv::Mat ours(size, CV_8U, cv::Scalar(7)), theirs;
+          canny.run(src, low, high, ours);
+          cv::Canny(src, theirs, low, high, 3, false);
+          ASSERT_EQ(cv::countNonZero(ours != theirs), 0)
+              << size << " kind " << kind << " repeat " << repeat << " thresholds " << low << ", " << high;
+          ++images;
+          edge_pixels += cv::countNonZero(theirs);
+        }
+      }
+  }
+  EXPECT_GT(edge_pixels, images);  // the comparison saw edges, not only empty images
+}
+
+// The image the processor Cannys (the dilated depth in 8 bits) on synthetic scenes: its
+// Canny output equals cv::Canny with the configured thresholds.
+TEST(Canny8u, ProcessorEdgesEqualOpenCvCannyOnSyntheticScenes) {
+  const PerceptionConfig c = default_config();
+  DepthProcessor processor(c);
+  long edge_pixels = 0;
+  for (unsigned seed = 0; seed < 12; ++seed) {
+    const Rendered r = render_f32(synthetic::forest(seed), c);
+    ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+    cv::Mat theirs;
+    cv::Canny(processor.dilated_8bit(), theirs, c.canny_low, c.canny_high);
+    ASSERT_EQ(cv::countNonZero(processor.canny_edges() != theirs), 0) << "forest seed " << seed;
+    edge_pixels += cv::countNonZero(theirs);
+  }
+  EXPECT_GT(edge_pixels, 0);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -320,6 +321,32 @@ TEST(PerceptionRealData, ProjectionCoverageEqualsTreeSearch) {
                 asked, covered, fallbacks);
     EXPECT_GT(covered, 0) << d.name;
     EXPECT_LT(covered, asked) << d.name;
+  }
+}
+
+// Every real frame: the processor's Canny output (our allocation-free Canny8u) equals
+// cv::Canny on the same 8-bit dilated image with the configured thresholds, pixel for pixel.
+TEST(PerceptionRealData, CannyEqualsOpenCvCannyOnEveryFrame) {
+  const auto datasets = load_all();
+  if (datasets.empty()) GTEST_SKIP() << "no real depth data at " << KESTREL_DATA_DIR;
+  for (const auto& d : datasets) {
+    const PerceptionConfig c = config_for(d);
+    DepthProcessor processor(c);
+    long frames = 0, edge_pixels = 0;
+    for (const auto& f : d.frames) {
+      Vector3d position;
+      Eigen::Quaterniond orientation;
+      body_pose(c, f.world_from_camera, &position, &orientation);
+      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation), FrameError::kNone) << f.path;
+      cv::Mat theirs;
+      cv::Canny(processor.dilated_8bit(), theirs, c.canny_low, c.canny_high);
+      ASSERT_EQ(cv::countNonZero(processor.canny_edges() != theirs), 0) << f.path;
+      ++frames;
+      edge_pixels += cv::countNonZero(theirs);
+    }
+    std::printf("%s: %ld frames, Canny identical, %ld edge pixels\n", d.name.c_str(), frames, edge_pixels);
+    EXPECT_GT(frames, 0) << d.name;
+    EXPECT_GT(edge_pixels, 0) << d.name;
   }
 }
 
