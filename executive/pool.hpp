@@ -8,6 +8,13 @@
 // to the pool when the last handle goes away (count -> 0, acq_rel so the next writer sees
 // every reader finished). The storage is shared by the handles, so a consumer may outlive
 // the producing plugin. No allocation after construction; acquire() is lock-free.
+//
+// Which free slot: the most recently released one (LIFO), so the producer writes into
+// memory that is likely still in cache (an obstacle map's KD-tree, an image). Each release
+// that drops a slot to zero stamps it from a pool-wide counter; acquire() takes the free
+// slot with the highest stamp (never used slots: stamp 0, lowest index first). The stamp
+// only picks among free slots: ownership is still decided by the CAS on the count alone,
+// so a stale stamp (a release racing an acquire) costs at most a colder slot.
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -60,6 +67,8 @@ class Handle {
   friend class Pool<T>;
   struct Slot {
     alignas(64) std::atomic<std::uint32_t> refs{0};
+    // When the slot last became free (Storage::release_clock); 0: never used.
+    std::atomic<std::uint64_t> released_stamp{0};
     std::size_t index = 0;
     T value{};
   };
@@ -68,6 +77,7 @@ class Handle {
       for (std::size_t i = 0; i < n; ++i) slots[i].index = i;
     }
     std::vector<Slot> slots;
+    std::atomic<std::uint64_t> release_clock{0};
   };
   Handle(std::shared_ptr<Storage> storage, Slot* slot) : storage_(std::move(storage)), slot_(slot) {}
   void retain() {
@@ -75,7 +85,11 @@ class Handle {
   }
   void release() {
     if (slot_) {
-      slot_->refs.fetch_sub(1, std::memory_order_acq_rel);
+      // The last handle: stamp the slot free. `storage_` still keeps the slot alive here;
+      // the stamp is only a preference for acquire(), so relaxed order is enough.
+      if (slot_->refs.fetch_sub(1, std::memory_order_acq_rel) == 1)
+        slot_->released_stamp.store(storage_->release_clock.fetch_add(1, std::memory_order_relaxed) + 1,
+                                    std::memory_order_relaxed);
       slot_ = nullptr;
     }
     storage_.reset();
@@ -101,18 +115,29 @@ class Pool {
     explicit operator bool() const { return value != nullptr; }
   };
 
-  // Claims a free slot, or returns an empty Acquired (and counts it) when every slot is
-  // still referenced: the caller skips this frame rather than allocating.
+  // Claims the most recently released free slot, or returns an empty Acquired (and counts
+  // it) when every slot is still referenced: the caller skips this frame rather than
+  // allocating. Bounded: at most `capacity` claim attempts, each after one scan.
   Acquired acquire() {
-    const std::size_t n = storage_->slots.size();
-    for (std::size_t k = 0; k < n; ++k) {
-      Slot& slot = storage_->slots[(next_ + k) % n];
-      std::uint32_t expected = 0;
-      if (slot.refs.compare_exchange_strong(expected, 1, std::memory_order_acquire,
-                                            std::memory_order_relaxed)) {
-        next_ = (next_ + k + 1) % n;
-        return Acquired{&slot.value, Handle<T>(storage_, &slot)};
+    auto& slots = storage_->slots;
+    const std::size_t n = slots.size();
+    for (std::size_t attempt = 0; attempt < n; ++attempt) {
+      Slot* best = nullptr;
+      std::uint64_t best_stamp = 0;
+      for (auto& slot : slots) {
+        if (slot.refs.load(std::memory_order_relaxed) != 0) continue;
+        const std::uint64_t stamp = slot.released_stamp.load(std::memory_order_relaxed);
+        if (best == nullptr || stamp > best_stamp) {
+          best = &slot;
+          best_stamp = stamp;
+        }
       }
+      if (best == nullptr) break;
+      // Acquire pairs with the last releaser's acq_rel decrement: every reader finished.
+      std::uint32_t expected = 0;
+      if (best->refs.compare_exchange_strong(expected, 1, std::memory_order_acquire, std::memory_order_relaxed))
+        return Acquired{&best->value, Handle<T>(storage_, best)};
+      // Another producer claimed it between the scan and the CAS: scan again.
     }
     exhausted_.fetch_add(1, std::memory_order_relaxed);
     return Acquired{};
@@ -130,7 +155,6 @@ class Pool {
   using Slot = typename Handle<T>::Slot;
   using Storage = typename Handle<T>::Storage;
   std::shared_ptr<Storage> storage_;
-  std::size_t next_ = 0;  // touched only by the single producer
   std::atomic<std::uint64_t> exhausted_{0};
 };
 

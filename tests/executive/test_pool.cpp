@@ -42,6 +42,40 @@ TEST(Pool, ExhaustedPoolSaysSoAndCounts) {
   EXPECT_TRUE(d);  // the freed slot is reused
 }
 
+// LIFO: the slot released last is the next one handed out (its memory is the warmest),
+// whichever order the slots were acquired in; never used slots go lowest index first.
+TEST(Pool, MostRecentlyReleasedSlotComesBackFirst) {
+  Pool<int> pool(4);
+  std::vector<Pool<int>::Acquired> held;
+  for (std::size_t i = 0; i < 4; ++i) {
+    held.push_back(pool.acquire());
+    ASSERT_TRUE(held.back());
+    EXPECT_EQ(held.back().handle.slot_index(), i);
+  }
+  // Release 2, then 0, then 3 (1 stays held): expect 3, 0, 2 back, in that order.
+  for (const std::size_t slot : {2u, 0u, 3u}) held[slot].handle.reset();
+  for (const std::size_t expected : {3u, 0u, 2u}) {
+    auto again = pool.acquire();
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again.handle.slot_index(), expected);
+    held[expected] = std::move(again);
+  }
+  EXPECT_FALSE(pool.acquire());  // all four held again
+  // A slot counts as released when its LAST handle goes, not its first.
+  Handle<int> copy = held[1].handle;
+  held[1].handle.reset();  // slot 1 still held by `copy`
+  held[3].handle.reset();  // slot 3 free now
+  copy.reset();            // slot 1 free now: the most recent
+  EXPECT_EQ(pool.acquire().handle.slot_index(), 1u);  // (and released again at once)
+  // Acquired and dropped in a loop (a producer whose reader is done each time): always the
+  // same slot, never the older free slot 3.
+  for (int round = 0; round < 5; ++round) {
+    auto a = pool.acquire();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a.handle.slot_index(), 1u);
+  }
+}
+
 TEST(Pool, HandlesOutliveThePool) {
   Handle<int> kept;
   {
