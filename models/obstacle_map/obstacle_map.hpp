@@ -65,7 +65,10 @@ class FieldOfView {
   Eigen::Isometry3d world_from_camera_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d camera_from_world_ = Eigen::Isometry3d::Identity();
   // Inward unit normals of the four side planes (through the camera centre), camera frame.
-  Eigen::Vector3d side_normals_[4];
+  // Zero when unlimited (unused then), so copying a default FieldOfView reads no
+  // uninitialised doubles (GCC's -Wuninitialized under -fsanitize=undefined).
+  Eigen::Vector3d side_normals_[4] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                      Eigen::Vector3d::Zero()};
   double near_m_ = 0.0;
   double far_m_ = std::numeric_limits<double>::infinity();
 };
