@@ -122,21 +122,28 @@ void MultipleShootingMpcNlp::jacobian_dense(Eigen::MatrixXd& jac) const {
   for (std::size_t i = 0; i < jac_vals_.size(); ++i) jac(jac_rows_[i], jac_cols_[i]) += jac_vals_[i];
 }
 
+Eigen::Matrix<double, 10, 10> MultipleShootingMpcNlp::stage_hessian(const double* w, int k,
+                                                                    const Eigen::Matrix<double, 10, 10>& W,
+                                                                    const Eigen::Matrix<double, 10, 10>& Wg) const {
+  Eigen::Matrix<double, 10, 10> h = 2.0 * W;
+  if (k == n_) h += 2.0 * Wg;
+  CondensedMpcNlp::CollisionTerm col;
+  base_.collision_stage(k, full_state(w, k), true, col);
+  if (col.active) {
+    const int idx[6] = {models::kPx, models::kPy, models::kPz, models::kVx, models::kVy, models::kVz};
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) h(idx[i], idx[j]) += col.hess(i, j);
+  }
+  return h;
+}
+
 void MultipleShootingMpcNlp::hessian_dense(const double* w, double obj_factor, Eigen::MatrixXd& hess) const {
   const int nv = num_variables();
   hess = Eigen::MatrixXd::Zero(nv, nv);
-  const auto W = base_.waypoint_weight(base_.problem_.heading_rad);
-  const auto Wg = base_.goal_weight();
-  CondensedMpcNlp::CollisionTerm col;
+  const Eigen::Matrix<double, 10, 10> W = base_.waypoint_weight(base_.problem_.heading_rad);
+  const Eigen::Matrix<double, 10, 10> Wg = base_.goal_weight();
   for (int k = 1; k <= n_; ++k) {
-    Eigen::Matrix<double, 10, 10> h = 2.0 * W;
-    if (k == n_) h += 2.0 * Wg;
-    base_.collision_stage(k, full_state(w, k), true, col);
-    if (col.active) {
-      const int idx[6] = {models::kPx, models::kPy, models::kPz, models::kVx, models::kVy, models::kVz};
-      for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) h(idx[i], idx[j]) += col.hess(i, j);
-    }
+    const Eigen::Matrix<double, 10, 10> h = stage_hessian(w, k, W, Wg);
     for (int r = 0; r < 9; ++r)
       for (int c = 0; c < 9; ++c) hess(s_index(r, k), s_index(c, k)) = obj_factor * h(kRows[r], kRows[c]);
   }
@@ -226,18 +233,10 @@ bool MultipleShootingMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, 
       for (int a = 0; a < 3; ++a, ++idx) iRow[idx] = jCol[idx] = u_index(a, j);
     return true;
   }
-  const auto W = base_.waypoint_weight(base_.problem_.heading_rad);
-  const auto Wg = base_.goal_weight();
-  CondensedMpcNlp::CollisionTerm col;
+  const Eigen::Matrix<double, 10, 10> W = base_.waypoint_weight(base_.problem_.heading_rad);
+  const Eigen::Matrix<double, 10, 10> Wg = base_.goal_weight();
   for (int k = 1; k <= n_; ++k) {
-    Eigen::Matrix<double, 10, 10> h = 2.0 * W;
-    if (k == n_) h += 2.0 * Wg;
-    base_.collision_stage(k, full_state(x, k), true, col);
-    if (col.active) {
-      const int id[6] = {models::kPx, models::kPy, models::kPz, models::kVx, models::kVy, models::kVz};
-      for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) h(id[i], id[j]) += col.hess(i, j);
-    }
+    const Eigen::Matrix<double, 10, 10> h = stage_hessian(x, k, W, Wg);
     for (int c = 0; c < 9; ++c)
       for (int r = c; r < 9; ++r) values[idx++] = obj_factor * h(kRows[r], kRows[c]);
   }

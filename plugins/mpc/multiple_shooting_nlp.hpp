@@ -69,6 +69,11 @@ class MultipleShootingMpcNlp final : public Ipopt::TNLP {
   static constexpr int kRows[9] = {models::kPx, models::kPy, models::kPz, models::kVx, models::kVy,
                                    models::kVz, models::kAx, models::kAy, models::kAz};
   models::State full_state(const double* w, int k) const;  // with the shared yaw trajectory
+  // The objective's Hessian block of stage k over the full state, unscaled by Ipopt's
+  // obj_factor: 2 W (+ 2 Wg at k = N) plus the collision term at the stage's state.
+  // W and Wg are the condensed NLP's waypoint and goal weights, computed once per call site.
+  Eigen::Matrix<double, 10, 10> stage_hessian(const double* w, int k, const Eigen::Matrix<double, 10, 10>& W,
+                                              const Eigen::Matrix<double, 10, 10>& Wg) const;
  public:
   // Recomputes the yaw trajectory from the condensed NLP's yaw commands (after its
   // problem_changed()).
