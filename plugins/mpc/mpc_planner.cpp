@@ -14,6 +14,14 @@ namespace kestrel::mpc {
 
 using models::State;
 
+namespace {
+// d turned by angle about the world z axis (a heading change; d's vertical part kept).
+Eigen::Vector3d turned_about_z(const Eigen::Vector3d& d, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return Eigen::Vector3d(c * d.x() - s * d.y(), s * d.x() + c * d.y(), d.z());
+}
+}  // namespace
+
 // ---- PointListSource -------------------------------------------------------------------
 
 int PointListSource::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
@@ -139,10 +147,6 @@ double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3
   const double here = obstacles.nearest_distance(p0);
   const double clearance =
       std::min(settings_.detour_clearance_m, std::max(settings_.collision_distance_m(), here - 0.05));
-  const auto rotated = [&](double angle) {
-    const double c = std::cos(angle), s = std::sin(angle);
-    return Eigen::Vector3d(c * dir.x() - s * dir.y(), s * dir.x() + c * dir.y(), dir.z());
-  };
   if (corridor_free(p0, dir, length, clearance, obstacles)) {
     detour_offset_rad_ = 0;
     return 0;  // the side is remembered for the next blockage
@@ -151,8 +155,8 @@ double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3
   double left = -1, right = -1;  // smallest free deviation on each side, -1: none
   for (int k = 1; k <= steps && (left < 0 || right < 0); ++k) {
     const double off = k * settings_.detour_step_rad;
-    if (left < 0 && corridor_free(p0, rotated(off), length, clearance, obstacles)) left = off;
-    if (right < 0 && corridor_free(p0, rotated(-off), length, clearance, obstacles)) right = off;
+    if (left < 0 && corridor_free(p0, turned_about_z(dir, off), length, clearance, obstacles)) left = off;
+    if (right < 0 && corridor_free(p0, turned_about_z(dir, -off), length, clearance, obstacles)) right = off;
   }
   if (left < 0 && right < 0) return detour_offset_rad_;  // nothing free: hold the last choice
   const double penalty = settings_.detour_switch_penalty_rad;
@@ -187,8 +191,7 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
   double detour = 0;
   if (settings_.detour_enabled && horiz > 1e-6) detour = choose_detour(p0, dir, speed, dist, obstacles);
   if (detour != 0) {
-    const double c = std::cos(detour), s = std::sin(detour);
-    path = Eigen::Vector3d(c * dir.x() - s * dir.y(), s * dir.x() + c * dir.y(), dir.z());
+    path = turned_about_z(dir, detour);
     heading += detour;
   }
   pr.x0 = x0;
