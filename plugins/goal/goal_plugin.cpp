@@ -3,18 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "models/point_mass/point_mass.hpp"
+
 extern const char kestrel_goal_yaml[];
 
 namespace kestrel::plugins {
-namespace {
-
-double wrap_pi(double a) {
-  a = std::fmod(a + M_PI, 2 * M_PI);
-  if (a <= 0) a += 2 * M_PI;
-  return a - M_PI;  // (-pi, pi]
-}
-
-}  // namespace
+using models::wrap_angle;  // (-pi, pi]
 
 ArcPath::ArcPath(const models::GoalArc& arc, const Eigen::Vector3d& start, const Eigen::Vector3d& goal)
     : centre_(arc.center_m), sense_(arc.counterclockwise ? 1.0 : -1.0), start_z_(start.z()), goal_z_(goal.z()) {
@@ -38,7 +32,7 @@ Eigen::Vector3d ArcPath::point(double s_m) const {
 
 double ArcPath::angle_from_start(const Eigen::Vector3d& p) const {
   const Eigen::Vector2d d = p.head<2>() - centre_;
-  return wrap_pi(sense_ * (std::atan2(d.y(), d.x()) - start_angle_));
+  return wrap_angle(sense_ * (std::atan2(d.y(), d.x()) - start_angle_));
 }
 
 void GoalPlugin::configure(PluginContext& ctx) {
@@ -59,7 +53,7 @@ void GoalPlugin::step(const StepContext&) {
   if (const msg::VehicleState* s = state_in_->latest()) {
     const double a = path_.angle_from_start(s->position_m);
     // Unwrap: the vehicle moves far less than half a turn between two steps.
-    angle_rad_ = has_angle_ ? angle_rad_ + wrap_pi(a - wrap_pi(angle_rad_)) : a;
+    angle_rad_ = has_angle_ ? angle_rad_ + wrap_angle(a - wrap_angle(angle_rad_)) : a;
     has_angle_ = true;
     s_vehicle_m_ = path_.radius_m() * angle_rad_;
     s_goal_m_ = std::min(path_.length_m(), std::max(s_goal_m_, s_vehicle_m_ + lead_m_));
