@@ -1,6 +1,6 @@
 # The dual KD-tree obstacle map (paper section IV): perception builds it, the MPC queries
 # it. nanoflann is header-only (Debian libnanoflann-dev) and part of our public interface.
 kestrel_library(kestrel_obstacle_map
-  SOURCES point_cloud_tree.cpp obstacle_map.cpp
+  SOURCES point_cloud_tree.cpp obstacle_map.cpp obstacle_map_queries.cpp
   DEPS Eigen3::Eigen)
 target_include_directories(kestrel_obstacle_map SYSTEM PUBLIC ${NANOFLANN_INCLUDE_DIR})
