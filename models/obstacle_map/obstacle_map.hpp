@@ -121,6 +121,10 @@ class ObstacleMap {
                     double* distance_m = nullptr) const;
   // Distance to the nearest obstacle point; +inf when the map is empty.
   double nearest_distance(const Eigen::Vector3d& p) const;
+  // nearest_distance(p) exactly when that is < limit_m, otherwise +inf (same trees as
+  // nearest_obstacles). For "is anything nearer than limit_m?" tests: the capped search
+  // prunes almost every subtree in free space (plugins/mpc, docs/mpc.md).
+  double nearest_distance_within(const Eigen::Vector3d& p, double limit_m) const;
   // True when the frame could not see (most of the centre invalid): the MPC must treat a
   // blind map as unsafe, never as free space.
   bool blind() const;
