@@ -41,13 +41,21 @@ if(NOT KESTREL_TSAN_ONLY)
 
   # OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
   # libopencv-dev); those packages ship no CMake config, so we import them by hand.
+  # kestrel_opencv (core, imgproc) is what the program and the plugins link.
+  # libopencv_imgcodecs loads ~150 shared libraries (GDAL, GDCM, ...), ~0.2 s at every
+  # process start, so the program writes its PNGs itself (executive/cli/png_writer.cpp,
+  # zlib) and only tests and benchmarks that read image files link
+  # kestrel_opencv_imgcodecs (cv::imread).
   find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
   foreach(m core imgproc imgcodecs)
     find_library(OPENCV_${m}_LIBRARY opencv_${m} REQUIRED)
   endforeach()
   add_library(kestrel_opencv INTERFACE)
   target_include_directories(kestrel_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
-  target_link_libraries(kestrel_opencv INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_imgcodecs_LIBRARY})
+  target_link_libraries(kestrel_opencv INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY})
+  add_library(kestrel_opencv_imgcodecs INTERFACE)
+  target_link_libraries(kestrel_opencv_imgcodecs INTERFACE kestrel_opencv ${OPENCV_imgcodecs_LIBRARY})
+  find_package(ZLIB REQUIRED)
 endif()
 
 if(KESTREL_BENCHMARKS)

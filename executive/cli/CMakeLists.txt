@@ -1,8 +1,8 @@
 # The `kestrel` program. Command files may need models (verify, scene, model-check);
 # plugins are linked, never included.
 file(GLOB KESTREL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-# flight_*.cpp / eval_*.cpp form the kestrel_eval library (flight_eval.cmake).
-list(FILTER KESTREL_CLI_SOURCES EXCLUDE REGEX "/(flight|eval)_[^/]*\\.cpp$")
+# flight_*.cpp / eval_*.cpp and png_writer.cpp form the kestrel_eval library (flight_eval.cmake).
+list(FILTER KESTREL_CLI_SOURCES EXCLUDE REGEX "/((flight|eval)_[^/]*|png_writer)\\.cpp$")
 include(${CMAKE_CURRENT_SOURCE_DIR}/flight_eval.cmake)
 add_executable(kestrel ${KESTREL_CLI_SOURCES})
 target_compile_options(kestrel PRIVATE ${KESTREL_WARNINGS})

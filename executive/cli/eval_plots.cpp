@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "executive/cli/png_writer.hpp"
 #include "executive/error.hpp"
 
 namespace kestrel::cli {
@@ -66,10 +66,6 @@ void draw_legend(Axes& a, const std::vector<std::string>& ablations) {
   }
 }
 
-void write(const cv::Mat& image, const std::string& path) {
-  if (!cv::imwrite(path, image)) throw ConfigError(path + ": cannot write picture");
-}
-
 }  // namespace
 
 void draw_success_plot(const std::vector<std::string>& ablations, const std::vector<double>& speeds,
@@ -96,7 +92,7 @@ void draw_success_plot(const std::vector<std::string>& ablations, const std::vec
     cv::polylines(a.image, line, false, ablation_colour(i), 2, cv::LINE_AA);
   }
   draw_legend(a, ablations);
-  write(a.image, path);
+  write_png(a.image, path);
 }
 
 void draw_speed_plot(const std::vector<std::string>& ablations, const std::vector<double>& speeds,
@@ -128,7 +124,7 @@ void draw_speed_plot(const std::vector<std::string>& ablations, const std::vecto
   draw_legend(a, ablations);
   cv::putText(a.image, "dot: reached, x: failed", {a.area.x + a.area.width + 20, a.area.y + a.area.height},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
-  write(a.image, path);
+  write_png(a.image, path);
 }
 
 }  // namespace kestrel::cli

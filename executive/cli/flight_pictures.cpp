@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <functional>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "executive/cli/png_writer.hpp"
 #include "executive/error.hpp"
 
 namespace kestrel::cli {
@@ -214,16 +214,6 @@ void draw_legend(Canvas& c, double max_speed, bool has_contact) {
     cv::drawMarker(c.image, {x, y + 6}, kContact, cv::MARKER_TILTED_CROSS, 10, 2);
     cv::putText(c.image, "contact", {x + 9, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
   }
-}
-
-void write_png(const cv::Mat& image, const std::string& path) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& e) {
-    throw ConfigError(path + ": cannot write picture: " + e.what());
-  }
-  if (!ok) throw ConfigError(path + ": cannot write picture");
 }
 
 }  // namespace

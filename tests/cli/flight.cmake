@@ -9,7 +9,7 @@ endforeach()
 # The flight helpers of the `kestrel` program: run-folder readers and pictures.
 if(TARGET kestrel_eval)
   kestrel_test(test_flight_pictures SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_pictures_test.cpp
-               DEPS kestrel_eval kestrel_opencv)
+               DEPS kestrel_eval kestrel_opencv_imgcodecs)
 endif()
 if(TARGET kestrel_eval)
   kestrel_test(test_flight_summary SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_summary_test.cpp DEPS kestrel_eval)
@@ -25,4 +25,11 @@ if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT AND T
   add_test(NAME cli_corridor_flight COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/corridor_flight.sh ${CMAKE_BINARY_DIR}/kestrel
            ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_corridor_flight)
   set_tests_properties(cli_corridor_flight PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "corridor test: OK")
+endif()
+# The program must not load libopencv_imgcodecs (~115 more shared libraries at every
+# start; it writes PNGs with executive/cli/png_writer.hpp, docs/build.md).
+if(TARGET kestrel)
+  add_test(NAME cli_kestrel_without_imgcodecs
+           COMMAND sh -c "ldd \"$1\" | grep imgcodecs && exit 1; echo 'no imgcodecs: OK'" sh $<TARGET_FILE:kestrel>)
+  set_tests_properties(cli_kestrel_without_imgcodecs PROPERTIES PASS_REGULAR_EXPRESSION "no imgcodecs: OK")
 endif()

@@ -1,5 +1,6 @@
 // The pictures of a flight show what happened where: obstacles, the path coloured by
-// speed, horizons, start/goal and the contact; the run-folder readers survive a cut line.
+// speed, horizons, start/goal and the contact; the run-folder readers survive a cut line;
+// our PNG writer's files read back (through OpenCV's libpng reader) pixel for pixel.
 #include "executive/cli/flight_pictures.hpp"
 
 #include <gtest/gtest.h>
@@ -7,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "executive/cli/png_writer.hpp"
 #include "executive/error.hpp"
 
 namespace kestrel::cli {
@@ -69,6 +72,46 @@ TEST(FlightPictures, DrawObstaclesPathAndContactWhereTheyAre) {
   const cv::Vec3b contact = at(20.0, 0);  // the marker covers the (orange) path there
   EXPECT_GT(contact[2], 200);
   EXPECT_LT(contact[1], 80);
+}
+
+// Every pixel back exactly through cv::imread (libpng, independent of our encoder), for
+// grey, BGR and BGRA, odd sizes, random pixels (Sub-filter wrap-around) and a flat plot.
+TEST(PngWriter, RoundTripsThroughImreadExactly) {
+  const fs::path dir = fresh_dir("png");
+  cv::RNG rng(7);
+  for (const int type : {CV_8UC1, CV_8UC3, CV_8UC4}) {
+    for (const cv::Size size : {cv::Size(1, 1), cv::Size(37, 5), cv::Size(301, 123)}) {
+      cv::Mat noise(size, type);
+      rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+      cv::Mat plot(size, type, cv::Scalar::all(255));
+      cv::line(plot, {0, 0}, {size.width - 1, size.height - 1}, cv::Scalar(10, 120, 250, 77), 2);
+      for (const cv::Mat& image : {noise, plot}) {
+        const std::string path = (dir / "round_trip.png").string();
+        write_png(image, path);
+        const cv::Mat back = cv::imread(path, cv::IMREAD_UNCHANGED);
+        ASSERT_EQ(back.type(), image.type()) << "type " << type << " size " << size;
+        ASSERT_EQ(back.size(), image.size());
+        EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0) << "type " << type << " size " << size;
+      }
+    }
+  }
+  // A region of a larger image (rows not contiguous) is written as what it shows.
+  cv::Mat big(40, 50, CV_8UC3);
+  rng.fill(big, cv::RNG::UNIFORM, 0, 256);
+  const cv::Mat region = big(cv::Rect(3, 4, 20, 10));
+  write_png(region, (dir / "region.png").string());
+  EXPECT_EQ(cv::norm(cv::imread((dir / "region.png").string(), cv::IMREAD_UNCHANGED), region, cv::NORM_INF), 0.0);
+}
+
+TEST(PngWriter, ErrorsNameThePath) {
+  const std::string missing = (fresh_dir("png_err") / "no_such_dir" / "x.png").string();
+  try {
+    write_png(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(0)), missing);
+    FAIL() << "writing into a missing directory is an error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(write_png(cv::Mat(4, 4, CV_32FC1, cv::Scalar::all(0)), missing), ConfigError) << "float images";
 }
 
 TEST(FlightRunFolder, ReadsColumnsByNameAndSkipsACutLastLine) {
