@@ -1,4 +1,5 @@
-// ObstacleMap's queries (the MPC side): nearest obstacles, nearest edge, nearest distance.
+// ObstacleMap's queries (the MPC side): nearest obstacles, nearest edge, nearest distance
+// (unbounded and within a limit).
 // Kept apart from obstacle_map.cpp (the perception side: building, keyframes, coverage).
 #include <algorithm>
 #include <cmath>
@@ -51,6 +52,39 @@ class NearestSet {
   Eigen::Vector3f points_[ObstacleMap::kMaxNearest];
 };
 
+// The nearest point over several trees, searched only within a cap: nanoflann's worst
+// distance is min(best so far, cap), so in free space nearly every subtree is pruned at
+// once. Same acceptance as NearestSet with capacity 1 (a point replaces the best when
+// strictly nearer), so below the cap it finds the same distance.
+class NearestWithin {
+ public:
+  void set_source(const std::uint8_t* removed) { removed_ = removed; }
+  void set_cap(float cap_sq) { cap_sq_ = cap_sq; }
+  bool full() const { return true; }  // the cap stands in for a found point
+  float worstDist() const { return std::min(best_sq_, cap_sq_); }
+  float best_sq() const { return best_sq_; }  // +inf when nothing below a cap was found
+  bool addPoint(float distance_sq, std::uint32_t index) {
+    if (removed_ != nullptr && removed_[index]) return true;
+    if (distance_sq < best_sq_) best_sq_ = distance_sq;
+    return true;
+  }
+
+ private:
+  float best_sq_ = kInfinity;
+  float cap_sq_ = kInfinity;
+  const std::uint8_t* removed_ = nullptr;
+};
+
+// The searches of nearest_distance_within run capped a little above the squared limit:
+// float rounding in nanoflann's cell distances (a few ulp, ~1e-6 relative) then never
+// prunes a cell holding a point below the limit.
+constexpr double kCapSlack = 1e-3;
+
+float capped_sq(double distance_m) {
+  const double sq = distance_m * distance_m * (1.0 + kCapSlack);
+  return sq >= static_cast<double>(std::numeric_limits<float>::max()) ? kInfinity : static_cast<float>(sq);
+}
+
 }  // namespace
 
 int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
@@ -96,6 +130,50 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
     if (distances_m) distances_m[i] = std::sqrt(static_cast<double>(nearest.distance_sq(i)));
   }
   return found;
+}
+
+double ObstacleMap::nearest_distance_within(const Eigen::Vector3d& p, double limit_m) const {
+  if (!(limit_m > 0.0)) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3f q = p.cast<float>();
+  NearestWithin nearest;
+  const Keyframe& current = current_frame();
+  // nearest_obstacles (m = 1) searches the keyframes when p is outside the view or the
+  // current frame's nearest is farther than the view margin (or absent). Capping the
+  // current frame's search above max(limit, margin) keeps that decision exact: a nearest
+  // within the margin is found exactly, and finding none means it is beyond the margin.
+  double margin = -1.0;
+  if (!keyframes_.empty()) margin = current.fov.inside_margin(p);
+  nearest.set_cap(capped_sq(std::max(limit_m, margin)));
+  nearest.set_source(nullptr);
+  current.cloud.search(nearest, q);
+
+  if (!keyframes_.empty()) {
+    const bool outside_view = margin < 0.0;
+    // As !nearest.full() there: none found (under an infinite cap only when empty).
+    const bool view_edge_nearer =
+        nearest.best_sq() == kInfinity || static_cast<double>(nearest.best_sq()) > margin * margin;
+    if (outside_view || view_edge_nearer) {
+      nearest.set_cap(capped_sq(limit_m));
+      for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
+        const Keyframe& kf = *it->keyframe;
+        if (&kf == &current) continue;
+        // The culls of nearest_obstacles with the capped worst distance (still an upper
+        // bound on anything this query keeps).
+        const float worst_f = nearest.worstDist();
+        const double worst = static_cast<double>(worst_f);
+        if (kf.cloud.box_distance_sq(q) >= worst_f) continue;
+        const double shell = kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
+        if (shell > 0.0 && shell * shell >= worst) continue;
+        const double kf_margin = kf.fov.inside_margin(p);
+        if (kf_margin < 0.0 && kf_margin * kf_margin >= worst) continue;
+        const PointCloudTree& tree = it->tree->cloud;
+        nearest.set_source(kf.shares_tree ? kf.removed.data() : nullptr);
+        tree.search(nearest, q);
+      }
+    }
+  }
+  const double distance = std::sqrt(static_cast<double>(nearest.best_sq()));
+  return distance < limit_m ? distance : std::numeric_limits<double>::infinity();
 }
 
 bool ObstacleMap::nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point,

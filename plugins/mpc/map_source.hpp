@@ -17,6 +17,9 @@ class MapSource final : public ObstacleSource {
     return map_->nearest_edge(p, edge_point);
   }
   double nearest_distance(const Eigen::Vector3d& p) const override { return map_->nearest_distance(p); }
+  double nearest_distance_within(const Eigen::Vector3d& p, double limit_m) const override {
+    return map_->nearest_distance_within(p, limit_m);
+  }
 
  private:
   const models::ObstacleMap* map_;

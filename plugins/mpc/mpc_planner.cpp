@@ -134,7 +134,7 @@ bool MpcPlanner::corridor_free(const Eigen::Vector3d& p0, const Eigen::Vector3d&
                                double clearance, const ObstacleSource& obstacles) const {
   const double ds = settings_.detour_sample_m;
   for (double s = ds; s <= length + 1e-9; s += ds)
-    if (obstacles.nearest_distance(p0 + s * d) < clearance) return false;
+    if (obstacles.nearest_distance_within(p0 + s * d, clearance) < clearance) return false;
   return true;
 }
 
@@ -144,9 +144,13 @@ double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3
       std::min(goal_distance, std::max(settings_.detour_min_lookahead_m, speed * settings_.detour_lookahead_s));
   // Next to an obstacle already (passing a trunk), a heading counts as free when it keeps
   // at least the present distance: otherwise every heading would be blocked at its start.
-  const double here = obstacles.nearest_distance(p0);
+  // `here` matters only below detour_clearance_m + kHereSlack (above it the clearance is
+  // detour_clearance_m), so the bounded query suffices; 1e-6 m more keeps the rounding of
+  // here - kHereSlack on the right side of detour_clearance_m at that boundary.
+  constexpr double kHereSlack = 0.05;
+  const double here = obstacles.nearest_distance_within(p0, settings_.detour_clearance_m + kHereSlack + 1e-6);
   const double clearance =
-      std::min(settings_.detour_clearance_m, std::max(settings_.collision_distance_m(), here - 0.05));
+      std::min(settings_.detour_clearance_m, std::max(settings_.collision_distance_m(), here - kHereSlack));
   if (corridor_free(p0, dir, length, clearance, obstacles)) {
     detour_offset_rad_ = 0;
     return 0;  // the side is remembered for the next blockage
@@ -208,7 +212,7 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
     const double unsafe = settings_.collision_distance_m();
     for (int k = 1; k <= n; ++k) {
       Eigen::Vector3d edge;
-      if (obstacles.nearest_distance(pr.waypoint_position_m[k]) < unsafe &&
+      if (obstacles.nearest_distance_within(pr.waypoint_position_m[k], unsafe) < unsafe &&
           obstacles.nearest_edge(pr.waypoint_position_m[k], &edge))
         pr.waypoint_position_m[k] = edge;
     }

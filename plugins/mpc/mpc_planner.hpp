@@ -43,6 +43,13 @@ class ObstacleSource {
                                 double* distances_m) const = 0;
   virtual bool nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point) const = 0;
   virtual double nearest_distance(const Eigen::Vector3d& p) const = 0;
+  // nearest_distance(p) when that is < limit_m, otherwise any value >= limit_m: for the
+  // "nearer than limit_m?" tests (corridor, edge adjustment), where a search capped at the
+  // limit is much cheaper. Default: the unbounded query (exact everywhere).
+  virtual double nearest_distance_within(const Eigen::Vector3d& p, double limit_m) const {
+    (void)limit_m;
+    return nearest_distance(p);
+  }
 };
 
 // Brute-force source over point lists (tests and benchmarks; O(points) per query).

@@ -332,5 +332,76 @@ TEST(ObstacleMapBuilder, TooManyPointsAreDroppedAndCounted) {
   EXPECT_GT(builder.stats().points_dropped, 0);
 }
 
+// nearest_distance_within(q, limit) is nearest_distance(q) to the bit whenever that is
+// below the limit and +inf otherwise, on maps with keyframes, fields of view and pruned
+// keyframes sharing a tree (so its own tree-selection rule and culls must match), over
+// limits from far below to far above the typical distance, including the distance itself.
+TEST(ObstacleMap, DistanceWithinALimitEqualsNearestDistanceBelowIt) {
+  const double limits[] = {0.01, 0.1, 0.25, 0.5, 0.8, 0.85, 1.5, 3.0, 8.0, 50.0,
+                           std::numeric_limits<double>::infinity()};
+  const double inf = std::numeric_limits<double>::infinity();
+  int below = 0, above = 0;
+  auto check = [&](const ObstacleMap& map, const Vector3d& q) {
+    const double exact = map.nearest_distance(q);
+    auto one = [&](double limit) {
+      const double within = map.nearest_distance_within(q, limit);
+      if (exact < limit) {
+        ++below;
+        EXPECT_EQ(within, exact) << "q " << q.transpose() << " limit " << limit;
+      } else {
+        ++above;
+        EXPECT_EQ(within, inf) << "q " << q.transpose() << " limit " << limit << " exact " << exact;
+      }
+    };
+    for (double limit : limits) one(limit);
+    if (std::isfinite(exact)) {  // the boundary: just above, at, just below the distance
+      one(std::nextafter(exact, inf));
+      one(exact);
+      one(std::nextafter(exact, 0.0));
+    }
+  };
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::printf("DistanceWithinALimit: seed %u\n", seed);
+    std::mt19937 rng(seed);
+    // A single-frame map (unlimited view, no keyframes).
+    ObstacleMap single;
+    single.build_from_points(random_cloud(rng, 500, 5.0), random_cloud(rng, 10, 5.0));
+    for (const auto& q : random_cloud(rng, 200, 7.0)) check(single, q);
+    // Random clusters ahead of a vehicle moving along +x: keyframes outside the view.
+    ObstacleMapBuilder builder(KeyframePolicy{}, 4096, 64, 4);
+    Handle<ObstacleMap> map;
+    for (int k = 0; k < 6; ++k) {
+      const Vector3d position(k * 1.0, 0, 0);
+      Frame f;
+      std::uniform_real_distribution<double> ahead(3, 8), side(-1.5, 1.5);
+      for (int i = 0; i < 300; ++i) f.obstacles.emplace_back(position.x() + ahead(rng), side(rng), side(rng));
+      map = builder.build(f.cloud(position));
+      ASSERT_TRUE(map);
+    }
+    ASSERT_GE(map->keyframe_count(), 2u);
+    std::uniform_real_distribution<double> u(-3, 14);
+    for (int i = 0; i < 400; ++i) check(*map, Vector3d(u(rng), u(rng) * 0.5, u(rng) * 0.3));
+  }
+  // Sliding walls: pruned keyframes that keep searching their predecessor's tree.
+  ObstacleMapBuilder builder(KeyframePolicy{}, 4096, 64, 4);
+  Handle<ObstacleMap> map;
+  for (int k = 0; k < 5; ++k) {
+    const Frame f = wall(5.0 - 0.05 * (k % 2), -1 + 1.2 * k, 1 + 1.2 * k);
+    map = builder.build(f.cloud(Vector3d(0.01 * k, 0, 0)));
+    ASSERT_TRUE(map);
+  }
+  ASSERT_GT(builder.stats().keyframes_pruned_shared, 0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(-2, 8), uy(-3, 8), uz(-1, 3);
+  for (int i = 0; i < 600; ++i) check(*map, Vector3d(ux(rng), uy(rng), uz(rng)));
+  // An empty map: +inf at every limit.
+  ObstacleMap empty;
+  empty.build_from_points({}, {});
+  EXPECT_EQ(empty.nearest_distance_within(Vector3d::Zero(), inf), inf);
+  EXPECT_GT(below, 1000);
+  EXPECT_GT(above, 1000);
+}
+
 }  // namespace
 }  // namespace kestrel::models

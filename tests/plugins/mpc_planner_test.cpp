@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 
 #include "models/point_mass/point_mass.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
@@ -350,6 +351,60 @@ TEST(MpcPlanner, TrunkOnTheLineIsPassedAtLowSpeed) {
     Flight f = fly(planner, hover_at({0, 0, 1}), {12, 0, 1}, 2.0, src, 240);
     EXPECT_GE(f.min_clearance_m, s.collision_distance_m());
     EXPECT_GT(f.states.back()(models::kPx), 8.0) << "stuck in front of the trunk";
+  }
+}
+
+// The planner asks nearest_distance_within only "nearer than the limit?": a source that
+// answers +inf at and beyond every limit (the least a bounded search may say) flies the
+// same flight to the bit as the exact source, past a trunk with detour, the edge adjustment
+// and the "keep the present distance" corridor rule all in play.
+class BoundedOnlySource final : public ObstacleSource {
+ public:
+  explicit BoundedOnlySource(const PointListSource& exact) : exact_(exact) {}
+  int nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
+                        double* distances_m) const override {
+    return exact_.nearest_obstacles(p, m, points, distances_m);
+  }
+  bool nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point) const override {
+    return exact_.nearest_edge(p, edge_point);
+  }
+  double nearest_distance(const Eigen::Vector3d& p) const override { return exact_.nearest_distance(p); }
+  double nearest_distance_within(const Eigen::Vector3d& p, double limit_m) const override {
+    ++calls;
+    const double d = exact_.nearest_distance(p);
+    return d < limit_m ? d : std::numeric_limits<double>::infinity();
+  }
+  mutable long calls = 0;
+
+ private:
+  const PointListSource& exact_;
+};
+
+TEST(MpcPlanner, BoundedDistanceQueriesFlyTheSameFlight) {
+  for (const double y : {0.0, 0.5}) {
+    SCOPED_TRACE(y);
+    const MpcSettings s = test::default_settings();
+    const PointListSource exact(test::cylinder_points(4, y, 0.3, 0, 3, 16, 24),
+                                test::cylinder_points(4, y, 0.8, 0, 3, 16, 24));
+    const BoundedOnlySource bounded(exact);
+    MpcPlanner a(s), b(s);
+    State xa = hover_at({0, 0, 1}), xb = xa;
+    int detour_steps = 0;
+    for (int i = 0; i < 150; ++i) {
+      PlanResult ra, rb;
+      a.plan(xa, {12, 0, 1}, 2.0, exact, ra);
+      b.plan(xb, {12, 0, 1}, 2.0, bounded, rb);
+      ASSERT_EQ(ra.command, rb.command) << "step " << i;
+      ASSERT_EQ(ra.iterations, rb.iterations) << "step " << i;
+      ASSERT_EQ(ra.clearance_m, rb.clearance_m) << "step " << i;
+      ASSERT_EQ(a.detour_offset_rad(), b.detour_offset_rad()) << "step " << i;
+      if (a.detour_offset_rad() != 0) ++detour_steps;
+      xa = models::rk4_step(xa, ra.command, s.dt_s, s.rk4_substeps, s.model);
+      xb = models::rk4_step(xb, rb.command, s.dt_s, s.rk4_substeps, s.model);
+    }
+    EXPECT_GT(xa(models::kPx), 8.0);  // the trunk was passed
+    EXPECT_GT(detour_steps, 5);
+    EXPECT_GT(bounded.calls, 1000);
   }
 }
 
