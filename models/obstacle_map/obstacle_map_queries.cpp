@@ -133,47 +133,64 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
 }
 
 double ObstacleMap::nearest_distance_within(const Eigen::Vector3d& p, double limit_m) const {
-  if (!(limit_m > 0.0)) return std::numeric_limits<double>::infinity();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (!(limit_m > 0.0)) return kInf;
   const Eigen::Vector3f q = p.cast<float>();
-  NearestWithin nearest;
   const Keyframe& current = current_frame();
-  // nearest_obstacles (m = 1) searches the keyframes when p is outside the view or the
-  // current frame's nearest is farther than the view margin (or absent). Capping the
-  // current frame's search above max(limit, margin) keeps that decision exact: a nearest
-  // within the margin is found exactly, and finding none means it is beyond the margin.
-  double margin = -1.0;
-  if (!keyframes_.empty()) margin = current.fov.inside_margin(p);
-  nearest.set_cap(capped_sq(std::max(limit_m, margin)));
-  nearest.set_source(nullptr);
-  current.cloud.search(nearest, q);
-
-  if (!keyframes_.empty()) {
-    const bool outside_view = margin < 0.0;
-    // As !nearest.full() there: none found (under an infinite cap only when empty).
-    const bool view_edge_nearer =
-        nearest.best_sq() == kInfinity || static_cast<double>(nearest.best_sq()) > margin * margin;
-    if (outside_view || view_edge_nearer) {
-      nearest.set_cap(capped_sq(limit_m));
-      for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
-        const Keyframe& kf = *it->keyframe;
-        if (&kf == &current) continue;
-        // The culls of nearest_obstacles with the capped worst distance (still an upper
-        // bound on anything this query keeps).
-        const float worst_f = nearest.worstDist();
-        const double worst = static_cast<double>(worst_f);
-        if (kf.cloud.box_distance_sq(q) >= worst_f) continue;
-        const double shell = kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
-        if (shell > 0.0 && shell * shell >= worst) continue;
-        const double kf_margin = kf.fov.inside_margin(p);
-        if (kf_margin < 0.0 && kf_margin * kf_margin >= worst) continue;
-        const PointCloudTree& tree = it->tree->cloud;
-        nearest.set_source(kf.shares_tree ? kf.removed.data() : nullptr);
-        tree.search(nearest, q);
-      }
+  const float cap_sq = capped_sq(limit_m);
+  auto within_limit = [limit_m](float distance_sq) {
+    const double d = std::sqrt(static_cast<double>(distance_sq));
+    return d < limit_m ? d : kInf;
+  };
+  // The nearest current point, searched up to `cap` (+inf: none below it).
+  auto current_nearest_sq = [&](float cap) {
+    NearestWithin nearest;
+    nearest.set_cap(cap);
+    current.cloud.search(nearest, q);
+    return nearest.best_sq();
+  };
+  // The nearest keyframe point below `bound_sq` (+inf: none), with the culls of
+  // nearest_obstacles against the capped worst distance (still an upper bound on anything
+  // this query keeps).
+  auto keyframes_nearest_sq = [&](float bound_sq) {
+    NearestWithin nearest;
+    nearest.set_cap(bound_sq);
+    for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
+      const Keyframe& kf = *it->keyframe;
+      if (&kf == &current) continue;
+      const float worst_f = nearest.worstDist();
+      const double worst = static_cast<double>(worst_f);
+      if (kf.cloud.box_distance_sq(q) >= worst_f) continue;
+      const double shell = kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
+      if (shell > 0.0 && shell * shell >= worst) continue;
+      const double kf_margin = kf.fov.inside_margin(p);
+      if (kf_margin < 0.0 && kf_margin * kf_margin >= worst) continue;
+      nearest.set_source(kf.shares_tree ? kf.removed.data() : nullptr);
+      it->tree->cloud.search(nearest, q);
     }
+    return nearest.best_sq();
+  };
+
+  const float c = current_nearest_sq(cap_sq);
+  if (keyframes_.empty()) return within_limit(c);
+  // nearest_obstacles (m = 1) adds the keyframes when p is outside the view or the current
+  // nearest c is farther than the view margin (or there is none); its answer is then the
+  // minimum over both, otherwise c.
+  const double margin = current.fov.inside_margin(p);
+  const bool outside_view = margin < 0.0;
+  if (c != kInfinity) {  // c exact
+    if (!outside_view && static_cast<double>(c) <= margin * margin) return within_limit(c);
+    return within_limit(std::min(c, keyframes_nearest_sq(std::min(c, cap_sq))));
   }
-  const double distance = std::sqrt(static_cast<double>(nearest.best_sq()));
-  return distance < limit_m ? distance : std::numeric_limits<double>::infinity();
+  // No current point below the cap: c > margin when the margin is below the cap too, and
+  // then the answer is the keyframes' (below the cap) or beyond the limit.
+  if (outside_view || margin * margin < static_cast<double>(cap_sq)) return within_limit(keyframes_nearest_sq(cap_sq));
+  // The margin is wider than the cap: whether the keyframes count depends on a current
+  // nearest within the margin (then the answer is that one, beyond the limit). One more
+  // search of the current frame, up to the margin, tells (cheaper than the keyframes).
+  const float c_margin = current_nearest_sq(capped_sq(margin));
+  if (c_margin != kInfinity && static_cast<double>(c_margin) <= margin * margin) return kInf;
+  return within_limit(keyframes_nearest_sq(cap_sq));
 }
 
 bool ObstacleMap::nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point,
