@@ -1,6 +1,8 @@
 // Camera timing (docs/camera.md): one depth frame of a 200-tree forest (vertical
 // cylinders as 16-sided prisms) by Embree on one thread, 640 x 480 and 320 x 240, with
 // and without the ground plane; the stereo noise pass; the whole plugin step.
+// 640 x 480 with the ground also with the baseline SSE2 ray loop (wide:0) beside the
+// AVX-512 one the renderer picks on a CPU that has it (wide:1; counter wide_kernel).
 // The camera flies forward 0.2 m per frame (6 m/s at 30 Hz) over 30 poses. Each
 // benchmark times every iteration and reports median_us and p99_us counters (thread CPU
 // time; build with -DKESTREL_BENCH_WALL_CLOCK for wall time).
@@ -71,7 +73,9 @@ void BM_Render(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0));
   const bool ground = state.range(1) != 0;
   const models::Scene scene = forest_200(ground);
-  const DepthRenderer renderer(scene, {});
+  RenderOptions options;
+  options.wide_kernel = state.range(2) != 0;  // 0: the baseline SSE2 ray loop
+  const DepthRenderer renderer(scene, options);
   const Intrinsics k = intrinsics(width);
   std::vector<float> depth(static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px));
   const Eigen::Matrix3d R = Mount{}.R_body_camera;  // level, facing +x
@@ -86,9 +90,11 @@ void BM_Render(benchmark::State& state) {
   }
   state.counters["trees"] = static_cast<double>(scene.obstacles.size());
   state.counters["triangles"] = static_cast<double>(renderer.triangle_count());
+  state.counters["wide_kernel"] = renderer.uses_wide_kernel() ? 1 : 0;
   report_samples(state, samples);
 }
-BENCHMARK(BM_Render)->ArgNames({"width", "ground"})->Args({640, 0})->Args({640, 1})->Args({320, 0})->Args({320, 1})
+BENCHMARK(BM_Render)->ArgNames({"width", "ground", "wide"})
+    ->Args({640, 0, 1})->Args({640, 1, 1})->Args({640, 1, 0})->Args({320, 0, 1})->Args({320, 1, 1})
     ->Unit(benchmark::kMillisecond);
 
 void BM_StereoNoise(benchmark::State& state) {

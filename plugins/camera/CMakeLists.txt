@@ -7,4 +7,4 @@ add_library(kestrel_plugin_camera ALIAS kestrel_camera_plugin)  # the name patte
 # The per-pixel loops (ray setup, noise) are written to vectorise; -O3 lets GCC 12 do it
 # (its -O2 cost model mostly declines), -fno-trapping-math lets it turn the selects into
 # blends (we never read floating-point exception flags).
-set_source_files_properties(depth_renderer.cpp depth_noise.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+set_source_files_properties(depth_renderer.cpp depth_noise.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math;-ffp-contract=off")

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <string>
 
 #include "executive/error.hpp"
@@ -38,7 +41,8 @@ void attach_triangles(RTCDevice device, RTCScene scene, const models::Triangles&
 
 }  // namespace
 
-DepthRenderer::DepthRenderer(const models::Scene& scene, const RenderOptions& options) {
+DepthRenderer::DepthRenderer(const models::Scene& scene, const RenderOptions& options)
+    : use_wide_kernel_(options.wide_kernel && cpu_has_wide_kernel()) {
   std::string& last_error = last_error_;
   // One thread: the BVH build runs in configure(), rendering on the calling thread only.
   device_ = rtcNewDevice("threads=1,set_affinity=0");
@@ -71,21 +75,30 @@ DepthRenderer::~DepthRenderer() {
   if (device_ != nullptr) rtcReleaseDevice(device_);
 }
 
-void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, const Eigen::Matrix3d& R,
-                           float* depth, std::uint32_t* ids) const {
+namespace {
+
+// Everything one frame's ray loop needs, as plain floats: the loop is compiled for two
+// instruction sets below, and Eigen types must not cross into an AVX-512 function (their
+// alignment and layout differ between instruction sets).
+struct FrameRays {
+  float c0[3], c1[3], c2[3];  // direction of pixel (u, v) = c2 + u c0 + v c1
+  float origin[3];
+  float ground_height;        // camera z - ground z (<= 0: below ground, depth 0)
+  bool ground;
+  float min_depth, max_depth;
+  int width, height;
+  RTCScene scene;
+  std::uint32_t ground_id;
+};
+
+// The frame's ray loop: 4 x 4 packets, rtcIntersect16, depth (and ids) out.
+[[gnu::always_inline]] inline void trace_frame(const FrameRays& f, float* depth, std::uint32_t* ids) {
   const float inf = std::numeric_limits<float>::infinity();
-  const auto min_depth = static_cast<float>(k.min_depth_m);
-  const auto max_depth = static_cast<float>(k.max_depth_m);
-  // Direction of pixel (u, v) = R (x, y, 1) with x = (u - cx) / fx, y = (v - cy) / fy,
-  // NOT normalised: the ray parameter t is then the depth z itself.
-  const Eigen::Vector3f c0 = R.col(0).cast<float>() / static_cast<float>(k.fx_px);
-  const Eigen::Vector3f c1 = R.col(1).cast<float>() / static_cast<float>(k.fy_px);
-  const Eigen::Vector3f c2 = (R.col(2) - R.col(0) * (k.cx_px / k.fx_px) - R.col(1) * (k.cy_px / k.fy_px)).cast<float>();
-  const Eigen::Vector3f o = origin.cast<float>();
-  // The ground is a plane: intersected in closed form (exact, and it shortens every ray
-  // that looks down, so Embree searches less).
-  const bool ground = ground_id_ != kNoHit;
-  const float ground_height = static_cast<float>(origin.z() - ground_z_m_);  // <= 0: below ground, depth 0
+  const float min_depth = f.min_depth, max_depth = f.max_depth;
+  const float c0x = f.c0[0], c0y = f.c0[1], c0z = f.c0[2];
+  const float c1x = f.c1[0], c1y = f.c1[1], c1z = f.c1[2];
+  const float ground_height = f.ground_height;
+  const bool ground = f.ground;
 
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -97,9 +110,9 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
   for (int i = 0; i < 16; ++i) {
     lane_u[i] = static_cast<float>(i & 3);
     lane_v[i] = static_cast<float>(i >> 2);
-    packet.ray.org_x[i] = o.x();
-    packet.ray.org_y[i] = o.y();
-    packet.ray.org_z[i] = o.z();
+    packet.ray.org_x[i] = f.origin[0];
+    packet.ray.org_y[i] = f.origin[1];
+    packet.ray.org_z[i] = f.origin[2];
     packet.ray.tnear[i] = 0.0f;
     packet.ray.time[i] = 0.0f;
     packet.ray.mask[i] = 0xFFFFFFFFu;
@@ -107,17 +120,17 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
     packet.ray.flags[i] = 0;
     packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
   }
-  const int W = k.width_px, H = k.height_px;
+  const int W = f.width, H = f.height;
   for (int v0 = 0; v0 < H; v0 += 4) {
     for (int u0 = 0; u0 < W; u0 += 4) {
       const float fu = static_cast<float>(u0), fv = static_cast<float>(v0);
-      const float bx = c2.x() + c0.x() * fu + c1.x() * fv;
-      const float by = c2.y() + c0.y() * fu + c1.y() * fv;
-      const float bz = c2.z() + c0.z() * fu + c1.z() * fv;
+      const float bx = f.c2[0] + c0x * fu + c1x * fv;
+      const float by = f.c2[1] + c0y * fu + c1y * fv;
+      const float bz = f.c2[2] + c0z * fu + c1z * fv;
       for (int i = 0; i < 16; ++i) {  // vectorisable: selects, no branches
-        packet.ray.dir_x[i] = bx + c0.x() * lane_u[i] + c1.x() * lane_v[i];
-        packet.ray.dir_y[i] = by + c0.y() * lane_u[i] + c1.y() * lane_v[i];
-        const float dz = bz + c0.z() * lane_u[i] + c1.z() * lane_v[i];
+        packet.ray.dir_x[i] = bx + c0x * lane_u[i] + c1x * lane_v[i];
+        packet.ray.dir_y[i] = by + c0y * lane_u[i] + c1y * lane_v[i];
+        const float dz = bz + c0z * lane_u[i] + c1z * lane_v[i];
         packet.ray.dir_z[i] = dz;
         // Ground: z(t) = o_z + t dz reaches the ground at t = -height / dz (dz < 0).
         const float tg = std::max(0.0f, -ground_height / dz);
@@ -128,18 +141,20 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
       }
       const bool inside = u0 + 4 <= W && v0 + 4 <= H;
       for (int i = 0; i < 16; ++i) valid[i] = (inside || (u0 + (i & 3) < W && v0 + (i >> 2) < H)) ? -1 : 0;
-      rtcIntersect16(valid, scene_, &context, &packet);
+      rtcIntersect16(valid, f.scene, &context, &packet);
       if (inside && ids == nullptr) {
-        // The common case, branch-free: no Embree hit and no ground within range = sky.
-        for (int row = 0; row < 4; ++row) {
-          float* out = depth + static_cast<std::size_t>(v0 + row) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u0);
-          for (int c = 0; c < 4; ++c) {
-            const int i = 4 * row + c;
-            const bool seen = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID || ground_t[i] < max_depth;
-            const float z = packet.ray.tfar[i];
-            out[c] = !seen ? inf : (z < min_depth ? 0.0f : z);
-          }
+        // The common case, branch-free over the 16 lanes (every select between 32-bit
+        // values, so it vectorises): no Embree hit and no ground within range = sky.
+        alignas(64) float lane_depth[16];
+        for (int i = 0; i < 16; ++i) {
+          const float z = packet.ray.tfar[i];
+          const float seen_depth = z < min_depth ? 0.0f : z;
+          const float ground_or_sky = ground_t[i] < max_depth ? seen_depth : inf;
+          lane_depth[i] = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID ? seen_depth : ground_or_sky;
         }
+        for (int row = 0; row < 4; ++row)
+          std::memcpy(depth + static_cast<std::size_t>(v0 + row) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u0),
+                      lane_depth + 4 * row, 4 * sizeof(float));
         continue;
       }
       for (int i = 0; i < 16; ++i) {
@@ -148,13 +163,71 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
         const std::size_t at = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
         // With no Embree hit, tfar is still min(ground, max_depth): the ground's depth.
         std::uint32_t id = packet.hit.geomID[i];
-        if (id == RTC_INVALID_GEOMETRY_ID) id = ground_t[i] < max_depth ? ground_id_ : kNoHit;
+        if (id == RTC_INVALID_GEOMETRY_ID) id = ground_t[i] < max_depth ? f.ground_id : DepthRenderer::kNoHit;
         const float z = packet.ray.tfar[i];
-        depth[at] = id == kNoHit ? inf : (z < min_depth ? 0.0f : z);
+        depth[at] = id == DepthRenderer::kNoHit ? inf : (z < min_depth ? 0.0f : z);
         if (ids != nullptr) ids[at] = id;
       }
     }
   }
+}
+
+// The loop compiled twice: for the baseline x86-64 the project builds for (SSE2, 4
+// lanes) and for AVX-512 (16 lanes, one packet field per instruction; picked at run
+// time when the CPU has it). Why it pays: Embree's 16-wide kernels load each packet
+// field (dir_x, tfar, ...) with one 64-byte load right after we wrote it; written as
+// four 16-byte SSE stores, that load cannot be forwarded from the store buffer and
+// stalls. Same IEEE single-precision operations in the same order and no FMA
+// (-ffp-contract=off for this file, see CMakeLists.txt), so both give the same bytes
+// (tests/plugins/camera_test.cpp compares them).
+void trace_frame_baseline(const FrameRays& f, float* depth, std::uint32_t* ids) { trace_frame(f, depth, ids); }
+
+#if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx512f,prefer-vector-width=512")]] void trace_frame_avx512(const FrameRays& f, float* depth,
+                                                                            std::uint32_t* ids) {
+  trace_frame(f, depth, ids);
+}
+#endif
+
+}  // namespace
+
+bool DepthRenderer::cpu_has_wide_kernel() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  return __builtin_cpu_supports("avx512f");
+#else
+  return false;
+#endif
+}
+
+void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, const Eigen::Matrix3d& R,
+                           float* depth, std::uint32_t* ids) const {
+  FrameRays f;
+  // Direction of pixel (u, v) = R (x, y, 1) with x = (u - cx) / fx, y = (v - cy) / fy,
+  // NOT normalised: the ray parameter t is then the depth z itself.
+  const Eigen::Vector3f c0 = R.col(0).cast<float>() / static_cast<float>(k.fx_px);
+  const Eigen::Vector3f c1 = R.col(1).cast<float>() / static_cast<float>(k.fy_px);
+  const Eigen::Vector3f c2 = (R.col(2) - R.col(0) * (k.cx_px / k.fx_px) - R.col(1) * (k.cy_px / k.fy_px)).cast<float>();
+  const Eigen::Vector3f o = origin.cast<float>();
+  for (int c = 0; c < 3; ++c) {
+    f.c0[c] = c0[c];
+    f.c1[c] = c1[c];
+    f.c2[c] = c2[c];
+    f.origin[c] = o[c];
+  }
+  // The ground is a plane: intersected in closed form (exact, and it shortens every ray
+  // that looks down, so Embree searches less).
+  f.ground = ground_id_ != kNoHit;
+  f.ground_height = static_cast<float>(origin.z() - ground_z_m_);
+  f.min_depth = static_cast<float>(k.min_depth_m);
+  f.max_depth = static_cast<float>(k.max_depth_m);
+  f.width = k.width_px;
+  f.height = k.height_px;
+  f.scene = scene_;
+  f.ground_id = ground_id_;
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (use_wide_kernel_) return trace_frame_avx512(f, depth, ids);
+#endif
+  trace_frame_baseline(f, depth, ids);
 }
 
 }  // namespace kestrel::camera

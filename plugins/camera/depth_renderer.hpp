@@ -34,6 +34,9 @@ struct Intrinsics {
 struct RenderOptions {
   models::TessellationOptions tessellation;
   bool render_ground = true;  // the scene's ground plane, when it has one
+  // The AVX-512 build of the ray loop when the CPU has it (same bytes as the baseline
+  // SSE2 build, ~x faster); false forces the baseline (tests compare the two).
+  bool wide_kernel = true;
 };
 
 class DepthRenderer {
@@ -57,6 +60,9 @@ class DepthRenderer {
   double error_bound_m() const { return error_bound_m_; }
   std::uint32_t ground_id() const { return ground_id_; }
   std::size_t triangle_count() const { return triangle_count_; }
+  // Whether this CPU runs the AVX-512 ray loop, and whether this renderer uses it.
+  static bool cpu_has_wide_kernel();
+  bool uses_wide_kernel() const { return use_wide_kernel_; }
 
  private:
   RTCDeviceTy* device_ = nullptr;
@@ -65,6 +71,7 @@ class DepthRenderer {
   std::uint32_t ground_id_ = kNoHit;
   double ground_z_m_ = 0;
   std::size_t triangle_count_ = 0;
+  bool use_wide_kernel_ = false;
   std::string last_error_;  // written by Embree's error callback
 };
 

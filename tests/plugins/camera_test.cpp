@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <iostream>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -204,6 +206,67 @@ TEST(DepthRenderer, HitPointsLieOnTheObstaclesByFcl) {
     }
   }
   EXPECT_GT(checked, 300);
+}
+
+// The fast paths give the same bytes as the plain one: the AVX-512 ray loop (when this
+// CPU has it) and the SSE2 one, each with the vectorised depth-only output, against the
+// per-lane output that also writes ids (the loop every other test here checks against
+// analytic and FCL truth). A forest with branches and the ground, poses level, pitched,
+// rolled, above the canopy, at the ground, and a width not a multiple of 4.
+TEST(DepthRenderer, WideAndBaselineKernelsGiveTheSameBytes) {
+  models::ProceduralOptions po;
+  po.kind = "forest";
+  po.seed = 5;
+  po.branches = true;
+  const Scene s = models::generate_scene(po);
+  RenderOptions baseline_options;
+  baseline_options.wide_kernel = false;
+  const DepthRenderer wide(s, {}), baseline(s, baseline_options);
+  EXPECT_FALSE(baseline.uses_wide_kernel());
+  EXPECT_EQ(wide.uses_wide_kernel(), DepthRenderer::cpu_has_wide_kernel());
+  if (!DepthRenderer::cpu_has_wide_kernel()) std::cout << "this CPU has no AVX-512: only the baseline loop compared\n";
+  struct Pose {
+    Eigen::Vector3d p;
+    Eigen::Quaterniond q;
+  };
+  const auto about = [](double angle, const Eigen::Vector3d& axis) { return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis)); };
+  const std::vector<Pose> poses = {
+      {s.start, Eigen::Quaterniond::Identity()},
+      {s.start + Eigen::Vector3d(7.3, 0.4, 0.2), about(0.3, Eigen::Vector3d::UnitZ())},
+      {{12, -3, 2.5}, about(-0.4, Eigen::Vector3d::UnitY())},                       // pitched down
+      {{20, 2, 1.0}, about(0.5, Eigen::Vector3d::UnitX()) * about(1.2, Eigen::Vector3d::UnitZ())},  // rolled
+      {{25, 0, 14.0}, about(0.9, Eigen::Vector3d::UnitY())},                        // above the canopy, looking down
+      {{30, 1, 0.05}, Eigen::Quaterniond::Identity()},                              // at the ground
+  };
+  for (const int width : {640, 202}) {
+    Intrinsics k;
+    k.width_px = width;
+    k.height_px = width * 3 / 4;
+    k.fx_px = k.fy_px = width / 2.0;
+    k.cx_px = width / 2.0;
+    k.cy_px = width * 3 / 8.0;
+    const std::size_t n = static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px);
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      const Eigen::Matrix3d R = camera_rotation(poses[i].q);
+      std::vector<float> reference(n), fast(n), fast_base(n), with_ids(n);
+      std::vector<std::uint32_t> ids(n), ids_base(n);
+      baseline.render(k, poses[i].p, R, reference.data(), ids_base.data());
+      wide.render(k, poses[i].p, R, with_ids.data(), ids.data());
+      wide.render(k, poses[i].p, R, fast.data());
+      baseline.render(k, poses[i].p, R, fast_base.data());
+      const auto same = [&](const std::vector<float>& a) { return std::memcmp(a.data(), reference.data(), n * sizeof(float)) == 0; };
+      EXPECT_TRUE(same(with_ids)) << "wide loop with ids, width " << width << " pose " << i;
+      EXPECT_TRUE(same(fast)) << "wide loop, depth only, width " << width << " pose " << i;
+      EXPECT_TRUE(same(fast_base)) << "baseline loop, depth only, width " << width << " pose " << i;
+      EXPECT_EQ(ids, ids_base) << "width " << width << " pose " << i;
+      // The poses see obstacles, ground and sky (the comparison is not of empty images).
+      const auto count = [&](auto pred) { return std::count_if(reference.begin(), reference.end(), pred); };
+      if (i < 4) {
+        EXPECT_GT(count([](float z) { return std::isinf(z); }), 0) << "pose " << i;
+        EXPECT_GT(count([](float z) { return std::isfinite(z) && z > 0; }), static_cast<long>(n / 10)) << "pose " << i;
+      }
+    }
+  }
 }
 
 TEST(DepthRenderer, GroundPlaneDepthIsExact) {
