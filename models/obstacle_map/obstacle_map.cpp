@@ -4,14 +4,6 @@
 #include <cmath>
 
 namespace kestrel::models {
-namespace {
-
-// A pruned keyframe shares its predecessor's tree while at most this share of its points
-// went (speed only: answers are the same either way).
-constexpr double kMaxSharedRemovedFraction = 0.5;
-
-}  // namespace
-
 // ---- FieldOfView --------------------------------------------------------------------
 
 FieldOfView FieldOfView::from_camera(const Eigen::Isometry3d& world_from_camera, double fx,
@@ -281,7 +273,7 @@ Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
   Keyframe& current = current_slot ? *current_slot.value : map.own_frame_;
   if (!current_slot) ++stats_.keyframe_pool_exhausted;
   current.cloud.clear();
-  for (std::size_t i = 0; i < frame.obstacle_count; ++i) current.cloud.push_back(frame.obstacle_points[i]);
+  current.cloud.append(frame.obstacle_points, frame.obstacle_count);
   current.cloud.build();
   current.fov = frame.fov;
   current.vehicle_position_m = frame.vehicle_position_m;
@@ -291,7 +283,7 @@ Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
   current.min_range_m = min_range(current);
   stats_.points_dropped += static_cast<std::int64_t>(current.cloud.dropped());
 
-  for (std::size_t i = 0; i < frame.edge_count; ++i) map.edges_.push_back(frame.edge_points[i]);
+  map.edges_.append(frame.edge_points, frame.edge_count);
   map.edges_.build();
   stats_.points_dropped += static_cast<std::int64_t>(map.edges_.dropped());
   map.blind_ = frame.blind;
@@ -371,11 +363,12 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const
   for (std::size_t i = 0; i < last_points.size(); ++i)
     if (!covered_[i]) copy.cloud.push_back(last_points[i]);
   const std::size_t removed = last_points.size() - copy.cloud.size();
-  // Few points gone: keep searching the last keyframe's tree and skip them (a tree build
-  // costs about as much as the rest of the frame); many gone, or the last keyframe itself
-  // borrows a tree: a tree of its own, so queries do not wade through removed points.
-  copy.shares_tree = !last.shares_tree &&
-                     static_cast<double>(removed) <= kMaxSharedRemovedFraction * static_cast<double>(last_points.size());
+  // The pruned version keeps searching the last keyframe's tree and skips the removed
+  // points (a tree build costs ~25-40 us a frame, a third of the keyframe step; the
+  // skipped points cost the queries little: docs/perception.md). Only a last keyframe
+  // that itself borrows a tree (rare: the last keyframe is normally the previous current
+  // frame, never pruned yet) gets a tree of its own, so masks never stack.
+  copy.shares_tree = !last.shares_tree;
   copy.removed.clear();
   Handle<Keyframe> tree = pruned.handle;
   if (copy.shares_tree) {

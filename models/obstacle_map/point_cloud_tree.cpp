@@ -35,15 +35,12 @@ PointCloudTree::PointCloudTree()
                  kLeafMaxSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {}
 
 void PointCloudTree::reserve(std::size_t capacity) {
-  // Build once over `capacity` dummy points so nanoflann's index array reaches its final
-  // size now; later builds over fewer points only shrink it (no reallocation).
-  points_.assign(capacity, Eigen::Vector3f::Zero());
-  box_min_.setZero();
-  box_max_.setZero();
-  if (capacity > 0) index_.buildIndex();
-  clear();
-  index_.buildIndex();  // empty: frees the node pool
-  built_size_ = 0;
+  // Capacity only, nothing written: the pages of a slot that is never filled are never
+  // touched (the keyframe pool reserves ~320 slots; a flight fills a few dozen). nanoflann's
+  // index array is sized the same way (buildIndex() resizes it within this capacity).
+  if (capacity <= points_.capacity()) return;
+  points_.reserve(capacity);
+  index_.vAcc.reserve(capacity);
 }
 
 void PointCloudTree::clear() {
@@ -54,15 +51,19 @@ void PointCloudTree::clear() {
   box_max_.setConstant(std::numeric_limits<float>::lowest());
 }
 
-bool PointCloudTree::push_back(const Eigen::Vector3f& p) {
-  if (points_.size() == points_.capacity()) {
-    ++dropped_;
-    return false;
+void PointCloudTree::append(const Eigen::Vector3f* points, std::size_t n) {
+  const std::size_t room = points_.capacity() - points_.size();
+  const std::size_t taken = std::min(n, room);
+  dropped_ += n - taken;
+  points_.insert(points_.end(), points, points + taken);  // within the capacity: no allocation
+  // The same running minimum / maximum as push_back, point by point in the same order.
+  Eigen::Vector3f lo = box_min_, hi = box_max_;
+  for (std::size_t i = 0; i < taken; ++i) {
+    lo = lo.cwiseMin(points[i]);
+    hi = hi.cwiseMax(points[i]);
   }
-  points_.push_back(p);
-  box_min_ = box_min_.cwiseMin(p);
-  box_max_ = box_max_.cwiseMax(p);
-  return true;
+  box_min_ = lo;
+  box_max_ = hi;
 }
 
 void PointCloudTree::build() {

@@ -28,13 +28,25 @@ class PointCloudTree {
   PointCloudTree(const PointCloudTree&) = delete;  // the index refers to this object
   PointCloudTree& operator=(const PointCloudTree&) = delete;
 
-  // Preallocates room for `capacity` points (and nanoflann's index array). Configure time.
+  // Preallocates room for `capacity` points (and nanoflann's index array) without writing
+  // it, so a tree that is never filled costs address space, not memory. Configure time.
   void reserve(std::size_t capacity);
   std::size_t capacity() const { return points_.capacity(); }
 
   void clear();
   // Appends a point; false (and counted) when the reserved capacity is full.
-  bool push_back(const Eigen::Vector3f& p);
+  bool push_back(const Eigen::Vector3f& p) {
+    if (points_.size() == points_.capacity()) {
+      ++dropped_;
+      return false;
+    }
+    points_.push_back(p);
+    box_min_ = box_min_.cwiseMin(p);
+    box_max_ = box_max_.cwiseMax(p);
+    return true;
+  }
+  // push_back for each of n points in order (those beyond the capacity dropped and counted).
+  void append(const Eigen::Vector3f* points, std::size_t n);
   // Builds the KD-tree over the current points (see the allocation note above).
   void build();
 

@@ -189,6 +189,7 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
   const auto cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   cell_pixel_.assign(cells, -1);
   cell_far_.assign(cells, 0);
+  cell_key_.assign(cells, 0);
   depth_ds_.create(h, w, CV_32F);
   dilated_.create(h, w, CV_32F);
   near3_.create(h, w, CV_32F);
@@ -246,6 +247,7 @@ void DepthProcessor::downsample(const Pixel* pixels, Band band, double metres_pe
       }
       const std::size_t cell = static_cast<std::size_t>(cy * w + cx);
       cell_far_[cell] = best == Band::kFar;
+      cell_key_[cell] = best;
       if (best < Band::kFar) {
         cell_pixel_[cell] = column_row[best_x] * width + best_x;
         if constexpr (std::is_same_v<Band, F32Band>) {
@@ -316,12 +318,12 @@ FrameError DepthProcessor::process(const msg::DepthImage& image, const Eigen::Ve
     std::memcpy(&hi_bits, &hi, sizeof hi);
     downsample(reinterpret_cast<const std::int32_t*>(image.bytes.data()), F32Band{lo_bits, hi_bits}, 1.0);
   }
-  back_project_cells(metres_per_unit, image.bytes.data(), is_u16);
+  back_project_cells(metres_per_unit, is_u16);
   find_edges();
   return error_;
 }
 
-void DepthProcessor::back_project_cells(double metres_per_unit, const void* pixels, bool is_u16) {
+void DepthProcessor::back_project_cells(double metres_per_unit, bool is_u16) {
   const int w = config_.ds_width_px, h = config_.ds_height_px;
   const Eigen::Matrix3f rotation = world_from_camera_.linear().cast<float>();
   const Eigen::Vector3f translation = world_from_camera_.translation().cast<float>();
@@ -342,9 +344,13 @@ void DepthProcessor::back_project_cells(double metres_per_unit, const void* pixe
         if (index < 0 && !cell_far_[cell]) ++center_unseen_cells_;
       }
       if (index < 0) continue;
-      // Exact depth of the kept pixel (the downsampled image holds it as float too).
-      const double z = is_u16 ? static_cast<const std::uint16_t*>(pixels)[index] * metres_per_unit
-                              : static_cast<double>(static_cast<const float*>(pixels)[index]);
+      // Exact depth of the kept pixel, from its key (the raw u16 value or the f32 bit
+      // pattern, kept by the downsample): the same value as reading the pixel again,
+      // without a second, scattered pass over the full-resolution image.
+      const std::int32_t key = cell_key_[cell];
+      float metres_f32;
+      std::memcpy(&metres_f32, &key, sizeof metres_f32);
+      const double z = is_u16 ? key * metres_per_unit : static_cast<double>(metres_f32);
       const int u = index % config_.width_px, v = index / config_.width_px;
       const Eigen::Vector3f camera_point(static_cast<float>((u - config_.cx_px) * inv_fx * z),
                                          static_cast<float>((v - config_.cy_px) * inv_fy * z),

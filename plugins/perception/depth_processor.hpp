@@ -151,7 +151,7 @@ class DepthProcessor {
  private:
   template <typename Pixel, typename Band>
   void downsample(const Pixel* pixels, Band band, double metres_per_unit);
-  void back_project_cells(double metres_per_unit, const void* pixels, bool is_u16);
+  void back_project_cells(double metres_per_unit, bool is_u16);
   void find_edges();
   void fail(FrameError error);
 
@@ -166,6 +166,7 @@ class DepthProcessor {
   // Per cell: kept pixel (linear index, -1 none) and whether it saw beyond depth_max.
   std::vector<std::int32_t> cell_pixel_;
   std::vector<std::uint8_t> cell_far_;
+  std::vector<std::int32_t> cell_key_;  // the kept pixel's key (its exact depth)
   cv::Mat depth_ds_, dilated_, near3_, gray_, canny_, edge_mask_;
   cv::Mat row_min_;               // min_filter_square scratch
   std::vector<float> row_pad_;    // one padded row for min_filter_square

@@ -227,11 +227,10 @@ TEST(ObstacleMapBuilder, QueriesSearchKeyframesOutsideTheViewAndEqualBruteForce)
   }
 }
 
-// Walls sliding sideways 1.2 m per frame (0.8 m overlap): each keyframe loses under half
-// its points when pruned, so its pruned version keeps searching the old tree with those
-// points skipped. Queries still equal brute force over the surviving points, and no
-// removed point is ever returned; the same sequence with wide shifts (most points pruned)
-// rebuilds instead.
+// Walls sliding sideways 1.2 m per frame (0.8 m overlap: each keyframe loses under half its
+// points when pruned) and 0.3 m per frame (most of them pruned): either way the pruned
+// version keeps searching the old tree with those points skipped. Queries still equal
+// brute force over the surviving points, and no removed point is ever returned.
 TEST(ObstacleMapBuilder, PrunedKeyframesSharingATreeAnswerAsBruteForce) {
   for (const double shift : {1.2, 0.3}) {
     SCOPED_TRACE("shift " + std::to_string(shift));
@@ -248,11 +247,7 @@ TEST(ObstacleMapBuilder, PrunedKeyframesSharingATreeAnswerAsBruteForce) {
     const auto& s = builder.stats();
     EXPECT_EQ(s.keyframes_pruned, 4);
     EXPECT_GT(s.keyframe_points_pruned, 0);
-    if (shift > 1.0) {
-      EXPECT_EQ(s.keyframes_pruned_shared, 4);
-    } else {
-      EXPECT_EQ(s.keyframes_pruned_shared, 0);
-    }
+    EXPECT_EQ(s.keyframes_pruned_shared, 4);  // every prune shares, however many points went
     const Keyframe& current = map->current_frame();
     std::vector<Vector3d> union_points, current_points;
     for (const auto& p : current.cloud.points()) current_points.push_back(p.cast<double>());
