@@ -115,4 +115,12 @@ ipopt:
   min_refinement_steps: 0    # iterative refinement only when the residual asks for it
   max_refinement_steps: 10
   reoptimize: true           # ReOptimizeTNLP after the first solve (same structure, reuses setup)
+  # With reoptimize: Ipopt's warm_start_same_structure on the re-solves, so MUMPS keeps its
+  # symbolic analysis (ordering) and Ipopt its KKT structure instead of redoing them per
+  # solve (docs/mpc.md). Same answers: the analysis depends only on the sparsity pattern.
+  same_structure: true
+  # Ipopt 3.11 times every phase with getrusage() system calls (~12 % of the solve time in
+  # bench_mpc) and has no option to stop it; false makes its CpuTime()/SysTime() read 0
+  # (plugins/mpc/mpc_planner.cpp). Only its timing statistics and max_cpu_time use them.
+  cpu_timers: false
 inject_solver_failure: false # tests only: every NLP evaluation fails, so the fallback path is exercised

@@ -1,14 +1,42 @@
 #include "plugins/mpc/mpc_planner.hpp"
 
 #include <IpSolveStatistics.hpp>
+#include <IpUtils.hpp>
+#include <sys/resource.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <string>
 #include <cmath>
 #include <limits>
 
 #include "executive/error.hpp"
+
+// ---- Ipopt's CPU timers ------------------------------------------------------------------
+// Ipopt 3.11 times every phase of every iteration with Ipopt::CpuTime() and
+// Ipopt::SysTime(), each a getrusage() system call: ~12 % of the MPC's time in bench_mpc
+// (docs/mpc.md). 3.11 has no option to turn them off (3.14's timing_statistics), but
+// libipopt calls both through its PLT, so these definitions in our program take their place
+// (ELF symbol interposition). Their values feed only Ipopt's timing statistics and its
+// max_cpu_time test (default 1e6 s; not set here), never a step of the algorithm. With
+// ipopt.cpu_timers false (the default) they return 0; true: getrusage as the library does.
+// Process-wide (one switch for every planner in the process; the last constructed sets it).
+namespace {
+std::atomic<bool> ipopt_cpu_timers{true};
+
+double rusage_seconds(bool system) {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const timeval& t = system ? usage.ru_stime : usage.ru_utime;
+  return static_cast<double>(t.tv_sec) + 1.0e-6 * static_cast<double>(t.tv_usec);
+}
+}  // namespace
+
+namespace Ipopt {
+Number CpuTime() { return ipopt_cpu_timers.load(std::memory_order_relaxed) ? rusage_seconds(false) : 0.0; }
+Number SysTime() { return ipopt_cpu_timers.load(std::memory_order_relaxed) ? rusage_seconds(true) : 0.0; }
+}  // namespace Ipopt
 
 namespace kestrel::mpc {
 
@@ -68,6 +96,7 @@ MpcPlanner::MpcPlanner(const MpcSettings& settings) : settings_(settings) {
   nlp_->set_inject_failure(settings_.inject_solver_failure);
   app_ = IpoptApplicationFactory();
   const IpoptSettings& ip = settings_.ipopt;
+  ipopt_cpu_timers.store(ip.cpu_timers, std::memory_order_relaxed);
   auto opt = app_->Options();
   opt->SetIntegerValue("print_level", ip.print_level);
   opt->SetStringValue("sb", "yes");  // no banner
@@ -290,6 +319,9 @@ int MpcPlanner::solve_current(bool warm, int* iterations) {
   } else {
     status = app_->OptimizeTNLP(nlp_);
     solved_once_ = true;
+    // From now on every solve has this one's structure: keep the linear solver's analysis.
+    if (settings_.ipopt.reoptimize && settings_.ipopt.same_structure)
+      opt->SetStringValue("warm_start_same_structure", "yes");
   }
   int iters = 0;
   auto stats = app_->Statistics();

@@ -101,6 +101,8 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.ipopt.mumps_scaling = static_cast<int>(p.get_in_range("ipopt.mumps_scaling", -2, 77));
   s.ipopt.print_level = static_cast<int>(p.get_in_range("ipopt.print_level", 0, 12));
   s.ipopt.reoptimize = p.get_bool("ipopt.reoptimize");
+  s.ipopt.same_structure = p.get_bool("ipopt.same_structure");
+  s.ipopt.cpu_timers = p.get_bool("ipopt.cpu_timers");
   s.ipopt.mumps_permuting_scaling = static_cast<int>(p.get_in_range("ipopt.mumps_permuting_scaling", 0, 7));
   s.ipopt.min_refinement_steps = static_cast<int>(p.get_in_range("ipopt.min_refinement_steps", 0, 100));
   s.ipopt.max_refinement_steps = static_cast<int>(p.get_in_range("ipopt.max_refinement_steps", 0, 100));

@@ -1,6 +1,7 @@
 // The planner (solver core) in closed loop with its own model on synthetic obstacle point
 // lists: free flight, a pillar, a wall with a too-narrow gap, warm vs cold starts, yaw
 // wrapping and the fallbacks. Iteration counts are deterministic and asserted; times never.
+#include <IpUtils.hpp>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -406,6 +407,52 @@ TEST(MpcPlanner, BoundedDistanceQueriesFlyTheSameFlight) {
     EXPECT_GT(detour_steps, 5);
     EXPECT_GT(bounded.calls, 1000);
   }
+}
+
+// Keeping Ipopt's structure between solves (ipopt.same_structure: MUMPS' analysis reused)
+// and switching off its CPU timers (ipopt.cpu_timers) change no answer: the same flight
+// past a pillar, command for command, as with both off.
+TEST(MpcPlanner, KeptStructureAndNoCpuTimersFlyTheSameFlight) {
+  MpcSettings fast = test::default_settings();
+  fast.ipopt.same_structure = true;
+  fast.ipopt.cpu_timers = false;
+  MpcSettings plain = fast;
+  plain.ipopt.same_structure = false;
+  plain.ipopt.cpu_timers = true;
+  const PointListSource src = pillar_source();
+  MpcPlanner a(fast), b(plain);
+  State xa = hover_at({0, 0, 1}), xb = xa;
+  int iterations = 0;
+  for (int i = 0; i < 120; ++i) {
+    PlanResult ra, rb;
+    a.plan(xa, {8, 0, 1}, 2.0, src, ra);
+    b.plan(xb, {8, 0, 1}, 2.0, src, rb);
+    ASSERT_EQ(ra.command, rb.command) << "step " << i;
+    ASSERT_EQ(ra.iterations, rb.iterations) << "step " << i;
+    iterations += ra.iterations;
+    xa = models::rk4_step(xa, ra.command, fast.dt_s, fast.rk4_substeps, fast.model);
+    xb = models::rk4_step(xb, rb.command, fast.dt_s, fast.rk4_substeps, fast.model);
+  }
+  EXPECT_GT(iterations, 120);
+  EXPECT_GT(xa(models::kPx), 5.0);  // past the pillar
+}
+
+// The switch reaches Ipopt's own timer functions (our definitions take the library's
+// place): off they read 0, on they read the process CPU time, which advances.
+TEST(MpcPlanner, IpoptCpuTimersSwitch) {
+  MpcSettings s = test::default_settings();
+  s.ipopt.cpu_timers = false;
+  { MpcPlanner off(s); }
+  EXPECT_EQ(Ipopt::CpuTime(), 0.0);
+  EXPECT_EQ(Ipopt::SysTime(), 0.0);
+  s.ipopt.cpu_timers = true;
+  MpcPlanner on(s);
+  const double t0 = Ipopt::CpuTime();
+  volatile double sink = 0;
+  for (int i = 0; i < 20000000 && Ipopt::CpuTime() - t0 <= 0.0; ++i) sink = sink + 1.0;
+  EXPECT_GT(Ipopt::CpuTime(), t0);
+  s.ipopt.cpu_timers = false;
+  MpcPlanner back(s);  // leave the process default for the tests after this one
 }
 
 }  // namespace
