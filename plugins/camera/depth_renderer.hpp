@@ -35,7 +35,8 @@ struct RenderOptions {
   models::TessellationOptions tessellation;
   bool render_ground = true;  // the scene's ground plane, when it has one
   // The AVX-512 build of the ray loop when the CPU has it (same bytes as the baseline
-  // SSE2 build, ~x faster); false forces the baseline (tests compare the two).
+  // SSE2 build, ~10 % faster, docs/camera.md); false forces the baseline (tests
+  // compare the two).
   bool wide_kernel = true;
 };
 
