@@ -404,9 +404,11 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   if (!ok) {
     out.fallback = msg::MpcFallback::kSolverFailed;
   } else {
+    // The minimum over the stages, exact: a stage changes it only when nearer than the
+    // running minimum, so each query is bounded by it (the first one is not: +inf).
     for (int k = 1; k <= n; ++k)
-      out.clearance_m = std::min(out.clearance_m,
-                                 obstacles.nearest_distance(out.states[k].segment<3>(models::kPx)));
+      out.clearance_m = std::min(out.clearance_m, obstacles.nearest_distance_within(
+                                                      out.states[k].segment<3>(models::kPx), out.clearance_m));
     if (out.clearance_m < settings_.collision_distance_m()) out.fallback = msg::MpcFallback::kStillColliding;
   }
 
