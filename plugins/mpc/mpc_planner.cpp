@@ -160,10 +160,21 @@ Eigen::Vector3d MpcPlanner::drag_feedforward(const State& x) const {
 }
 
 bool MpcPlanner::corridor_free(const Eigen::Vector3d& p0, const Eigen::Vector3d& d, double length,
-                               double clearance, const ObstacleSource& obstacles) const {
+                               double clearance, const ObstacleSource& obstacles) {
   const double ds = settings_.detour_sample_m;
-  for (double s = ds; s <= length + 1e-9; s += ds)
-    if (obstacles.nearest_distance_within(p0 + s * d, clearance) < clearance) return false;
+  // The remembered s is a value of the loop below (the same accumulation of ds), so a
+  // blocked point there is one the loop would find too.
+  const double hint = corridor_blocked_at_m_;
+  if (hint > 0 && hint <= length + 1e-9 &&
+      obstacles.nearest_distance_within(p0 + hint * d, clearance) < clearance)
+    return false;
+  for (double s = ds; s <= length + 1e-9; s += ds) {
+    if (s == hint) continue;  // tested above
+    if (obstacles.nearest_distance_within(p0 + s * d, clearance) < clearance) {
+      corridor_blocked_at_m_ = s;
+      return false;
+    }
+  }
   return true;
 }
 

@@ -112,9 +112,11 @@ class MpcPlanner {
   int detour_side() const { return detour_side_; }
   double detour_offset_rad() const { return detour_offset_rad_; }
   // True when every test point p0 + s d (s = sample, 2 sample, .., length) is at least
-  // `clearance_m` from the obstacle points.
+  // `clearance_m` from the obstacle points. Tests first the s at which the last blocked
+  // corridor was blocked (the neighbouring heading is usually blocked by the same trunk):
+  // the same answer, sooner.
   bool corridor_free(const Eigen::Vector3d& p0, const Eigen::Vector3d& d, double length_m,
-                     double clearance_m, const ObstacleSource& obstacles) const;
+                     double clearance_m, const ObstacleSource& obstacles);
 
   // Low level, for tests and benchmarks: solve the NLP's current problem once, from
   // nlp().start() (warm: with its duals). Returns the Ipopt status; *iterations set.
@@ -141,6 +143,7 @@ class MpcPlanner {
   bool have_previous_ = false;
   int detour_side_ = 0;
   double detour_offset_rad_ = 0;
+  double corridor_blocked_at_m_ = -1;  // s of the last blocked corridor test; -1: none
   NlpIterate previous_;
   std::array<Eigen::Vector3d, kMaxStages + 1> positions_{};
   std::array<double, kMaxNearest> dist_scratch_{};
