@@ -237,14 +237,25 @@ void DepthProcessor::downsample(const Pixel* pixels, Band band, double metres_pe
     for (int y = cell_y_begin_[static_cast<std::size_t>(cy)]; y < cell_y_begin_[static_cast<std::size_t>(cy) + 1]; ++y)
       band.band_row(pixels + static_cast<std::ptrdiff_t>(y) * width, width, y, column_min, column_row);
     for (int cx = 0; cx < w; ++cx) {
-      std::int32_t best = Band::kInvalid;
-      int best_x = -1;
-      for (int x = cell_x_begin_[static_cast<std::size_t>(cx)]; x < cell_x_begin_[static_cast<std::size_t>(cx) + 1]; ++x) {
-        if (column_min[x] < best) {
-          best = column_min[x];
-          best_x = x;
-        }
+      // The first column with the smallest key (what a strict `<` scan from the left
+      // finds), as one unsigned minimum over (key, column) pairs packed into 64 bits (keys
+      // are >= 0); two interleaved minima halve the chain of dependent compares that made
+      // this short loop cost as much as a quarter of the image pass.
+      const int x_end = cell_x_begin_[static_cast<std::size_t>(cx) + 1];
+      auto packed = [&](int x) {
+        return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(column_min[x])) << 32) |
+               static_cast<std::uint32_t>(x);
+      };
+      std::uint64_t even = std::numeric_limits<std::uint64_t>::max(), odd = even;
+      int x = cell_x_begin_[static_cast<std::size_t>(cx)];
+      for (; x + 1 < x_end; x += 2) {
+        even = std::min(even, packed(x));
+        odd = std::min(odd, packed(x + 1));
       }
+      if (x < x_end) even = std::min(even, packed(x));
+      const std::uint64_t nearest = std::min(even, odd);
+      const auto best = static_cast<std::int32_t>(nearest >> 32);
+      const auto best_x = static_cast<int>(nearest & 0xffffffffu);
       const std::size_t cell = static_cast<std::size_t>(cy * w + cx);
       cell_far_[cell] = best == Band::kFar;
       cell_key_[cell] = best;
