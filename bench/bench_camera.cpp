@@ -1,8 +1,9 @@
 // Camera timing (docs/camera.md): one depth frame of a 200-tree forest (vertical
 // cylinders as 16-sided prisms) by Embree on one thread, 640 x 480 and 320 x 240, with
 // and without the ground plane; the stereo noise pass; the whole plugin step.
-// 640 x 480 with the ground also with the baseline SSE2 ray loop (wide:0) beside the
-// AVX-512 one the renderer picks on a CPU that has it (wide:1; counter wide_kernel).
+// 640 x 480 with the ground also with each build of the ray loop (loop:0 baseline SSE2,
+// 1 AVX2 — the N100's widest —, 2 AVX-512; counter ray_loop: the build actually used,
+// the widest at or below the argument that this CPU has).
 // The camera flies forward 0.2 m per frame (6 m/s at 30 Hz) over 30 poses. Each
 // benchmark times every iteration and reports median_us and p99_us counters (thread CPU
 // time; build with -DKESTREL_BENCH_WALL_CLOCK for wall time).
@@ -74,7 +75,7 @@ void BM_Render(benchmark::State& state) {
   const bool ground = state.range(1) != 0;
   const models::Scene scene = forest_200(ground);
   RenderOptions options;
-  options.wide_kernel = state.range(2) != 0;  // 0: the baseline SSE2 ray loop
+  options.widest_ray_loop = static_cast<RayLoop>(state.range(2));
   const DepthRenderer renderer(scene, options);
   const Intrinsics k = intrinsics(width);
   std::vector<float> depth(static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px));
@@ -90,11 +91,11 @@ void BM_Render(benchmark::State& state) {
   }
   state.counters["trees"] = static_cast<double>(scene.obstacles.size());
   state.counters["triangles"] = static_cast<double>(renderer.triangle_count());
-  state.counters["wide_kernel"] = renderer.uses_wide_kernel() ? 1 : 0;
+  state.counters["ray_loop"] = static_cast<double>(renderer.ray_loop());
   report_samples(state, samples);
 }
-BENCHMARK(BM_Render)->ArgNames({"width", "ground", "wide"})
-    ->Args({640, 0, 1})->Args({640, 1, 1})->Args({640, 1, 0})->Args({320, 0, 1})->Args({320, 1, 1})
+BENCHMARK(BM_Render)->ArgNames({"width", "ground", "loop"})
+    ->Args({640, 0, 2})->Args({640, 1, 2})->Args({640, 1, 1})->Args({640, 1, 0})->Args({320, 0, 2})->Args({320, 1, 2})
     ->Unit(benchmark::kMillisecond);
 
 void BM_StereoNoise(benchmark::State& state) {

@@ -39,10 +39,16 @@ void attach_triangles(RTCDevice device, RTCScene scene, const models::Triangles&
   rtcReleaseGeometry(g);  // the scene holds it
 }
 
+RayLoop widest_supported(RayLoop widest) {
+  for (int i = static_cast<int>(widest); i > 0; --i)
+    if (DepthRenderer::cpu_supports(static_cast<RayLoop>(i))) return static_cast<RayLoop>(i);
+  return RayLoop::kBaseline;
+}
+
 }  // namespace
 
 DepthRenderer::DepthRenderer(const models::Scene& scene, const RenderOptions& options)
-    : use_wide_kernel_(options.wide_kernel && cpu_has_wide_kernel()) {
+    : ray_loop_(widest_supported(options.widest_ray_loop)) {
   std::string& last_error = last_error_;
   // One thread: the BVH build runs in configure(), rendering on the calling thread only.
   device_ = rtcNewDevice("threads=1,set_affinity=0");
@@ -172,9 +178,10 @@ struct FrameRays {
   }
 }
 
-// The loop compiled twice: for the baseline x86-64 the project builds for (SSE2, 4
-// lanes) and for AVX-512 (16 lanes, one packet field per instruction; picked at run
-// time when the CPU has it). Why it pays: Embree's 16-wide kernels load each packet
+// The loop compiled three times: for the baseline x86-64 the project builds for (SSE2,
+// 4 lanes), for AVX2 (8 lanes; the Intel N100 our users fly has AVX2 but no AVX-512)
+// and for AVX-512 (16 lanes, one packet field per instruction); the widest the CPU has
+// is picked at run time. Why it pays: Embree's 16-wide kernels load each packet
 // field (dir_x, tfar, ...) with one 64-byte load right after we wrote it; written as
 // four 16-byte SSE stores, that load cannot be forwarded from the store buffer and
 // stalls. Same IEEE single-precision operations in the same order and no FMA
@@ -183,6 +190,10 @@ struct FrameRays {
 void trace_frame_baseline(const FrameRays& f, float* depth, std::uint32_t* ids) { trace_frame(f, depth, ids); }
 
 #if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx2")]] void trace_frame_avx2(const FrameRays& f, float* depth, std::uint32_t* ids) {
+  trace_frame(f, depth, ids);
+}
+
 [[gnu::target("avx512f,prefer-vector-width=512")]] void trace_frame_avx512(const FrameRays& f, float* depth,
                                                                             std::uint32_t* ids) {
   trace_frame(f, depth, ids);
@@ -191,12 +202,26 @@ void trace_frame_baseline(const FrameRays& f, float* depth, std::uint32_t* ids) 
 
 }  // namespace
 
-bool DepthRenderer::cpu_has_wide_kernel() {
+const char* to_string(RayLoop loop) {
+  switch (loop) {
+    case RayLoop::kBaseline: return "baseline";
+    case RayLoop::kAvx2: return "avx2";
+    case RayLoop::kAvx512: return "avx512";
+  }
+  return "?";
+}
+
+bool DepthRenderer::cpu_supports(RayLoop loop) {
+  switch (loop) {
+    case RayLoop::kBaseline: return true;
 #if defined(__x86_64__) && defined(__GNUC__)
-  return __builtin_cpu_supports("avx512f");
+    case RayLoop::kAvx2: return __builtin_cpu_supports("avx2");
+    case RayLoop::kAvx512: return __builtin_cpu_supports("avx512f");
 #else
-  return false;
+    default: return false;
 #endif
+  }
+  return false;
 }
 
 void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, const Eigen::Matrix3d& R,
@@ -225,7 +250,8 @@ void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, c
   f.scene = scene_;
   f.ground_id = ground_id_;
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (use_wide_kernel_) return trace_frame_avx512(f, depth, ids);
+  if (ray_loop_ == RayLoop::kAvx512) return trace_frame_avx512(f, depth, ids);
+  if (ray_loop_ == RayLoop::kAvx2) return trace_frame_avx2(f, depth, ids);
 #endif
   trace_frame_baseline(f, depth, ids);
 }

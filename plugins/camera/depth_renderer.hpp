@@ -31,13 +31,18 @@ struct Intrinsics {
   double max_depth_m = 20.0;
 };
 
+// Builds of the per-pixel ray loop, narrowest first: the project's baseline x86-64
+// (SSE2), AVX2 (Intel N100 and most x86 since 2013), AVX-512.
+enum class RayLoop { kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
+const char* to_string(RayLoop loop);
+
 struct RenderOptions {
   models::TessellationOptions tessellation;
   bool render_ground = true;  // the scene's ground plane, when it has one
-  // The AVX-512 build of the ray loop when the CPU has it (same bytes as the baseline
-  // SSE2 build, ~10 % faster, docs/camera.md); false forces the baseline (tests
-  // compare the two).
-  bool wide_kernel = true;
+  // The widest build of the ray loop the renderer may use; it takes the widest at or
+  // below this that the CPU has. Every build gives the same bytes (tests compare them);
+  // the wider ones are faster (docs/camera.md). Narrower values are for tests/benches.
+  RayLoop widest_ray_loop = RayLoop::kAvx512;
 };
 
 class DepthRenderer {
@@ -61,9 +66,9 @@ class DepthRenderer {
   double error_bound_m() const { return error_bound_m_; }
   std::uint32_t ground_id() const { return ground_id_; }
   std::size_t triangle_count() const { return triangle_count_; }
-  // Whether this CPU runs the AVX-512 ray loop, and whether this renderer uses it.
-  static bool cpu_has_wide_kernel();
-  bool uses_wide_kernel() const { return use_wide_kernel_; }
+  // Whether this CPU can run a build of the ray loop, and which one this renderer uses.
+  static bool cpu_supports(RayLoop loop);
+  RayLoop ray_loop() const { return ray_loop_; }
 
  private:
   RTCDeviceTy* device_ = nullptr;
@@ -72,7 +77,7 @@ class DepthRenderer {
   std::uint32_t ground_id_ = kNoHit;
   double ground_z_m_ = 0;
   std::size_t triangle_count_ = 0;
-  bool use_wide_kernel_ = false;
+  RayLoop ray_loop_ = RayLoop::kBaseline;
   std::string last_error_;  // written by Embree's error callback
 };
 

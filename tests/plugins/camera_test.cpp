@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -208,23 +209,34 @@ TEST(DepthRenderer, HitPointsLieOnTheObstaclesByFcl) {
   EXPECT_GT(checked, 300);
 }
 
-// The fast paths give the same bytes as the plain one: the AVX-512 ray loop (when this
-// CPU has it) and the SSE2 one, each with the vectorised depth-only output, against the
+// The fast paths give the same bytes as the plain one: the AVX2 and AVX-512 ray loops (those this
+// CPU has) and the SSE2 one, each with the vectorised depth-only output, against the
 // per-lane output that also writes ids (the loop every other test here checks against
 // analytic and FCL truth). A forest with branches and the ground, poses level, pitched,
 // rolled, above the canopy, at the ground, and a width not a multiple of 4.
-TEST(DepthRenderer, WideAndBaselineKernelsGiveTheSameBytes) {
+TEST(DepthRenderer, EveryRayLoopBuildGivesTheSameBytes) {
   models::ProceduralOptions po;
   po.kind = "forest";
   po.seed = 5;
   po.branches = true;
   const Scene s = models::generate_scene(po);
-  RenderOptions baseline_options;
-  baseline_options.wide_kernel = false;
-  const DepthRenderer wide(s, {}), baseline(s, baseline_options);
-  EXPECT_FALSE(baseline.uses_wide_kernel());
-  EXPECT_EQ(wide.uses_wide_kernel(), DepthRenderer::cpu_has_wide_kernel());
-  if (!DepthRenderer::cpu_has_wide_kernel()) std::cout << "this CPU has no AVX-512: only the baseline loop compared\n";
+  const auto renderer_up_to = [&](RayLoop widest) {
+    RenderOptions options;
+    options.widest_ray_loop = widest;
+    return std::make_unique<DepthRenderer>(s, options);
+  };
+  const auto baseline = renderer_up_to(RayLoop::kBaseline);
+  EXPECT_EQ(baseline->ray_loop(), RayLoop::kBaseline);
+  std::vector<std::unique_ptr<DepthRenderer>> wider;  // every wider build this CPU has
+  for (const RayLoop loop : {RayLoop::kAvx2, RayLoop::kAvx512}) {
+    if (!DepthRenderer::cpu_supports(loop)) {
+      std::cout << "this CPU has no " << to_string(loop) << ": that ray loop not compared\n";
+      continue;
+    }
+    wider.push_back(renderer_up_to(loop));
+    EXPECT_EQ(wider.back()->ray_loop(), loop);
+  }
+  EXPECT_EQ(DepthRenderer(s, {}).ray_loop(), wider.empty() ? RayLoop::kBaseline : wider.back()->ray_loop());
   struct Pose {
     Eigen::Vector3d p;
     Eigen::Quaterniond q;
@@ -250,15 +262,17 @@ TEST(DepthRenderer, WideAndBaselineKernelsGiveTheSameBytes) {
       const Eigen::Matrix3d R = camera_rotation(poses[i].q);
       std::vector<float> reference(n), fast(n), fast_base(n), with_ids(n);
       std::vector<std::uint32_t> ids(n), ids_base(n);
-      baseline.render(k, poses[i].p, R, reference.data(), ids_base.data());
-      wide.render(k, poses[i].p, R, with_ids.data(), ids.data());
-      wide.render(k, poses[i].p, R, fast.data());
-      baseline.render(k, poses[i].p, R, fast_base.data());
+      baseline->render(k, poses[i].p, R, reference.data(), ids_base.data());
+      baseline->render(k, poses[i].p, R, fast_base.data());
       const auto same = [&](const std::vector<float>& a) { return std::memcmp(a.data(), reference.data(), n * sizeof(float)) == 0; };
-      EXPECT_TRUE(same(with_ids)) << "wide loop with ids, width " << width << " pose " << i;
-      EXPECT_TRUE(same(fast)) << "wide loop, depth only, width " << width << " pose " << i;
       EXPECT_TRUE(same(fast_base)) << "baseline loop, depth only, width " << width << " pose " << i;
-      EXPECT_EQ(ids, ids_base) << "width " << width << " pose " << i;
+      for (const auto& w : wider) {
+        w->render(k, poses[i].p, R, with_ids.data(), ids.data());
+        w->render(k, poses[i].p, R, fast.data());
+        EXPECT_TRUE(same(with_ids)) << to_string(w->ray_loop()) << " loop with ids, width " << width << " pose " << i;
+        EXPECT_TRUE(same(fast)) << to_string(w->ray_loop()) << " loop, depth only, width " << width << " pose " << i;
+        EXPECT_EQ(ids, ids_base) << to_string(w->ray_loop()) << " width " << width << " pose " << i;
+      }
       // The poses see obstacles, ground and sky (the comparison is not of empty images).
       const auto count = [&](auto pred) { return std::count_if(reference.begin(), reference.end(), pred); };
       if (i < 4) {
