@@ -14,7 +14,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <memory>
 #include <ctime>
 #include <vector>
 
@@ -199,26 +198,6 @@ void BM_BuildOnly(benchmark::State& state) {
   state.counters["obstacle_index_bytes"] = static_cast<double>(index_bytes);
 }
 BENCHMARK(BM_BuildOnly)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-
-// Start-up: the plugin's ObstacleMapBuilder (the default 100 keyframes: a pool of 322
-// keyframe slots of 64 x 48 points, 6 maps), as PerceptionPlugin::configure makes it.
-// Thread CPU time includes the page faults of the memory the constructor touches.
-void BM_BuilderStartup(benchmark::State& state) {
-  const PerceptionConfig c = default_config();
-  const std::size_t cells = static_cast<std::size_t>(c.ds_width_px) * static_cast<std::size_t>(c.ds_height_px);
-  std::vector<double> samples;
-  samples.reserve(1 << 16);
-  for (auto _ : state) {
-    const auto t0 = thread_now();
-    auto builder = std::make_unique<models::ObstacleMapBuilder>(c.keyframes, cells, cells,
-                                                                static_cast<std::size_t>(c.map_pool_size));
-    const auto t1 = thread_now();
-    benchmark::DoNotOptimize(builder.get());
-    samples.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-  }
-  report_samples(state, samples);
-}
-BENCHMARK(BM_BuilderStartup)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 void BM_ProcessOnly(benchmark::State& state) {
   PerceptionConfig c = default_config();
