@@ -78,8 +78,9 @@ class FieldOfView {
 // handle copy, not a rebuild.
 //
 // A pruned keyframe (paper IV-2: its points near the new keyframe removed) is a new
-// version in another slot. When few points went, it keeps searching the KD-tree of the
-// version it was pruned from (no rebuild): `cloud` then holds only its surviving points
+// version in another slot. It keeps searching the KD-tree of the version it was pruned
+// from (no rebuild; only a version that already borrows a tree gets its own when pruned
+// again, so masks never stack): `cloud` then holds only its surviving points
 // (for counts, bounds, iteration; no index of its own) and `removed` marks the points of
 // the shared tree that are no longer part of it. Queries skip those, so the answers are
 // those of a tree over the survivors.
