@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "executive/prefault.hpp"
+
 namespace kestrel::models {
 namespace {
 
@@ -35,12 +37,19 @@ PointCloudTree::PointCloudTree()
                  kLeafMaxSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {}
 
 void PointCloudTree::reserve(std::size_t capacity) {
-  // Capacity only, nothing written: the pages of a slot that is never filled are never
-  // touched (the keyframe pool reserves ~320 slots; a flight fills a few dozen). nanoflann's
-  // index array is sized the same way (buildIndex() resizes it within this capacity).
+  // Every page backed and written once here, at configure time, so that step() never
+  // takes a first-touch page fault (the kernel handing out a page is the latency the
+  // real-time rule is about), although a flight fills only some of the ~320 keyframe slots.
+  // nanoflann's index array likewise (buildIndex() resizes it within this capacity).
   if (capacity <= points_.capacity()) return;
   points_.reserve(capacity);
+  populate_pages(points_.data(), capacity * sizeof(Eigen::Vector3f));
+  points_.assign(capacity, Eigen::Vector3f::Zero());
+  points_.clear();
   index_.vAcc.reserve(capacity);
+  populate_pages(index_.vAcc.data(), capacity * sizeof(index_.vAcc[0]));
+  index_.vAcc.assign(capacity, 0);
+  index_.vAcc.clear();
 }
 
 void PointCloudTree::clear() {

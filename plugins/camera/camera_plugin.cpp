@@ -1,37 +1,15 @@
 #include "plugins/camera/camera_plugin.hpp"
 
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdint>
 
+#include "executive/prefault.hpp"
 #include "models/scene/random.hpp"
 #include "models/scene/scene.hpp"
 
 extern const char kestrel_camera_yaml[];
 
 namespace kestrel::camera {
-namespace {
-
-// Backs the whole pages of [data, data + size) with memory in one system call, so that
-// filling them afterwards takes no page fault per 4 KiB page. Same result as touching
-// them, only cheaper: in this dev machine's VM the 8 pool images (9.8 MB) took ~45 ms to
-// fault in page by page and ~24 ms this way (docs/flight.md, "Start-up"). Best effort: on
-// a kernel without MADV_POPULATE_WRITE (< 5.14) the fill below faults them in as before.
-void populate_pages(const void* data, std::size_t size) {
-#ifdef MADV_POPULATE_WRITE
-  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-  const auto begin = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t lo = (begin + page - 1) & ~(page - 1), hi = (begin + size) & ~(page - 1);
-  if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_POPULATE_WRITE);
-#else
-  (void)data;
-  (void)size;
-#endif
-}
-
-}  // namespace
 
 void CameraPlugin::configure(PluginContext& ctx) {
   const Params defaults = Params::from_text(kestrel_camera_yaml, "plugins/camera/camera.yaml");
