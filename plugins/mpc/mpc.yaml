@@ -116,9 +116,11 @@ ipopt:
   max_refinement_steps: 10
   reoptimize: true           # ReOptimizeTNLP after the first solve (same structure, reuses setup)
   # With reoptimize: Ipopt's warm_start_same_structure on the re-solves, so MUMPS keeps its
-  # symbolic analysis (ordering) and Ipopt its KKT structure instead of redoing them per
-  # solve (docs/mpc.md). Same answers: the analysis depends only on the sparsity pattern.
-  same_structure: true
+  # analysis from the first solve instead of redoing it per solve (docs/mpc.md). NOT the
+  # same answers: MUMPS' analysis also uses the matrix values (its MC64 scaling/permutation),
+  # so re-using the first one changes rounding; 56 of the 300 protocol flights differed in
+  # their last digits (same outcomes) for ~1 % less flight CPU. Off: flights as recorded.
+  same_structure: false
   # Ipopt 3.11 times every phase with getrusage() system calls (~12 % of the solve time in
   # bench_mpc) and has no option to stop it; false makes its CpuTime()/SysTime() read 0
   # (plugins/mpc/mpc_planner.cpp). Only its timing statistics and max_cpu_time use them.

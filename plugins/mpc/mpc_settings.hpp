@@ -30,7 +30,7 @@ struct IpoptSettings {
   int mumps_scaling = 0;
   int print_level = 0;
   bool reoptimize = true;
-  bool same_structure = true;  // warm_start_same_structure on re-solves: keep MUMPS' analysis
+  bool same_structure = false;  // warm_start_same_structure on re-solves: keep MUMPS' analysis (changes rounding)
   bool cpu_timers = false;     // Ipopt's getrusage timers (mpc_planner.cpp); false: they read 0
   int mumps_permuting_scaling = 0;
   int min_refinement_steps = 0;

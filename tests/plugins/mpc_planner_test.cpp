@@ -409,15 +409,13 @@ TEST(MpcPlanner, BoundedDistanceQueriesFlyTheSameFlight) {
   }
 }
 
-// Keeping Ipopt's structure between solves (ipopt.same_structure: MUMPS' analysis reused)
-// and switching off its CPU timers (ipopt.cpu_timers) change no answer: the same flight
-// past a pillar, command for command, as with both off.
-TEST(MpcPlanner, KeptStructureAndNoCpuTimersFlyTheSameFlight) {
+// Switching off Ipopt's CPU timers (ipopt.cpu_timers) changes no answer: the same flight
+// past a pillar, command for command, as with them on. (ipopt.same_structure is not part
+// of this: it changes rounding, docs/mpc.md.)
+TEST(MpcPlanner, NoCpuTimersFlyTheSameFlight) {
   MpcSettings fast = test::default_settings();
-  fast.ipopt.same_structure = true;
   fast.ipopt.cpu_timers = false;
   MpcSettings plain = fast;
-  plain.ipopt.same_structure = false;
   plain.ipopt.cpu_timers = true;
   const PointListSource src = pillar_source();
   MpcPlanner a(fast), b(plain);
