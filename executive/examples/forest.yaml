@@ -3,10 +3,12 @@
 #   kestrel run executive/examples/forest.yaml --forest-seed 1 --speed 7
 # (--scene FILE flies a given scene; --noise stereo adds depth and position noise).
 #
-# Timing (logical execution time): camera renders at the frame's start (deadline 3 ms),
-# perception builds the KD-trees from that frame (offset 3 ms, deadline 5 ms), the MPC
-# plans from them (offset 8 ms, deadline 25 ms), so frame -> command takes one 33 ms frame
-# like the paper's real system. The plant runs at 500 Hz and samples the newest command.
+# Timing (logical execution time): camera renders at the frame's start (deadline 4 ms: the
+# simulated render's p99 is ~3 ms, ~3.3 ms with stereo noise), perception builds the
+# KD-trees from that frame (offset 4 ms, deadline 4 ms), the MPC plans from them (offset
+# 8 ms, deadline 25 ms), so frame -> command takes one 33 ms frame like the paper's real
+# system. (Until 13 Dec the camera had 3 ms and perception 3 + 5 ms: the same instants
+# for every input read and output published from perception on, so the same flights.) The plant runs at 500 Hz and samples the newest command.
 name: forest
 clock: sim          # lockstep simulated time: faster than real time and bit-reproducible
 workers: 1
@@ -29,14 +31,14 @@ tasks:
     plugin: camera
     rate_hz: 30
     offset_ms: 0
-    deadline_ms: 3
+    deadline_ms: 4
     priority: 5
     params: {}
   - name: perception
     plugin: perception
     rate_hz: 30
-    offset_ms: 3
-    deadline_ms: 5
+    offset_ms: 4
+    deadline_ms: 4
     priority: 5
     params: {}
   - name: mpc
