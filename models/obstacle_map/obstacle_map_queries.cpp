@@ -75,6 +75,20 @@ class NearestWithin {
   const std::uint8_t* removed_ = nullptr;
 };
 
+// True when keyframe kf cannot hold a point nearer to p (q: p as float) than
+// sqrt(worst_sq): its points lie in its bounding box, in its own view frustum (a point
+// outside a convex frustum is at least its largest plane violation, -inside_margin, away
+// from it) and no nearer to its camera centre than min_range_m (triangle inequality;
+// 1e-4 m spare for rounding). The keyframe cull of both nearest searches below.
+bool cannot_hold_nearer(const Keyframe& kf, const Eigen::Vector3d& p, const Eigen::Vector3f& q, float worst_sq) {
+  const double worst = static_cast<double>(worst_sq);
+  if (kf.cloud.box_distance_sq(q) >= worst_sq) return true;
+  const double shell = kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
+  if (shell > 0.0 && shell * shell >= worst) return true;
+  const double kf_margin = kf.fov.inside_margin(p);
+  return kf_margin < 0.0 && kf_margin * kf_margin >= worst;
+}
+
 // The searches of nearest_distance_within run capped a little above the squared limit:
 // float rounding in nanoflann's cell distances (a few ulp, ~1e-6 relative) then never
 // prunes a cell holding a point below the limit.
@@ -106,18 +120,7 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
       for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
         const Keyframe& kf = *it->keyframe;
         if (&kf == &current) continue;
-        if (nearest.full()) {
-          // Skip a keyframe that cannot hold a nearer point: its points lie in its bounding
-          // box, in its own view frustum (a point outside a convex frustum is at least its
-          // largest plane violation, -inside_margin, away from it) and no nearer to its
-          // camera centre than min_range_m (triangle inequality; 1e-4 m spare for rounding).
-          const double worst = static_cast<double>(nearest.worstDist());
-          if (kf.cloud.box_distance_sq(q) >= nearest.worstDist()) continue;
-          const double shell = kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
-          if (shell > 0.0 && shell * shell >= worst) continue;
-          const double kf_margin = kf.fov.inside_margin(p);
-          if (kf_margin < 0.0 && kf_margin * kf_margin >= worst) continue;
-        }
+        if (nearest.full() && cannot_hold_nearer(kf, p, q, nearest.worstDist())) continue;
         const PointCloudTree& tree = it->tree->cloud;
         nearest.set_source(&tree, kf.shares_tree ? kf.removed.data() : nullptr);
         tree.search(nearest, q);
@@ -149,7 +152,7 @@ double ObstacleMap::nearest_distance_within(const Eigen::Vector3d& p, double lim
     current.cloud.search(nearest, q);
     return nearest.best_sq();
   };
-  // The nearest keyframe point below `bound_sq` (+inf: none), with the culls of
+  // The nearest keyframe point below `bound_sq` (+inf: none), culled as in
   // nearest_obstacles against the capped worst distance (still an upper bound on anything
   // this query keeps).
   auto keyframes_nearest_sq = [&](float bound_sq) {
@@ -158,13 +161,7 @@ double ObstacleMap::nearest_distance_within(const Eigen::Vector3d& p, double lim
     for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
       const Keyframe& kf = *it->keyframe;
       if (&kf == &current) continue;
-      const float worst_f = nearest.worstDist();
-      const double worst = static_cast<double>(worst_f);
-      if (kf.cloud.box_distance_sq(q) >= worst_f) continue;
-      const double shell = kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
-      if (shell > 0.0 && shell * shell >= worst) continue;
-      const double kf_margin = kf.fov.inside_margin(p);
-      if (kf_margin < 0.0 && kf_margin * kf_margin >= worst) continue;
+      if (cannot_hold_nearer(kf, p, q, nearest.worstDist())) continue;
       nearest.set_source(kf.shares_tree ? kf.removed.data() : nullptr);
       it->tree->cloud.search(nearest, q);
     }

@@ -1,6 +1,8 @@
 #include "models/obstacle_map/point_cloud_tree.hpp"
 
 #include <algorithm>
+#include <type_traits>
+#include <vector>
 
 #include "executive/prefault.hpp"
 
@@ -8,6 +10,16 @@ namespace kestrel::models {
 namespace {
 
 constexpr std::size_t kLeafMaxSize = 24;
+
+// Reserves n elements of v and writes each once (its pages backed first), leaving v empty:
+// later growth within n neither allocates nor faults a page in.
+template <class T>
+void reserve_written(std::vector<T>& v, std::size_t n, const std::type_identity_t<T>& fill) {
+  v.reserve(n);
+  populate_pages(v.data(), n * sizeof(T));
+  v.assign(n, fill);
+  v.clear();
+}
 
 // "Is there any point within r?": the search stops at the first hit.
 class AnyWithinResult {
@@ -42,14 +54,8 @@ void PointCloudTree::reserve(std::size_t capacity) {
   // real-time rule is about), although a flight fills only some of the ~320 keyframe slots.
   // nanoflann's index array likewise (buildIndex() resizes it within this capacity).
   if (capacity <= points_.capacity()) return;
-  points_.reserve(capacity);
-  populate_pages(points_.data(), capacity * sizeof(Eigen::Vector3f));
-  points_.assign(capacity, Eigen::Vector3f::Zero());
-  points_.clear();
-  index_.vAcc.reserve(capacity);
-  populate_pages(index_.vAcc.data(), capacity * sizeof(index_.vAcc[0]));
-  index_.vAcc.assign(capacity, 0);
-  index_.vAcc.clear();
+  reserve_written(points_, capacity, Eigen::Vector3f::Zero());
+  reserve_written(index_.vAcc, capacity, 0);
 }
 
 void PointCloudTree::clear() {

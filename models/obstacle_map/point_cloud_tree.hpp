@@ -28,8 +28,8 @@ class PointCloudTree {
   PointCloudTree(const PointCloudTree&) = delete;  // the index refers to this object
   PointCloudTree& operator=(const PointCloudTree&) = delete;
 
-  // Preallocates room for `capacity` points (and nanoflann's index array) without writing
-  // it, so a tree that is never filled costs address space, not memory. Configure time.
+  // Preallocates room for `capacity` points (and nanoflann's index array) and writes it
+  // once, so that filling it later takes no page fault. Configure time.
   void reserve(std::size_t capacity);
   std::size_t capacity() const { return points_.capacity(); }
 

@@ -83,9 +83,9 @@ DepthRenderer::~DepthRenderer() {
 
 namespace {
 
-// Everything one frame's ray loop needs, as plain floats: the loop is compiled for two
-// instruction sets below, and Eigen types must not cross into an AVX-512 function (their
-// alignment and layout differ between instruction sets).
+// Everything one frame's ray loop needs, as plain floats: the loop is compiled for three
+// instruction sets below, and Eigen types must not cross into an AVX2 or AVX-512 function
+// (their alignment and layout differ between instruction sets).
 struct FrameRays {
   float c0[3], c1[3], c2[3];  // direction of pixel (u, v) = c2 + u c0 + v c1
   float origin[3];
@@ -185,7 +185,7 @@ struct FrameRays {
 // field (dir_x, tfar, ...) with one 64-byte load right after we wrote it; written as
 // four 16-byte SSE stores, that load cannot be forwarded from the store buffer and
 // stalls. Same IEEE single-precision operations in the same order and no FMA
-// (-ffp-contract=off for this file, see CMakeLists.txt), so both give the same bytes
+// (-ffp-contract=off for this file, see CMakeLists.txt), so all three give the same bytes
 // (tests/plugins/camera_test.cpp compares them).
 void trace_frame_baseline(const FrameRays& f, float* depth, std::uint32_t* ids) { trace_frame(f, depth, ids); }
 
