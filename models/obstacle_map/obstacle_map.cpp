@@ -94,8 +94,8 @@ void ObstacleMap::build_from_points(const std::vector<Eigen::Vector3d>& obstacle
 // ---- FrameCoverage --------------------------------------------------------------------
 
 namespace {
-constexpr std::uint32_t kOutsideBin = std::numeric_limits<std::uint32_t>::max();
 constexpr float kMarginPx = 1.0f;  // rounding of the float projections (far below a pixel)
+constexpr float kEmptyBin = std::numeric_limits<float>::infinity();
 
 // nanoflann's L2_Simple_Adaptor::evalMetric, operation for operation (same rounding).
 inline float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
@@ -106,32 +106,35 @@ inline float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b
   }
   return result;
 }
+}  // namespace
 
-// The bins [first, last] that pixel coordinates [lo, hi] touch, clamped to the image
-// rectangle [min, max]; false when the range misses the image by more than the margin.
-inline bool bin_range(float lo, float hi, float min, float max, float bin, int bins, int* first, int* last) {
+// Monotone in lo and hi (a product and a truncation), which is all the window needs: a
+// point projecting into [lo, hi] lands in a bin in [first, last].
+bool FrameCoverage::Axis::range(float lo, float hi, int* first, int* last) const {
   if (hi < min - kMarginPx || lo > max + kMarginPx) return false;
   lo = std::clamp(lo, min, max);
   hi = std::clamp(hi, min, max);
-  *first = std::clamp(static_cast<int>((lo - min) / bin), 0, bins - 1);
-  *last = std::clamp(static_cast<int>((hi - min) / bin), 0, bins - 1);
+  *first = std::min(static_cast<int>((lo - min) * bins_per_px), bins - 1);
+  *last = std::min(static_cast<int>((hi - min) * bins_per_px), bins - 1);
   return true;
 }
-}  // namespace
 
 void FrameCoverage::reserve(std::size_t max_points) {
-  bin_begin_.assign(static_cast<std::size_t>(kGridWidth) * kGridHeight + 1, 0);
-  bin_points_.reserve(max_points);
-  point_bin_.reserve(max_points);
-  outside_.reserve(max_points);
+  const std::size_t bins = static_cast<std::size_t>(kGridWidth) * kGridHeight;
+  bin_x_.assign(bins, kEmptyBin);
+  bin_y_.assign(bins, kEmptyBin);
+  bin_z_.assign(bins, kEmptyBin);
+  side_.reserve(max_points);
 }
 
 void FrameCoverage::build(const Keyframe& frame) {
   frame_ = &frame;
   tree_fallbacks_ = 0;
+  side_.clear();
   const FieldOfView& fov = frame.fov;
   const auto& points = frame.cloud.points();
-  use_grid_ = !fov.unlimited() && fov.width() > 0 && fov.height() > 0 && points.size() <= point_bin_.capacity();
+  use_grid_ = !fov.unlimited() && fov.width() > 0 && fov.height() > 0 && points.size() <= side_.capacity() &&
+              !bin_x_.empty();
   if (!use_grid_) return;
   rotation_ = fov.camera_from_world().linear().cast<float>();
   translation_ = fov.camera_from_world().translation().cast<float>();
@@ -139,40 +142,45 @@ void FrameCoverage::build(const Keyframe& frame) {
   fy_ = static_cast<float>(fov.fy());
   cx_ = static_cast<float>(fov.cx());
   cy_ = static_cast<float>(fov.cy());
-  u_min_ = -0.5f;
-  v_min_ = -0.5f;
-  u_max_ = static_cast<float>(fov.width()) - 0.5f;
-  v_max_ = static_cast<float>(fov.height()) - 0.5f;
-  bin_width_px_ = static_cast<float>(fov.width()) / kGridWidth;
-  bin_height_px_ = static_cast<float>(fov.height()) / kGridHeight;
+  u_axis_ = {-0.5f, static_cast<float>(fov.width()) - 0.5f, kGridWidth / static_cast<float>(fov.width()), kGridWidth};
+  v_axis_ = {-0.5f, static_cast<float>(fov.height()) - 0.5f, kGridHeight / static_cast<float>(fov.height()),
+             kGridHeight};
 
-  // Counting sort of the points by bin (no allocation: every vector is reserved).
-  std::fill(bin_begin_.begin(), bin_begin_.end(), 0u);
-  point_bin_.clear();
-  outside_.clear();
+  std::fill(bin_x_.begin(), bin_x_.end(), kEmptyBin);
+  std::fill(bin_y_.begin(), bin_y_.end(), kEmptyBin);
+  std::fill(bin_z_.begin(), bin_z_.end(), kEmptyBin);
   for (std::uint32_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f c = rotation_ * points[i] + translation_;
-    std::uint32_t bin = kOutsideBin;
+    int bx = 0, by = 0, unused = 0;
+    bool binned = false;
     if (c.z() > 0.0f) {
       const float u = fx_ * c.x() / c.z() + cx_, v = fy_ * c.y() / c.z() + cy_;
-      int bx0, bx1, by0, by1;
-      if (bin_range(u, u, u_min_, u_max_, bin_width_px_, kGridWidth, &bx0, &bx1) &&
-          bin_range(v, v, v_min_, v_max_, bin_height_px_, kGridHeight, &by0, &by1))
-        bin = static_cast<std::uint32_t>(by0 * kGridWidth + bx0);
+      binned = u_axis_.range(u, u, &bx, &unused) && v_axis_.range(v, v, &by, &unused);
     }
-    point_bin_.push_back(bin);
-    if (bin == kOutsideBin)
-      outside_.push_back(i);
-    else
-      ++bin_begin_[bin + 1];
+    const std::size_t bin = static_cast<std::size_t>(by) * kGridWidth + static_cast<std::size_t>(bx);
+    if (binned && bin_x_[bin] == kEmptyBin) {
+      bin_x_[bin] = points[i].x();
+      bin_y_[bin] = points[i].y();
+      bin_z_[bin] = points[i].z();
+    } else {
+      side_.push_back(i);
+    }
   }
-  for (std::size_t b = 1; b < bin_begin_.size(); ++b) bin_begin_[b] += bin_begin_[b - 1];
-  bin_points_.resize(points.size() - outside_.size());  // within the reserved capacity
-  // Fill using bin_begin_ as write cursors, then shift them back.
-  for (std::uint32_t i = 0; i < points.size(); ++i)
-    if (point_bin_[i] != kOutsideBin) bin_points_[bin_begin_[point_bin_[i]]++] = points[i];
-  for (std::size_t b = bin_begin_.size() - 1; b > 0; --b) bin_begin_[b] = bin_begin_[b - 1];
-  bin_begin_[0] = 0;
+}
+
+bool FrameCoverage::row_has_point_within(const Eigen::Vector3f& p, float radius_sq, int row, int x0, int x1) const {
+  const std::size_t base = static_cast<std::size_t>(row) * kGridWidth;
+  const float* xs = bin_x_.data() + base;
+  const float* ys = bin_y_.data() + base;
+  const float* zs = bin_z_.data() + base;
+  const float px = p.x(), py = p.y(), pz = p.z();
+  int hit = 0;
+  for (int bx = x0; bx <= x1; ++bx) {
+    // squared_distance's operations in its order; an empty bin gives +inf.
+    const float dx = px - xs[bx], dy = py - ys[bx], dz = pz - zs[bx];
+    hit |= dx * dx + dy * dy + dz * dz < radius_sq;
+  }
+  return hit != 0;
 }
 
 bool FrameCoverage::any_within(const Eigen::Vector3f& p, float radius) const {
@@ -197,40 +205,25 @@ bool FrameCoverage::any_within(const Eigen::Vector3f& p, float radius) const {
   const float half_v = fy_ * shrink * std::sqrt(c.y() * c.y() + c.z() * c.z()) + kMarginPx;
   const float u = fx_ * c.x() * inv_z + cx_, v = fy_ * c.y() * inv_z + cy_;
   int bx0, bx1, by0, by1;
-  const auto& points = cloud.points();
-  auto scan_outside = [&] {
-    for (const std::uint32_t i : outside_)
-      if (squared_distance(p, points[i]) < radius_sq) return true;
-    return false;
-  };
-  if (bin_range(u - half_u, u + half_u, u_min_, u_max_, bin_width_px_, kGridWidth, &bx0, &bx1) &&
-      bin_range(v - half_v, v + half_v, v_min_, v_max_, bin_height_px_, kGridHeight, &by0, &by1)) {
+  if (u_axis_.range(u - half_u, u + half_u, &bx0, &bx1) && v_axis_.range(v - half_v, v + half_v, &by0, &by1)) {
     if ((bx1 - bx0 + 1) * (by1 - by0 + 1) > kMaxBins) {
       ++tree_fallbacks_;
       return cloud.any_within(p, radius);
     }
-    // Points on p's own ray are the likeliest hits: scan the 3 x 3 bins around p's pixel
-    // first, then the whole window (a miss scans those nine twice; cheap).
-    auto scan = [&](int x0, int x1, int y0, int y1) {
-      for (int by = y0; by <= y1; ++by) {
-        const std::size_t row = static_cast<std::size_t>(by) * kGridWidth;
-        for (std::uint32_t k = bin_begin_[row + static_cast<std::size_t>(x0)];
-             k < bin_begin_[row + static_cast<std::size_t>(x1) + 1]; ++k)
-          if (squared_distance(p, bin_points_[k]) < radius_sq) return true;
-      }
-      return false;
-    };
-    int cx0, cx1, cy0, cy1;
-    if (bin_range(u, u, u_min_, u_max_, bin_width_px_, kGridWidth, &cx0, &cx1) &&
-        bin_range(v, v, v_min_, v_max_, bin_height_px_, kGridHeight, &cy0, &cy1)) {
-      const int x0 = std::max(bx0, cx0 - 1), x1 = std::min(bx1, cx0 + 1);
-      const int y0 = std::max(by0, cy0 - 1), y1 = std::min(by1, cy0 + 1);
-      if (scan(x0, x1, y0, y1)) return true;
-      if (x0 == bx0 && x1 == bx1 && y0 == by0 && y1 == by1) return scan_outside();  // window done
+    // Rows outward from p's own (points on p's ray are the likeliest hits).
+    const int centre = std::clamp(static_cast<int>((std::clamp(v, v_axis_.min, v_axis_.max) - v_axis_.min) *
+                                                   v_axis_.bins_per_px),
+                                  by0, by1);
+    if (row_has_point_within(p, radius_sq, centre, bx0, bx1)) return true;
+    for (int step = 1; centre - step >= by0 || centre + step <= by1; ++step) {
+      if (centre - step >= by0 && row_has_point_within(p, radius_sq, centre - step, bx0, bx1)) return true;
+      if (centre + step <= by1 && row_has_point_within(p, radius_sq, centre + step, bx0, bx1)) return true;
     }
-    if (scan(bx0, bx1, by0, by1)) return true;
   }
-  return scan_outside();
+  const auto& points = cloud.points();
+  for (const std::uint32_t i : side_)
+    if (squared_distance(p, points[i]) < radius_sq) return true;
+  return false;
 }
 
 // ---- ObstacleMapBuilder ---------------------------------------------------------------

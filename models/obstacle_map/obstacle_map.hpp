@@ -176,18 +176,20 @@ struct KeyframePolicy {
 // instead of its KD-tree: the test of paper IV-2 behind keyframe creation and pruning,
 // asked for every point of the previous keyframe on every frame.
 //
-// build() bins the frame's points by the pixel they project to in its own camera (a
-// kGridWidth x kGridHeight grid over the image). any_within(p, r) projects p and scans
-// only the bins that the ball of radius r around p can project into — in camera
+// build() puts the frame's points into the bins of a kGridWidth x kGridHeight grid over its
+// own image, by the pixel they project to: one point per bin (a depth frame has one point
+// per downsampled cell), stored as three coordinate planes, so that a row of bins is a
+// contiguous run of floats compared without a branch. any_within(p, r) projects p and
+// scans only the bins that the ball of radius r around p can project into — in camera
 // coordinates x_q/z_q - x_p/z_p <= r sqrt(x_p^2 + z_p^2) / (z_p (z_p - r)) for every q in
 // the ball, likewise for y, plus a pixel of margin for rounding — and compares squared
 // float distances exactly as nanoflann's search does (dist < r^2). So the answer equals
-// PointCloudTree::any_within on the same frame (tests compare both on real sequences),
-// at a fraction of the cost: typically 1..9 bins of at most one point each.
+// PointCloudTree::any_within on the same frame (tests compare both on real sequences).
 // Falls back to the tree when the frame's field of view is unlimited, when p is within
 // 2 r of the camera plane or behind it, or when the window is wider than kMaxBins bins.
 // Points of the frame that do not project into the image (behind the camera, outside the
-// image by more than a pixel) are kept in a side list checked on every call.
+// image by more than a pixel), and any second point of a bin, are kept in a side list
+// checked on every call (empty for a depth frame; correct, if slower, for any cloud).
 // reserve() once; build() and any_within() allocate nothing.
 class FrameCoverage {
  public:
@@ -200,19 +202,28 @@ class FrameCoverage {
   bool any_within(const Eigen::Vector3f& p, float radius) const;
   // Calls answered by the tree instead of the grid since build() (for tests and docs).
   std::size_t tree_fallbacks() const { return tree_fallbacks_; }
+  // Points in the side list since build() (for tests).
+  std::size_t side_list_size() const { return side_.size(); }
 
  private:
+  // Bins [first, last] that pixel coordinates [lo, hi] touch along one image axis, clamped
+  // to the image; false when the range misses it by more than the margin.
+  struct Axis {
+    float min = 0, max = 0, bins_per_px = 1;
+    int bins = 1;
+    bool range(float lo, float hi, int* first, int* last) const;
+  };
+  bool row_has_point_within(const Eigen::Vector3f& p, float radius_sq, int row, int x0, int x1) const;
+
   const Keyframe* frame_ = nullptr;
   bool use_grid_ = false;
   Eigen::Matrix3f rotation_ = Eigen::Matrix3f::Identity();  // camera <- world
   Eigen::Vector3f translation_ = Eigen::Vector3f::Zero();
   float fx_ = 1, fy_ = 1, cx_ = 0, cy_ = 0;
-  float u_min_ = 0, u_max_ = 0, v_min_ = 0, v_max_ = 0;  // image rectangle, pixel edges
-  float bin_width_px_ = 1, bin_height_px_ = 1;
-  std::vector<std::uint32_t> bin_begin_;    // kGridWidth * kGridHeight + 1 offsets
-  std::vector<Eigen::Vector3f> bin_points_;  // copies of the points, grouped by bin
-  std::vector<std::uint32_t> point_bin_;    // scratch: each point's bin (or kOutside)
-  std::vector<std::uint32_t> outside_;      // points not in any bin
+  Axis u_axis_, v_axis_;  // pixel edges of the image: [-0.5, width - 0.5] etc.
+  // kGridWidth * kGridHeight bins each; an empty bin holds +inf (never within a radius).
+  std::vector<float> bin_x_, bin_y_, bin_z_;
+  std::vector<std::uint32_t> side_;  // indices of points not in a bin of their own
   mutable std::size_t tree_fallbacks_ = 0;
 };
 

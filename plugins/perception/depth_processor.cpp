@@ -14,6 +14,7 @@ namespace kestrel::perception {
 namespace {
 
 constexpr const char* kDefaultsSource = "plugins/perception/perception.yaml";
+constexpr int kPrefetchRows = 20;
 
 int get_int_at_least(const Params& p, const std::string& key, int lo) {
   const auto v = p.get_int(key);
@@ -32,35 +33,34 @@ struct F32Band {
   std::int32_t lo, hi;  // bit patterns of depth_min, depth_max
   static constexpr std::int32_t kFar = 0x7f800000;      // +inf's bits
   static constexpr std::int32_t kInvalid = 0x7f800001;  // a NaN's bits
+  using Pixel = std::int32_t;
   __attribute__((target_clones("avx2", "default")))
-  void band_row(const std::int32_t* __restrict row, int width, std::int32_t y, std::int32_t* __restrict column_min,
-                std::int32_t* __restrict column_row) const {
+  void band_row(const std::int32_t* __restrict row, int width, std::int32_t* __restrict column_min) const {
     for (int x = 0; x < width; ++x) {
       const std::int32_t bits = row[x];
       const bool far = (bits > hi) & (bits <= kFar);  // +inf included, NaN and negatives not
       const std::int32_t key = ((bits >= lo) & (bits <= hi)) ? bits : (far ? kFar : kInvalid);
-      const bool nearer = key < column_min[x];
-      column_min[x] = nearer ? key : column_min[x];
-      column_row[x] = nearer ? y : column_row[x];
+      column_min[x] = std::min(column_min[x], key);
     }
   }
+  // A valid key is the pixel itself.
+  static bool is_key(std::int32_t pixel, std::int32_t key) { return pixel == key; }
 };
 struct U16Band {
   std::int32_t lo, hi;  // >= 1 and <= 65534: 0 and 65535 are never valid
   static constexpr std::int32_t kFar = 0x10000;
   static constexpr std::int32_t kInvalid = 0x10001;
+  using Pixel = std::uint16_t;
   __attribute__((target_clones("avx2", "default")))
-  void band_row(const std::uint16_t* __restrict row, int width, std::int32_t y, std::int32_t* __restrict column_min,
-                std::int32_t* __restrict column_row) const {
+  void band_row(const std::uint16_t* __restrict row, int width, std::int32_t* __restrict column_min) const {
     for (int x = 0; x < width; ++x) {
       const std::int32_t raw = row[x];
       const bool far = (raw > hi) & (raw != 0xFFFF);
       const std::int32_t key = ((raw >= lo) & (raw <= hi)) ? raw : (far ? kFar : kInvalid);
-      const bool nearer = key < column_min[x];
-      column_min[x] = nearer ? key : column_min[x];
-      column_row[x] = nearer ? y : column_row[x];
+      column_min[x] = std::min(column_min[x], key);
     }
   }
+  static bool is_key(std::uint16_t pixel, std::int32_t key) { return pixel == key; }
 };
 
 }  // namespace
@@ -185,7 +185,6 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
   for (int j = 0; j <= h; ++j) cell_y_begin_[static_cast<std::size_t>(j)] = j * config_.height_px / h;
   const auto width = static_cast<std::size_t>(config_.width_px);
   column_min_.resize(width);
-  column_row_.resize(width);
   const auto cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   cell_pixel_.assign(cells, -1);
   cell_far_.assign(cells, 0);
@@ -223,19 +222,28 @@ void DepthProcessor::fail(FrameError error) {
 }
 
 // Pass 1 (vectorised, band_row above): per band of rows forming one cell row, the
-// column-wise smallest key and its row. Pass 2 (short): per cell, the smallest over its
-// columns; the cell keeps that pixel, or records "far" / "nothing seen".
+// column-wise smallest key. Pass 2 (short): per cell, the smallest over its columns; the
+// cell keeps that pixel — the first column, then the first row of that column holding
+// the key (what a strict `<` scan in either order finds) —, or records "far" / "nothing
+// seen". Finding the row afterwards, in one column of a band still in cache, costs less
+// than tracking every column's row through the pass over the image.
 template <typename Pixel, typename Band>
 void DepthProcessor::downsample(const Pixel* pixels, Band band, double metres_per_unit) {
   const int width = config_.width_px;
   const int w = config_.ds_width_px;
   std::int32_t* column_min = column_min_.data();
-  std::int32_t* column_row = column_row_.data();
   for (int cy = 0; cy < config_.ds_height_px; ++cy) {
+    const int y_begin = cell_y_begin_[static_cast<std::size_t>(cy)];
+    const int y_end = cell_y_begin_[static_cast<std::size_t>(cy) + 1];
     std::fill(column_min, column_min + width, Band::kInvalid);
-    std::fill(column_row, column_row + width, 0);
-    for (int y = cell_y_begin_[static_cast<std::size_t>(cy)]; y < cell_y_begin_[static_cast<std::size_t>(cy) + 1]; ++y)
-      band.band_row(pixels + static_cast<std::ptrdiff_t>(y) * width, width, y, column_min, column_row);
+    for (int y = y_begin; y < y_end; ++y) {
+      const Pixel* row = pixels + static_cast<std::ptrdiff_t>(y) * width;
+      if (y + kPrefetchRows < config_.height_px) {
+        const char* ahead = reinterpret_cast<const char*>(row + static_cast<std::ptrdiff_t>(kPrefetchRows) * width);
+        for (std::size_t b = 0; b < width * sizeof(Pixel); b += 64) __builtin_prefetch(ahead + b);
+      }
+      band.band_row(row, width, column_min);
+    }
     for (int cx = 0; cx < w; ++cx) {
       // The first column with the smallest key (what a strict `<` scan from the left
       // finds), as one unsigned minimum over (key, column) pairs packed into 64 bits (keys
@@ -260,7 +268,9 @@ void DepthProcessor::downsample(const Pixel* pixels, Band band, double metres_pe
       cell_far_[cell] = best == Band::kFar;
       cell_key_[cell] = best;
       if (best < Band::kFar) {
-        cell_pixel_[cell] = column_row[best_x] * width + best_x;
+        int best_y = y_begin;
+        while (!Band::is_key(pixels[static_cast<std::ptrdiff_t>(best_y) * width + best_x], best)) ++best_y;
+        cell_pixel_[cell] = best_y * width + best_x;
         if constexpr (std::is_same_v<Band, F32Band>) {
           float metres;
           std::memcpy(&metres, &best, sizeof metres);

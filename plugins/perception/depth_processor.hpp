@@ -162,7 +162,6 @@ class DepthProcessor {
   std::vector<int> cell_x_begin_, cell_y_begin_;
   // Column-wise minimum over one band of rows (the vectorised first pass).
   std::vector<std::int32_t> column_min_;  // keys: u16 values or f32 bit patterns
-  std::vector<std::int32_t> column_row_;
   // Per cell: kept pixel (linear index, -1 none) and whether it saw beyond depth_max.
   std::vector<std::int32_t> cell_pixel_;
   std::vector<std::uint8_t> cell_far_;

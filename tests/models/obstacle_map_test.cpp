@@ -153,6 +153,38 @@ Frame wall(double wall_x, double y0, double y1) {
   return f;
 }
 
+// FrameCoverage on a cloud that is not one point per pixel bin: crowded bins, points
+// behind the camera and outside the image go to its side list; every answer must still
+// be the KD-tree's (and some of both answers must occur, so the test can fail).
+TEST(FrameCoverage, AnswersAsTheTreeOnCrowdedAndOutOfViewClouds) {
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> depth(0.5f, 8.0f), lateral(-6.0f, 6.0f);
+    Keyframe frame;
+    frame.cloud.reserve(4000);
+    for (int i = 0; i < 3000; ++i) frame.cloud.push_back(Vector3f(depth(rng), lateral(rng), lateral(rng)));
+    for (int i = 0; i < 200; ++i) frame.cloud.push_back(Vector3f(-depth(rng), lateral(rng), lateral(rng)));  // behind
+    frame.cloud.build();
+    frame.fov = forward_view(Vector3d::Zero());
+    FrameCoverage coverage;
+    coverage.reserve(4000);
+    coverage.build(frame);
+    EXPECT_GT(coverage.side_list_size(), 200u);  // the points behind, and the crowded bins' extras
+    int hits = 0, misses = 0;
+    for (int i = 0; i < 4000; ++i) {
+      const Vector3f q(depth(rng) * (i % 10 == 0 ? -1.0f : 1.0f), lateral(rng), lateral(rng));
+      for (const float radius : {0.05f, 0.1f, 0.3f}) {
+        const bool tree = frame.cloud.any_within(q, radius);
+        ASSERT_EQ(coverage.any_within(q, radius), tree) << "q " << q.transpose() << " r " << radius;
+        (tree ? hits : misses) += 1;
+      }
+    }
+    EXPECT_GT(hits, 500);
+    EXPECT_GT(misses, 500);
+  }
+}
+
 TEST(ObstacleMapBuilder, SameViewMakesNoNewKeyframeAndChangeDoes) {
   ObstacleMapBuilder builder(KeyframePolicy{}, 4096, 256, 4);
   const Frame a = wall(5.0, -1, 1);
