@@ -3,6 +3,8 @@
 // Kept apart from obstacle_map.cpp (the perception side: building, keyframes, coverage).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "models/obstacle_map/obstacle_map.hpp"
@@ -15,6 +17,14 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 // The m nearest points over several trees: a nanoflann result set that copies the point
 // out of whichever tree is being searched, so one shared "worst distance" prunes every
 // tree after the first.
+// Points at the same distance are ordered by their coordinates (x, then y, then z), so the
+// answer is the m smallest by (distance, x, y, z) whatever the trees' layout: their leaf
+// size, the order their points came in, a pruned keyframe searching its predecessor's tree
+// with a removed mask or a tree of its own. Mirror-symmetric obstacles put points at
+// exactly equal distances, and which of them a search met first used to decide the answer.
+// For that, nanoflann is told a worst distance one float step above the real one: it only
+// offers points strictly nearer than worstDist() and skips cells farther than it, so
+// points AT the worst distance are offered too and addPoint() decides.
 class NearestSet {
  public:
   explicit NearestSet(int capacity) : capacity_(capacity) {}
@@ -25,29 +35,53 @@ class NearestSet {
   }
   bool full() const { return count_ == capacity_; }
   int size() const { return count_; }
-  float worstDist() const { return full() ? distance_sq_[capacity_ - 1] : kInfinity; }
+  // The m-th distance found so far (+inf until m are found).
+  float worst_sq() const { return full() ? distance_sq_[capacity_ - 1] : kInfinity; }
+  float worstDist() const { return search_bound_sq_; }  // asked at every node: kept, not computed
   bool addPoint(float distance_sq, std::uint32_t index) {
     if (removed_ != nullptr && removed_[index]) return true;
+    const Eigen::Vector3f& point = source_->point(index);
     int i = std::min(count_, capacity_ - 1);
-    if (count_ == capacity_ && distance_sq >= distance_sq_[i]) return true;
-    while (i > 0 && distance_sq_[i - 1] > distance_sq) {
+    if (count_ == capacity_ && !before(distance_sq, point, i)) return true;
+    while (i > 0 && before(distance_sq, point, i - 1)) {
       distance_sq_[i] = distance_sq_[i - 1];
       points_[i] = points_[i - 1];
       --i;
     }
     distance_sq_[i] = distance_sq;
-    points_[i] = source_->point(index);
+    points_[i] = point;
     if (count_ < capacity_) ++count_;
+    if (full()) search_bound_sq_ = next_up(distance_sq_[capacity_ - 1]);
     return true;
   }
   float distance_sq(int i) const { return distance_sq_[i]; }
   const Eigen::Vector3f& point(int i) const { return points_[i]; }
 
  private:
+  // The next float above a squared distance (>= 0; +inf stays +inf): one more in the bits.
+  static float next_up(float x) {
+    if (x == kInfinity) return x;
+    std::uint32_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    ++bits;
+    std::memcpy(&x, &bits, sizeof x);
+    return x;
+  }
+
+  // (distance_sq, point) comes strictly before entry i.
+  bool before(float distance_sq, const Eigen::Vector3f& point, int i) const {
+    if (distance_sq != distance_sq_[i]) return distance_sq < distance_sq_[i];
+    const Eigen::Vector3f& other = points_[i];
+    if (point.x() != other.x()) return point.x() < other.x();
+    if (point.y() != other.y()) return point.y() < other.y();
+    return point.z() < other.z();
+  }
+
   int capacity_;
   int count_ = 0;
   const PointCloudTree* source_ = nullptr;
   const std::uint8_t* removed_ = nullptr;
+  float search_bound_sq_ = kInfinity;  // next_up(worst_sq()) once full
   float distance_sq_[ObstacleMap::kMaxNearest];
   Eigen::Vector3f points_[ObstacleMap::kMaxNearest];
 };
@@ -115,11 +149,13 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
     const double margin = current.fov.inside_margin(p);
     const bool outside_view = margin < 0.0;
     const bool view_edge_nearer =
-        !nearest.full() || static_cast<double>(nearest.worstDist()) > margin * margin;
+        !nearest.full() || static_cast<double>(nearest.worst_sq()) > margin * margin;
     if (outside_view || view_edge_nearer) {
       for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
         const Keyframe& kf = *it->keyframe;
         if (&kf == &current) continue;
+        // worstDist(): one float step above the m-th distance, so a keyframe that may hold a
+        // point at exactly that distance (a tie) is still searched.
         if (nearest.full() && cannot_hold_nearer(kf, p, q, nearest.worstDist())) continue;
         const PointCloudTree& tree = it->tree->cloud;
         nearest.set_source(&tree, kf.shares_tree ? kf.removed.data() : nullptr);
@@ -192,11 +228,12 @@ double ObstacleMap::nearest_distance_within(const Eigen::Vector3d& p, double lim
 
 bool ObstacleMap::nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point,
                                double* distance_m) const {
-  std::uint32_t index = 0;
-  float distance_sq = 0.0f;
-  if (edges_.knn(p.cast<float>(), 1, &index, &distance_sq) != 1) return false;
-  if (edge_point) *edge_point = edges_.point(index).cast<double>();
-  if (distance_m) *distance_m = std::sqrt(static_cast<double>(distance_sq));
+  NearestSet nearest(1);  // ties ordered as in nearest_obstacles
+  nearest.set_source(&edges_);
+  edges_.search(nearest, p.cast<float>());
+  if (nearest.size() != 1) return false;
+  if (edge_point) *edge_point = nearest.point(0).cast<double>();
+  if (distance_m) *distance_m = std::sqrt(static_cast<double>(nearest.distance_sq(0)));
   return true;
 }
 

@@ -67,6 +67,57 @@ TEST(ObstacleMap, NearestPointsEqualBruteForceOnRandomClouds) {
   }
 }
 
+// Clouds full of exact ties (points on an integer lattice, queries on lattice and
+// half-lattice points): the answer must be the m smallest by (float squared distance as
+// nanoflann computes it, x, y, z), point for point, and the same for every order the
+// points come in (each order builds a differently shaped tree) and for the edge tree.
+TEST(ObstacleMap, EqualDistancesAreOrderedByCoordinatesWhateverTheTreeLayout) {
+  auto squared = [](const Vector3f& a, const Vector3f& b) {  // nanoflann's operation order
+    float r = 0.0f;
+    for (int i = 0; i < 3; ++i) r += (a[i] - b[i]) * (a[i] - b[i]);
+    return r;
+  };
+  std::vector<Vector3d> lattice;
+  for (int x = -4; x <= 4; ++x)
+    for (int y = -4; y <= 4; ++y)
+      for (int z = -2; z <= 2; ++z) lattice.emplace_back(0.5 * x, 0.5 * y, 0.5 * z);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> cell(-10, 10);
+  std::vector<Vector3d> queries;
+  for (int i = 0; i < 150; ++i) queries.emplace_back(0.25 * cell(rng), 0.25 * cell(rng), 0.25 * cell(rng));
+  int ties_resolved = 0;
+  for (int order = 0; order < 4; ++order) {
+    SCOPED_TRACE("order " + std::to_string(order));
+    std::vector<Vector3d> cloud = lattice;
+    if (order == 1) std::reverse(cloud.begin(), cloud.end());
+    if (order >= 2) std::shuffle(cloud.begin(), cloud.end(), std::mt19937(static_cast<unsigned>(order)));
+    ObstacleMap map;
+    map.build_from_points(cloud, cloud);
+    for (const auto& q : queries) {
+      const Vector3f qf = q.cast<float>();
+      std::vector<Vector3f> expected;
+      for (const auto& p : lattice) expected.push_back(p.cast<float>());
+      std::sort(expected.begin(), expected.end(), [&](const Vector3f& a, const Vector3f& b) {
+        const float da = squared(qf, a), db = squared(qf, b);
+        if (da != db) return da < db;
+        return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+      });
+      for (int m : {1, 3, 16}) {
+        Vector3d points[ObstacleMap::kMaxNearest];
+        double distances[ObstacleMap::kMaxNearest];
+        ASSERT_EQ(map.nearest_obstacles(q, m, points, distances), m);
+        for (int i = 0; i < m; ++i)
+          ASSERT_EQ(points[i].cast<float>(), expected[static_cast<std::size_t>(i)]) << "q " << q.transpose() << " m " << m << " i " << i;
+        if (squared(qf, expected[static_cast<std::size_t>(m)]) == squared(qf, expected[static_cast<std::size_t>(m - 1)])) ++ties_resolved;
+      }
+      Vector3d edge;
+      ASSERT_TRUE(map.nearest_edge(q, &edge));
+      ASSERT_EQ(edge.cast<float>(), expected[0]);
+    }
+  }
+  EXPECT_GT(ties_resolved, 200);  // the m-th answer was one of several equidistant points
+}
+
 TEST(ObstacleMap, EmptyMapReportsNothingAndInfiniteDistance) {
   ObstacleMap map;
   map.build_from_points({}, {});
