@@ -94,7 +94,7 @@ void ObstacleMap::build_from_points(const std::vector<Eigen::Vector3d>& obstacle
 // ---- FrameCoverage --------------------------------------------------------------------
 
 namespace {
-constexpr float kMarginPx = 1.0f;  // rounding of the float projections (far below a pixel)
+constexpr float kMarginPx = FrameCoverage::kMarginPx;
 constexpr float kEmptyBin = std::numeric_limits<float>::infinity();
 
 // nanoflann's L2_Simple_Adaptor::evalMetric, operation for operation (same rounding).
@@ -107,17 +107,6 @@ inline float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b
   return result;
 }
 }  // namespace
-
-// Monotone in lo and hi (a product and a truncation), which is all the window needs: a
-// point projecting into [lo, hi] lands in a bin in [first, last].
-bool FrameCoverage::Axis::range(float lo, float hi, int* first, int* last) const {
-  if (hi < min - kMarginPx || lo > max + kMarginPx) return false;
-  lo = std::clamp(lo, min, max);
-  hi = std::clamp(hi, min, max);
-  *first = std::min(static_cast<int>((lo - min) * bins_per_px), bins - 1);
-  *last = std::min(static_cast<int>((hi - min) * bins_per_px), bins - 1);
-  return true;
-}
 
 void FrameCoverage::reserve(std::size_t max_points) {
   const std::size_t bins = static_cast<std::size_t>(kGridWidth) * kGridHeight;
@@ -149,21 +138,34 @@ void FrameCoverage::build(const Keyframe& frame) {
   std::fill(bin_x_.begin(), bin_x_.end(), kEmptyBin);
   std::fill(bin_y_.begin(), bin_y_.end(), kEmptyBin);
   std::fill(bin_z_.begin(), bin_z_.end(), kEmptyBin);
-  for (std::uint32_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3f c = rotation_ * points[i] + translation_;
-    int bx = 0, by = 0, unused = 0;
-    bool binned = false;
-    if (c.z() > 0.0f) {
-      const float u = fx_ * c.x() / c.z() + cx_, v = fy_ * c.y() / c.z() + cy_;
-      binned = u_axis_.range(u, u, &bx, &unused) && v_axis_.range(v, v, &by, &unused);
+  // Each block's bins computed side by side (vectorised), then the points put in place.
+  float cam_x[kBlock], cam_y[kBlock], cam_z[kBlock];
+  int bins[kBlock], binned[kBlock];
+  for (std::size_t begin = 0; begin < points.size(); begin += kBlock) {
+    const int count = static_cast<int>(std::min<std::size_t>(kBlock, points.size() - begin));
+    for (int k = 0; k < count; ++k) {
+      const Eigen::Vector3f c = rotation_ * points[begin + static_cast<std::size_t>(k)] + translation_;
+      cam_x[k] = c.x();
+      cam_y[k] = c.y();
+      cam_z[k] = c.z();
     }
-    const std::size_t bin = static_cast<std::size_t>(by) * kGridWidth + static_cast<std::size_t>(bx);
-    if (binned && bin_x_[bin] == kEmptyBin) {
-      bin_x_[bin] = points[i].x();
-      bin_y_[bin] = points[i].y();
-      bin_z_[bin] = points[i].z();
-    } else {
-      side_.push_back(i);
+    for (int k = 0; k < count; ++k) {
+      // Points behind the camera go to the side list; the floor keeps their arithmetic finite.
+      const float z = std::max(cam_z[k], std::numeric_limits<float>::min());
+      const float u = fx_ * cam_x[k] / z + cx_, v = fy_ * cam_y[k] / z + cy_;
+      binned[k] = (cam_z[k] > 0.0f) & !u_axis_.misses(u, u) & !v_axis_.misses(v, v);
+      bins[k] = v_axis_.bin_of(v) * kGridWidth + u_axis_.bin_of(u);
+    }
+    for (int k = 0; k < count; ++k) {
+      const auto i = static_cast<std::uint32_t>(begin) + static_cast<std::uint32_t>(k);
+      const auto bin = static_cast<std::size_t>(bins[k]);
+      if (binned[k] && bin_x_[bin] == kEmptyBin) {
+        bin_x_[bin] = points[i].x();
+        bin_y_[bin] = points[i].y();
+        bin_z_[bin] = points[i].z();
+      } else {
+        side_.push_back(i);
+      }
     }
   }
 }
@@ -183,47 +185,107 @@ bool FrameCoverage::row_has_point_within(const Eigen::Vector3f& p, float radius_
   return hit != 0;
 }
 
-bool FrameCoverage::any_within(const Eigen::Vector3f& p, float radius) const {
-  if (frame_ == nullptr) return false;
-  const PointCloudTree& cloud = frame_->cloud;
-  if (!use_grid_) {
-    ++tree_fallbacks_;
-    return cloud.any_within(p, radius);
-  }
-  const float radius_sq = radius * radius;
-  const Eigen::Vector3f c = rotation_ * p + translation_;
+// The window of bins the ball of radius r around each point can project into (see the
+// header), for up to kBlock points at once: straight-line arithmetic over arrays, so the
+// compiler vectorises it (sqrt included: the library is built with -fno-math-errno).
+void FrameCoverage::windows(const Eigen::Vector3f* points, int count, float radius, Window* out) const {
   // A slightly larger ball for the window: float distances below radius^2 may belong to
   // points a rounding error beyond the radius.
   const float r = radius * 1.001f + 1e-5f;
-  if (c.z() <= 2.0f * r) {
+  float cam_x[kBlock], cam_y[kBlock], cam_z[kBlock];
+  for (int k = 0; k < count; ++k) {
+    const Eigen::Vector3f c = rotation_ * points[k] + translation_;
+    cam_x[k] = c.x();
+    cam_y[k] = c.y();
+    cam_z[k] = c.z();
+  }
+  float u_lo[kBlock], u_hi[kBlock], v_lo[kBlock], v_hi[kBlock], v_at[kBlock];
+  for (int k = 0; k < count; ++k) {
+    // Points within 2 r of the camera plane or behind it go to the tree (below); the floor
+    // only keeps their unused arithmetic finite (a max, not a branch: it vectorises).
+    const float z = std::max(cam_z[k], 3.0f * r);
+    const float inv_z = 1.0f / z;
+    const float shrink = r * inv_z / (z - r);
+    const float half_u = fx_ * shrink * std::sqrt(cam_x[k] * cam_x[k] + z * z) + kMarginPx;
+    const float half_v = fy_ * shrink * std::sqrt(cam_y[k] * cam_y[k] + z * z) + kMarginPx;
+    const float u = fx_ * cam_x[k] * inv_z + cx_, v = fy_ * cam_y[k] * inv_z + cy_;
+    u_lo[k] = u - half_u;
+    u_hi[k] = u + half_u;
+    v_lo[k] = v - half_v;
+    v_hi[k] = v + half_v;
+    v_at[k] = v;
+  }
+  // The bins of each window, side by side.
+  int x0[kBlock], x1[kBlock], y0[kBlock], y1[kBlock], row[kBlock], misses[kBlock];
+  for (int k = 0; k < count; ++k) {
+    misses[k] = u_axis_.misses(u_lo[k], u_hi[k]) | v_axis_.misses(v_lo[k], v_hi[k]);
+    x0[k] = u_axis_.bin_of(u_lo[k]);
+    x1[k] = u_axis_.bin_of(u_hi[k]);
+    y0[k] = v_axis_.bin_of(v_lo[k]);
+    y1[k] = v_axis_.bin_of(v_hi[k]);
+    row[k] = v_axis_.bin_of(v_at[k]);
+  }
+  for (int k = 0; k < count; ++k) {
+    Window& w = out[k];
+    w.x0 = x0[k];
+    w.x1 = x1[k];
+    w.y0 = y0[k];
+    w.y1 = y1[k];
+    w.centre_row = std::clamp(row[k], w.y0, w.y1);
+    if (!(cam_z[k] > 2.0f * r))
+      w.kind = Window::kTree;
+    else if (misses[k])
+      w.kind = Window::kSideListOnly;
+    else
+      w.kind = (w.x1 - w.x0 + 1) * (w.y1 - w.y0 + 1) > kMaxBins ? Window::kTree : Window::kBins;
+  }
+}
+
+bool FrameCoverage::answer(const Eigen::Vector3f& p, float radius, const Window& w) const {
+  if (w.kind == Window::kTree) {
     ++tree_fallbacks_;
-    return cloud.any_within(p, radius);
+    return frame_->cloud.any_within(p, radius);
   }
-  const float inv_z = 1.0f / c.z();
-  const float shrink = r * inv_z / (c.z() - r);
-  const float half_u = fx_ * shrink * std::sqrt(c.x() * c.x() + c.z() * c.z()) + kMarginPx;
-  const float half_v = fy_ * shrink * std::sqrt(c.y() * c.y() + c.z() * c.z()) + kMarginPx;
-  const float u = fx_ * c.x() * inv_z + cx_, v = fy_ * c.y() * inv_z + cy_;
-  int bx0, bx1, by0, by1;
-  if (u_axis_.range(u - half_u, u + half_u, &bx0, &bx1) && v_axis_.range(v - half_v, v + half_v, &by0, &by1)) {
-    if ((bx1 - bx0 + 1) * (by1 - by0 + 1) > kMaxBins) {
-      ++tree_fallbacks_;
-      return cloud.any_within(p, radius);
-    }
+  const float radius_sq = radius * radius;
+  if (w.kind == Window::kBins) {
     // Rows outward from p's own (points on p's ray are the likeliest hits).
-    const int centre = std::clamp(static_cast<int>((std::clamp(v, v_axis_.min, v_axis_.max) - v_axis_.min) *
-                                                   v_axis_.bins_per_px),
-                                  by0, by1);
-    if (row_has_point_within(p, radius_sq, centre, bx0, bx1)) return true;
-    for (int step = 1; centre - step >= by0 || centre + step <= by1; ++step) {
-      if (centre - step >= by0 && row_has_point_within(p, radius_sq, centre - step, bx0, bx1)) return true;
-      if (centre + step <= by1 && row_has_point_within(p, radius_sq, centre + step, bx0, bx1)) return true;
+    if (row_has_point_within(p, radius_sq, w.centre_row, w.x0, w.x1)) return true;
+    for (int step = 1; w.centre_row - step >= w.y0 || w.centre_row + step <= w.y1; ++step) {
+      if (w.centre_row - step >= w.y0 && row_has_point_within(p, radius_sq, w.centre_row - step, w.x0, w.x1))
+        return true;
+      if (w.centre_row + step <= w.y1 && row_has_point_within(p, radius_sq, w.centre_row + step, w.x0, w.x1))
+        return true;
     }
   }
-  const auto& points = cloud.points();
+  const auto& points = frame_->cloud.points();
   for (const std::uint32_t i : side_)
     if (squared_distance(p, points[i]) < radius_sq) return true;
   return false;
+}
+
+bool FrameCoverage::any_within(const Eigen::Vector3f& p, float radius) const {
+  std::uint8_t covered = 0;
+  any_within(&p, 1, radius, &covered);
+  return covered != 0;
+}
+
+void FrameCoverage::any_within(const Eigen::Vector3f* points, std::size_t n, float radius,
+                               std::uint8_t* covered) const {
+  if (frame_ == nullptr) {
+    std::fill(covered, covered + n, std::uint8_t{0});
+    return;
+  }
+  if (!use_grid_) {
+    tree_fallbacks_ += n;
+    for (std::size_t i = 0; i < n; ++i) covered[i] = frame_->cloud.any_within(points[i], radius);
+    return;
+  }
+  Window block[kBlock];
+  for (std::size_t begin = 0; begin < n; begin += kBlock) {
+    const int count = static_cast<int>(std::min<std::size_t>(kBlock, n - begin));
+    windows(points + begin, count, radius, block);
+    for (int k = 0; k < count; ++k) covered[begin + static_cast<std::size_t>(k)] = answer(points[begin + static_cast<std::size_t>(k)], radius, block[k]);
+  }
 }
 
 // ---- ObstacleMapBuilder ---------------------------------------------------------------
@@ -292,10 +354,12 @@ Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
 }
 
 double ObstacleMapBuilder::min_range(const Keyframe& kf) {
-  const Eigen::Vector3d centre = kf.fov.world_from_camera().translation();
-  double nearest_sq = std::numeric_limits<double>::infinity();
-  for (const auto& p : kf.cloud.points()) nearest_sq = std::min(nearest_sq, (p.cast<double>() - centre).squaredNorm());
-  return std::sqrt(nearest_sq);
+  // In float (a loop that vectorises): its error, ~1e-6 m at 20 m, is far inside the 1e-4 m
+  // the query's range-shell cull leaves for rounding.
+  const Eigen::Vector3f centre = kf.fov.world_from_camera().translation().cast<float>();
+  float nearest_sq = std::numeric_limits<float>::infinity();
+  for (const auto& p : kf.cloud.points()) nearest_sq = std::min(nearest_sq, (p - centre).squaredNorm());
+  return std::sqrt(static_cast<double>(nearest_sq));
 }
 
 bool ObstacleMapBuilder::wholly_behind(const Keyframe& kf, const Eigen::Vector3d& position,
@@ -335,13 +399,14 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const
   // at th_count: pruning, which follows whenever it is reached, needs every answer anyway).
   if (policy_.coverage_by_projection) coverage_.build(now);
   const auto& last_points = last.cloud.points();
-  covered_.clear();  // reserved to max_points: no allocation
-  int differing = 0;
-  for (const auto& p : last_points) {
-    const bool near = policy_.coverage_by_projection ? coverage_.any_within(p, th) : now.cloud.any_within(p, th);
-    covered_.push_back(near);
-    differing += !near;
+  covered_.resize(last_points.size());  // reserved to max_points: no allocation
+  if (policy_.coverage_by_projection) {
+    coverage_.any_within(last_points.data(), last_points.size(), th, covered_.data());
+  } else {
+    for (std::size_t i = 0; i < last_points.size(); ++i) covered_[i] = now.cloud.any_within(last_points[i], th);
   }
+  int differing = 0;
+  for (const std::uint8_t near : covered_) differing += !near;
   if (differing < policy_.th_count) return;
 
   // 3. New keyframe. Prune the previous one: a new slot with its points that the current

@@ -22,6 +22,7 @@
 // otherwise authoritative: keyframes may hold stale points it no longer sees.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -196,23 +197,45 @@ class FrameCoverage {
   static constexpr int kGridWidth = 64;
   static constexpr int kGridHeight = 48;
   static constexpr int kMaxBins = 256;
+  static constexpr float kMarginPx = 1.0f;  // rounding of the float projections (far below a pixel)
 
   void reserve(std::size_t max_points);
   void build(const Keyframe& frame);
   bool any_within(const Eigen::Vector3f& p, float radius) const;
+  // any_within(points[i], radius) for every i < n, into covered[i] (0 or 1): the same
+  // answers, with the projections and windows of each block of points computed side by
+  // side (a loop the compiler vectorises).
+  void any_within(const Eigen::Vector3f* points, std::size_t n, float radius, std::uint8_t* covered) const;
   // Calls answered by the tree instead of the grid since build() (for tests and docs).
   std::size_t tree_fallbacks() const { return tree_fallbacks_; }
   // Points in the side list since build() (for tests).
   std::size_t side_list_size() const { return side_.size(); }
 
  private:
-  // Bins [first, last] that pixel coordinates [lo, hi] touch along one image axis, clamped
-  // to the image; false when the range misses it by more than the margin.
+  // One image axis in pixel coordinates, cut into bins. Both are branch-free (they run in
+  // vectorised loops) and bin_of is monotone, which is all a window needs: a point that
+  // projects into [lo, hi] lands in a bin in [bin_of(lo), bin_of(hi)].
   struct Axis {
     float min = 0, max = 0, bins_per_px = 1;
     int bins = 1;
-    bool range(float lo, float hi, int* first, int* last) const;
+    // The bin of pixel coordinate px, clamped into the image (std::clamp's result, written
+    // as max and min so that it vectorises).
+    int bin_of(float px) const {
+      const float clamped = std::min(std::max(px, min), max);
+      return std::min(static_cast<int>((clamped - min) * bins_per_px), bins - 1);
+    }
+    // True when [lo, hi] misses the image by more than the rounding margin.
+    bool misses(float lo, float hi) const { return (hi < min - kMarginPx) | (lo > max + kMarginPx); }
   };
+  // Where to look for points near one query point.
+  struct Window {
+    enum Kind : std::uint8_t { kBins, kSideListOnly, kTree } kind = kTree;
+    int x0 = 0, x1 = -1, y0 = 0, y1 = -1;  // bins, inclusive
+    int centre_row = 0;                    // the row of p's own pixel (clamped into [y0, y1])
+  };
+  static constexpr int kBlock = 16;  // points whose windows are computed together
+  void windows(const Eigen::Vector3f* points, int count, float radius, Window* out) const;
+  bool answer(const Eigen::Vector3f& p, float radius, const Window& window) const;
   bool row_has_point_within(const Eigen::Vector3f& p, float radius_sq, int row, int x0, int x1) const;
 
   const Keyframe* frame_ = nullptr;
