@@ -113,12 +113,13 @@ class ObstacleMap {
   ObstacleMap(const ObstacleMap&) = delete;
   ObstacleMap& operator=(const ObstacleMap&) = delete;
 
-  // Up to m (<= kMaxNearest) nearest obstacle points to p, nearest first; returns how
+  // Up to m (<= kMaxNearest) nearest obstacle points to p, nearest first, equal distances
+  // in (x, y, z) order (so the answer does not depend on the trees' layout); returns how
   // many were found (0 when the map is empty). Searches the current frame first and the
   // keyframes when p is outside the current field of view (paper IV-2; see above).
   int nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vector3d* points,
                         double* distances_m) const;
-  // The nearest Edge KD-tree point to p; false when there are no edge points.
+  // The nearest Edge KD-tree point to p (ties as above); false when there are no edge points.
   bool nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point,
                     double* distance_m = nullptr) const;
   // Distance to the nearest obstacle point; +inf when the map is empty.
