@@ -143,12 +143,7 @@ void FrameCoverage::build(const Keyframe& frame) {
   int bins[kBlock], binned[kBlock];
   for (std::size_t begin = 0; begin < points.size(); begin += kBlock) {
     const int count = static_cast<int>(std::min<std::size_t>(kBlock, points.size() - begin));
-    for (int k = 0; k < count; ++k) {
-      const Eigen::Vector3f c = rotation_ * points[begin + static_cast<std::size_t>(k)] + translation_;
-      cam_x[k] = c.x();
-      cam_y[k] = c.y();
-      cam_z[k] = c.z();
-    }
+    to_camera(points.data() + begin, count, cam_x, cam_y, cam_z);
     for (int k = 0; k < count; ++k) {
       // Points behind the camera go to the side list; the floor keeps their arithmetic finite.
       const float z = std::max(cam_z[k], std::numeric_limits<float>::min());
@@ -167,6 +162,15 @@ void FrameCoverage::build(const Keyframe& frame) {
         side_.push_back(i);
       }
     }
+  }
+}
+
+void FrameCoverage::to_camera(const Eigen::Vector3f* points, int count, float* x, float* y, float* z) const {
+  for (int k = 0; k < count; ++k) {
+    const Eigen::Vector3f c = rotation_ * points[k] + translation_;
+    x[k] = c.x();
+    y[k] = c.y();
+    z[k] = c.z();
   }
 }
 
@@ -193,12 +197,7 @@ void FrameCoverage::windows(const Eigen::Vector3f* points, int count, float radi
   // points a rounding error beyond the radius.
   const float r = radius * 1.001f + 1e-5f;
   float cam_x[kBlock], cam_y[kBlock], cam_z[kBlock];
-  for (int k = 0; k < count; ++k) {
-    const Eigen::Vector3f c = rotation_ * points[k] + translation_;
-    cam_x[k] = c.x();
-    cam_y[k] = c.y();
-    cam_z[k] = c.z();
-  }
+  to_camera(points, count, cam_x, cam_y, cam_z);
   float u_lo[kBlock], u_hi[kBlock], v_lo[kBlock], v_hi[kBlock], v_at[kBlock];
   for (int k = 0; k < count; ++k) {
     // Points within 2 r of the camera plane or behind it go to the tree (below); the floor

@@ -235,6 +235,8 @@ class FrameCoverage {
     int centre_row = 0;                    // the row of p's own pixel (clamped into [y0, y1])
   };
   static constexpr int kBlock = 16;  // points whose windows are computed together
+  // Camera coordinates of count (<= kBlock) world points, one array per axis.
+  void to_camera(const Eigen::Vector3f* points, int count, float* x, float* y, float* z) const;
   void windows(const Eigen::Vector3f* points, int count, float radius, Window* out) const;
   bool answer(const Eigen::Vector3f& p, float radius, const Window& window) const;
   bool row_has_point_within(const Eigen::Vector3f& p, float radius_sq, int row, int x0, int x1) const;
