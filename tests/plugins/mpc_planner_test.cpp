@@ -381,6 +381,26 @@ class BoundedOnlySource final : public ObstacleSource {
   const PointListSource& exact_;
 };
 
+// Flies planners a (over obstacles sa) and b (over sb) side by side from a hover at
+// (0, 0, 1) towards `goal` at 2 m/s, each from its own state, for `steps` steps; after
+// every pair of plans, check(step, ra, rb) asserts what the two must share. Stops at the
+// first fatal failure. Returns a's final state.
+template <typename Check>
+State fly_side_by_side(MpcPlanner& a, const ObstacleSource& sa, MpcPlanner& b, const ObstacleSource& sb,
+                       const Eigen::Vector3d& goal, int steps, const MpcSettings& s, Check check) {
+  State xa = hover_at({0, 0, 1}), xb = xa;
+  for (int i = 0; i < steps; ++i) {
+    PlanResult ra, rb;
+    a.plan(xa, goal, 2.0, sa, ra);
+    b.plan(xb, goal, 2.0, sb, rb);
+    check(i, ra, rb);
+    if (::testing::Test::HasFatalFailure()) break;
+    xa = models::rk4_step(xa, ra.command, s.dt_s, s.rk4_substeps, s.model);
+    xb = models::rk4_step(xb, rb.command, s.dt_s, s.rk4_substeps, s.model);
+  }
+  return xa;
+}
+
 TEST(MpcPlanner, BoundedDistanceQueriesFlyTheSameFlight) {
   for (const double y : {0.0, 0.5}) {
     SCOPED_TRACE(y);
@@ -389,20 +409,16 @@ TEST(MpcPlanner, BoundedDistanceQueriesFlyTheSameFlight) {
                                 test::cylinder_points(4, y, 0.8, 0, 3, 16, 24));
     const BoundedOnlySource bounded(exact);
     MpcPlanner a(s), b(s);
-    State xa = hover_at({0, 0, 1}), xb = xa;
     int detour_steps = 0;
-    for (int i = 0; i < 150; ++i) {
-      PlanResult ra, rb;
-      a.plan(xa, {12, 0, 1}, 2.0, exact, ra);
-      b.plan(xb, {12, 0, 1}, 2.0, bounded, rb);
-      ASSERT_EQ(ra.command, rb.command) << "step " << i;
-      ASSERT_EQ(ra.iterations, rb.iterations) << "step " << i;
-      ASSERT_EQ(ra.clearance_m, rb.clearance_m) << "step " << i;
-      ASSERT_EQ(a.detour_offset_rad(), b.detour_offset_rad()) << "step " << i;
-      if (a.detour_offset_rad() != 0) ++detour_steps;
-      xa = models::rk4_step(xa, ra.command, s.dt_s, s.rk4_substeps, s.model);
-      xb = models::rk4_step(xb, rb.command, s.dt_s, s.rk4_substeps, s.model);
-    }
+    const State xa = fly_side_by_side(a, exact, b, bounded, {12, 0, 1}, 150, s,
+                                      [&](int i, const PlanResult& ra, const PlanResult& rb) {
+                                        ASSERT_EQ(ra.command, rb.command) << "step " << i;
+                                        ASSERT_EQ(ra.iterations, rb.iterations) << "step " << i;
+                                        ASSERT_EQ(ra.clearance_m, rb.clearance_m) << "step " << i;
+                                        ASSERT_EQ(a.detour_offset_rad(), b.detour_offset_rad()) << "step " << i;
+                                        if (a.detour_offset_rad() != 0) ++detour_steps;
+                                      });
+    if (HasFatalFailure()) return;
     EXPECT_GT(xa(models::kPx), 8.0);  // the trunk was passed
     EXPECT_GT(detour_steps, 5);
     EXPECT_GT(bounded.calls, 1000);
@@ -419,18 +435,14 @@ TEST(MpcPlanner, NoCpuTimersFlyTheSameFlight) {
   plain.ipopt.cpu_timers = true;
   const PointListSource src = pillar_source();
   MpcPlanner a(fast), b(plain);
-  State xa = hover_at({0, 0, 1}), xb = xa;
   int iterations = 0;
-  for (int i = 0; i < 120; ++i) {
-    PlanResult ra, rb;
-    a.plan(xa, {8, 0, 1}, 2.0, src, ra);
-    b.plan(xb, {8, 0, 1}, 2.0, src, rb);
-    ASSERT_EQ(ra.command, rb.command) << "step " << i;
-    ASSERT_EQ(ra.iterations, rb.iterations) << "step " << i;
-    iterations += ra.iterations;
-    xa = models::rk4_step(xa, ra.command, fast.dt_s, fast.rk4_substeps, fast.model);
-    xb = models::rk4_step(xb, rb.command, fast.dt_s, fast.rk4_substeps, fast.model);
-  }
+  const State xa = fly_side_by_side(a, src, b, src, {8, 0, 1}, 120, fast,
+                                    [&](int i, const PlanResult& ra, const PlanResult& rb) {
+                                      ASSERT_EQ(ra.command, rb.command) << "step " << i;
+                                      ASSERT_EQ(ra.iterations, rb.iterations) << "step " << i;
+                                      iterations += ra.iterations;
+                                    });
+  if (HasFatalFailure()) return;
   EXPECT_GT(iterations, 120);
   EXPECT_GT(xa(models::kPx), 5.0);  // past the pillar
 }
