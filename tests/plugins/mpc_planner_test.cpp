@@ -382,9 +382,10 @@ class BoundedOnlySource final : public ObstacleSource {
 };
 
 // Flies planners a (over obstacles sa) and b (over sb) side by side from a hover at
-// (0, 0, 1) towards `goal` at 2 m/s, each from its own state, for `steps` steps; after
-// every pair of plans, check(step, ra, rb) asserts what the two must share. Stops at the
-// first fatal failure. Returns a's final state.
+// (0, 0, 1) towards `goal` at 2 m/s, each from its own state, for `steps` steps. After
+// every pair of plans the two commands and Ipopt iteration counts must be equal, and
+// check(step, ra, rb) asserts whatever else the two must share. Stops at the first
+// failure. Returns a's final state.
 template <typename Check>
 State fly_side_by_side(MpcPlanner& a, const ObstacleSource& sa, MpcPlanner& b, const ObstacleSource& sb,
                        const Eigen::Vector3d& goal, int steps, const MpcSettings& s, Check check) {
@@ -393,8 +394,11 @@ State fly_side_by_side(MpcPlanner& a, const ObstacleSource& sa, MpcPlanner& b, c
     PlanResult ra, rb;
     a.plan(xa, goal, 2.0, sa, ra);
     b.plan(xb, goal, 2.0, sb, rb);
+    EXPECT_EQ(ra.command, rb.command) << "step " << i;
+    EXPECT_EQ(ra.iterations, rb.iterations) << "step " << i;
+    if (::testing::Test::HasFailure()) break;
     check(i, ra, rb);
-    if (::testing::Test::HasFatalFailure()) break;
+    if (::testing::Test::HasFailure()) break;
     xa = models::rk4_step(xa, ra.command, s.dt_s, s.rk4_substeps, s.model);
     xb = models::rk4_step(xb, rb.command, s.dt_s, s.rk4_substeps, s.model);
   }
@@ -412,13 +416,11 @@ TEST(MpcPlanner, BoundedDistanceQueriesFlyTheSameFlight) {
     int detour_steps = 0;
     const State xa = fly_side_by_side(a, exact, b, bounded, {12, 0, 1}, 150, s,
                                       [&](int i, const PlanResult& ra, const PlanResult& rb) {
-                                        ASSERT_EQ(ra.command, rb.command) << "step " << i;
-                                        ASSERT_EQ(ra.iterations, rb.iterations) << "step " << i;
                                         ASSERT_EQ(ra.clearance_m, rb.clearance_m) << "step " << i;
                                         ASSERT_EQ(a.detour_offset_rad(), b.detour_offset_rad()) << "step " << i;
                                         if (a.detour_offset_rad() != 0) ++detour_steps;
                                       });
-    if (HasFatalFailure()) return;
+    if (HasFailure()) return;
     EXPECT_GT(xa(models::kPx), 8.0);  // the trunk was passed
     EXPECT_GT(detour_steps, 5);
     EXPECT_GT(bounded.calls, 1000);
@@ -437,12 +439,8 @@ TEST(MpcPlanner, NoCpuTimersFlyTheSameFlight) {
   MpcPlanner a(fast), b(plain);
   int iterations = 0;
   const State xa = fly_side_by_side(a, src, b, src, {8, 0, 1}, 120, fast,
-                                    [&](int i, const PlanResult& ra, const PlanResult& rb) {
-                                      ASSERT_EQ(ra.command, rb.command) << "step " << i;
-                                      ASSERT_EQ(ra.iterations, rb.iterations) << "step " << i;
-                                      iterations += ra.iterations;
-                                    });
-  if (HasFatalFailure()) return;
+                                    [&](int, const PlanResult& ra, const PlanResult&) { iterations += ra.iterations; });
+  if (HasFailure()) return;
   EXPECT_GT(iterations, 120);
   EXPECT_GT(xa(models::kPx), 5.0);  // past the pillar
 }
