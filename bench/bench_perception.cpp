@@ -175,10 +175,14 @@ void BM_FrameToTrees(benchmark::State& state) {
 }
 BENCHMARK(BM_FrameToTrees)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 
-// The build alone (both KD-trees + keyframe step) on the forest frames.
+// The build alone (both KD-trees + keyframe step). Arg 0: forest frames; 1: TUM fr1_rpy.
 void BM_BuildOnly(benchmark::State& state) {
   PerceptionConfig c = default_config();
-  const auto frames = forest_frames(c);
+  const auto frames = state.range(0) == 0 ? forest_frames(c) : tum_frames(&c);
+  if (frames.empty()) {
+    state.SkipWithError("no real data");
+    return;
+  }
   DepthProcessor processor(c);
   models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6);
   std::vector<double> samples;
@@ -197,11 +201,50 @@ void BM_BuildOnly(benchmark::State& state) {
   report_samples(state, samples);
   state.counters["obstacle_index_bytes"] = static_cast<double>(index_bytes);
 }
-BENCHMARK(BM_BuildOnly)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK(BM_BuildOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
+// The current frame's Obstacle KD-tree alone (PointCloudTree::build over the processed
+// frame's points, nanoflann's divideTree). Arg 0: forest frames; 1: TUM fr1_rpy.
+void BM_ObstacleTreeBuild(benchmark::State& state) {
+  PerceptionConfig c = default_config();
+  const auto frames = state.range(0) == 0 ? forest_frames(c) : tum_frames(&c);
+  if (frames.empty()) {
+    state.SkipWithError("no real data");
+    return;
+  }
+  DepthProcessor processor(c);
+  std::vector<std::vector<Eigen::Vector3f>> clouds;
+  for (const auto& f : frames) {
+    processor.process(f.image, f.position, f.orientation);
+    clouds.emplace_back(processor.obstacle_points(), processor.obstacle_points() + processor.obstacle_count());
+  }
+  models::PointCloudTree tree;
+  tree.reserve(64 * 48);
+  std::vector<double> samples;
+  samples.reserve(1 << 20);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& cloud = clouds[k++ % clouds.size()];
+    tree.clear();
+    tree.append(cloud.data(), cloud.size());
+    const auto t0 = thread_now();
+    tree.build();
+    const auto t1 = thread_now();
+    benchmark::DoNotOptimize(tree.index_memory_bytes());
+    samples.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  report_samples(state, samples);
+}
+BENCHMARK(BM_ObstacleTreeBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+
+// DepthProcessor::process alone. Arg 0: forest frames (f32); 1: TUM fr1_rpy (u16).
 void BM_ProcessOnly(benchmark::State& state) {
   PerceptionConfig c = default_config();
-  const auto frames = forest_frames(c);
+  const auto frames = state.range(0) == 0 ? forest_frames(c) : tum_frames(&c);
+  if (frames.empty()) {
+    state.SkipWithError("no real data");
+    return;
+  }
   DepthProcessor processor(c);
   std::vector<double> samples;
   samples.reserve(1 << 20);
@@ -216,7 +259,7 @@ void BM_ProcessOnly(benchmark::State& state) {
   }
   report_samples(state, samples);
 }
-BENCHMARK(BM_ProcessOnly)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK(BM_ProcessOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 // 30 waypoints x 3 nearest obstacle points. Arg 0: the current frame only (waypoints
 // straight ahead, inside the view). Arg 1: 100 keyframes (the camera turned on the spot

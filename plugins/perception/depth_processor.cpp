@@ -23,45 +23,38 @@ int get_int_at_least(const Params& p, const std::string& key, int lo) {
 }
 
 // One image row folded into the column-wise nearest of its band: the hot loop (307 200
-// pixels a frame), written branch-free over same-width signed 32-bit lanes so it
-// vectorises, and cloned for AVX2 (chosen at load time; SSE2 otherwise).
-// Keys: a valid depth's own value (u16 raw, or the f32 bit pattern: for non-negative
-// floats the integer order is the float order, and negatives and NaN fall outside
-// [lo, hi] by themselves); kFar for "beyond depth_max" (seen free space); kInvalid for
-// nothing seen. kFar and kInvalid exceed every valid key, so a cell's minimum tells all.
-struct F32Band {
-  std::int32_t lo, hi;  // bit patterns of depth_min, depth_max
-  static constexpr std::int32_t kFar = 0x7f800000;      // +inf's bits
-  static constexpr std::int32_t kInvalid = 0x7f800001;  // a NaN's bits
-  using Pixel = std::int32_t;
-  __attribute__((target_clones("avx2", "default")))
-  void band_row(const std::int32_t* __restrict row, int width, std::int32_t* __restrict column_min) const {
-    for (int x = 0; x < width; ++x) {
-      const std::int32_t bits = row[x];
-      const bool far = (bits > hi) & (bits <= kFar);  // +inf included, NaN and negatives not
-      const std::int32_t key = ((bits >= lo) & (bits <= hi)) ? bits : (far ? kFar : kInvalid);
-      column_min[x] = std::min(column_min[x], key);
-    }
+// pixels a frame), one subtraction and one unsigned minimum per pixel so that it
+// vectorises in the pixel's own width (16 u16 or 8 f32 lanes per AVX2 instruction), and
+// cloned for AVX2 (chosen at load time; SSE2 otherwise).
+// Keys: the pixel minus the smallest valid value, as an unsigned number of the pixel's
+// width (an f32 pixel as its bit pattern: for non-negative floats the integer order is the
+// float order). The shift keeps the order of valid depths and wraps everything below
+// depth_min (0, negatives, too near) to the top, so the keys rank
+//   valid [0, valid_max] < beyond depth_max (seen free space) (valid_max, far_max]
+//   < nothing seen (65535, NaN, below depth_min, negative)
+// and a cell's smallest key tells all (see classify).
+template <typename Unsigned>
+struct Band {
+  using Pixel = Unsigned;
+  using Key = Unsigned;
+  static constexpr Key kUnset = std::numeric_limits<Key>::max();  // ranks as nothing seen
+  Key lo;                  // the smallest valid pixel value
+  std::int64_t valid_max;  // largest valid key (negative: none is valid)
+  std::int64_t far_max;    // largest "beyond depth_max" key (65534 or +inf's bits, minus lo)
+
+  enum class Kind { kValid, kFar, kUnseen };
+  Kind classify(Key key) const {
+    const auto k = static_cast<std::int64_t>(key);
+    return k <= valid_max ? Kind::kValid : (k <= far_max ? Kind::kFar : Kind::kUnseen);
   }
-  // A valid key is the pixel itself.
-  static bool is_key(std::int32_t pixel, std::int32_t key) { return pixel == key; }
-};
-struct U16Band {
-  std::int32_t lo, hi;  // >= 1 and <= 65534: 0 and 65535 are never valid
-  static constexpr std::int32_t kFar = 0x10000;
-  static constexpr std::int32_t kInvalid = 0x10001;
-  using Pixel = std::uint16_t;
+  Pixel pixel_of(Key key) const { return static_cast<Pixel>(key + lo); }
   __attribute__((target_clones("avx2", "default")))
-  void band_row(const std::uint16_t* __restrict row, int width, std::int32_t* __restrict column_min) const {
-    for (int x = 0; x < width; ++x) {
-      const std::int32_t raw = row[x];
-      const bool far = (raw > hi) & (raw != 0xFFFF);
-      const std::int32_t key = ((raw >= lo) & (raw <= hi)) ? raw : (far ? kFar : kInvalid);
-      column_min[x] = std::min(column_min[x], key);
-    }
+  void band_row(const Pixel* __restrict row, int width, Key* __restrict column_min) const {
+    for (int x = 0; x < width; ++x) column_min[x] = std::min(column_min[x], static_cast<Key>(row[x] - lo));
   }
-  static bool is_key(std::uint16_t pixel, std::int32_t key) { return pixel == key; }
 };
+using U16Band = Band<std::uint16_t>;
+using F32Band = Band<std::uint32_t>;
 
 }  // namespace
 
@@ -184,7 +177,8 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
   for (int i = 0; i <= w; ++i) cell_x_begin_[static_cast<std::size_t>(i)] = i * config_.width_px / w;
   for (int j = 0; j <= h; ++j) cell_y_begin_[static_cast<std::size_t>(j)] = j * config_.height_px / h;
   const auto width = static_cast<std::size_t>(config_.width_px);
-  column_min_.resize(width);
+  column_min_u16_.resize(width);
+  column_min_u32_.resize(width);
   const auto cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   cell_pixel_.assign(cells, -1);
   cell_far_.assign(cells, 0);
@@ -227,15 +221,21 @@ void DepthProcessor::fail(FrameError error) {
 // the key (what a strict `<` scan in either order finds) —, or records "far" / "nothing
 // seen". Finding the row afterwards, in one column of a band still in cache, costs less
 // than tracking every column's row through the pass over the image.
-template <typename Pixel, typename Band>
-void DepthProcessor::downsample(const Pixel* pixels, Band band, double metres_per_unit) {
+template <typename Pixel, typename BandT>
+void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_per_unit) {
+  using Key = typename BandT::Key;
   const int width = config_.width_px;
   const int w = config_.ds_width_px;
-  std::int32_t* column_min = column_min_.data();
+  Key* column_min;
+  if constexpr (sizeof(Key) == 2) {
+    column_min = column_min_u16_.data();
+  } else {
+    column_min = column_min_u32_.data();
+  }
   for (int cy = 0; cy < config_.ds_height_px; ++cy) {
     const int y_begin = cell_y_begin_[static_cast<std::size_t>(cy)];
     const int y_end = cell_y_begin_[static_cast<std::size_t>(cy) + 1];
-    std::fill(column_min, column_min + width, Band::kInvalid);
+    std::fill(column_min, column_min + width, BandT::kUnset);
     for (int y = y_begin; y < y_end; ++y) {
       const Pixel* row = pixels + static_cast<std::ptrdiff_t>(y) * width;
       if (y + kPrefetchRows < config_.height_px) {
@@ -246,13 +246,12 @@ void DepthProcessor::downsample(const Pixel* pixels, Band band, double metres_pe
     }
     for (int cx = 0; cx < w; ++cx) {
       // The first column with the smallest key (what a strict `<` scan from the left
-      // finds), as one unsigned minimum over (key, column) pairs packed into 64 bits (keys
-      // are >= 0); two interleaved minima halve the chain of dependent compares that made
-      // this short loop cost as much as a quarter of the image pass.
+      // finds), as one unsigned minimum over (key, column) pairs packed into 64 bits; two
+      // interleaved minima halve the chain of dependent compares that made this short
+      // loop cost as much as a quarter of the image pass.
       const int x_end = cell_x_begin_[static_cast<std::size_t>(cx) + 1];
       auto packed = [&](int x) {
-        return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(column_min[x])) << 32) |
-               static_cast<std::uint32_t>(x);
+        return (static_cast<std::uint64_t>(column_min[x]) << 32) | static_cast<std::uint32_t>(x);
       };
       std::uint64_t even = std::numeric_limits<std::uint64_t>::max(), odd = even;
       int x = cell_x_begin_[static_cast<std::size_t>(cx)];
@@ -262,21 +261,23 @@ void DepthProcessor::downsample(const Pixel* pixels, Band band, double metres_pe
       }
       if (x < x_end) even = std::min(even, packed(x));
       const std::uint64_t nearest = std::min(even, odd);
-      const auto best = static_cast<std::int32_t>(nearest >> 32);
+      const auto best = static_cast<Key>(nearest >> 32);
       const auto best_x = static_cast<int>(nearest & 0xffffffffu);
       const std::size_t cell = static_cast<std::size_t>(cy * w + cx);
-      cell_far_[cell] = best == Band::kFar;
-      cell_key_[cell] = best;
-      if (best < Band::kFar) {
+      const auto kind = band.classify(best);
+      cell_far_[cell] = kind == BandT::Kind::kFar;
+      if (kind == BandT::Kind::kValid) {
+        const Pixel value = band.pixel_of(best);
         int best_y = y_begin;
-        while (!Band::is_key(pixels[static_cast<std::ptrdiff_t>(best_y) * width + best_x], best)) ++best_y;
+        while (pixels[static_cast<std::ptrdiff_t>(best_y) * width + best_x] != value) ++best_y;
         cell_pixel_[cell] = best_y * width + best_x;
-        if constexpr (std::is_same_v<Band, F32Band>) {
+        cell_key_[cell] = static_cast<std::int32_t>(value);
+        if constexpr (sizeof(Key) == 4) {
           float metres;
-          std::memcpy(&metres, &best, sizeof metres);
+          std::memcpy(&metres, &value, sizeof metres);
           depth_ds_.at<float>(cy, cx) = metres;
         } else {
-          depth_ds_.at<float>(cy, cx) = static_cast<float>(best * metres_per_unit);
+          depth_ds_.at<float>(cy, cx) = static_cast<float>(value * metres_per_unit);
         }
       } else {
         cell_pixel_[cell] = -1;
@@ -329,15 +330,18 @@ FrameError DepthProcessor::process(const msg::DepthImage& image, const Eigen::Ve
     // Valid raw values: [ceil(min / scale), floor(max / scale)], never 0 or 65535.
     const double lo = std::max(1.0, std::ceil(config_.depth_min_m / metres_per_unit));
     const double hi = std::min(65534.0, std::floor(config_.depth_max_m / metres_per_unit));
-    const auto raw_lo = static_cast<std::int32_t>(std::min(lo, 65535.0));
-    const auto raw_hi = static_cast<std::int32_t>(std::max(hi, 0.0));
-    downsample(image.u16(), U16Band{raw_lo, raw_hi}, metres_per_unit);
+    const auto raw_lo = static_cast<std::int64_t>(std::min(lo, 65535.0));
+    const auto raw_hi = static_cast<std::int64_t>(std::max(hi, 0.0));
+    downsample(image.u16(), U16Band{static_cast<std::uint16_t>(raw_lo), raw_hi - raw_lo, 65534 - raw_lo},
+               metres_per_unit);
   } else {
     const auto lo = static_cast<float>(config_.depth_min_m), hi = static_cast<float>(config_.depth_max_m);
-    std::int32_t lo_bits, hi_bits;
+    std::uint32_t lo_bits, hi_bits;
     std::memcpy(&lo_bits, &lo, sizeof lo);
     std::memcpy(&hi_bits, &hi, sizeof hi);
-    downsample(reinterpret_cast<const std::int32_t*>(image.bytes.data()), F32Band{lo_bits, hi_bits}, 1.0);
+    const std::int64_t inf_bits = 0x7f800000;
+    downsample(reinterpret_cast<const std::uint32_t*>(image.bytes.data()),
+               F32Band{lo_bits, std::int64_t{hi_bits} - lo_bits, inf_bits - lo_bits}, 1.0);
   }
   back_project_cells(metres_per_unit, is_u16);
   find_edges();

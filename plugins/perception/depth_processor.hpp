@@ -149,8 +149,8 @@ class DepthProcessor {
   float far_value_m() const { return far_m_; }
 
  private:
-  template <typename Pixel, typename Band>
-  void downsample(const Pixel* pixels, Band band, double metres_per_unit);
+  template <typename Pixel, typename BandT>
+  void downsample(const Pixel* pixels, BandT band, double metres_per_unit);
   void back_project_cells(double metres_per_unit, bool is_u16);
   void find_edges();
   void fail(FrameError error);
@@ -160,8 +160,10 @@ class DepthProcessor {
   int kernel_px_ = 1;
   float far_m_ = 0;
   std::vector<int> cell_x_begin_, cell_y_begin_;
-  // Column-wise minimum over one band of rows (the vectorised first pass).
-  std::vector<std::int32_t> column_min_;  // keys: u16 values or f32 bit patterns
+  // Column-wise minimum over one band of rows (the vectorised first pass), in the keys of
+  // the frame's encoding (depth_processor.cpp: Band).
+  std::vector<std::uint16_t> column_min_u16_;
+  std::vector<std::uint32_t> column_min_u32_;
   // Per cell: kept pixel (linear index, -1 none) and whether it saw beyond depth_max.
   std::vector<std::int32_t> cell_pixel_;
   std::vector<std::uint8_t> cell_far_;

@@ -231,6 +231,149 @@ TEST(DepthProcessor, InvalidPixelsAreIgnored) {
     EXPECT_NEAR(processor.obstacle_points()[i].x(), 5.0, 2e-3);
 }
 
+// The conservative downsample against a brute-force scan of every cell: per cell the
+// nearest valid pixel — the first column holding it, then the first row of that column —,
+// its depth, and (through the centre's unseen count) which cells saw only space beyond
+// depth_max. Random images mix every kind of pixel, with few distinct depths so that equal
+// minima (the tie rule) are common; u16 also at a scale where 65534 is a valid depth (no
+// pixel can be "beyond") and with a range no raw value fits (nothing valid, larger values
+// beyond).
+enum class PixelKind { kValid, kFar, kUnseen };
+struct BruteCell {
+  int u = -1, v = -1;  // kept pixel, -1 when none
+  double depth_m = 0;
+  bool far = false;
+};
+
+template <typename Classify>
+std::vector<BruteCell> brute_force_downsample(const PerceptionConfig& c, Classify classify) {
+  std::vector<BruteCell> cells(static_cast<std::size_t>(c.ds_width_px * c.ds_height_px));
+  for (int cy = 0; cy < c.ds_height_px; ++cy)
+    for (int cx = 0; cx < c.ds_width_px; ++cx) {
+      BruteCell& cell = cells[static_cast<std::size_t>(cy * c.ds_width_px + cx)];
+      for (int u = cx * c.width_px / c.ds_width_px; u < (cx + 1) * c.width_px / c.ds_width_px; ++u)
+        for (int v = cy * c.height_px / c.ds_height_px; v < (cy + 1) * c.height_px / c.ds_height_px; ++v) {
+          double depth_m = 0;
+          const PixelKind kind = classify(u, v, &depth_m);
+          if (kind == PixelKind::kFar) cell.far = true;
+          if (kind == PixelKind::kValid && (cell.u < 0 || depth_m < cell.depth_m)) {
+            cell.u = u;
+            cell.v = v;
+            cell.depth_m = depth_m;
+          }
+        }
+    }
+  return cells;
+}
+
+void expect_downsample_equals(const DepthProcessor& processor, const std::vector<BruteCell>& cells,
+                              const char* what) {
+  const PerceptionConfig& c = processor.config();
+  const int x0 = static_cast<int>(std::floor(c.ds_width_px * 0.5 * (1.0 - c.blind_center_fraction)));
+  const int x1 = static_cast<int>(std::ceil(c.ds_width_px * 0.5 * (1.0 + c.blind_center_fraction)));
+  const int y0 = static_cast<int>(std::floor(c.ds_height_px * 0.5 * (1.0 - c.blind_center_fraction)));
+  const int y1 = static_cast<int>(std::ceil(c.ds_height_px * 0.5 * (1.0 + c.blind_center_fraction)));
+  int unseen = 0, mismatches = 0;
+  for (int cy = 0; cy < c.ds_height_px; ++cy)
+    for (int cx = 0; cx < c.ds_width_px; ++cx) {
+      const BruteCell& want = cells[static_cast<std::size_t>(cy * c.ds_width_px + cx)];
+      const Eigen::Vector2i got = processor.kept_pixel(cx, cy);
+      const float depth = processor.downsampled_depth().at<float>(cy, cx);
+      const bool ok = got == Eigen::Vector2i(want.u, want.v) &&
+                      (want.u < 0 ? depth == processor.far_value_m() : depth == static_cast<float>(want.depth_m));
+      if (!ok && ++mismatches <= 5)
+        ADD_FAILURE() << what << ": cell (" << cx << ", " << cy << ") kept (" << got.x() << ", " << got.y()
+                      << ") depth " << depth << ", brute force (" << want.u << ", " << want.v << ") depth "
+                      << want.depth_m;
+      if (cx >= x0 && cx < x1 && cy >= y0 && cy < y1 && want.u < 0 && !want.far) ++unseen;
+    }
+  EXPECT_EQ(mismatches, 0) << what;
+  EXPECT_EQ(processor.center_unseen_cells(), unseen) << what;
+}
+
+// Which mix of pixels a cell gets in the test below: 0, 1 or 2, by cell and trial.
+int cell_mix(const PerceptionConfig& c, std::size_t pixel, int trial) {
+  const int u = static_cast<int>(pixel % static_cast<std::size_t>(c.width_px));
+  const int v = static_cast<int>(pixel / static_cast<std::size_t>(c.width_px));
+  const int cx = u * c.ds_width_px / c.width_px, cy = v * c.ds_height_px / c.height_px;
+  return (cx * 7 + cy * 3 + trial) % 3;
+}
+
+TEST(DepthProcessor, DownsampleEqualsABruteForceScanOfEveryCell) {
+  std::mt19937 rng(20261214);
+  for (int trial = 0; trial < 4; ++trial) {
+    // f32: valid depths from a few values (ties), beyond depth_max and +inf (far), and
+    // every "nothing seen" kind: 0, -0, negatives, too near, denormals, NaN of both signs.
+    const PerceptionConfig c = default_config();
+    const float levels[] = {0.1f, 0.5f, 0.5000001f, 3.25f, 20.0f};
+    const float unseen[] = {0.0f, -0.0f, -2.0f, 0.0999999f, 1e-40f, std::nanf(""), -std::nanf(""),
+                            -std::numeric_limits<float>::infinity()};
+    const float far[] = {20.000002f, 1e30f, std::numeric_limits<float>::infinity()};
+    std::vector<float> depth(static_cast<std::size_t>(c.width_px * c.height_px));
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+      const int r = static_cast<int>(rng() % 100);
+      // Cells of three mixes (by cell, so that whole cells see nothing or only far space):
+      // nothing seen only, nothing seen and far, and all kinds (few valid in later trials).
+      const int mix = cell_mix(c, i, trial);
+      const int valid_percent = mix < 2 ? 0 : (trial == 0 ? 60 : 2);
+      if (r < valid_percent) depth[i] = levels[rng() % 5];
+      else if (mix > 0 && r < valid_percent + (100 - valid_percent) / 2) depth[i] = far[rng() % 3];
+      else depth[i] = unseen[rng() % 8];
+    }
+    DepthProcessor processor(c);
+    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, c.width_px, c.height_px), Vector3d::Zero(), kLevel),
+              FrameError::kNone);
+    const auto lo = static_cast<float>(c.depth_min_m), hi = static_cast<float>(c.depth_max_m);
+    expect_downsample_equals(processor, brute_force_downsample(c, [&](int u, int v, double* metres) {
+      const float d = depth[static_cast<std::size_t>(v * c.width_px + u)];
+      *metres = d;
+      return d >= lo && d <= hi ? PixelKind::kValid : (d > hi ? PixelKind::kFar : PixelKind::kUnseen);
+    }), "f32");
+  }
+  struct U16Case {
+    const char* what;
+    double scale_m, depth_min_m, depth_max_m;
+  };
+  const U16Case cases[] = {{"u16 mm", 0.001, 0.1, 20.0},
+                           {"u16 0.1 mm: 65534 valid, nothing beyond", 1e-4, 0.1, 20.0},
+                           {"u16 no valid value", 0.001, 0.10001, 0.10002}};
+  for (const U16Case& k : cases) {
+    for (int trial = 0; trial < 2; ++trial) {
+      PerceptionConfig c = default_config();
+      c.depth_min_m = k.depth_min_m;
+      c.depth_max_m = k.depth_max_m;
+      // The documented valid raw range: [ceil(min / scale), floor(max / scale)], never 0 or 65535.
+      const double raw_lo = std::max(1.0, std::ceil(c.depth_min_m / k.scale_m));
+      const double raw_hi = std::min(65534.0, std::floor(c.depth_max_m / k.scale_m));
+      const std::uint16_t special[] = {0, 1, 65535, 65534, 65533, static_cast<std::uint16_t>(std::min(raw_lo, 65535.0)),
+                                       static_cast<std::uint16_t>(std::max(raw_lo - 1, 0.0)),
+                                       static_cast<std::uint16_t>(std::min(raw_hi, 65535.0)),
+                                       static_cast<std::uint16_t>(std::min(raw_hi + 1, 65535.0))};
+      // Nothing seen: 0, 65535 and below the range (raw_lo - 1 may be 0 or, with no valid
+      // value, a value beyond); anything: every special value, ties, any raw value.
+      const std::uint16_t unseen[] = {0, 65535, static_cast<std::uint16_t>(raw_lo > raw_hi ? 0 : std::max(raw_lo - 1, 0.0))};
+      msg::DepthImage image = synthetic::to_u16_image(std::vector<float>(640 * 480, 0.0f), 640, 480, k.scale_m);
+      for (std::size_t i = 0; i < 640 * 480; ++i) {
+        const int r = static_cast<int>(rng() % 100);
+        std::uint16_t& raw = image.u16()[i];
+        if (cell_mix(c, i, trial) == 0) raw = unseen[rng() % 3];
+        else if (r < (trial == 0 ? 50 : 3)) raw = static_cast<std::uint16_t>(100 + 37 * (rng() % 6));  // ties
+        else if (r < 70) raw = special[rng() % 9];
+        else raw = static_cast<std::uint16_t>(rng() % 65536);
+      }
+      DepthProcessor processor(c);
+      ASSERT_EQ(processor.process(image, Vector3d::Zero(), kLevel), FrameError::kNone);
+      expect_downsample_equals(processor, brute_force_downsample(c, [&](int u, int v, double* metres) {
+        const std::uint16_t raw = image.u16()[static_cast<std::size_t>(v * 640 + u)];
+        *metres = raw * k.scale_m;
+        if (raw == 0 || raw == 65535) return PixelKind::kUnseen;
+        if (raw >= raw_lo && raw <= raw_hi) return PixelKind::kValid;
+        return raw > raw_hi ? PixelKind::kFar : PixelKind::kUnseen;
+      }), k.what);
+    }
+  }
+}
+
 TEST(DepthProcessor, BlindWhenTheCentreSeesNothingButNotWhenItSeesFarSpace) {
   const PerceptionConfig c = default_config();
   DepthProcessor processor(c);
