@@ -5,8 +5,6 @@
 // frame benchmarks also count heap allocations per frame (malloc interposed below).
 #include <benchmark/benchmark.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -17,6 +15,7 @@
 #include <ctime>
 #include <vector>
 
+#include "../tests/plugins/perception_real_data.hpp"
 #include "../tests/plugins/perception_synthetic.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "plugins/perception/depth_processor.hpp"
@@ -102,42 +101,39 @@ std::vector<FrameInput> forest_frames(const PerceptionConfig& c) {
   return frames;
 }
 
-// The 48 TUM fr1_rpy frames (u16 / 5000) with their intrinsics; empty when absent.
-std::vector<FrameInput> tum_frames(PerceptionConfig* c) {
-  c->fx_px = 517.3;
-  c->fy_px = 516.5;
-  c->cx_px = 318.6;
-  c->cy_px = 255.3;
-  c->depth_min_m = 0.3;
-  c->depth_max_m = 10.0;
+// The 48 TUM fr1_rpy frames (u16 / 5000) with their intrinsics, each at its recorded
+// camera pose (tests/plugins/perception_real_data.hpp), or all at the identity pose when
+// `at_identity` (the camera rotates through the sequence, so then nearly every frame differs
+// from the last keyframe: the keyframe step's worst case). Empty when the data is absent.
+std::vector<FrameInput> tum_frames(PerceptionConfig* c, bool at_identity = false) {
   std::vector<FrameInput> frames;
-  const std::filesystem::path dir = std::filesystem::path(KESTREL_DATA_DIR) / "tum_fr1_rpy_48" / "depth";
-  if (!std::filesystem::exists(dir)) return frames;
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
-    const cv::Mat png = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
-    if (png.empty() || png.type() != CV_16UC1 || !png.isContinuous()) continue;
+  const std::filesystem::path dir = std::filesystem::path(KESTREL_DATA_DIR) / "tum_fr1_rpy_48";
+  if (!std::filesystem::exists(dir / "depth.txt")) return frames;
+  const auto dataset = perception::real_data::load_fr1_rpy(dir);
+  *c = perception::real_data::config_for(dataset);
+  for (const auto& f : dataset.frames) {
     FrameInput in;
-    in.image.width = png.cols;
-    in.image.height = png.rows;
-    in.image.encoding = msg::DepthEncoding::kU16;
-    in.image.scale_m = 1.0 / 5000.0;
-    in.image.bytes.assign(png.data, png.data + png.total() * 2);
-    in.position = Vector3d::Zero();
+    in.image = perception::real_data::read_png(f.path, dataset.scale_m);
+    if (in.image.bytes.empty()) continue;
+    if (at_identity) {
+      in.position = Vector3d::Zero();
+    } else {
+      perception::real_data::body_pose(*c, f.world_from_camera, &in.position, &in.orientation);
+    }
     frames.push_back(std::move(in));
   }
   return frames;
 }
 
 // Frame -> both trees: DepthProcessor::process + ObstacleMapBuilder::build (keyframe step
-// included). Arg 0: synthetic forest (f32); 1: TUM fr1_rpy (u16); 2: the forest with
-// keyframes_enabled = false (single-frame ablation: no keyframe step).
+// included). Arg 0: synthetic forest (f32); 1: TUM fr1_rpy (u16) at its recorded poses;
+// 2: the forest with keyframes_enabled = false (single-frame ablation: no keyframe step);
+// 3: TUM fr1_rpy with every frame at the identity pose (nearly every frame a keyframe).
 void BM_FrameToTrees(benchmark::State& state) {
   PerceptionConfig c = default_config();
   if (state.range(0) == 2) c.keyframes.enabled = false;
-  const auto frames = state.range(0) != 1 ? forest_frames(c) : tum_frames(&c);
+  const bool tum = state.range(0) == 1 || state.range(0) == 3;
+  const auto frames = tum ? tum_frames(&c, state.range(0) == 3) : forest_frames(c);
   if (frames.empty()) {
     state.SkipWithError("no real data");
     return;
@@ -173,7 +169,7 @@ void BM_FrameToTrees(benchmark::State& state) {
   state.counters["pruned_points_per_frame"] =
       static_cast<double>(builder.stats().keyframe_points_pruned) / std::max(1L, frames_done);
 }
-BENCHMARK(BM_FrameToTrees)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_FrameToTrees)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 
 // The build alone (both KD-trees + keyframe step). Arg 0: forest frames; 1: TUM fr1_rpy.
 void BM_BuildOnly(benchmark::State& state) {

@@ -232,7 +232,7 @@ class FrameCoverage {
   struct Window {
     enum Kind : std::uint8_t { kBins, kSideListOnly, kTree } kind = kTree;
     int x0 = 0, x1 = -1, y0 = 0, y1 = -1;  // bins, inclusive
-    int centre_row = 0;                    // the row of p's own pixel (clamped into [y0, y1])
+    int centre_column = 0, centre_row = 0;  // the bin of p's own pixel (clamped into the window)
   };
   static constexpr int kBlock = 16;  // points whose windows are computed together
   // Camera coordinates of count (<= kBlock) world points, one array per axis.
