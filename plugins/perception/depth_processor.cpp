@@ -22,10 +22,11 @@ int get_int_at_least(const Params& p, const std::string& key, int lo) {
   return static_cast<int>(v);
 }
 
-// One image row folded into the column-wise nearest of its band: the hot loop (307 200
-// pixels a frame), one subtraction and one unsigned minimum per pixel so that it
-// vectorises in the pixel's own width (16 u16 or 8 f32 lanes per AVX2 instruction), and
-// cloned for AVX2 (chosen at load time; SSE2 otherwise).
+// One image row (row y) folded into the column-wise nearest of its band and the row it
+// was first seen in: the hot loop (307 200 pixels a frame), a subtraction, an unsigned
+// compare and two selects per pixel, branch-free in the pixel's own width so that it
+// vectorises (16 u16 or 8 f32 lanes per AVX2 instruction); cloned for AVX2 (chosen at
+// load time; SSE2 otherwise).
 // Keys: the pixel minus the smallest valid value, as an unsigned number of the pixel's
 // width (an f32 pixel as its bit pattern: for non-negative floats the integer order is the
 // float order). The shift keeps the order of valid depths and wraps everything below
@@ -49,8 +50,14 @@ struct Band {
   }
   Pixel pixel_of(Key key) const { return static_cast<Pixel>(key + lo); }
   __attribute__((target_clones("avx2", "default")))
-  void band_row(const Pixel* __restrict row, int width, Key* __restrict column_min) const {
-    for (int x = 0; x < width; ++x) column_min[x] = std::min(column_min[x], static_cast<Key>(row[x] - lo));
+  void band_row(const Pixel* __restrict row, int width, Key* __restrict column_min, Key y,
+                Key* __restrict column_row) const {
+    for (int x = 0; x < width; ++x) {
+      const auto key = static_cast<Key>(row[x] - lo);
+      const bool nearer = key < column_min[x];
+      column_min[x] = nearer ? key : column_min[x];
+      column_row[x] = nearer ? y : column_row[x];
+    }
   }
 };
 using U16Band = Band<std::uint16_t>;
@@ -179,6 +186,8 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
   const auto width = static_cast<std::size_t>(config_.width_px);
   column_min_u16_.resize(width);
   column_min_u32_.resize(width);
+  column_row_u16_.resize(width);
+  column_row_u32_.resize(width);
   const auto cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   cell_pixel_.assign(cells, -1);
   cell_far_.assign(cells, 0);
@@ -216,21 +225,23 @@ void DepthProcessor::fail(FrameError error) {
 }
 
 // Pass 1 (vectorised, band_row above): per band of rows forming one cell row, the
-// column-wise smallest key. Pass 2 (short): per cell, the smallest over its columns; the
-// cell keeps that pixel — the first column, then the first row of that column holding
-// the key (what a strict `<` scan in either order finds) —, or records "far" / "nothing
-// seen". Finding the row afterwards, in one column of a band still in cache, costs less
-// than tracking every column's row through the pass over the image.
+// column-wise smallest key and the first row holding it. Pass 2 (short): per cell, the
+// smallest over its columns; the cell keeps that pixel — the first column, then that
+// column's first row holding the key (what a strict `<` scan in either order finds) —, or
+// records "far" / "nothing seen". (Searching the column for the row afterwards cost a
+// mispredicted loop exit per cell: ~20 us a TUM frame more than tracking it in pass 1.)
 template <typename Pixel, typename BandT>
 void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_per_unit) {
   using Key = typename BandT::Key;
   const int width = config_.width_px;
   const int w = config_.ds_width_px;
-  Key* column_min;
+  Key *column_min, *column_row;
   if constexpr (sizeof(Key) == 2) {
     column_min = column_min_u16_.data();
+    column_row = column_row_u16_.data();
   } else {
     column_min = column_min_u32_.data();
+    column_row = column_row_u32_.data();
   }
   for (int cy = 0; cy < config_.ds_height_px; ++cy) {
     const int y_begin = cell_y_begin_[static_cast<std::size_t>(cy)];
@@ -242,7 +253,7 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
         const char* ahead = reinterpret_cast<const char*>(row + static_cast<std::ptrdiff_t>(kPrefetchRows) * width);
         for (std::size_t b = 0; b < width * sizeof(Pixel); b += 64) __builtin_prefetch(ahead + b);
       }
-      band.band_row(row, width, column_min);
+      band.band_row(row, width, column_min, static_cast<Key>(y), column_row);
     }
     for (int cx = 0; cx < w; ++cx) {
       // The first column with the smallest key (what a strict `<` scan from the left
@@ -268,9 +279,7 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
       cell_far_[cell] = kind == BandT::Kind::kFar;
       if (kind == BandT::Kind::kValid) {
         const Pixel value = band.pixel_of(best);
-        int best_y = y_begin;
-        while (pixels[static_cast<std::ptrdiff_t>(best_y) * width + best_x] != value) ++best_y;
-        cell_pixel_[cell] = best_y * width + best_x;
+        cell_pixel_[cell] = static_cast<int>(column_row[best_x]) * width + best_x;
         cell_key_[cell] = static_cast<std::int32_t>(value);
         if constexpr (sizeof(Key) == 4) {
           float metres;

@@ -164,6 +164,8 @@ class DepthProcessor {
   // the frame's encoding (depth_processor.cpp: Band).
   std::vector<std::uint16_t> column_min_u16_;
   std::vector<std::uint32_t> column_min_u32_;
+  std::vector<std::uint16_t> column_row_u16_;
+  std::vector<std::uint32_t> column_row_u32_;
   // Per cell: kept pixel (linear index, -1 none) and whether it saw beyond depth_max.
   std::vector<std::int32_t> cell_pixel_;
   std::vector<std::uint8_t> cell_far_;
