@@ -101,39 +101,66 @@ std::vector<FrameInput> forest_frames(const PerceptionConfig& c) {
   return frames;
 }
 
-// The 48 TUM fr1_rpy frames (u16 / 5000) with their intrinsics, each at its recorded
-// camera pose (tests/plugins/perception_real_data.hpp), or all at the identity pose when
-// `at_identity` (the camera rotates through the sequence, so then nearly every frame differs
-// from the last keyframe: the keyframe step's worst case). Empty when the data is absent.
-std::vector<FrameInput> tum_frames(PerceptionConfig* c, bool at_identity = false) {
+// A real depth sequence (tests/plugins/perception_real_data.hpp: u16 frames with their
+// intrinsics), each frame at its recorded camera pose, or all at the identity pose when
+// `at_identity` (fr1_rpy's camera rotates through the sequence, so then nearly every frame
+// differs from the last keyframe: the keyframe step's worst case). Empty when the data is
+// absent.
+enum class RealSequence { kTumFr1Rpy, kTumFr3Cabinet, kSevenScenes };
+std::vector<FrameInput> real_frames(PerceptionConfig* c, RealSequence which, bool at_identity = false) {
+  namespace rd = perception::real_data;
   std::vector<FrameInput> frames;
-  const std::filesystem::path dir = std::filesystem::path(KESTREL_DATA_DIR) / "tum_fr1_rpy_48";
-  if (!std::filesystem::exists(dir / "depth.txt")) return frames;
-  const auto dataset = perception::real_data::load_fr1_rpy(dir);
-  *c = perception::real_data::config_for(dataset);
+  const std::filesystem::path root(KESTREL_DATA_DIR);
+  rd::Dataset dataset;
+  if (which == RealSequence::kTumFr1Rpy && std::filesystem::exists(root / "tum_fr1_rpy_48" / "depth.txt"))
+    dataset = rd::load_fr1_rpy(root / "tum_fr1_rpy_48");
+  if (which == RealSequence::kTumFr3Cabinet &&
+      std::filesystem::exists(root / "tum_fr3_cabinet_kf58" / "truth_cam_poses.txt"))
+    dataset = rd::load_fr3_cabinet(root / "tum_fr3_cabinet_kf58");
+  if (which == RealSequence::kSevenScenes && std::filesystem::exists(root / "7scenes_tsdf_fusion_40"))
+    dataset = rd::load_7scenes(root / "7scenes_tsdf_fusion_40");
+  if (dataset.frames.empty()) return frames;
+  *c = rd::config_for(dataset);
   for (const auto& f : dataset.frames) {
     FrameInput in;
-    in.image = perception::real_data::read_png(f.path, dataset.scale_m);
+    in.image = rd::read_png(f.path, dataset.scale_m);
     if (in.image.bytes.empty()) continue;
     if (at_identity) {
       in.position = Vector3d::Zero();
     } else {
-      perception::real_data::body_pose(*c, f.world_from_camera, &in.position, &in.orientation);
+      rd::body_pose(*c, f.world_from_camera, &in.position, &in.orientation);
     }
     frames.push_back(std::move(in));
   }
+  return frames;
+}
+// Arg 0: the forest frames; 1: TUM fr1_rpy at its recorded poses (empty, and the
+// benchmark marked skipped, when the data is absent).
+std::vector<FrameInput> forest_or_tum_frames(benchmark::State& state, PerceptionConfig* c) {
+  auto frames = state.range(0) == 0 ? forest_frames(*c) : real_frames(c, RealSequence::kTumFr1Rpy);
+  if (frames.empty()) state.SkipWithError("no real data");
   return frames;
 }
 
 // Frame -> both trees: DepthProcessor::process + ObstacleMapBuilder::build (keyframe step
 // included). Arg 0: synthetic forest (f32); 1: TUM fr1_rpy (u16) at its recorded poses;
 // 2: the forest with keyframes_enabled = false (single-frame ablation: no keyframe step);
-// 3: TUM fr1_rpy with every frame at the identity pose (nearly every frame a keyframe).
+// 3: TUM fr1_rpy with every frame at the identity pose (nearly every frame a keyframe);
+// 4: TUM fr3_cabinet; 5: 7-Scenes (u16 mm), both at their recorded poses.
 void BM_FrameToTrees(benchmark::State& state) {
   PerceptionConfig c = default_config();
-  if (state.range(0) == 2) c.keyframes.enabled = false;
-  const bool tum = state.range(0) == 1 || state.range(0) == 3;
-  const auto frames = tum ? tum_frames(&c, state.range(0) == 3) : forest_frames(c);
+  std::vector<FrameInput> frames;
+  switch (state.range(0)) {
+    case 0: frames = forest_frames(c); break;
+    case 1: frames = real_frames(&c, RealSequence::kTumFr1Rpy); break;
+    case 2:
+      c.keyframes.enabled = false;
+      frames = forest_frames(c);
+      break;
+    case 3: frames = real_frames(&c, RealSequence::kTumFr1Rpy, true); break;
+    case 4: frames = real_frames(&c, RealSequence::kTumFr3Cabinet); break;
+    default: frames = real_frames(&c, RealSequence::kSevenScenes); break;
+  }
   if (frames.empty()) {
     state.SkipWithError("no real data");
     return;
@@ -169,16 +196,13 @@ void BM_FrameToTrees(benchmark::State& state) {
   state.counters["pruned_points_per_frame"] =
       static_cast<double>(builder.stats().keyframe_points_pruned) / std::max(1L, frames_done);
 }
-BENCHMARK(BM_FrameToTrees)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_FrameToTrees)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 
 // The build alone (both KD-trees + keyframe step). Arg 0: forest frames; 1: TUM fr1_rpy.
 void BM_BuildOnly(benchmark::State& state) {
   PerceptionConfig c = default_config();
-  const auto frames = state.range(0) == 0 ? forest_frames(c) : tum_frames(&c);
-  if (frames.empty()) {
-    state.SkipWithError("no real data");
-    return;
-  }
+  const auto frames = forest_or_tum_frames(state, &c);
+  if (frames.empty()) return;
   DepthProcessor processor(c);
   models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6);
   std::vector<double> samples;
@@ -203,11 +227,8 @@ BENCHMARK(BM_BuildOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(
 // frame's points, nanoflann's divideTree). Arg 0: forest frames; 1: TUM fr1_rpy.
 void BM_ObstacleTreeBuild(benchmark::State& state) {
   PerceptionConfig c = default_config();
-  const auto frames = state.range(0) == 0 ? forest_frames(c) : tum_frames(&c);
-  if (frames.empty()) {
-    state.SkipWithError("no real data");
-    return;
-  }
+  const auto frames = forest_or_tum_frames(state, &c);
+  if (frames.empty()) return;
   DepthProcessor processor(c);
   std::vector<std::vector<Eigen::Vector3f>> clouds;
   for (const auto& f : frames) {
@@ -236,11 +257,8 @@ BENCHMARK(BM_ObstacleTreeBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->
 // DepthProcessor::process alone. Arg 0: forest frames (f32); 1: TUM fr1_rpy (u16).
 void BM_ProcessOnly(benchmark::State& state) {
   PerceptionConfig c = default_config();
-  const auto frames = state.range(0) == 0 ? forest_frames(c) : tum_frames(&c);
-  if (frames.empty()) {
-    state.SkipWithError("no real data");
-    return;
-  }
+  const auto frames = forest_or_tum_frames(state, &c);
+  if (frames.empty()) return;
   DepthProcessor processor(c);
   std::vector<double> samples;
   samples.reserve(1 << 20);

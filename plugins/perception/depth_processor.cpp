@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 extern const char kestrel_perception_yaml[];
 
@@ -147,35 +148,74 @@ int PerceptionConfig::dilation_kernel_px() const {
 
 // ---- processor ----------------------------------------------------------------------------
 
-void min_filter_square(const cv::Mat& src, int k, float* row_pad, cv::Mat& scratch, cv::Mat& dst) {
+namespace {
+
+// dst[j] = min(a[j], a[j + offset]) for j < count (a and dst distinct: it vectorises).
+void min_of_pairs(const float* __restrict a, std::size_t offset, std::size_t count, float* __restrict dst) {
+  for (std::size_t j = 0; j < count; ++j) dst[j] = std::min(a[j], a[j + offset]);
+}
+
+// out[i * lanes + l] = min over d < k of in[(i + d) * lanes + l], for i < n_out and every
+// lane l: a sliding minimum along one axis of (n_out + k - 1) elements of `lanes` floats
+// each, by doubling. tmp_a and tmp_b hold (n_out + k - 1) * lanes floats each; in, out and
+// both distinct.
+void sliding_min(const float* in, int n_out, int k, int lanes, float* tmp_a, float* tmp_b, float* out) {
+  const auto n_in = static_cast<std::size_t>(n_out + k - 1);
+  const auto stride = static_cast<std::size_t>(lanes);
+  const float* current = in;  // current[i]: the minimum over `width` elements from i
+  float* next = tmp_a;
+  std::size_t width = 1;
+  while (2 * width <= static_cast<std::size_t>(k)) {
+    min_of_pairs(current, width * stride, (n_in - 2 * width + 1) * stride, next);
+    current = next;
+    next = next == tmp_a ? tmp_b : tmp_a;
+    width *= 2;
+  }
+  // [i, i + width) and [i + k - width, i + k) overlap (2 width > k) and cover the window.
+  min_of_pairs(current, (static_cast<std::size_t>(k) - width) * stride, static_cast<std::size_t>(n_out) * stride, out);
+}
+
+}  // namespace
+
+SquareMinFilter::SquareMinFilter(int max_width, int max_height, int max_k)
+    : max_width_(max_width), max_height_(max_height), max_k_(max_k) {
+  const auto w = static_cast<std::size_t>(max_width), h = static_cast<std::size_t>(max_height);
+  const auto pad = static_cast<std::size_t>(std::max(max_k, 1) - 1);
+  const std::size_t padded = std::max(w + pad, (h + pad) * w);  // a padded row or column stack
+  pad_.resize(padded);
+  tmp_a_.resize(padded);
+  tmp_b_.resize(padded);
+  rows_.resize(w * h);
+}
+
+void SquareMinFilter::apply(const cv::Mat& src, int k, cv::Mat& dst) {
   const int w = src.cols, h = src.rows, half = k / 2;
-  // Rows: pad each row with copies of its end pixels, then a running minimum over k
-  // shifted copies (a plain loop the compiler vectorises).
+  if (w > max_width_ || h > max_height_ || k > max_k_ || k < 1 || !dst.isContinuous() || dst.size() != src.size())
+    throw std::invalid_argument("SquareMinFilter: image or kernel larger than configured, or dst not src-sized");
+  // Rows: each padded with copies of its end pixels, then its sliding minimum.
   for (int y = 0; y < h; ++y) {
     const float* in = src.ptr<float>(y);
-    float* out = scratch.ptr<float>(y);
     for (int i = 0; i < half; ++i) {
-      row_pad[i] = in[0];
-      row_pad[half + w + i] = in[w - 1];
+      pad_[static_cast<std::size_t>(i)] = in[0];
+      pad_[static_cast<std::size_t>(half + w + i)] = in[w - 1];
     }
-    std::copy(in, in + w, row_pad + half);
-    std::copy(row_pad, row_pad + w, out);
-    for (int d = 1; d < k; ++d)
-      for (int x = 0; x < w; ++x) out[x] = std::min(out[x], row_pad[x + d]);
+    std::copy(in, in + w, pad_.begin() + half);
+    sliding_min(pad_.data(), w, k, 1, tmp_a_.data(), tmp_b_.data(), rows_.data() + static_cast<std::size_t>(y) * w);
   }
-  // Columns: each output row is the minimum of the k rows around it (clamped at the ends).
-  for (int y = 0; y < h; ++y) {
-    float* out = dst.ptr<float>(y);
-    std::copy(scratch.ptr<float>(std::max(0, y - half)), scratch.ptr<float>(std::max(0, y - half)) + w, out);
-    for (int r = y - half + 1; r <= y + half; ++r) {
-      const float* in = scratch.ptr<float>(std::clamp(r, 0, h - 1));
-      for (int x = 0; x < w; ++x) out[x] = std::min(out[x], in[x]);
-    }
+  // Columns: the row results stacked with copies of the first and last row, then the
+  // sliding minimum over rows (all columns side by side).
+  const auto row_bytes = static_cast<std::size_t>(w);
+  for (int r = -half; r < h + half; ++r) {
+    const float* row = rows_.data() + static_cast<std::size_t>(std::clamp(r, 0, h - 1)) * row_bytes;
+    std::copy(row, row + w, pad_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r + half) * row_bytes));
   }
+  sliding_min(pad_.data(), h, k, w, tmp_a_.data(), tmp_b_.data(), dst.ptr<float>(0));
 }
 
 DepthProcessor::DepthProcessor(const PerceptionConfig& config)
-    : config_(config), canny_detector_(config.ds_width_px, config.ds_height_px) {
+    : config_(config),
+      canny_detector_(config.ds_width_px, config.ds_height_px),
+      min_filter_(config.ds_width_px, config.ds_height_px, std::max(config.dilation_kernel_px(), 3)) {
   const int w = config_.ds_width_px, h = config_.ds_height_px;
   kernel_px_ = config_.dilation_kernel_px();
   far_m_ = static_cast<float>(4.0 * config_.depth_max_m + 100.0);
@@ -198,8 +238,6 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
   gray_.create(h, w, CV_8U);
   canny_.create(h, w, CV_8U);
   edge_mask_.create(h, w, CV_8U);
-  row_min_.create(h, w, CV_32F);
-  row_pad_.resize(static_cast<std::size_t>(w + std::max(kernel_px_, 3)));
   obstacle_points_.resize(cells);
   edge_points_.resize(cells);
   fail(FrameError::kNone);  // a valid empty (blind) result until the first frame
@@ -398,9 +436,9 @@ void DepthProcessor::back_project_cells(double metres_per_unit, bool is_u16) {
 
 void DepthProcessor::find_edges() {
   // Dilation = min-filter on depth: near obstacles grow by (kernel - 1) / 2 cells.
-  min_filter_square(depth_ds_, kernel_px_, row_pad_.data(), row_min_, dilated_);
+  min_filter_.apply(depth_ds_, kernel_px_, dilated_);
   // The nearest dilated depth among the 3x3 neighbours, for the outer-side test below.
-  min_filter_square(dilated_, 3, row_pad_.data(), row_min_, near3_);
+  min_filter_.apply(dilated_, 3, near3_);
   const double range = config_.depth_max_m - config_.depth_min_m;
   dilated_.convertTo(gray_, CV_8U, 254.0 / range, -config_.depth_min_m * 254.0 / range);
   canny_detector_.run(gray_, config_.canny_low, config_.canny_high, canny_);  // = cv::Canny, aperture 3, L1

@@ -24,7 +24,7 @@
 //
 // Real-time: everything is preallocated in the constructor (point buffers, cv::Mat
 // scratch images); process() does no I/O, no locking and no heap allocation. The
-// dilation is our own min-filter (min_filter_square below) and the edge detector our own
+// dilation is our own min-filter (SquareMinFilter below) and the edge detector our own
 // Canny (canny.hpp: pixel for pixel cv::Canny's output, without its per-call scratch).
 #include <opencv2/core.hpp>
 
@@ -89,10 +89,22 @@ struct PerceptionConfig {
 
 // Min-filter of a CV_32F image over a k x k square (k odd), edge pixels replicated: the
 // same result as cv::erode with a rectangular kernel and BORDER_REPLICATE (tests compare
-// them), without OpenCV's per-call allocations. `row_pad` holds >= src.cols + k - 1
-// floats and `scratch` is src-sized CV_32F (both preallocated); dst must be src-sized
-// CV_32F and distinct from src.
-void min_filter_square(const cv::Mat& src, int k, float* row_pad, cv::Mat& scratch, cv::Mat& dst);
+// them), without OpenCV's per-call allocations. Rows, then columns, each a sliding
+// minimum by doubling — minima over 1, 2, 4, ... consecutive pixels, then two overlapping
+// windows of the largest power of two make k — so a pass costs floor(log2 k) + 1 vectorised
+// sweeps instead of k - 1 (15 px: 4 instead of 14). Buffers are sized at construction for
+// images up to max_width x max_height and kernels up to max_k; apply() allocates nothing.
+class SquareMinFilter {
+ public:
+  SquareMinFilter(int max_width, int max_height, int max_k);
+  // dst must be src-sized CV_32F (continuous) and distinct from src; throws
+  // std::invalid_argument when src or k exceed the sizes given at construction.
+  void apply(const cv::Mat& src, int k, cv::Mat& dst);
+
+ private:
+  int max_width_, max_height_, max_k_;
+  std::vector<float> pad_, tmp_a_, tmp_b_, rows_;  // rows_: the row pass's result
+};
 
 enum class FrameError : std::uint8_t {
   kNone = 0,
@@ -171,8 +183,7 @@ class DepthProcessor {
   std::vector<std::uint8_t> cell_far_;
   std::vector<std::int32_t> cell_key_;  // the kept pixel's key (its exact depth)
   cv::Mat depth_ds_, dilated_, near3_, gray_, canny_, edge_mask_;
-  cv::Mat row_min_;               // min_filter_square scratch
-  std::vector<float> row_pad_;    // one padded row for min_filter_square
+  SquareMinFilter min_filter_;    // the dilation and the 3 x 3 nearest neighbour
   std::vector<Eigen::Vector3f> obstacle_points_, edge_points_;
   std::size_t obstacle_count_ = 0, edge_count_ = 0;
   Eigen::Isometry3d world_from_camera_ = Eigen::Isometry3d::Identity();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -461,22 +462,33 @@ namespace {
 
 // Our allocation-free min-filter equals cv::erode (rectangular kernel, replicated border)
 // bit for bit, on random depth images with "nothing seen" cells, for kernels from 1 px to
-// wider than the image.
+// wider than the image (every doubling depth), from a filter sized for each case and from
+// one sized for the largest; an image or kernel beyond the configured sizes is an error.
 TEST(MinFilter, EqualsOpenCvErode) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> depth(0.1f, 20.0f), coin(0.0f, 1.0f);
+  SquareMinFilter shared(64, 48, 99);
   for (const cv::Size size : {cv::Size(64, 48), cv::Size(7, 5), cv::Size(1, 1), cv::Size(33, 2)}) {
-    for (const int k : {1, 3, 5, 15, 17, 99}) {
-      cv::Mat src(size, CV_32F), scratch(size, CV_32F), ours(size, CV_32F), theirs;
+    for (const int k : {1, 3, 5, 7, 9, 15, 17, 33, 99}) {
+      cv::Mat src(size, CV_32F), ours(size, CV_32F), theirs;
       for (int y = 0; y < size.height; ++y)
         for (int x = 0; x < size.width; ++x) src.at<float>(y, x) = coin(rng) < 0.2f ? 180.0f : depth(rng);
-      std::vector<float> pad(static_cast<std::size_t>(size.width + k));
-      min_filter_square(src, k, pad.data(), scratch, ours);
+      SquareMinFilter filter(size.width, size.height, k);
+      filter.apply(src, k, ours);
       cv::erode(src, theirs, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)), cv::Point(-1, -1), 1,
                 cv::BORDER_REPLICATE);
       EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << size << " k " << k;
+      // One filter sized for the largest image and kernel serves every smaller one.
+      cv::Mat shared_out(size, CV_32F);
+      shared.apply(src, k, shared_out);
+      EXPECT_EQ(cv::countNonZero(shared_out != theirs), 0) << size << " k " << k << " (shared filter)";
     }
   }
+  // Larger than configured: an error, never a write past the buffers.
+  cv::Mat big(49, 64, CV_32F, cv::Scalar(1.0f)), big_out(49, 64, CV_32F);
+  EXPECT_THROW(shared.apply(big, 3, big_out), std::invalid_argument);
+  cv::Mat small(48, 64, CV_32F, cv::Scalar(1.0f)), small_out(48, 64, CV_32F);
+  EXPECT_THROW(shared.apply(small, 101, small_out), std::invalid_argument);
 }
 
 // Our Canny against cv::Canny (the reference it replaced: aperture 3, L1 magnitude) on
