@@ -230,6 +230,8 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
   column_row_u32_.resize(width);
   const auto cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   cell_pixel_.assign(cells, -1);
+  cell_u_.assign(cells, 0);
+  cell_v_.assign(cells, 0);
   cell_far_.assign(cells, 0);
   cell_key_.assign(cells, 0);
   depth_ds_.create(h, w, CV_32F);
@@ -317,7 +319,10 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
       cell_far_[cell] = kind == BandT::Kind::kFar;
       if (kind == BandT::Kind::kValid) {
         const Pixel value = band.pixel_of(best);
-        cell_pixel_[cell] = static_cast<int>(column_row[best_x]) * width + best_x;
+        const int best_y = static_cast<int>(column_row[best_x]);
+        cell_pixel_[cell] = best_y * width + best_x;
+        cell_u_[cell] = best_x;
+        cell_v_[cell] = best_y;
         cell_key_[cell] = static_cast<std::int32_t>(value);
         if constexpr (sizeof(Key) == 4) {
           float metres;
@@ -423,7 +428,7 @@ void DepthProcessor::back_project_cells(double metres_per_unit, bool is_u16) {
       float metres_f32;
       std::memcpy(&metres_f32, &key, sizeof metres_f32);
       const double z = is_u16 ? key * metres_per_unit : static_cast<double>(metres_f32);
-      const int u = index % config_.width_px, v = index / config_.width_px;
+      const int u = cell_u_[cell], v = cell_v_[cell];  // index's column and row, without dividing
       const Eigen::Vector3f camera_point(static_cast<float>((u - config_.cx_px) * inv_fx * z),
                                          static_cast<float>((v - config_.cy_px) * inv_fy * z),
                                          static_cast<float>(z));
