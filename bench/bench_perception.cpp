@@ -1,6 +1,7 @@
 // Perception timing (docs/perception.md): one 640x480 frame -> Obstacle + Edge KD-trees
 // (with the keyframe step), and 30 waypoints x 3 nearest obstacle points, on the current
-// frame only and with 100 keyframes; synthetic forest frames and real TUM frames.
+// frame only and with 100 keyframes; synthetic forest frames and the real sequences (TUM
+// fr1_rpy, fr3_cabinet, 7-Scenes from KESTREL_DATA_DIR, at their recorded poses).
 // Each benchmark times every iteration and reports median_us and p99_us counters; the
 // frame benchmarks also count heap allocations per frame (malloc interposed below).
 #include <benchmark/benchmark.h>
