@@ -204,10 +204,10 @@ void SquareMinFilter::apply(const cv::Mat& src, int k, cv::Mat& dst) {
   }
   // Columns: the row results stacked with copies of the first and last row, then the
   // sliding minimum over rows (all columns side by side).
-  const auto row_bytes = static_cast<std::size_t>(w);
+  const auto row_floats = static_cast<std::size_t>(w);
   for (int r = -half; r < h + half; ++r) {
-    const float* row = rows_.data() + static_cast<std::size_t>(std::clamp(r, 0, h - 1)) * row_bytes;
-    std::copy(row, row + w, pad_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r + half) * row_bytes));
+    const float* row = rows_.data() + static_cast<std::size_t>(std::clamp(r, 0, h - 1)) * row_floats;
+    std::copy(row, row + w, pad_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r + half) * row_floats));
   }
   sliding_min(pad_.data(), h, k, w, tmp_a_.data(), tmp_b_.data(), dst.ptr<float>(0));
 }
@@ -229,9 +229,8 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
   column_row_u16_.resize(width);
   column_row_u32_.resize(width);
   const auto cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  cell_pixel_.assign(cells, -1);
-  cell_u_.assign(cells, 0);
-  cell_v_.assign(cells, 0);
+  cell_u_.assign(cells, -1);
+  cell_v_.assign(cells, -1);
   cell_far_.assign(cells, 0);
   cell_key_.assign(cells, 0);
   depth_ds_.create(h, w, CV_32F);
@@ -246,9 +245,8 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
 }
 
 Eigen::Vector2i DepthProcessor::kept_pixel(int cell_x, int cell_y) const {
-  const std::int32_t index = cell_pixel_[static_cast<std::size_t>(cell_y * config_.ds_width_px + cell_x)];
-  if (index < 0) return Eigen::Vector2i(-1, -1);
-  return Eigen::Vector2i(index % config_.width_px, index / config_.width_px);
+  const auto cell = static_cast<std::size_t>(cell_y * config_.ds_width_px + cell_x);
+  return Eigen::Vector2i(cell_u_[cell], cell_v_[cell]);
 }
 
 void DepthProcessor::fail(FrameError error) {
@@ -256,7 +254,8 @@ void DepthProcessor::fail(FrameError error) {
   blind_ = true;
   obstacle_count_ = 0;
   edge_count_ = 0;
-  std::fill(cell_pixel_.begin(), cell_pixel_.end(), -1);
+  std::fill(cell_u_.begin(), cell_u_.end(), -1);
+  std::fill(cell_v_.begin(), cell_v_.end(), -1);
   depth_ds_.setTo(far_m_);
   dilated_.setTo(far_m_);
   gray_.setTo(255);
@@ -319,10 +318,8 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
       cell_far_[cell] = kind == BandT::Kind::kFar;
       if (kind == BandT::Kind::kValid) {
         const Pixel value = band.pixel_of(best);
-        const int best_y = static_cast<int>(column_row[best_x]);
-        cell_pixel_[cell] = best_y * width + best_x;
         cell_u_[cell] = best_x;
-        cell_v_[cell] = best_y;
+        cell_v_[cell] = static_cast<int>(column_row[best_x]);
         cell_key_[cell] = static_cast<std::int32_t>(value);
         if constexpr (sizeof(Key) == 4) {
           float metres;
@@ -332,7 +329,8 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
           depth_ds_.at<float>(cy, cx) = static_cast<float>(value * metres_per_unit);
         }
       } else {
-        cell_pixel_[cell] = -1;
+        cell_u_[cell] = -1;
+        cell_v_[cell] = -1;
         depth_ds_.at<float>(cy, cx) = far_m_;
       }
     }
@@ -415,12 +413,12 @@ void DepthProcessor::back_project_cells(double metres_per_unit, bool is_u16) {
   for (int cy = 0; cy < h; ++cy) {
     for (int cx = 0; cx < w; ++cx) {
       const std::size_t cell = static_cast<std::size_t>(cy * w + cx);
-      const std::int32_t index = cell_pixel_[cell];
+      const bool kept = cell_u_[cell] >= 0;
       if (cx >= x0 && cx < x1 && cy >= y0 && cy < y1) {
         ++center_cells_;
-        if (index < 0 && !cell_far_[cell]) ++center_unseen_cells_;
+        if (!kept && !cell_far_[cell]) ++center_unseen_cells_;
       }
-      if (index < 0) continue;
+      if (!kept) continue;
       // Exact depth of the kept pixel, from its key (the raw u16 value or the f32 bit
       // pattern, kept by the downsample): the same value as reading the pixel again,
       // without a second, scattered pass over the full-resolution image.
@@ -428,7 +426,7 @@ void DepthProcessor::back_project_cells(double metres_per_unit, bool is_u16) {
       float metres_f32;
       std::memcpy(&metres_f32, &key, sizeof metres_f32);
       const double z = is_u16 ? key * metres_per_unit : static_cast<double>(metres_f32);
-      const int u = cell_u_[cell], v = cell_v_[cell];  // index's column and row, without dividing
+      const int u = cell_u_[cell], v = cell_v_[cell];
       const Eigen::Vector3f camera_point(static_cast<float>((u - config_.cx_px) * inv_fx * z),
                                          static_cast<float>((v - config_.cy_px) * inv_fy * z),
                                          static_cast<float>(z));

@@ -178,11 +178,11 @@ class DepthProcessor {
   std::vector<std::uint32_t> column_min_u32_;
   std::vector<std::uint16_t> column_row_u16_;
   std::vector<std::uint32_t> column_row_u32_;
-  // Per cell: kept pixel (linear index, -1 none) and whether it saw beyond depth_max.
-  std::vector<std::int32_t> cell_pixel_;
+  // Per cell: the kept pixel's column and row (-1, -1: no valid depth) and whether it saw
+  // beyond depth_max.
+  std::vector<std::int32_t> cell_u_, cell_v_;
   std::vector<std::uint8_t> cell_far_;
   std::vector<std::int32_t> cell_key_;  // the kept pixel's key (its exact depth)
-  std::vector<std::int32_t> cell_u_, cell_v_;  // the kept pixel's column and row
   cv::Mat depth_ds_, dilated_, near3_, gray_, canny_, edge_mask_;
   SquareMinFilter min_filter_;    // the dilation and the 3 x 3 nearest neighbour
   std::vector<Eigen::Vector3f> obstacle_points_, edge_points_;
