@@ -12,7 +12,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
+#include <string>
 #include <ctime>
 #include <vector>
 
@@ -105,21 +105,15 @@ std::vector<FrameInput> forest_frames(const PerceptionConfig& c) {
 // A real depth sequence (tests/plugins/perception_real_data.hpp: u16 frames with their
 // intrinsics), each frame at its recorded camera pose, or all at the identity pose when
 // `at_identity` (fr1_rpy's camera rotates through the sequence, so then nearly every frame
-// differs from the last keyframe: the keyframe step's worst case). Empty when the data is
-// absent.
-enum class RealSequence { kTumFr1Rpy, kTumFr3Cabinet, kSevenScenes };
-std::vector<FrameInput> real_frames(PerceptionConfig* c, RealSequence which, bool at_identity = false) {
+// differs from the last keyframe: the keyframe step's worst case). `name` is a Dataset::name
+// of real_data::load_all() ("tum_fr1_rpy", "tum_fr3_cabinet", "7scenes"). Empty when the
+// data is absent.
+std::vector<FrameInput> real_frames(PerceptionConfig* c, const std::string& name, bool at_identity = false) {
   namespace rd = perception::real_data;
   std::vector<FrameInput> frames;
-  const std::filesystem::path root(KESTREL_DATA_DIR);
   rd::Dataset dataset;
-  if (which == RealSequence::kTumFr1Rpy && std::filesystem::exists(root / "tum_fr1_rpy_48" / "depth.txt"))
-    dataset = rd::load_fr1_rpy(root / "tum_fr1_rpy_48");
-  if (which == RealSequence::kTumFr3Cabinet &&
-      std::filesystem::exists(root / "tum_fr3_cabinet_kf58" / "truth_cam_poses.txt"))
-    dataset = rd::load_fr3_cabinet(root / "tum_fr3_cabinet_kf58");
-  if (which == RealSequence::kSevenScenes && std::filesystem::exists(root / "7scenes_tsdf_fusion_40"))
-    dataset = rd::load_7scenes(root / "7scenes_tsdf_fusion_40");
+  for (auto& d : rd::load_all())
+    if (d.name == name) dataset = std::move(d);
   if (dataset.frames.empty()) return frames;
   *c = rd::config_for(dataset);
   for (const auto& f : dataset.frames) {
@@ -135,10 +129,11 @@ std::vector<FrameInput> real_frames(PerceptionConfig* c, RealSequence which, boo
   }
   return frames;
 }
+
 // Arg 0: the forest frames; 1: TUM fr1_rpy at its recorded poses (empty, and the
 // benchmark marked skipped, when the data is absent).
 std::vector<FrameInput> forest_or_tum_frames(benchmark::State& state, PerceptionConfig* c) {
-  auto frames = state.range(0) == 0 ? forest_frames(*c) : real_frames(c, RealSequence::kTumFr1Rpy);
+  auto frames = state.range(0) == 0 ? forest_frames(*c) : real_frames(c, "tum_fr1_rpy");
   if (frames.empty()) state.SkipWithError("no real data");
   return frames;
 }
@@ -153,14 +148,14 @@ void BM_FrameToTrees(benchmark::State& state) {
   std::vector<FrameInput> frames;
   switch (state.range(0)) {
     case 0: frames = forest_frames(c); break;
-    case 1: frames = real_frames(&c, RealSequence::kTumFr1Rpy); break;
+    case 1: frames = real_frames(&c, "tum_fr1_rpy"); break;
     case 2:
       c.keyframes.enabled = false;
       frames = forest_frames(c);
       break;
-    case 3: frames = real_frames(&c, RealSequence::kTumFr1Rpy, true); break;
-    case 4: frames = real_frames(&c, RealSequence::kTumFr3Cabinet); break;
-    default: frames = real_frames(&c, RealSequence::kSevenScenes); break;
+    case 3: frames = real_frames(&c, "tum_fr1_rpy", true); break;
+    case 4: frames = real_frames(&c, "tum_fr3_cabinet"); break;
+    default: frames = real_frames(&c, "7scenes"); break;
   }
   if (frames.empty()) {
     state.SkipWithError("no real data");
