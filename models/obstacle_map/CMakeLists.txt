@@ -4,7 +4,10 @@ kestrel_library(kestrel_obstacle_map
   SOURCES point_cloud_tree.cpp obstacle_map.cpp obstacle_map_queries.cpp
   DEPS Eigen3::Eigen)
 target_include_directories(kestrel_obstacle_map SYSTEM PUBLIC ${NANOFLANN_INCLUDE_DIR})
-# FrameCoverage::windows takes square roots in a loop meant to vectorise; errno for sqrt of
-# a negative (never the case there) would keep it scalar. Results are unchanged: sqrt is
-# exact either way, only errno is not set.
-set_source_files_properties(obstacle_map.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# FrameCoverage::windows and KeyframeBounds::lower_bounds_sq take square roots in loops
+# meant to vectorise; errno for sqrt of a negative (never the case there) would keep them
+# scalar. Without -fno-trapping-math GCC turns max(x, 0)^2 into a branch (x > 0 ? x*x : 0,
+# which it may not then execute unconditionally) and the bounds loop stays scalar too.
+# Results are unchanged: sqrt is exact either way, only errno and the floating-point
+# exception flags (which nothing reads) are not kept.
+set_source_files_properties(obstacle_map.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

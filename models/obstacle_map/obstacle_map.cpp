@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <limits>
 
 namespace kestrel::models {
 // ---- FieldOfView --------------------------------------------------------------------
@@ -42,6 +44,80 @@ double FieldOfView::inside_margin(const Eigen::Vector3d& p_world) const {
   return margin;
 }
 
+// ---- KeyframeBounds -------------------------------------------------------------------
+
+namespace {
+constexpr float kFloatInfinity = std::numeric_limits<float>::infinity();
+}  // namespace
+
+void KeyframeBounds::reserve(std::size_t max_keyframes) {
+  const std::size_t padded = (max_keyframes + kBlock - 1) / kBlock * kBlock + kBlock;
+  for (auto* plane : {&lo_x_, &lo_y_, &lo_z_, &hi_x_, &hi_y_, &hi_z_, &centre_x_, &centre_y_, &centre_z_,
+                      &min_range_m_})
+    plane->reserve(padded);
+  clear();
+}
+
+void KeyframeBounds::clear() {
+  size_ = 0;
+  for (auto* plane : {&lo_x_, &lo_y_, &lo_z_, &hi_x_, &hi_y_, &hi_z_, &centre_x_, &centre_y_, &centre_z_,
+                      &min_range_m_})
+    plane->clear();
+}
+
+void KeyframeBounds::push_back(const Keyframe& kf, bool skip) {
+  if (size_ % kBlock == 0) {
+    // Open a whole block of padding entries (empty boxes: +inf), overwritten one by one.
+    const std::size_t padded = size_ + kBlock;
+    for (auto* plane : {&lo_x_, &lo_y_, &lo_z_}) plane->resize(padded, kFloatInfinity);
+    for (auto* plane : {&hi_x_, &hi_y_, &hi_z_}) plane->resize(padded, -kFloatInfinity);
+    for (auto* plane : {&centre_x_, &centre_y_, &centre_z_, &min_range_m_}) plane->resize(padded, 0.0f);
+  }
+  const std::size_t i = size_++;
+  if (skip || kf.cloud.empty()) return;  // stays an empty box
+  lo_x_[i] = kf.cloud.box_min().x();
+  lo_y_[i] = kf.cloud.box_min().y();
+  lo_z_[i] = kf.cloud.box_min().z();
+  hi_x_[i] = kf.cloud.box_max().x();
+  hi_y_[i] = kf.cloud.box_max().y();
+  hi_z_[i] = kf.cloud.box_max().z();
+  const Eigen::Vector3d& centre = kf.fov.world_from_camera().translation();
+  centre_x_[i] = static_cast<float>(centre.x());
+  centre_y_[i] = static_cast<float>(centre.y());
+  centre_z_[i] = static_cast<float>(centre.z());
+  min_range_m_[i] = static_cast<float>(kf.min_range_m);
+}
+
+void KeyframeBounds::lower_bounds_sq(const Eigen::Vector3f& q, std::size_t block, float* __restrict out) const {
+  const std::size_t first = block * kBlock;
+  const float* lo_x = lo_x_.data() + first;
+  const float* lo_y = lo_y_.data() + first;
+  const float* lo_z = lo_z_.data() + first;
+  const float* hi_x = hi_x_.data() + first;
+  const float* hi_y = hi_y_.data() + first;
+  const float* hi_z = hi_z_.data() + first;
+  const float* c_x = centre_x_.data() + first;
+  const float* c_y = centre_y_.data() + first;
+  const float* c_z = centre_z_.data() + first;
+  const float* range = min_range_m_.data() + first;
+  const float qx = q.x(), qy = q.y(), qz = q.z();
+  for (int k = 0; k < kBlock; ++k) {
+    // Distance to the box per axis: at most one of the two differences is positive. An
+    // empty box (lo +inf, hi -inf) gives +inf.
+    const float bx = std::max(std::max(lo_x[k] - qx, qx - hi_x[k]), 0.0f);
+    const float by = std::max(std::max(lo_y[k] - qy, qy - hi_y[k]), 0.0f);
+    const float bz = std::max(std::max(lo_z[k] - qz, qz - hi_z[k]), 0.0f);
+    const float box_sq = bx * bx + by * by + bz * bz;
+    // Range shell: no point is nearer q than min_range - |q - centre|. 1e-4 m spare, as the
+    // exact test, plus 1e-6 relative for the float rounding of both lengths.
+    const float dx = qx - c_x[k], dy = qy - c_y[k], dz = qz - c_z[k];
+    const float to_centre = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const float shell = std::max(range[k] - to_centre - (1e-4f + 1e-6f * (range[k] + to_centre)), 0.0f);
+    // 1e-5 relative below both: nanoflann's float distances are within a few ulp of exact.
+    out[k] = std::max(box_sq, shell * shell) * (1.0f - 1e-5f);
+  }
+}
+
 // ---- ObstacleMap --------------------------------------------------------------------
 
 ObstacleMap::ObstacleMap() = default;
@@ -51,6 +127,7 @@ void ObstacleMap::reserve(std::size_t max_points, std::size_t max_edge_points,
   own_frame_.cloud.reserve(max_points);
   edges_.reserve(max_edge_points);
   keyframes_.reserve(max_keyframes);
+  keyframe_bounds_.reserve(max_keyframes);
 }
 
 void ObstacleMap::reset() {
@@ -61,6 +138,7 @@ void ObstacleMap::reset() {
   own_frame_.frame_index = -1;
   edges_.clear();
   keyframes_.clear();  // releases the handles (no deallocation of the vector itself)
+  keyframe_bounds_.clear();
   blind_ = false;
 }
 
@@ -354,8 +432,13 @@ Handle<ObstacleMap> ObstacleMapBuilder::build(const FrameCloud& frame) {
       update_keyframes(current_slot.handle, frame);
     map.current_ = std::move(current_slot.handle);
   }
-  if (policy_.enabled)
-    for (const auto& kf : keyframes_) map.keyframes_.push_back(kf);
+  if (policy_.enabled) {
+    const Keyframe* current_frame = &map.current_frame();
+    for (const auto& kf : keyframes_) {
+      map.keyframes_.push_back(kf);
+      map.keyframe_bounds_.push_back(*kf.keyframe, kf.keyframe.get() == current_frame);
+    }
+  }
   return std::move(map_slot.handle);
 }
 

@@ -12,7 +12,8 @@
 // threads at once. Work per query is bounded: one KD-tree search of the current frame and,
 // when needed, at most max_keyframes more searches (each skipped when its bounding box,
 // its own view frustum or its range shell — no point nearer its camera centre than
-// Keyframe::min_range_m — is farther than the current M-th candidate).
+// Keyframe::min_range_m — is farther than the current M-th candidate; the box and shell
+// tests run first for sixteen keyframes at a time, KeyframeBounds below).
 //
 // Which trees a query searches (paper IV-2, with one strengthening): the current frame
 // always; the keyframes when the query point is outside the current field of view — and
@@ -105,6 +106,35 @@ struct KeyframeRef {
   Handle<Keyframe> tree;
 };
 
+// Lower bounds on the squared distance from a query point to the points of each keyframe
+// of a map, for a block of kBlock keyframes at once: the culls' data side by side (one
+// float plane per quantity, padded to whole blocks), so that the loop vectorises and a
+// query skips a keyframe it cannot use without touching the keyframe itself. A bound is
+// the larger of the keyframe's bounding-box distance and its range shell
+// (Keyframe::min_range_m - |q - camera centre|), rounded down with room for float
+// rounding: every point of the keyframe, at the squared distance nanoflann computes for
+// it, is at least that far. The current frame's own entry and empty keyframes get +inf.
+// The map fills it at build time within a reserved capacity (no allocation after).
+class KeyframeBounds {
+ public:
+  static constexpr int kBlock = 16;
+
+  void reserve(std::size_t max_keyframes);
+  void clear();
+  // Appends the bounds of the next keyframe of the map's list; `skip`: always +inf.
+  void push_back(const Keyframe& kf, bool skip);
+  std::size_t size() const { return size_; }
+  // Bounds for keyframes [kBlock * block, kBlock * block + kBlock) into out[0..kBlock)
+  // (entries past size() are +inf).
+  void lower_bounds_sq(const Eigen::Vector3f& q, std::size_t block, float* out) const;
+
+ private:
+  std::size_t size_ = 0;
+  // Padded to whole blocks; a padding or skipped entry has an empty box (lo +inf, hi -inf).
+  std::vector<float> lo_x_, lo_y_, lo_z_, hi_x_, hi_y_, hi_z_;
+  std::vector<float> centre_x_, centre_y_, centre_z_, min_range_m_;
+};
+
 class ObstacleMap {
  public:
   static constexpr int kMaxNearest = 16;
@@ -152,11 +182,24 @@ class ObstacleMap {
   friend class ObstacleMapBuilder;
   void reserve(std::size_t max_points, std::size_t max_edge_points, std::size_t max_keyframes);
   void reset();
+  // visit(k, bound_sq) for every keyframe index k, newest first, with the KeyframeBounds
+  // lower bound of q's squared distance to it (the queries' keyframe loop).
+  template <typename Visit>
+  void for_each_keyframe_newest_first(const Eigen::Vector3f& q, Visit&& visit) const {
+    float bound_sq[KeyframeBounds::kBlock];
+    const std::size_t n = keyframes_.size();
+    for (std::size_t block = (n + KeyframeBounds::kBlock - 1) / KeyframeBounds::kBlock; block-- > 0;) {
+      keyframe_bounds_.lower_bounds_sq(q, block, bound_sq);
+      const std::size_t first = block * KeyframeBounds::kBlock;
+      for (std::size_t k = std::min(n, first + KeyframeBounds::kBlock); k-- > first;) visit(k, bound_sq[k - first]);
+    }
+  }
 
   Handle<Keyframe> current_;  // empty: own_frame_ is the current frame
   Keyframe own_frame_;        // used by build_from_points and when the keyframe pool is dry
   PointCloudTree edges_;
   std::vector<KeyframeRef> keyframes_;  // oldest first; reserved to max_keyframes
+  KeyframeBounds keyframe_bounds_;      // one entry per keyframes_ entry, same order
   bool blind_ = false;
 };
 

@@ -151,16 +151,18 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
     const bool view_edge_nearer =
         !nearest.full() || static_cast<double>(nearest.worst_sq()) > margin * margin;
     if (outside_view || view_edge_nearer) {
-      for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
-        const Keyframe& kf = *it->keyframe;
-        if (&kf == &current) continue;
+      for_each_keyframe_newest_first(q, [&](std::size_t k, float bound_sq) {
         // worstDist(): one float step above the m-th distance, so a keyframe that may hold a
-        // point at exactly that distance (a tie) is still searched.
-        if (nearest.full() && cannot_hold_nearer(kf, p, q, nearest.worstDist())) continue;
-        const PointCloudTree& tree = it->tree->cloud;
+        // point at exactly that distance (a tie) is still searched. +inf until m are found:
+        // then only the current frame's own entry and empty keyframes are passed over.
+        if (bound_sq >= nearest.worstDist()) return;
+        const Keyframe& kf = *keyframes_[k].keyframe;
+        if (&kf == &current) return;
+        if (nearest.full() && cannot_hold_nearer(kf, p, q, nearest.worstDist())) return;
+        const PointCloudTree& tree = keyframes_[k].tree->cloud;
         nearest.set_source(&tree, kf.shares_tree ? kf.removed.data() : nullptr);
         tree.search(nearest, q);
-      }
+      });
     }
   }
   const int found = nearest.size();
@@ -194,13 +196,14 @@ double ObstacleMap::nearest_distance_within(const Eigen::Vector3d& p, double lim
   auto keyframes_nearest_sq = [&](float bound_sq) {
     NearestWithin nearest;
     nearest.set_cap(bound_sq);
-    for (auto it = keyframes_.rbegin(); it != keyframes_.rend(); ++it) {  // newest first
-      const Keyframe& kf = *it->keyframe;
-      if (&kf == &current) continue;
-      if (cannot_hold_nearer(kf, p, q, nearest.worstDist())) continue;
+    for_each_keyframe_newest_first(q, [&](std::size_t k, float keyframe_bound_sq) {
+      if (keyframe_bound_sq >= nearest.worstDist()) return;
+      const Keyframe& kf = *keyframes_[k].keyframe;
+      if (&kf == &current) return;
+      if (cannot_hold_nearer(kf, p, q, nearest.worstDist())) return;
       nearest.set_source(kf.shares_tree ? kf.removed.data() : nullptr);
-      it->tree->cloud.search(nearest, q);
-    }
+      keyframes_[k].tree->cloud.search(nearest, q);
+    });
     return nearest.best_sq();
   };
 

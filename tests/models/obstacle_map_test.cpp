@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -177,6 +178,75 @@ TEST(FieldOfView, MarginMatchesSampledFrustumMembership) {
     }
   }
   EXPECT_TRUE(FieldOfView().contains(Vector3d(1e9, 0, 0)));
+}
+
+// KeyframeBounds: for random keyframes (clouds of several sizes and spreads, cameras in
+// and away from them) and random query points, every bound is at most the float squared
+// distance nanoflann computes to each of the keyframe's points (so skipping on it never
+// loses a point), and within 1e-3 of the exact box / range-shell bound (so it still
+// culls). Entries marked skip, empty keyframes and the padding past size() are +inf.
+TEST(KeyframeBounds, NeverAboveAPointsDistanceAndCloseToTheBoxAndShell) {
+  constexpr int kKeyframes = 37;  // three blocks, the last one partly padding
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  std::vector<Keyframe> keyframes(kKeyframes);
+  KeyframeBounds bounds;
+  bounds.reserve(kKeyframes);
+  for (int k = 0; k < kKeyframes; ++k) {
+    Keyframe& kf = keyframes[static_cast<std::size_t>(k)];
+    kf.cloud.reserve(200);
+    const Vector3f centre(5 * unit(rng), 5 * unit(rng), unit(rng));
+    const float spread = 0.2f + 3.0f * (unit(rng) + 1.0f);
+    const int n = k == 5 ? 0 : 1 + (k * 37) % 200;  // keyframe 5 empty
+    for (int i = 0; i < n; ++i)
+      kf.cloud.push_back(centre + spread * Vector3f(unit(rng), unit(rng), unit(rng)));
+    Eigen::Isometry3d camera = Eigen::Isometry3d::Identity();
+    camera.translation() = (centre + (spread + 2.0f) * Vector3f(unit(rng), unit(rng), unit(rng))).cast<double>();
+    kf.fov = FieldOfView::from_camera(camera, 32, 32, 32, 24, 64, 48, 0.1, 20.0);
+    float nearest_sq = std::numeric_limits<float>::infinity();  // as the builder computes it
+    for (const auto& p : kf.cloud.points())
+      nearest_sq = std::min(nearest_sq, (p - camera.translation().cast<float>()).squaredNorm());
+    kf.min_range_m = std::sqrt(static_cast<double>(nearest_sq));
+    bounds.push_back(kf, k == 9);  // keyframe 9 stands for the current frame's own entry
+  }
+  ASSERT_EQ(bounds.size(), static_cast<std::size_t>(kKeyframes));
+  int culling_shell = 0, culling_box = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    // A third of the queries near some camera centre, where the range shell is the bound.
+    const Vector3f q = trial % 3 == 0
+                           ? keyframes[static_cast<std::size_t>(trial / 3) % kKeyframes].fov.world_from_camera().translation().cast<float>() +
+                                 0.5f * Vector3f(unit(rng), unit(rng), unit(rng))
+                           : Vector3f(12 * unit(rng), 12 * unit(rng), 4 * unit(rng));
+    float out[3 * KeyframeBounds::kBlock];
+    for (std::size_t block = 0; block < 3; ++block)
+      bounds.lower_bounds_sq(q, block, out + block * KeyframeBounds::kBlock);
+    for (int k = kKeyframes; k < 3 * KeyframeBounds::kBlock; ++k) ASSERT_EQ(out[k], std::numeric_limits<float>::infinity());
+    for (int k = 0; k < kKeyframes; ++k) {
+      SCOPED_TRACE("keyframe " + std::to_string(k) + ", q " + std::to_string(q.x()) + " " +
+                   std::to_string(q.y()) + " " + std::to_string(q.z()));
+      const Keyframe& kf = keyframes[static_cast<std::size_t>(k)];
+      if (k == 5 || k == 9) {
+        ASSERT_EQ(out[k], std::numeric_limits<float>::infinity());
+        continue;
+      }
+      float nearest_sq = std::numeric_limits<float>::infinity();
+      for (const auto& p : kf.cloud.points()) {
+        float d = 0.0f;  // nanoflann's L2_Simple_Adaptor, operation for operation
+        for (int i = 0; i < 3; ++i) d += (q[i] - p[i]) * (q[i] - p[i]);
+        nearest_sq = std::min(nearest_sq, d);
+      }
+      ASSERT_LE(out[k], nearest_sq);
+      const double box = std::sqrt(static_cast<double>(kf.cloud.box_distance_sq(q)));
+      const double shell = kf.min_range_m - (q.cast<double>() - kf.fov.world_from_camera().translation()).norm();
+      const double exact = std::max(box, std::max(shell, 0.0));
+      ASSERT_GE(std::sqrt(static_cast<double>(out[k])), exact - 1e-3 * (1.0 + exact));
+      culling_box += box > 0.5 && box >= shell;
+      culling_shell += shell > 0.5 && shell > box;
+    }
+  }
+  // Both parts of the bound are exercised (so dropping either fails the closeness check).
+  EXPECT_GT(culling_box, 1000);
+  EXPECT_GT(culling_shell, 300);
 }
 
 // A builder fed point sets directly (no images): a "frame" is points + where it was seen.
