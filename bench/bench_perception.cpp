@@ -162,7 +162,7 @@ void BM_FrameToTrees(benchmark::State& state) {
     return;
   }
   DepthProcessor processor(c);
-  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6);
+  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6, static_cast<std::size_t>(c.kd_tree_leaf_size));
   std::vector<double> samples;
   samples.reserve(1 << 20);
   long allocations = 0, frames_done = 0;
@@ -200,7 +200,7 @@ void BM_BuildOnly(benchmark::State& state) {
   const auto frames = forest_or_tum_frames(state, &c);
   if (frames.empty()) return;
   DepthProcessor processor(c);
-  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6);
+  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6, static_cast<std::size_t>(c.kd_tree_leaf_size));
   std::vector<double> samples;
   samples.reserve(1 << 20);
   std::size_t k = 0, index_bytes = 0;
@@ -279,7 +279,7 @@ void BM_Query30x3(benchmark::State& state) {
   PerceptionConfig c = default_config();
   c.keyframes.th_count = 1;  // every distinct heading becomes a keyframe
   DepthProcessor processor(c);
-  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6);
+  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6, static_cast<std::size_t>(c.kd_tree_leaf_size));
   const auto scene = perception::synthetic::forest(2);
   Handle<models::ObstacleMap> map;
   std::vector<Vector3d> waypoints;

@@ -123,9 +123,11 @@ void KeyframeBounds::lower_bounds_sq(const Eigen::Vector3f& q, std::size_t block
 ObstacleMap::ObstacleMap() = default;
 
 void ObstacleMap::reserve(std::size_t max_points, std::size_t max_edge_points,
-                          std::size_t max_keyframes) {
+                          std::size_t max_keyframes, std::size_t kd_leaf_size) {
   own_frame_.cloud.reserve(max_points);
+  own_frame_.cloud.set_leaf_size(kd_leaf_size);
   edges_.reserve(max_edge_points);
+  edges_.set_leaf_size(kd_leaf_size);
   keyframes_.reserve(max_keyframes);
   keyframe_bounds_.reserve(max_keyframes);
 }
@@ -375,7 +377,8 @@ void FrameCoverage::any_within(const Eigen::Vector3f* points, std::size_t n, flo
 // ---- ObstacleMapBuilder ---------------------------------------------------------------
 
 ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t max_points_per_frame,
-                                       std::size_t max_edge_points, std::size_t map_pool_capacity)
+                                       std::size_t max_edge_points, std::size_t map_pool_capacity,
+                                       std::size_t kd_leaf_size)
     : policy_(policy),
       max_points_(max_points_per_frame),
       maps_(map_pool_capacity,
@@ -383,12 +386,13 @@ ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t
               // Maps built here always use a keyframe slot as their current frame, except
               // when the keyframe pool runs dry: then own_frame_ needs the full capacity.
               map.reserve(max_points_per_frame, max_edge_points,
-                          static_cast<std::size_t>(std::max(policy.max_keyframes, 0)));
+                          static_cast<std::size_t>(std::max(policy.max_keyframes, 0)), kd_leaf_size);
             }),
       keyframe_pool_(3 * static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) +
                          3 * map_pool_capacity + 4,
                      [&](Keyframe& kf) {
                        kf.cloud.reserve(max_points_per_frame);
+                       kf.cloud.set_leaf_size(kd_leaf_size);
                        kf.removed.reserve(max_points_per_frame);
                      }) {
   keyframes_.reserve(static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) + 1);

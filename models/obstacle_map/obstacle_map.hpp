@@ -180,7 +180,8 @@ class ObstacleMap {
 
  private:
   friend class ObstacleMapBuilder;
-  void reserve(std::size_t max_points, std::size_t max_edge_points, std::size_t max_keyframes);
+  void reserve(std::size_t max_points, std::size_t max_edge_points, std::size_t max_keyframes,
+               std::size_t kd_leaf_size);
   void reset();
   // visit(k, bound_sq) for every keyframe index k, newest first, with the KeyframeBounds
   // lower bound of q's squared distance to it (the queries' keyframe loop).
@@ -334,8 +335,10 @@ struct ObstacleMapStats {
 // node pools inside the tree builds (see point_cloud_tree.hpp).
 class ObstacleMapBuilder {
  public:
+  // kd_leaf_size: points per leaf of every KD-tree it builds (>= 1).
   ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t max_points_per_frame,
-                     std::size_t max_edge_points, std::size_t map_pool_capacity);
+                     std::size_t max_edge_points, std::size_t map_pool_capacity,
+                     std::size_t kd_leaf_size = PointCloudTree::kDefaultLeafSize);
 
   // Empty handle when the map pool is exhausted (counted).
   Handle<ObstacleMap> build(const FrameCloud& frame);

@@ -1,6 +1,7 @@
 #include "models/obstacle_map/point_cloud_tree.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 #include <type_traits>
 #include <vector>
 
@@ -8,8 +9,6 @@
 
 namespace kestrel::models {
 namespace {
-
-constexpr std::size_t kLeafMaxSize = 24;
 
 // Reserves n elements of v and writes each once (its pages backed first), leaving v empty:
 // later growth within n neither allocates nor faults a page in.
@@ -46,7 +45,12 @@ class AnyWithinResult {
 PointCloudTree::PointCloudTree()
     : index_(3, *this,
              nanoflann::KDTreeSingleIndexAdaptorParams(
-                 kLeafMaxSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {}
+                 kDefaultLeafSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {}
+
+void PointCloudTree::set_leaf_size(std::size_t points) {
+  if (points == 0) throw std::invalid_argument("PointCloudTree: the KD-tree leaf size must be at least 1 point");
+  index_.m_leaf_max_size = points;  // nanoflann reads it at the next buildIndex()
+}
 
 void PointCloudTree::reserve(std::size_t capacity) {
   // Every page backed and written once here, at configure time, so that step() never

@@ -24,6 +24,10 @@ namespace kestrel::models {
 
 class PointCloudTree {
  public:
+  // Points per KD-tree leaf unless set_leaf_size() says otherwise (perception.yaml
+  // kd_tree_leaf_size; docs/perception.md "Leaf size" for how it was chosen).
+  static constexpr std::size_t kDefaultLeafSize = 48;
+
   PointCloudTree();
   PointCloudTree(const PointCloudTree&) = delete;  // the index refers to this object
   PointCloudTree& operator=(const PointCloudTree&) = delete;
@@ -32,6 +36,10 @@ class PointCloudTree {
   // once, so that filling it later takes no page fault. Configure time.
   void reserve(std::size_t capacity);
   std::size_t capacity() const { return points_.capacity(); }
+  // Leaf size of the next build() (>= 1, else std::invalid_argument). Configure time. It
+  // shapes the tree only: every query answers the same (ties included, see ObstacleMap).
+  void set_leaf_size(std::size_t points);
+  std::size_t leaf_size() const { return index_.m_leaf_max_size; }
 
   void clear();
   // Appends a point; false (and counted) when the reserved capacity is full.

@@ -131,6 +131,7 @@ PerceptionConfig PerceptionConfig::from_params(const Params& p) {
   c.keyframes.th_dist_m = p.get_positive("keyframe_th_dist_m");
   c.keyframes.th_count = get_int_at_least(p, "keyframe_th_count", 1);
   c.keyframes.max_keyframes = get_int_at_least(p, "max_keyframes", 0);
+  c.kd_tree_leaf_size = get_int_at_least(p, "kd_tree_leaf_size", 1);
   c.map_pool_size = get_int_at_least(p, "map_pool_size", 2);
   return c;
 }

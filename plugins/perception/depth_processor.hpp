@@ -67,6 +67,7 @@ struct PerceptionConfig {
   double blind_unseen_fraction = 0.5;
   // Map.
   models::KeyframePolicy keyframes;
+  int kd_tree_leaf_size = static_cast<int>(models::PointCloudTree::kDefaultLeafSize);
   int map_pool_size = 6;
 
   // Camera looking along body +x: camera z = body x, camera x = -body y, camera y = -body z.

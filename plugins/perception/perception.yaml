@@ -47,5 +47,10 @@ keyframe_th_dist_m: 0.1
 keyframe_th_count: 10
 max_keyframes: 100
 
+# Points per leaf of the KD-trees (nanoflann). Not in the paper; it shapes the trees only,
+# never the answers: fewer leaves build faster, smaller ones search faster
+# (docs/perception.md, "Leaf size").
+kd_tree_leaf_size: 48
+
 # Snapshots in flight: the MPC holds 1, the channel a couple, perception writes 1.
 map_pool_size: 6

@@ -25,7 +25,8 @@ class PerceptionPlugin final : public Plugin {
     processor_ = std::make_unique<DepthProcessor>(config_);
     const std::size_t cells = static_cast<std::size_t>(config_.ds_width_px) * static_cast<std::size_t>(config_.ds_height_px);
     builder_ = std::make_unique<models::ObstacleMapBuilder>(config_.keyframes, cells, cells,
-                                                            static_cast<std::size_t>(config_.map_pool_size));
+                                                            static_cast<std::size_t>(config_.map_pool_size),
+                                                            static_cast<std::size_t>(config_.kd_tree_leaf_size));
     depth_ = &ctx.input<msg::DepthFrame>("depth");
     obstacles_ = &ctx.output<msg::ObstacleSnapshot>("obstacles");
   }

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <stdexcept>
+#include <memory>
 #include <vector>
 
 namespace kestrel::models {
@@ -448,6 +450,57 @@ TEST(ObstacleMapBuilder, DropsKeyframesWhollyBehindAndCapsTheirNumber) {
   EXPECT_EQ(builder.stats().keyframes_dropped_behind, 3);
   EXPECT_EQ(map->keyframe_count(), 1u);
   EXPECT_EQ(&map->keyframe(0), &map->current_frame());
+}
+
+// The leaf size shapes the trees, never the answers: builders with leaves of 1, 5, 48 and
+// 4096 points (one leaf for everything), fed the same frames (walls seen from moving
+// positions, so keyframes are made and pruned), give bit-identical nearest points,
+// distances and edges. A leaf size of 0 is refused.
+TEST(ObstacleMapBuilder, LeafSizeChangesNoAnswer) {
+  const std::vector<std::size_t> leaf_sizes = {48, 1, 5, 4096};
+  std::vector<std::unique_ptr<ObstacleMapBuilder>> builders;
+  for (const std::size_t leaf : leaf_sizes)
+    builders.push_back(std::make_unique<ObstacleMapBuilder>(KeyframePolicy{}, 4096, 4096, 4, leaf));
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  int keyframes_seen = 0;
+  for (int frame = 0; frame < 12; ++frame) {
+    Frame f = wall(4.0 + 0.3 * frame, -2.0 + 0.2 * frame, 0.5 + 0.2 * frame);
+    f.edges = f.obstacles;
+    const Vector3d position(0.25 * frame, 0.1 * frame, 0.5);
+    std::vector<Handle<ObstacleMap>> maps;
+    for (auto& builder : builders) maps.push_back(builder->build(f.cloud(position)));
+    keyframes_seen = std::max(keyframes_seen, static_cast<int>(maps[0]->keyframe_count()));
+    for (std::size_t b = 0; b < maps.size(); ++b) {  // the trees really differ in shape
+      ASSERT_EQ(maps[b]->current_frame().cloud.leaf_size(), leaf_sizes[b]);
+      ASSERT_EQ(maps[b]->edges().leaf_size(), leaf_sizes[b]);
+    }
+    ASSERT_GT(maps[1]->current_frame().cloud.index_memory_bytes(), 4 * maps[3]->current_frame().cloud.index_memory_bytes());
+    for (int i = 0; i < 200; ++i) {
+      const Vector3d q = position + Vector3d(u(rng) + 3.0, u(rng), u(rng) * 0.5 + 1.0);
+      Vector3d expected_points[3], points[3];
+      double expected_distances[3], distances[3];
+      const int n = maps[0]->nearest_obstacles(q, 3, expected_points, expected_distances);
+      ASSERT_EQ(n, 3);
+      Vector3d expected_edge, edge;
+      ASSERT_TRUE(maps[0]->nearest_edge(q, &expected_edge));
+      for (std::size_t b = 1; b < maps.size(); ++b) {
+        SCOPED_TRACE("leaf size " + std::to_string(leaf_sizes[b]) + ", frame " + std::to_string(frame));
+        ASSERT_EQ(maps[b]->nearest_obstacles(q, 3, points, distances), n);
+        for (int k = 0; k < n; ++k) {
+          ASSERT_EQ(points[k], expected_points[k]);
+          ASSERT_EQ(distances[k], expected_distances[k]);
+        }
+        ASSERT_EQ(maps[b]->nearest_distance_within(q, 1.0), maps[0]->nearest_distance_within(q, 1.0));
+        ASSERT_TRUE(maps[b]->nearest_edge(q, &edge));
+        ASSERT_EQ(edge, expected_edge);
+      }
+    }
+  }
+  EXPECT_GE(keyframes_seen, 3);  // the keyframe searches took part
+  PointCloudTree tree;
+  EXPECT_THROW(tree.set_leaf_size(0), std::invalid_argument);
+  EXPECT_THROW(ObstacleMapBuilder(KeyframePolicy{}, 16, 16, 2, 0), std::invalid_argument);
 }
 
 TEST(ObstacleMapBuilder, DisabledKeyframesGiveSingleFrameMaps) {

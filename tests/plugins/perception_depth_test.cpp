@@ -49,6 +49,7 @@ TEST(PerceptionConfig, DefaultsAreThePapersValues) {
   EXPECT_DOUBLE_EQ(c.keyframes.th_dist_m, 0.1);
   EXPECT_EQ(c.keyframes.th_count, 10);
   EXPECT_EQ(c.keyframes.max_keyframes, 100);
+  EXPECT_EQ(c.kd_tree_leaf_size, 48);
   EXPECT_TRUE(c.body_from_camera.isApprox(PerceptionConfig::default_body_from_camera()));
   // Camera z is body x; camera x is -body y; camera y is -body z.
   EXPECT_TRUE((c.body_from_camera.linear() * Vector3d::UnitZ()).isApprox(Vector3d::UnitX()));
@@ -90,6 +91,7 @@ TEST(PerceptionConfig, BadParametersAreClearErrors) {
   expect_error("camera: {fx_px: -1}", "fx_px");
   expect_error("keyframe_th_count: 0", "keyframe_th_count");
   expect_error("map_pool_size: 1", "map_pool_size");
+  expect_error("kd_tree_leaf_size: 0", "kd_tree_leaf_size");
   expect_error("no_such_key: 1", "no_such_key");
 }
 
