@@ -25,7 +25,7 @@ namespace kestrel::models {
 class PointCloudTree {
  public:
   // Points per KD-tree leaf unless set_leaf_size() says otherwise (perception.yaml
-  // kd_tree_leaf_size; docs/perception.md "Leaf size" for how it was chosen).
+  // kd_tree_leaf_size; docs/perception.md, "Leaf size", for how it was chosen).
   static constexpr std::size_t kDefaultLeafSize = 48;
 
   PointCloudTree();

@@ -48,7 +48,7 @@ keyframe_th_count: 10
 max_keyframes: 100
 
 # Points per leaf of the KD-trees (nanoflann). Not in the paper; it shapes the trees only,
-# never the answers: fewer leaves build faster, smaller ones search faster
+# never the answers: larger leaves build faster, smaller ones search faster
 # (docs/perception.md, "Leaf size").
 kd_tree_leaf_size: 48
 
