@@ -1,6 +1,7 @@
 #include "models/obstacle_map/obstacle_map.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -50,19 +51,19 @@ namespace {
 constexpr float kFloatInfinity = std::numeric_limits<float>::infinity();
 }  // namespace
 
+std::array<std::vector<float>*, 10> KeyframeBounds::planes() {
+  return {&lo_x_, &lo_y_, &lo_z_, &hi_x_, &hi_y_, &hi_z_, &centre_x_, &centre_y_, &centre_z_, &min_range_m_};
+}
+
 void KeyframeBounds::reserve(std::size_t max_keyframes) {
   const std::size_t padded = (max_keyframes + kBlock - 1) / kBlock * kBlock + kBlock;
-  for (auto* plane : {&lo_x_, &lo_y_, &lo_z_, &hi_x_, &hi_y_, &hi_z_, &centre_x_, &centre_y_, &centre_z_,
-                      &min_range_m_})
-    plane->reserve(padded);
+  for (auto* plane : planes()) plane->reserve(padded);
   clear();
 }
 
 void KeyframeBounds::clear() {
   size_ = 0;
-  for (auto* plane : {&lo_x_, &lo_y_, &lo_z_, &hi_x_, &hi_y_, &hi_z_, &centre_x_, &centre_y_, &centre_z_,
-                      &min_range_m_})
-    plane->clear();
+  for (auto* plane : planes()) plane->clear();
 }
 
 void KeyframeBounds::push_back(const Keyframe& kf, bool skip) {

@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -133,6 +134,7 @@ class KeyframeBounds {
   // Padded to whole blocks; a padding or skipped entry has an empty box (lo +inf, hi -inf).
   std::vector<float> lo_x_, lo_y_, lo_z_, hi_x_, hi_y_, hi_z_;
   std::vector<float> centre_x_, centre_y_, centre_z_, min_range_m_;
+  std::array<std::vector<float>*, 10> planes();  // every plane above, for reserve and clear
 };
 
 class ObstacleMap {

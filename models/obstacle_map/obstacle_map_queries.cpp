@@ -154,10 +154,10 @@ int ObstacleMap::nearest_obstacles(const Eigen::Vector3d& p, int m, Eigen::Vecto
       for_each_keyframe_newest_first(q, [&](std::size_t k, float bound_sq) {
         // worstDist(): one float step above the m-th distance, so a keyframe that may hold a
         // point at exactly that distance (a tie) is still searched. +inf until m are found:
-        // then only the current frame's own entry and empty keyframes are passed over.
+        // then only the current frame's own entry and empty keyframes (bound +inf, see
+        // KeyframeBounds) are passed over.
         if (bound_sq >= nearest.worstDist()) return;
         const Keyframe& kf = *keyframes_[k].keyframe;
-        if (&kf == &current) return;
         if (nearest.full() && cannot_hold_nearer(kf, p, q, nearest.worstDist())) return;
         const PointCloudTree& tree = keyframes_[k].tree->cloud;
         nearest.set_source(&tree, kf.shares_tree ? kf.removed.data() : nullptr);
@@ -197,9 +197,8 @@ double ObstacleMap::nearest_distance_within(const Eigen::Vector3d& p, double lim
     NearestWithin nearest;
     nearest.set_cap(bound_sq);
     for_each_keyframe_newest_first(q, [&](std::size_t k, float keyframe_bound_sq) {
-      if (keyframe_bound_sq >= nearest.worstDist()) return;
+      if (keyframe_bound_sq >= nearest.worstDist()) return;  // also the current frame's entry
       const Keyframe& kf = *keyframes_[k].keyframe;
-      if (&kf == &current) return;
       if (cannot_hold_nearer(kf, p, q, nearest.worstDist())) return;
       nearest.set_source(kf.shares_tree ? kf.removed.data() : nullptr);
       keyframes_[k].tree->cloud.search(nearest, q);
