@@ -4,14 +4,15 @@
 DEBIAN_PACKAGES := g++ cmake make pkg-config libeigen3-dev libfcl-dev \
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
   coinor-libipopt-dev libsundials-dev libbenchmark-dev libgtest-dev \
-  libnanoflann-dev libyaml-cpp-dev libcli11-dev libembree-dev libassimp-dev zlib1g-dev
+  libnanoflann-dev libyaml-cpp-dev libcli11-dev libembree-dev libassimp-dev zlib1g-dev \
+  clang-format
 
 BUILD      ?= build
 BUILD_TSAN ?= build-tsan
 JOBS       ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps build test test-tsan demo bench clean
+.PHONY: all deps build test test-tsan demo bench format clean
 
 all: build
 
@@ -44,6 +45,10 @@ bench: deps
 	cmake -S . -B $(BUILD) $(CMAKE_FLAGS) -DKESTREL_BENCHMARKS=ON
 	cmake --build $(BUILD) -j $(JOBS)
 	./tools/bench.sh $(BUILD)
+
+# Applies .clang-format to every C++ file (the `format` ctest fails on one it would change).
+format: deps
+	./tools/format.sh
 
 clean:
 	rm -rf $(BUILD) $(BUILD_TSAN)

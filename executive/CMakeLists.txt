@@ -1,6 +1,7 @@
-# The executive: time, clocks, channels, plugin API + loader, scheduler, schedule parser.
-# Depends on nothing of ours.
+# The executive core: clocks, channels, plugin API + loader, scheduler, schedule parser.
+# Depends on the base layer (executive/base/) only.
+add_subdirectory(base)
 kestrel_library(kestrel_executive
-  SOURCES params.cpp plugin.cpp diagnostics.cpp timing.cpp scheduler.cpp schedule.cpp runner.cpp
-  DEPS yaml-cpp Eigen3::Eigen Threads::Threads ${CMAKE_DL_LIBS})
+  SOURCES plugin.cpp diagnostics.cpp timing.cpp scheduler.cpp schedule.cpp runner.cpp
+  DEPS kestrel_base yaml-cpp Eigen3::Eigen Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(kestrel_executive PRIVATE KESTREL_VERSION="${PROJECT_VERSION}")

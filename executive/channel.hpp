@@ -29,7 +29,7 @@
 #include <memory>
 #include <string>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "executive/mailbox.hpp"
 #include "executive/ports.hpp"
 #include "executive/spsc_ring.hpp"

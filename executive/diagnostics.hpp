@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "executive/plugin.hpp"
-#include "executive/time.hpp"
+#include "executive/base/time.hpp"
 
 namespace kestrel {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "executive/json.hpp"
+#include "executive/base/json.hpp"
 
 namespace kestrel {
 

@@ -21,9 +21,9 @@
 #include <utility>
 #include <vector>
 
-#include "executive/params.hpp"
+#include "executive/base/params.hpp"
 #include "executive/ports.hpp"
-#include "executive/time.hpp"
+#include "executive/base/time.hpp"
 
 namespace kestrel {
 

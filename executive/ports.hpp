@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel {
 

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "executive/json.hpp"
+#include "executive/base/json.hpp"
 
 #ifndef KESTREL_VERSION
 #define KESTREL_VERSION "unknown"

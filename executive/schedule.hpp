@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "executive/params.hpp"
+#include "executive/base/params.hpp"
 #include "executive/scheduler.hpp"
 
 namespace kestrel {

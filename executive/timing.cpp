@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "executive/json.hpp"
+#include "executive/base/json.hpp"
 
 namespace kestrel {
 

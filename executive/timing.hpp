@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "executive/time.hpp"
+#include "executive/base/time.hpp"
 
 namespace kestrel {
 

@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "executive/cli/commands.hpp"
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 #ifdef KESTREL_HAS_FLIGHT_HELPERS
 #include "executive/cli/flight_budget.hpp"

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "executive/cli/commands.hpp"
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 #ifdef KESTREL_HAS_FLIGHT_HELPERS
 #include "executive/cli/eval_sweep.hpp"

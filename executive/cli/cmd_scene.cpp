@@ -12,7 +12,7 @@
 #include <string>
 
 #include "executive/cli/commands.hpp"
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "models/scene/import.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"

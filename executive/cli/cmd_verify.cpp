@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "executive/cli/commands.hpp"
-#include "executive/error.hpp"
-#include "executive/json.hpp"
+#include "executive/base/error.hpp"
+#include "executive/base/json.hpp"
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
 #include "models/scene/scene.hpp"

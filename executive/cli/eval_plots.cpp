@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "executive/cli/png_writer.hpp"
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::cli {
 namespace {

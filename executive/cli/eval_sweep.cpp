@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include "executive/cli/eval_plots.hpp"
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
 

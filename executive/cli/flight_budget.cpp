@@ -9,7 +9,7 @@
 #include <map>
 #include <memory>
 
-#include "executive/json.hpp"
+#include "executive/base/json.hpp"
 #include "executive/runner.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"

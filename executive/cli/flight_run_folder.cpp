@@ -5,7 +5,7 @@
 #include <map>
 #include <sstream>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::cli {
 namespace {

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <limits>
 
-#include "executive/json.hpp"
+#include "executive/base/json.hpp"
 
 namespace kestrel::cli {
 namespace {

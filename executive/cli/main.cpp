@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "executive/cli/commands.hpp"
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Kestrel: mapless collision-free quadrotor flight on a deterministic real-time executive"};

@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::cli {
 namespace {

@@ -2,7 +2,7 @@
 # collision monitor.
 kestrel_library(kestrel_collision
   SOURCES collision_world.cpp clearance_sweep.cpp path_verification.cpp
-  DEPS kestrel_executive Eigen3::Eigen fcl)
+  DEPS kestrel_base Eigen3::Eigen fcl)
 
 # What `kestrel verify` links (executive/cli/CMakeLists.txt picks `kestrel_verify` up by
 # name): the collision queries, the trajectory readers and, once it is built, the scene

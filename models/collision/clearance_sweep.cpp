@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::models {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <type_traits>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::models {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::models {
 

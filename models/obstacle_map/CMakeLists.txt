@@ -2,7 +2,7 @@
 # it. nanoflann is header-only (Debian libnanoflann-dev) and part of our public interface.
 kestrel_library(kestrel_obstacle_map
   SOURCES point_cloud_tree.cpp obstacle_map.cpp obstacle_map_queries.cpp
-  DEPS Eigen3::Eigen)
+  DEPS kestrel_base Eigen3::Eigen)
 target_include_directories(kestrel_obstacle_map SYSTEM PUBLIC ${NANOFLANN_INCLUDE_DIR})
 # FrameCoverage::windows and KeyframeBounds::lower_bounds_sq take square roots in loops
 # meant to vectorise; errno for sqrt of a negative (never the case there) would keep them

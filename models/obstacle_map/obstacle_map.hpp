@@ -30,7 +30,7 @@
 #include <limits>
 #include <vector>
 
-#include "executive/pool.hpp"
+#include "executive/base/pool.hpp"
 #include "models/obstacle_map/point_cloud_tree.hpp"
 
 namespace kestrel::models {

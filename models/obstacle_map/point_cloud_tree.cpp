@@ -5,7 +5,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "executive/prefault.hpp"
+#include "executive/base/prefault.hpp"
 
 namespace kestrel::models {
 namespace {

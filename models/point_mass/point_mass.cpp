@@ -4,7 +4,7 @@
 #include <unsupported/Eigen/AutoDiff>
 #include <cmath>
 
-#include "executive/params.hpp"
+#include "executive/base/params.hpp"
 
 extern const char kestrel_point_mass_yaml[];
 

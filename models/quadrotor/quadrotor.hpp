@@ -30,8 +30,8 @@
 #include <string>
 #include <vector>
 
-#include "executive/params.hpp"
-#include "executive/time.hpp"
+#include "executive/base/params.hpp"
+#include "executive/base/time.hpp"
 
 namespace kestrel::models {
 

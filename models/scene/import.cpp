@@ -8,9 +8,9 @@
 #include <memory>
 #include <sstream>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "models/scene/procedural.hpp"
-#include "models/scene/random.hpp"
+#include "executive/base/random.hpp"
 
 namespace kestrel::models {
 namespace {

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "executive/error.hpp"
-#include "models/scene/random.hpp"
+#include "executive/base/error.hpp"
+#include "executive/base/random.hpp"
 
 namespace kestrel::models {
 namespace {

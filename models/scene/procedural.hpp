@@ -2,7 +2,7 @@
 // Procedural scenes (`kestrel scene KIND --seed N ...`): the paper's forest (Flightmare,
 // density 1/25 trees per m^2) and the four AirSim test worlds (blocks, rings, pillars,
 // corridor). The same options and seed give the same Scene, and so the same file bytes
-// (models/scene/random.hpp is fully specified; coordinates are rounded to 0.1 mm).
+// (executive/base/random.hpp is fully specified; coordinates are rounded to 0.1 mm).
 //
 // Every course starts at `start` = (0, 0, flight_height) heading +x; the goal is
 // `length_m` ahead (along +x, or along the arc for `corridor`). No obstacle comes closer

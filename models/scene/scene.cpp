@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::models {
 namespace {

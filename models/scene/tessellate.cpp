@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::models {
 namespace {

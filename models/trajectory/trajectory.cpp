@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string_view>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::models {
 namespace {

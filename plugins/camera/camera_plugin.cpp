@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "executive/prefault.hpp"
-#include "models/scene/random.hpp"
+#include "executive/base/prefault.hpp"
+#include "executive/base/random.hpp"
 #include "models/scene/scene.hpp"
 
 extern const char kestrel_camera_yaml[];
@@ -64,7 +64,7 @@ void CameraPlugin::configure(PluginContext& ctx) {
   no.dropout_probability = p.get_in_range("dropouts.probability", 0.0, 1.0);
   const auto seed = static_cast<std::uint64_t>(p.get_int("seed"));
   noise_ = std::make_unique<DepthNoise>(no, intrinsics_.width_px, intrinsics_.height_px,
-                                        models::Random::derive(seed, "camera"));
+                                        Random::derive(seed, "camera"));
 
   const auto pool_size = static_cast<std::size_t>(p.get_in_range("pool_size", 1, 1024));
   const std::size_t bytes = static_cast<std::size_t>(intrinsics_.width_px) *

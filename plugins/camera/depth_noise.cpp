@@ -6,7 +6,7 @@
 #include <limits>
 #include <utility>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::camera {
 namespace {

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "models/scene/random.hpp"
+#include "executive/base/random.hpp"
 
 namespace kestrel::camera {
 
@@ -63,7 +63,7 @@ class DepthNoise {
   void apply_dropouts(float* depth);
   NoiseOptions options_;
   int width_, height_;
-  models::Random rng_;
+  Random rng_;
   std::vector<float> clean_rows_[2];  // clean rows above / at the one being written, padded
 };
 

@@ -9,7 +9,7 @@
 #include <limits>
 #include <string>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::camera {
 namespace {

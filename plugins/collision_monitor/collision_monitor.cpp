@@ -5,7 +5,7 @@
 
 extern const char kestrel_collision_monitor_yaml[];
 
-namespace kestrel::plugins {
+namespace kestrel::collision_monitor {
 
 void CollisionMonitorPlugin::configure(PluginContext& ctx) {
   const Params defaults = Params::from_text(kestrel_collision_monitor_yaml, "plugins/collision_monitor/collision_monitor.yaml",
@@ -139,4 +139,4 @@ void CollisionMonitorPlugin::report(Report& report) const {
 
 KESTREL_REGISTER_PLUGIN("collision_monitor", CollisionMonitorPlugin);
 
-}  // namespace kestrel::plugins
+}  // namespace kestrel::collision_monitor

@@ -38,7 +38,7 @@
 #include "models/scene/scene.hpp"
 #include "plugins/messages/messages.hpp"
 
-namespace kestrel::plugins {
+namespace kestrel::collision_monitor {
 
 class CollisionMonitorPlugin final : public Plugin {
  public:
@@ -85,4 +85,4 @@ class CollisionMonitorPlugin final : public Plugin {
   std::array<char, 256> detail_{};  // request_stop's detail: lives as long as the plugin
 };
 
-}  // namespace kestrel::plugins
+}  // namespace kestrel::collision_monitor

@@ -7,7 +7,7 @@
 
 extern const char kestrel_dynamics_yaml[];
 
-namespace kestrel::plugins {
+namespace kestrel::dynamics {
 namespace {
 
 // Independent streams from one schedule seed (splitmix64 finaliser).
@@ -165,4 +165,4 @@ void DynamicsPlugin::report(Report& report) const {
 
 KESTREL_REGISTER_PLUGIN("dynamics", DynamicsPlugin);
 
-}  // namespace kestrel::plugins
+}  // namespace kestrel::dynamics

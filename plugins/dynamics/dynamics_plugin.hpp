@@ -25,7 +25,7 @@
 #include "models/quadrotor/quadrotor.hpp"
 #include "plugins/messages/messages.hpp"
 
-namespace kestrel::plugins {
+namespace kestrel::dynamics {
 
 class DynamicsPlugin final : public Plugin {
  public:
@@ -65,4 +65,4 @@ class DynamicsPlugin final : public Plugin {
   std::int64_t received_ = 0, rejected_ = 0, clamped_ = 0, estimates_ = 0;
 };
 
-}  // namespace kestrel::plugins
+}  // namespace kestrel::dynamics

@@ -7,7 +7,7 @@
 
 extern const char kestrel_goal_yaml[];
 
-namespace kestrel::plugins {
+namespace kestrel::goal {
 using models::wrap_angle;  // (-pi, pi]
 
 ArcPath::ArcPath(const models::GoalArc& arc, const Eigen::Vector3d& start, const Eigen::Vector3d& goal)
@@ -74,4 +74,4 @@ void GoalPlugin::report(Report& report) const {
 
 KESTREL_REGISTER_PLUGIN("goal", GoalPlugin);
 
-}  // namespace kestrel::plugins
+}  // namespace kestrel::goal

@@ -25,7 +25,7 @@
 #include "models/scene/scene.hpp"
 #include "plugins/messages/messages.hpp"
 
-namespace kestrel::plugins {
+namespace kestrel::goal {
 
 // The arc of a scene: from the start's angle about the centre to the goal's, in the turn
 // direction. Arc length s in metres from the start (at the start's radius).
@@ -69,4 +69,4 @@ class GoalPlugin final : public Plugin {
   std::int64_t published_ = 0;
 };
 
-}  // namespace kestrel::plugins
+}  // namespace kestrel::goal

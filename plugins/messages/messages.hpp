@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "executive/pool.hpp"
+#include "executive/base/pool.hpp"
 #include "executive/ports.hpp"
-#include "executive/time.hpp"
+#include "executive/base/time.hpp"
 
 namespace kestrel::models {
 class ObstacleMap;  // models/obstacle_map/obstacle_map.hpp

@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel::mpc {
 namespace {

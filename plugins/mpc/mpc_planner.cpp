@@ -11,7 +11,7 @@
 #include <cmath>
 #include <limits>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 // ---- Ipopt's CPU timers ------------------------------------------------------------------
 // Ipopt 3.11 times every phase of every iteration with Ipopt::CpuTime() and

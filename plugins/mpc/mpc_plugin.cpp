@@ -16,7 +16,7 @@
 #include <memory>
 #include <string>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "executive/plugin.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "plugins/messages/messages.hpp"

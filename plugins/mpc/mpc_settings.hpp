@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "executive/params.hpp"
+#include "executive/base/params.hpp"
 #include "models/point_mass/point_mass.hpp"
 
 namespace kestrel::mpc {

@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "executive/params.hpp"
+#include "executive/base/params.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "plugins/messages/messages.hpp"
 #include "plugins/perception/canny.hpp"

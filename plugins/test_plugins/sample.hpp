@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "executive/ports.hpp"
-#include "executive/time.hpp"
+#include "executive/base/time.hpp"
 
 namespace kestrel::test_plugins {
 

@@ -12,5 +12,5 @@ if(TARGET kestrel AND TARGET kestrel_eval)
     -DEXPECT=0 "-DEXPECT_OUTPUT=quick +10.00 +100.000 .* 5  ok" -P ${expect_exit})
   add_test(NAME cli_budget_exit_2_missing COMMAND ${CMAKE_COMMAND} -DPROGRAM=${CMAKE_BINARY_DIR}/kestrel
     "-DARGS=budget;${CMAKE_CURRENT_LIST_DIR}/budget/missing.yaml" -DEXPECT=2 "-DEXPECT_OUTPUT=missing.yaml" -P ${expect_exit})
-  kestrel_test(test_budget_summary SOURCES ${CMAKE_CURRENT_LIST_DIR}/budget_summary_test.cpp DEPS kestrel_eval)
+  kestrel_test(budget_summary_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/budget_summary_test.cpp DEPS kestrel_eval)
 endif()

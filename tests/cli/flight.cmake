@@ -8,11 +8,11 @@ foreach(p camera perception mpc dynamics collision_monitor logger)
 endforeach()
 # The flight helpers of the `kestrel` program: run-folder readers and pictures.
 if(TARGET kestrel_eval)
-  kestrel_test(test_flight_pictures SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_pictures_test.cpp
+  kestrel_test(flight_pictures_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_pictures_test.cpp
                DEPS kestrel_eval kestrel_opencv_imgcodecs)
 endif()
 if(TARGET kestrel_eval)
-  kestrel_test(test_flight_summary SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_summary_test.cpp DEPS kestrel_eval)
+  kestrel_test(flight_summary_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_summary_test.cpp DEPS kestrel_eval)
 endif()
 # The whole flight (needs every flight plugin in the program, camera included).
 if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
@@ -21,7 +21,7 @@ if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
   set_tests_properties(cli_flight_run PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "flight test: OK")
 endif()
 # The corridor with its moving goal (plugins/goal added by `kestrel run` for a goal_arc scene).
-if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT AND TARGET kestrel_plugin_goal)
+if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT AND TARGET kestrel_goal_plugin)
   add_test(NAME cli_corridor_flight COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/corridor_flight.sh ${CMAKE_BINARY_DIR}/kestrel
            ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_corridor_flight)
   set_tests_properties(cli_corridor_flight PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "corridor test: OK")

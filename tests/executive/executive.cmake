@@ -9,20 +9,20 @@ set(KESTREL_EXEC_TEST_PLUGINS
 
 foreach(suite spsc_ring mailbox pool diagnostics scheduler_threads)
   kestrel_test(executive_${suite}_test
-    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_${suite}.cpp ${KESTREL_EXEC_TEST_PLUGINS}
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/${suite}_test.cpp ${KESTREL_EXEC_TEST_PLUGINS}
     DEPS kestrel_executive LABELS tsan TIMEOUT 600)
   add_dependencies(kestrel_tsan_tests executive_${suite}_test)
 endforeach()
 
 foreach(suite channel scheduler_model schedule)
   kestrel_test(executive_${suite}_test
-    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_${suite}.cpp ${KESTREL_EXEC_TEST_PLUGINS}
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/${suite}_test.cpp ${KESTREL_EXEC_TEST_PLUGINS}
     DEPS kestrel_executive)
 endforeach()
 
 if(TARGET kestrel_test_module)
   kestrel_test(executive_runner_test
-    SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_runner.cpp ${KESTREL_EXEC_TEST_PLUGINS}
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/runner_test.cpp ${KESTREL_EXEC_TEST_PLUGINS}
     DEPS kestrel_executive)
   target_compile_definitions(executive_runner_test PRIVATE
     KESTREL_TEST_MODULE_PATH="$<TARGET_FILE:kestrel_test_module>")

@@ -10,7 +10,7 @@
 #include "models/collision/clearance_sweep.hpp"
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace km = kestrel::models;
 using Eigen::Vector3d;

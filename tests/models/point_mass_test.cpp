@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <random>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "models/point_mass/point_mass.hpp"
 #include "tests/models/closed_form.hpp"
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "models/scene/import.hpp"
 
 namespace {

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "models/scene/procedural.hpp"
 
 namespace {

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <random>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "models/scene/scene.hpp"
 
 namespace {

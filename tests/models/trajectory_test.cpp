@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "models/trajectory/trajectory.hpp"
 
 namespace km = kestrel::models;

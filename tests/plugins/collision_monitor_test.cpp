@@ -59,7 +59,7 @@ std::string write_scene(const std::string& name, std::vector<km::Shape> shapes) 
 
 struct Harness {
   kestrel::PluginContext ctx;
-  kestrel::plugins::CollisionMonitorPlugin monitor;
+  kestrel::collision_monitor::CollisionMonitorPlugin monitor;
   kestrel::testing::Feed<VehicleState> feed;
   RecordingRun run;
   kestrel::Nanoseconds now = 0;
@@ -177,7 +177,7 @@ TEST(CollisionMonitor, TimesOutFromTheCourseLengthAndSpeed) {
 TEST(CollisionMonitor, NeedsASceneFile) {
   kestrel::PluginContext ctx("collision_monitor", kestrel::Params(), 2'000'000, "",
                              kestrel::Params::from_text("speed_mps: 7\n", "shared"));
-  kestrel::plugins::CollisionMonitorPlugin monitor;
+  kestrel::collision_monitor::CollisionMonitorPlugin monitor;
   EXPECT_THROW(monitor.configure(ctx), kestrel::ConfigError);
 }
 

@@ -1,4 +1,4 @@
-if(TARGET kestrel_plugin_goal)
-  kestrel_test(test_goal_plugin SOURCES ${CMAKE_CURRENT_LIST_DIR}/goal_test.cpp
-               DEPS kestrel_plugin_goal kestrel_scene kestrel_messages)
+if(TARGET kestrel_goal_plugin)
+  kestrel_test(goal_plugin_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/goal_plugin_test.cpp
+               DEPS kestrel_goal_plugin kestrel_scene kestrel_messages)
 endif()

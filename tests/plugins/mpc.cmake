@@ -1,11 +1,11 @@
 # MPC: NLP derivatives, planner scenarios (solver core), plugin via hand-fed ports.
 if(TARGET kestrel_mpc)
-  kestrel_test(test_mpc_nlp SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_nlp_test.cpp DEPS kestrel_mpc)
+  kestrel_test(mpc_nlp_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_nlp_test.cpp DEPS kestrel_mpc)
   if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/mpc_planner_test.cpp)
-    kestrel_test(test_mpc_planner SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_planner_test.cpp DEPS kestrel_mpc)
+    kestrel_test(mpc_planner_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_planner_test.cpp DEPS kestrel_mpc)
   endif()
   if(TARGET kestrel_mpc_plugin AND EXISTS ${CMAKE_CURRENT_LIST_DIR}/mpc_plugin_test.cpp)
-    kestrel_test(test_mpc_plugin SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_plugin_test.cpp
+    kestrel_test(mpc_plugin_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_plugin_test.cpp
                  DEPS kestrel_mpc_plugin kestrel_mpc kestrel_obstacle_map)
   endif()
 endif()

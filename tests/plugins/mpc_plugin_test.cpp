@@ -9,7 +9,7 @@
 #include <string>
 
 #include "executive/plugin.hpp"
-#include "executive/pool.hpp"
+#include "executive/base/pool.hpp"
 #include "executive/testing.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "plugins/messages/messages.hpp"

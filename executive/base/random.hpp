@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace kestrel::models {
+namespace kestrel {
 
 class Random {
  public:
@@ -67,4 +67,4 @@ class Random {
   std::uint64_t state_[4];
 };
 
-}  // namespace kestrel::models
+}  // namespace kestrel

@@ -1,4 +1,4 @@
-#include "executive/params.hpp"
+#include "executive/base/params.hpp"
 
 #include <cmath>
 #include <fstream>

@@ -5,7 +5,7 @@
 #include <thread>
 #include <vector>
 
-#include "executive/pool.hpp"
+#include "executive/base/pool.hpp"
 
 namespace kestrel {
 namespace {

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 #include "executive/testing.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
@@ -27,7 +27,7 @@ std::string write_scene(const km::Scene& scene, const std::string& name) {
 }
 
 struct Harness {
-  kestrel::plugins::GoalPlugin plugin;
+  kestrel::goal::GoalPlugin plugin;
   kestrel::PluginContext ctx;
   kestrel::testing::Feed<VehicleState> state;
   explicit Harness(const std::string& scene_file, const std::string& params = "{}")

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "executive/error.hpp"
+#include "executive/base/error.hpp"
 
 namespace kestrel {
 

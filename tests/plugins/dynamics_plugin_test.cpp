@@ -29,7 +29,7 @@ void* operator new(std::size_t n) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
-namespace kestrel::plugins {
+namespace kestrel::dynamics {
 namespace {
 
 using msg::AccelerationCommand;
@@ -352,4 +352,4 @@ TEST(DynamicsPlugin, StepNeverAllocates) {
 }
 
 }  // namespace
-}  // namespace kestrel::plugins
+}  // namespace kestrel::dynamics
