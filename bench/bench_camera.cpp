@@ -42,7 +42,8 @@ void report_samples(benchmark::State& state, std::vector<double>& samples_us) {
   if (samples_us.empty()) return;
   std::sort(samples_us.begin(), samples_us.end());
   state.counters["median_us"] = samples_us[samples_us.size() / 2];
-  state.counters["p99_us"] = samples_us[std::min(samples_us.size() - 1, samples_us.size() * 99 / 100)];
+  state.counters["p99_us"] =
+      samples_us[std::min(samples_us.size() - 1, samples_us.size() * 99 / 100)];
 }
 
 // A forest of exactly 200 trees (1/25 per m^2 over 110 m x 50 m, the first 200 kept),
@@ -78,7 +79,8 @@ void BM_Render(benchmark::State& state) {
   options.widest_ray_loop = static_cast<RayLoop>(state.range(2));
   const DepthRenderer renderer(scene, options);
   const Intrinsics k = intrinsics(width);
-  std::vector<float> depth(static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px));
+  std::vector<float> depth(static_cast<std::size_t>(k.width_px) *
+                           static_cast<std::size_t>(k.height_px));
   const Eigen::Matrix3d R = Mount{}.R_body_camera;  // level, facing +x
   std::vector<double> samples;
   int frame = 0;
@@ -94,8 +96,14 @@ void BM_Render(benchmark::State& state) {
   state.counters["ray_loop"] = static_cast<double>(renderer.ray_loop());
   report_samples(state, samples);
 }
-BENCHMARK(BM_Render)->ArgNames({"width", "ground", "loop"})
-    ->Args({640, 0, 2})->Args({640, 1, 2})->Args({640, 1, 1})->Args({640, 1, 0})->Args({320, 0, 2})->Args({320, 1, 2})
+BENCHMARK(BM_Render)
+    ->ArgNames({"width", "ground", "loop"})
+    ->Args({640, 0, 2})
+    ->Args({640, 1, 2})
+    ->Args({640, 1, 1})
+    ->Args({640, 1, 0})
+    ->Args({320, 0, 2})
+    ->Args({320, 1, 2})
     ->Unit(benchmark::kMillisecond);
 
 void BM_StereoNoise(benchmark::State& state) {
@@ -122,7 +130,9 @@ BENCHMARK(BM_StereoNoise)->Unit(benchmark::kMillisecond);
 // The plugin's whole step (acquire a pool image, render with the ground, noise, publish).
 void BM_CameraStep(benchmark::State& state) {
   const std::string noise = state.range(0) ? "stereo" : "none";
-  const std::string file = (std::filesystem::temp_directory_path() / ("kestrel_bench_camera_" + std::to_string(::getpid()) + ".yaml")).string();
+  const std::string file = (std::filesystem::temp_directory_path() /
+                            ("kestrel_bench_camera_" + std::to_string(::getpid()) + ".yaml"))
+                               .string();
   models::save_scene(forest_200(true), file);
   CameraPlugin plugin;
   PluginContext ctx("camera", Params(), 33'333'333, "",

@@ -37,8 +37,7 @@ void BM_SpscRingTwoThreads(benchmark::State& state) {
   for (auto _ : state) {
     std::thread producer([&] {
       for (std::uint64_t i = 0; i < kItemsPerIteration; ++i)
-        while (!ring.try_push(i)) {
-        }
+        while (!ring.try_push(i)) {}
     });
     std::uint64_t received = 0, v = 0;
     while (received < kItemsPerIteration)
@@ -51,7 +50,12 @@ void BM_SpscRingTwoThreads(benchmark::State& state) {
   benchmark::DoNotOptimize(checksum);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kItemsPerIteration));
 }
-BENCHMARK(BM_SpscRingTwoThreads)->Name("ring/spsc")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SpscRingTwoThreads)
+    ->Name("ring/spsc")
+    ->Arg(1024)
+    ->Arg(65536)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_MutexDequeTwoThreads(benchmark::State& state) {
   std::mutex mutex;
@@ -82,7 +86,12 @@ void BM_MutexDequeTwoThreads(benchmark::State& state) {
   benchmark::DoNotOptimize(checksum);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kItemsPerIteration));
 }
-BENCHMARK(BM_MutexDequeTwoThreads)->Name("ring/mutex_deque")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MutexDequeTwoThreads)
+    ->Name("ring/mutex_deque")
+    ->Arg(1024)
+    ->Arg(65536)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // The same, but a side that finds the ring full/empty yields its core (what a consumer
 // sharing cores with other work does; on an oversubscribed machine it lets the other side run).
@@ -108,7 +117,12 @@ void BM_SpscRingTwoThreadsYield(benchmark::State& state) {
   benchmark::DoNotOptimize(checksum);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kItemsPerIteration));
 }
-BENCHMARK(BM_SpscRingTwoThreadsYield)->Name("ring/spsc_yield")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SpscRingTwoThreadsYield)
+    ->Name("ring/spsc_yield")
+    ->Arg(1024)
+    ->Arg(65536)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_MutexDequeTwoThreadsYield(benchmark::State& state) {
   std::mutex mutex;
@@ -153,7 +167,12 @@ void BM_MutexDequeTwoThreadsYield(benchmark::State& state) {
   benchmark::DoNotOptimize(checksum);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kItemsPerIteration));
 }
-BENCHMARK(BM_MutexDequeTwoThreadsYield)->Name("ring/mutex_deque_yield")->Arg(1024)->Arg(65536)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MutexDequeTwoThreadsYield)
+    ->Name("ring/mutex_deque_yield")
+    ->Arg(1024)
+    ->Arg(65536)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // ---- the queue operations alone: push a batch then pop it, one thread (no contention) ----
 void BM_SpscRingSameThread(benchmark::State& state) {
@@ -201,19 +220,16 @@ void ping_pong(benchmark::State& state, Queue& ping, Queue& pong) {
     std::uint64_t v = 0;
     while (!stop.load(std::memory_order_relaxed))
       if (ping.pop(v))
-        while (!pong.push(v)) {
-        }
+        while (!pong.push(v)) {}
   });
   std::vector<std::int64_t> all;
   for (auto _ : state) {
     samples.clear();
     for (int i = 0; i < kRounds; ++i) {
       const std::int64_t t0 = now_ns();
-      while (!ping.push(static_cast<std::uint64_t>(i))) {
-      }
+      while (!ping.push(static_cast<std::uint64_t>(i))) {}
       std::uint64_t v = 0;
-      while (!pong.pop(v)) {
-      }
+      while (!pong.pop(v)) {}
       samples.push_back((now_ns() - t0) / 2);
     }
     all.insert(all.end(), samples.begin(), samples.end());
@@ -258,7 +274,10 @@ void BM_MutexDequeLatency(benchmark::State& state) {
   MutexDequeAdapter ping, pong;
   ping_pong(state, ping, pong);
 }
-BENCHMARK(BM_MutexDequeLatency)->Name("latency/mutex_deque")->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MutexDequeLatency)
+    ->Name("latency/mutex_deque")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // ---- scheduler overhead per job (sim clock, empty jobs) ----
 class EmptyPlugin final : public kestrel::Plugin {
@@ -296,7 +315,8 @@ void BM_SchedulerOverheadPerJob(benchmark::State& state) {
     for (const auto& t : r.tasks) jobs += t.jobs;
   }
   state.SetItemsProcessed(jobs);
-  state.counters["time_per_job"] = benchmark::Counter(static_cast<double>(jobs), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_job"] = benchmark::Counter(
+      static_cast<double>(jobs), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SchedulerOverheadPerJob)
     ->Name("scheduler/sim")

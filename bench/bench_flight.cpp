@@ -6,8 +6,8 @@
 // --speed 7 -q --no-pictures`, without the process start and the summary's pictures.
 // Each flight runs in a forked child process (a second run_schedule of the whole flight in
 // one process hit a heap corruption in glibc's malloc; kestrel runs one flight per process,
-// so the bench does too). Reports per flight: sim_per_wall (simulated seconds per wall second, median over the
-// iterations), sim_per_cpu (per second of this process's CPU time), sim_s, and each
+// so the bench does too). Reports per flight: sim_per_wall (simulated seconds per wall second,
+// median over the iterations), sim_per_cpu (per second of this process's CPU time), sim_s, and each
 // task's share of the summed step() time (median exec time x jobs, from the run's own
 // timing) as share_<task> in %.
 //
@@ -42,7 +42,8 @@ double median(std::vector<double> v) {
 }
 
 void BM_ForestFlight(benchmark::State& state) {
-  const auto dir = std::filesystem::temp_directory_path() / ("kestrel_bench_flight_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("kestrel_bench_flight_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   models::ProceduralOptions po;
   po.kind = "forest";
@@ -50,7 +51,8 @@ void BM_ForestFlight(benchmark::State& state) {
   const models::Scene scene = models::generate_scene(po);
   const std::string scene_file = (dir / "scene.yaml").string();
   models::save_scene(scene, scene_file);
-  const Schedule schedule = load_schedule(std::string(KESTREL_SOURCE_DIR) + "/executive/examples/forest.yaml");
+  const Schedule schedule =
+      load_schedule(std::string(KESTREL_SOURCE_DIR) + "/executive/examples/forest.yaml");
   const double speed = 7.0;
   RunOptions options;
   options.overrides.shared = {"scene_file=" + scene_file, "speed_mps=7"};
@@ -69,24 +71,28 @@ void BM_ForestFlight(benchmark::State& state) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     const pid_t child = fork();
-    if (child == 0) {  // the flight; its result as text lines "sim_s X" and "task NAME EXEC_NS JOBS"
+    if (child ==
+        0) {  // the flight; its result as text lines "sim_s X" and "task NAME EXEC_NS JOBS"
       close(fds[0]);
       const RunResult r = run_schedule(schedule, options);
       std::string out = "sim_s " + std::to_string(1e-9 * static_cast<double>(r.sim_time_ns)) + "\n";
       for (const auto& t : r.timing)
-        out += "task " + t.task + " " + std::to_string(t.exec_median_ns) + " " + std::to_string(t.jobs) + "\n";
+        out += "task " + t.task + " " + std::to_string(t.exec_median_ns) + " " +
+               std::to_string(t.jobs) + "\n";
       if (write(fds[1], out.data(), out.size()) != static_cast<ssize_t>(out.size())) _exit(3);
       _exit(0);
     }
     close(fds[1]);
     std::string text;
     char buf[4096];
-    for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+    for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;)
+      text.append(buf, static_cast<std::size_t>(n));
     close(fds[0]);
     int status = 0;
     rusage usage{};
     wait4(child, &status, 0, &usage);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       state.SkipWithError("the flight's process failed");
       break;

@@ -6,15 +6,15 @@
 //     with and without edge adjustment (the paper's Fig. 9), one plan() per step.
 // Each benchmark runs its whole sequence once and reports median / p90 / p99 (ms) and
 // iterations as counters; google-benchmark's own time column is the whole sequence.
+#include <benchmark/benchmark.h>
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
-#include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -62,8 +62,9 @@ void report(benchmark::State& st, const std::vector<double>& ms, const std::vect
 // e.g. KESTREL_BENCH_MPC_SET='{requery_tolerance_m: 0.1}').
 // The drag feed-forward is off: these closed loops fly the planner's own drag-free model.
 MpcSettings settings_from(const char* overrides_yaml) {
-  Params p = Params::overlay(mpc_default_params(),
-                             Params::from_text("drag_compensation_per_s: [0.0, 0.0, 0.0]", "<bench>"));
+  Params p =
+      Params::overlay(mpc_default_params(),
+                      Params::from_text("drag_compensation_per_s: [0.0, 0.0, 0.0]", "<bench>"));
   if (overrides_yaml && *overrides_yaml)
     p = Params::overlay(p, Params::from_text(overrides_yaml, "<bench>"));
   if (const char* env = std::getenv("KESTREL_BENCH_MPC_SET"))
@@ -136,7 +137,8 @@ void run_reference(benchmark::State& st, const char* overrides, bool full_step, 
         }
       }
       const double c = thread_cpu_ms() - c0;
-      const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double t =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (i >= 100) {
         ms.push_back(c);
         wall.push_back(t);
@@ -159,8 +161,12 @@ void run_reference(benchmark::State& st, const char* overrides, bool full_step, 
 
 void BM_Reference_Solve(benchmark::State& st) { run_reference(st, "", false); }
 void BM_Reference_Step(benchmark::State& st) { run_reference(st, "", true); }
-void BM_Reference_Solve_r05(benchmark::State& st) { run_reference(st, "repulsion_radius_m: 0.5", false); }
-void BM_Reference_Step_r05(benchmark::State& st) { run_reference(st, "repulsion_radius_m: 0.5", true); }
+void BM_Reference_Solve_r05(benchmark::State& st) {
+  run_reference(st, "repulsion_radius_m: 0.5", false);
+}
+void BM_Reference_Step_r05(benchmark::State& st) {
+  run_reference(st, "repulsion_radius_m: 0.5", true);
+}
 void BM_Reference_Solve_Cold(benchmark::State& st) { run_reference(st, "", false, true); }
 BENCHMARK(BM_Reference_Solve)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reference_Solve_Cold)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -218,7 +224,8 @@ void run_reference_multiple_shooting(benchmark::State& st, bool cold) {
       const double c0 = thread_cpu_ms();
       app->ReOptimizeTNLP(ms);
       const double c = thread_cpu_ms() - c0;
-      const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double t =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (i >= 100) {
         ms_cpu.push_back(c);
         wall.push_back(t);
@@ -235,8 +242,12 @@ void run_reference_multiple_shooting(benchmark::State& st, bool cold) {
   report(st, ms_cpu, iters, wall);
   st.counters["clearance_m"] = clearance;
 }
-void BM_Reference_MultipleShooting_Cold(benchmark::State& st) { run_reference_multiple_shooting(st, true); }
-void BM_Reference_MultipleShooting_Warm(benchmark::State& st) { run_reference_multiple_shooting(st, false); }
+void BM_Reference_MultipleShooting_Cold(benchmark::State& st) {
+  run_reference_multiple_shooting(st, true);
+}
+void BM_Reference_MultipleShooting_Warm(benchmark::State& st) {
+  run_reference_multiple_shooting(st, false);
+}
 BENCHMARK(BM_Reference_MultipleShooting_Cold)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reference_MultipleShooting_Warm)->Iterations(1)->Unit(benchmark::kMillisecond);
 
@@ -272,7 +283,8 @@ void BM_Forest(benchmark::State& st) {
       const double c0 = thread_cpu_ms();
       planner.plan(x, {32, 0.3, 1}, 3.0, src, r);
       ms.push_back(thread_cpu_ms() - c0);
-      wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      wall.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       iters.push_back(r.iterations);
       fallbacks += r.fallback != msg::MpcFallback::kNone;
       x = models::rk4_step(x, r.command, s.dt_s, s.rk4_substeps, s.model);

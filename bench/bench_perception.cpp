@@ -12,8 +12,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
-#include <string>
 #include <ctime>
+#include <string>
 #include <vector>
 
 #include "../tests/plugins/perception_real_data.hpp"
@@ -38,7 +38,8 @@ namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
 inline void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 extern "C" void* malloc(std::size_t n) noexcept {
@@ -75,13 +76,16 @@ using Eigen::Vector3d;
 using perception::DepthProcessor;
 using perception::PerceptionConfig;
 
-PerceptionConfig default_config() { return PerceptionConfig::from_params(PerceptionConfig::default_params()); }
+PerceptionConfig default_config() {
+  return PerceptionConfig::from_params(PerceptionConfig::default_params());
+}
 
 void report_samples(benchmark::State& state, std::vector<double>& samples_us) {
   if (samples_us.empty()) return;
   std::sort(samples_us.begin(), samples_us.end());
   state.counters["median_us"] = samples_us[samples_us.size() / 2];
-  state.counters["p99_us"] = samples_us[std::min(samples_us.size() - 1, samples_us.size() * 99 / 100)];
+  state.counters["p99_us"] =
+      samples_us[std::min(samples_us.size() - 1, samples_us.size() * 99 / 100)];
 }
 
 struct FrameInput {
@@ -96,8 +100,10 @@ std::vector<FrameInput> forest_frames(const PerceptionConfig& c) {
   const auto scene = perception::synthetic::forest(1);
   for (int k = 0; k < 30; ++k) {
     const Vector3d position(0.2 * k, 0, 0);
-    const auto depth = perception::synthetic::render(scene, c, perception::synthetic::camera_at(c, position));
-    frames.push_back({perception::synthetic::to_f32_image(depth, c.width_px, c.height_px), position});
+    const auto depth =
+        perception::synthetic::render(scene, c, perception::synthetic::camera_at(c, position));
+    frames.push_back(
+        {perception::synthetic::to_f32_image(depth, c.width_px, c.height_px), position});
   }
   return frames;
 }
@@ -108,7 +114,8 @@ std::vector<FrameInput> forest_frames(const PerceptionConfig& c) {
 // differs from the last keyframe: the keyframe step's worst case). `name` is a Dataset::name
 // of real_data::load_all() ("tum_fr1_rpy", "tum_fr3_cabinet", "7scenes"). Empty when the
 // data is absent.
-std::vector<FrameInput> real_frames(PerceptionConfig* c, const std::string& name, bool at_identity = false) {
+std::vector<FrameInput> real_frames(PerceptionConfig* c, const std::string& name,
+                                    bool at_identity = false) {
   namespace rd = perception::real_data;
   std::vector<FrameInput> frames;
   rd::Dataset dataset;
@@ -162,7 +169,8 @@ void BM_FrameToTrees(benchmark::State& state) {
     return;
   }
   DepthProcessor processor(c);
-  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6, static_cast<std::size_t>(c.kd_tree_leaf_size));
+  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6,
+                                     static_cast<std::size_t>(c.kd_tree_leaf_size));
   std::vector<double> samples;
   samples.reserve(1 << 20);
   long allocations = 0, frames_done = 0;
@@ -200,7 +208,8 @@ void BM_BuildOnly(benchmark::State& state) {
   const auto frames = forest_or_tum_frames(state, &c);
   if (frames.empty()) return;
   DepthProcessor processor(c);
-  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6, static_cast<std::size_t>(c.kd_tree_leaf_size));
+  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6,
+                                     static_cast<std::size_t>(c.kd_tree_leaf_size));
   std::vector<double> samples;
   samples.reserve(1 << 20);
   std::size_t k = 0, index_bytes = 0;
@@ -229,7 +238,8 @@ void BM_ObstacleTreeBuild(benchmark::State& state) {
   std::vector<std::vector<Eigen::Vector3f>> clouds;
   for (const auto& f : frames) {
     processor.process(f.image, f.position, f.orientation);
-    clouds.emplace_back(processor.obstacle_points(), processor.obstacle_points() + processor.obstacle_count());
+    clouds.emplace_back(processor.obstacle_points(),
+                        processor.obstacle_points() + processor.obstacle_count());
   }
   models::PointCloudTree tree;
   tree.reserve(64 * 48);
@@ -279,12 +289,14 @@ void BM_Query30x3(benchmark::State& state) {
   PerceptionConfig c = default_config();
   c.keyframes.th_count = 1;  // every distinct heading becomes a keyframe
   DepthProcessor processor(c);
-  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6, static_cast<std::size_t>(c.kd_tree_leaf_size));
+  models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6,
+                                     static_cast<std::size_t>(c.kd_tree_leaf_size));
   const auto scene = perception::synthetic::forest(2);
   Handle<models::ObstacleMap> map;
   std::vector<Vector3d> waypoints;
   if (state.range(0) == 0) {
-    const auto depth = perception::synthetic::render(scene, c, perception::synthetic::camera_at(c, Vector3d::Zero()));
+    const auto depth = perception::synthetic::render(
+        scene, c, perception::synthetic::camera_at(c, Vector3d::Zero()));
     processor.process(perception::synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(),
                       Eigen::Quaterniond::Identity());
     map = builder.build(processor.frame_cloud());
@@ -297,12 +309,14 @@ void BM_Query30x3(benchmark::State& state) {
       const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()));
       Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
       world_from_body.linear() = q.toRotationMatrix();
-      const auto depth = perception::synthetic::render(scene, c, world_from_body * c.body_from_camera);
+      const auto depth =
+          perception::synthetic::render(scene, c, world_from_body * c.body_from_camera);
       processor.process(perception::synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), q);
       map = builder.build(processor.frame_cloud());
     }
     for (int i = 0; i < 15; ++i) waypoints.emplace_back(0.2 * (i + 1), 0.0, 0.0);
-    for (int i = 0; i < 15; ++i) waypoints.emplace_back(3.0, 0.2 * (i + 1), 0.0);  // turns left, out of view
+    for (int i = 0; i < 15; ++i)
+      waypoints.emplace_back(3.0, 0.2 * (i + 1), 0.0);  // turns left, out of view
   }
   state.counters["keyframes"] = static_cast<double>(map->keyframe_count());
   state.counters["points"] = static_cast<double>(map->obstacle_point_count());

@@ -59,7 +59,8 @@ std::vector<Vector3d> lawnmower(std::size_t samples) {
   for (int i = 0; i < 20; ++i) {
     const bool forward = i % 2 == 0;
     const double y = lane_y(i);
-    for (double s = 0; s < 2 * kHalf_m + 2; s += step) pass.emplace_back(forward ? -kHalf_m - 1 + s : kHalf_m + 1 - s, y, 1.5);
+    for (double s = 0; s < 2 * kHalf_m + 2; s += step)
+      pass.emplace_back(forward ? -kHalf_m - 1 + s : kHalf_m + 1 - s, y, 1.5);
     if (i == 19) break;
     const double x_end = forward ? kHalf_m + 1 : -kHalf_m - 1;
     const double r = 0.5 * kLane_m;
@@ -80,7 +81,8 @@ struct Fixture {
   std::vector<Vector3d> path = lawnmower(1'000'000);
   std::vector<std::int64_t> t_ns;
   Fixture() {
-    for (std::size_t i = 0; i < path.size(); ++i) t_ns.push_back(static_cast<std::int64_t>(i) * 2'000'000);
+    for (std::size_t i = 0; i < path.size(); ++i)
+      t_ns.push_back(static_cast<std::int64_t>(i) * 2'000'000);
   }
 };
 
@@ -107,7 +109,8 @@ static void BM_VerifyPath_Forest200_1M(benchmark::State& state) {
     if (!r.clean()) state.SkipWithError("the bench path must be clean");
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(f.path.size()));
-  state.counters["fcl_queries_per_sample"] = static_cast<double>(queries) / static_cast<double>(f.path.size());
+  state.counters["fcl_queries_per_sample"] =
+      static_cast<double>(queries) / static_cast<double>(f.path.size());
 }
 BENCHMARK(BM_VerifyPath_Forest200_1M)->Unit(benchmark::kMillisecond)->Iterations(1);
 
@@ -125,7 +128,8 @@ static void BM_SweepPerSample_Forest200(benchmark::State& state) {
     const km::SweepStep step = sweep.add_sample(f.path[k]);
     const auto t1 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(step.contact);
-    if (ns.size() < ns.capacity()) ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+    if (ns.size() < ns.capacity())
+      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
     if (++k == f.path.size()) {
       k = 0;
       queries += sweep.queries();
@@ -147,7 +151,8 @@ static void BM_BroadphasePerSample_Forest200(benchmark::State& state) {
   Fixture& f = fixture();
   std::size_t k = 1;
   for (auto _ : state) {
-    const km::SweptDistance d = f.world.swept_distance_to_scene(f.path[k - 1], f.path[k], kRadius_m);
+    const km::SweptDistance d =
+        f.world.swept_distance_to_scene(f.path[k - 1], f.path[k], kRadius_m);
     benchmark::DoNotOptimize(d.distance_m);
     if (++k == f.path.size()) k = 1;
   }

@@ -36,7 +36,9 @@
 
 namespace kestrel {
 
-inline const char* to_string(ChannelKind kind) { return kind == ChannelKind::kFifo ? "fifo" : "latest"; }
+inline const char* to_string(ChannelKind kind) {
+  return kind == ChannelKind::kFifo ? "fifo" : "latest";
+}
 
 class ChannelBase {
  public:
@@ -112,7 +114,8 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
   }
   const T* latest() override {
     if (ring_) {
-      if (popped_ < visible_end_) return ring_->peek(static_cast<std::size_t>(visible_end_ - 1 - popped_));
+      if (popped_ < visible_end_)
+        return ring_->peek(static_cast<std::size_t>(visible_end_ - 1 - popped_));
       return have_last_popped_ ? &last_popped_ : nullptr;
     }
     return mailbox_->front();
@@ -158,13 +161,17 @@ std::unique_ptr<ChannelBase> OutputPort<T>::make_channel_to(PortBase& input, Cha
 //   "cannot connect camera.depth (kestrel.DepthFrame) -> mpc.state (kestrel.VehicleState):
 //    the message types differ"
 inline std::unique_ptr<ChannelBase> connect_ports(PortBase& from, PortBase& to, ChannelKind kind,
-                                                  std::size_t capacity, const std::string& from_name,
+                                                  std::size_t capacity,
+                                                  const std::string& from_name,
                                                   const std::string& to_name) {
-  const std::string ends = from_name + " (" + from.type_name() + ") -> " + to_name + " (" + to.type_name() + ")";
+  const std::string ends =
+      from_name + " (" + from.type_name() + ") -> " + to_name + " (" + to.type_name() + ")";
   if (from.direction() != PortBase::Direction::kOutput)
-    throw ConfigError("cannot connect " + ends + ": " + from_name + " is an input port, not an output");
+    throw ConfigError("cannot connect " + ends + ": " + from_name +
+                      " is an input port, not an output");
   if (to.direction() != PortBase::Direction::kInput)
-    throw ConfigError("cannot connect " + ends + ": " + to_name + " is an output port, not an input");
+    throw ConfigError("cannot connect " + ends + ": " + to_name +
+                      " is an output port, not an input");
   if (from.type_name() != to.type_name())
     throw ConfigError("cannot connect " + ends + ": the message types differ");
   if (kind == ChannelKind::kFifo && !is_power_of_two(capacity))

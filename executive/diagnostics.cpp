@@ -56,7 +56,8 @@ RateLimitedDiagnostics::Topic* RateLimitedDiagnostics::find_topic(std::string_vi
   return nullptr;
 }
 
-bool RateLimitedDiagnostics::enqueue(std::string_view topic, std::string_view message, std::uint64_t suppressed) {
+bool RateLimitedDiagnostics::enqueue(std::string_view topic, std::string_view message,
+                                     std::uint64_t suppressed) {
   std::uint64_t pos = enqueue_pos_.load(std::memory_order_relaxed);
   for (;;) {
     Cell& cell = cells_[pos % kQueue];
@@ -87,8 +88,8 @@ void RateLimitedDiagnostics::warn(std::string_view topic, std::string_view messa
   }
   const Nanoseconds now = monotonic_ns();
   std::int64_t allowed = slot->next_allowed_ns.load(std::memory_order_relaxed);
-  if (now >= allowed &&
-      slot->next_allowed_ns.compare_exchange_strong(allowed, now + interval_ns_, std::memory_order_relaxed)) {
+  if (now >= allowed && slot->next_allowed_ns.compare_exchange_strong(allowed, now + interval_ns_,
+                                                                      std::memory_order_relaxed)) {
     const std::uint64_t suppressed = slot->suppressed.exchange(0, std::memory_order_relaxed);
     if (!enqueue(topic, message, suppressed)) {
       queue_overflows_.fetch_add(1, std::memory_order_relaxed);
@@ -145,10 +146,13 @@ void RateLimitedDiagnostics::finish() {
   for (auto& slot : topics_) {
     if (slot.hash.load(std::memory_order_acquire) == 0) continue;
     const std::uint64_t n = slot.suppressed.exchange(0, std::memory_order_relaxed);
-    if (n > 0) print_line("kestrel: warning: " + std::to_string(n) + " more '" + slot.name + "' warnings suppressed");
+    if (n > 0)
+      print_line("kestrel: warning: " + std::to_string(n) + " more '" + slot.name +
+                 "' warnings suppressed");
   }
   if (const auto n = untracked_.load(std::memory_order_relaxed); n > 0)
-    print_line("kestrel: warning: " + std::to_string(n) + " warnings of further topics not shown (more than 64 topics)");
+    print_line("kestrel: warning: " + std::to_string(n) +
+               " warnings of further topics not shown (more than 64 topics)");
 }
 
 std::vector<std::string> RateLimitedDiagnostics::lines() const {

@@ -21,8 +21,8 @@
 #include <thread>
 #include <vector>
 
-#include "executive/plugin.hpp"
 #include "executive/base/time.hpp"
+#include "executive/plugin.hpp"
 
 namespace kestrel {
 
@@ -30,7 +30,8 @@ class RateLimitedDiagnostics final : public Diagnostics {
  public:
   // Lines go to `out` (stderr by default); with out == nullptr they are kept in lines()
   // instead (for tests).
-  explicit RateLimitedDiagnostics(std::FILE* out = stderr, Nanoseconds interval_ns = kNanosecondsPerSecond);
+  explicit RateLimitedDiagnostics(std::FILE* out = stderr,
+                                  Nanoseconds interval_ns = kNanosecondsPerSecond);
   ~RateLimitedDiagnostics() override;
   RateLimitedDiagnostics(const RateLimitedDiagnostics&) = delete;
   RateLimitedDiagnostics& operator=(const RateLimitedDiagnostics&) = delete;

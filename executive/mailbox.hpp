@@ -39,8 +39,9 @@ class Mailbox {
     Buffer& buffer = buffers_[back_];
     buffer.value = value;
     buffer.generation = ++writes_;
-    back_ = shared_.exchange(static_cast<std::uint8_t>(back_ | kFreshBit), std::memory_order_acq_rel) &
-            kIndexMask;
+    back_ =
+        shared_.exchange(static_cast<std::uint8_t>(back_ | kFreshBit), std::memory_order_acq_rel) &
+        kIndexMask;
   }
   std::uint64_t writes() const { return writes_; }  // writer side only
 
@@ -69,7 +70,8 @@ class Mailbox {
     std::uint64_t generation = 0;
   };
   static_assert(alignof(Buffer) >= kCacheLineBytes, "each buffer starts on its own cache line");
-  static_assert(std::atomic<std::uint8_t>::is_always_lock_free, "the exchange byte must be lock-free");
+  static_assert(std::atomic<std::uint8_t>::is_always_lock_free,
+                "the exchange byte must be lock-free");
 
   Buffer buffers_[3];
   alignas(kCacheLineBytes) std::atomic<std::uint8_t> shared_{1};  // middle index | fresh bit

@@ -20,9 +20,15 @@ void Report::add(const std::string& key, double value) {
   s << value;
   fields_.emplace_back(key, s.str());
 }
-void Report::add(const std::string& key, std::int64_t value) { fields_.emplace_back(key, std::to_string(value)); }
-void Report::add(const std::string& key, const std::string& value) { fields_.emplace_back(key, json::quote(value)); }
-void Report::add_json(const std::string& key, const std::string& json) { fields_.emplace_back(key, json); }
+void Report::add(const std::string& key, std::int64_t value) {
+  fields_.emplace_back(key, std::to_string(value));
+}
+void Report::add(const std::string& key, const std::string& value) {
+  fields_.emplace_back(key, json::quote(value));
+}
+void Report::add_json(const std::string& key, const std::string& json) {
+  fields_.emplace_back(key, json);
+}
 
 PluginRegistry& PluginRegistry::instance() {
   static PluginRegistry registry;
@@ -40,7 +46,8 @@ void PluginRegistry::add(const std::string& name, PluginFactory factory) {
 }
 
 bool PluginRegistry::contains(const std::string& name) const {
-  return std::any_of(factories_.begin(), factories_.end(), [&](const auto& e) { return e.first == name; });
+  return std::any_of(factories_.begin(), factories_.end(),
+                     [&](const auto& e) { return e.first == name; });
 }
 
 std::vector<std::string> PluginRegistry::names() const {
@@ -66,11 +73,13 @@ std::string PluginRegistry::load_module(const std::string& path) {
   using Entry = const PluginModuleInfo* (*)();
   auto entry = reinterpret_cast<Entry>(dlsym(lib, "kestrel_plugin_module"));
   if (entry == nullptr)
-    throw ConfigError(path + ": not a Kestrel plugin module (no kestrel_plugin_module entry point)");
+    throw ConfigError(path +
+                      ": not a Kestrel plugin module (no kestrel_plugin_module entry point)");
   const PluginModuleInfo* info = entry();
   if (info == nullptr || info->abi_version != kPluginAbiVersion)
-    throw ConfigError(path + ": plugin ABI version " + std::to_string(info ? info->abi_version : -1) +
-                      ", this Kestrel needs " + std::to_string(kPluginAbiVersion));
+    throw ConfigError(path + ": plugin ABI version " +
+                      std::to_string(info ? info->abi_version : -1) + ", this Kestrel needs " +
+                      std::to_string(kPluginAbiVersion));
   const std::string name = info->name;
   auto create = info->create;
   // Plugin has a virtual destructor, so deleting through unique_ptr<Plugin> runs the

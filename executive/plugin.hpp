@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "executive/base/params.hpp"
-#include "executive/ports.hpp"
 #include "executive/base/time.hpp"
+#include "executive/ports.hpp"
 
 namespace kestrel {
 
@@ -82,8 +82,11 @@ class PluginContext {
  public:
   PluginContext(std::string task_name, Params params, Nanoseconds period_ns,
                 std::string run_dir = "", Params shared_params = Params())
-      : task_name_(std::move(task_name)), params_(std::move(params)), period_ns_(period_ns),
-        run_dir_(std::move(run_dir)), shared_params_(std::move(shared_params)) {}
+      : task_name_(std::move(task_name)),
+        params_(std::move(params)),
+        period_ns_(period_ns),
+        run_dir_(std::move(run_dir)),
+        shared_params_(std::move(shared_params)) {}
 
   const std::string& task_name() const { return task_name_; }
   // The task's own `params:` from the schedule (and --set task.key=value).
@@ -178,8 +181,8 @@ struct PluginRegistrar {
   }
 };
 
-#define KESTREL_REGISTER_PLUGIN(NAME, TYPE)                                        \
-  static const ::kestrel::PluginRegistrar kestrel_registrar_##TYPE(               \
+#define KESTREL_REGISTER_PLUGIN(NAME, TYPE)                         \
+  static const ::kestrel::PluginRegistrar kestrel_registrar_##TYPE( \
       NAME, []() -> std::unique_ptr<::kestrel::Plugin> { return std::make_unique<TYPE>(); })
 
 // A loadable module has one C entry point returning this table.
@@ -191,12 +194,12 @@ struct PluginModuleInfo {
   void (*destroy)(::kestrel::Plugin*);
 };
 
-#define KESTREL_PLUGIN_MODULE(NAME, TYPE)                                                     \
-  extern "C" const ::kestrel::PluginModuleInfo* kestrel_plugin_module() {                    \
-    static const ::kestrel::PluginModuleInfo info{                                            \
+#define KESTREL_PLUGIN_MODULE(NAME, TYPE)                                                      \
+  extern "C" const ::kestrel::PluginModuleInfo* kestrel_plugin_module() {                      \
+    static const ::kestrel::PluginModuleInfo info{                                             \
         ::kestrel::kPluginAbiVersion, NAME, []() -> ::kestrel::Plugin* { return new TYPE(); }, \
-        [](::kestrel::Plugin* p) { delete p; }};                                              \
-    return &info;                                                                             \
+        [](::kestrel::Plugin* p) { delete p; }};                                               \
+    return &info;                                                                              \
   }
 
 }  // namespace kestrel

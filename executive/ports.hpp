@@ -25,10 +25,10 @@ namespace kestrel {
 template <typename T>
 struct MessageName;
 
-#define KESTREL_MESSAGE(TYPE, NAME)                          \
-  template <>                                                \
-  struct kestrel::MessageName<TYPE> {                        \
-    static constexpr const char* value = NAME;               \
+#define KESTREL_MESSAGE(TYPE, NAME)            \
+  template <>                                  \
+  struct kestrel::MessageName<TYPE> {          \
+    static constexpr const char* value = NAME; \
   }
 
 enum class ChannelKind { kFifo, kLatest };

@@ -32,7 +32,8 @@ std::string yaml_to_json(const YAML::Node& n) {
       if (!v.empty()) {
         char* end = nullptr;
         const double d = std::strtod(v.c_str(), &end);
-        if (end == v.c_str() + v.size() && std::isfinite(d) && v.find_first_of("xXnN") == std::string::npos)
+        if (end == v.c_str() + v.size() && std::isfinite(d) &&
+            v.find_first_of("xXnN") == std::string::npos)
           return json::number(d);
       }
     }
@@ -58,11 +59,13 @@ void apply_overrides(Schedule& s, const ScheduleOverrides& o) {
   s.shared_params = clone(s.shared_params);
   if (o.clock) s.clock = *o.clock;
   if (o.workers) {
-    if (*o.workers < 1) throw ConfigError("--workers: must be >= 1 (got " + std::to_string(*o.workers) + ")");
+    if (*o.workers < 1)
+      throw ConfigError("--workers: must be >= 1 (got " + std::to_string(*o.workers) + ")");
     s.workers = *o.workers;
   }
   if (o.duration_s) {
-    if (!(*o.duration_s > 0)) throw ConfigError("--duration: must be > 0 (got " + json::number(*o.duration_s) + ")");
+    if (!(*o.duration_s > 0))
+      throw ConfigError("--duration: must be > 0 (got " + json::number(*o.duration_s) + ")");
     s.duration_ns = from_seconds(*o.duration_s);
   }
   for (const auto& set : o.sets) {
@@ -72,12 +75,14 @@ void apply_overrides(Schedule& s, const ScheduleOverrides& o) {
       throw ConfigError("--set: expected task.key=value (got '" + set + "')");
     const std::string task = set.substr(0, dot);
     TaskSpec* spec = s.find_task(task);
-    if (spec == nullptr) throw ConfigError("--set " + set + ": no task '" + task + "' (tasks: " + task_names(s) + ")");
+    if (spec == nullptr)
+      throw ConfigError("--set " + set + ": no task '" + task + "' (tasks: " + task_names(s) + ")");
     spec->params.set_from_string(set.substr(dot + 1, eq - dot - 1), set.substr(eq + 1));
   }
   for (const auto& kv : o.shared) {
     const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0) throw ConfigError("--shared: expected key=value (got '" + kv + "')");
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError("--shared: expected key=value (got '" + kv + "')");
     s.shared_params.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
   }
 }
@@ -102,21 +107,32 @@ const std::string* RunResult::report_field(const std::string& task, const std::s
 
 std::string RunResult::summary_json() const {
   json::Object outcome_json;
-  outcome_json.str("name", outcome.name).integer("exit_code", outcome.exit_code).str("detail", outcome.detail);
+  outcome_json.str("name", outcome.name)
+      .integer("exit_code", outcome.exit_code)
+      .str("detail", outcome.detail);
 
   json::Object tasks;
   const std::string timing_array = timing_json(timing);
   for (const auto& t : timing) {
     json::Object o;
-    o.str("plugin", t.plugin).num("rate_hz", t.period_ns > 0 ? 1e9 / static_cast<double>(t.period_ns) : 0.0)
-        .integer("period_ns", t.period_ns).integer("deadline_ns", t.deadline_ns).integer("worker", t.worker)
-        .integer("releases", t.releases).integer("jobs", t.jobs).integer("exec_median_ns", t.exec_median_ns)
-        .integer("exec_p99_ns", t.exec_p99_ns).integer("exec_max_ns", t.exec_max_ns);
+    o.str("plugin", t.plugin)
+        .num("rate_hz", t.period_ns > 0 ? 1e9 / static_cast<double>(t.period_ns) : 0.0)
+        .integer("period_ns", t.period_ns)
+        .integer("deadline_ns", t.deadline_ns)
+        .integer("worker", t.worker)
+        .integer("releases", t.releases)
+        .integer("jobs", t.jobs)
+        .integer("exec_median_ns", t.exec_median_ns)
+        .integer("exec_p99_ns", t.exec_p99_ns)
+        .integer("exec_max_ns", t.exec_max_ns);
     if (t.has_jitter)
-      o.integer("jitter_median_ns", t.jitter_median_ns).integer("jitter_p99_ns", t.jitter_p99_ns)
+      o.integer("jitter_median_ns", t.jitter_median_ns)
+          .integer("jitter_p99_ns", t.jitter_p99_ns)
           .integer("jitter_max_ns", t.jitter_max_ns);
-    o.integer("deadline_misses", t.deadline_misses).integer("skipped_releases", t.skipped_releases)
-        .integer("over_budget", t.over_budget).integer("overflows", t.overflows)
+    o.integer("deadline_misses", t.deadline_misses)
+        .integer("skipped_releases", t.skipped_releases)
+        .integer("over_budget", t.over_budget)
+        .integer("overflows", t.overflows)
         .integer("max_lateness_ns", t.max_lateness_ns);
     std::vector<std::string> misses;
     for (const auto& m : t.misses)
@@ -217,7 +233,8 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
     setups.push_back(std::move(t));
   }
   std::vector<ConnectionSetup> connections;
-  for (const auto& c : s.channels) connections.push_back({c.from, c.to, c.kind, c.capacity, c.where_text});
+  for (const auto& c : s.channels)
+    connections.push_back({c.from, c.to, c.kind, c.capacity, c.where_text});
 
   SchedulerOptions so;
   so.clock = s.clock;
@@ -259,8 +276,10 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
                  result.outcome.detail.empty() ? "" : ": ", result.outcome.detail.c_str(),
                  to_seconds(result.sim_time_ns), to_string(s.clock), result.wall_time_s, s.workers,
                  s.workers == 1 ? "" : "s", static_cast<long long>(result.deadline_misses),
-                 static_cast<long long>(result.skipped_releases), static_cast<long long>(result.overflows));
-    if (!result.run_dir.empty()) std::fprintf(options.table_stream, "kestrel: run folder %s\n", result.run_dir.c_str());
+                 static_cast<long long>(result.skipped_releases),
+                 static_cast<long long>(result.overflows));
+    if (!result.run_dir.empty())
+      std::fprintf(options.table_stream, "kestrel: run folder %s\n", result.run_dir.c_str());
   }
   return result;
 }

@@ -42,19 +42,19 @@ void apply_overrides(Schedule& schedule, const ScheduleOverrides& overrides);
 
 struct RunOptions {
   ScheduleOverrides overrides;
-  std::string out_dir;              // run folder; empty: runs/<schedule name>
+  std::string out_dir;  // run folder; empty: runs/<schedule name>
   bool write_run_folder = true;
-  bool print_table = true;          // the timing table on `table_stream` at the end
+  bool print_table = true;  // the timing table on `table_stream` at the end
   std::FILE* table_stream = stdout;
   Diagnostics* diagnostics = nullptr;  // nullptr: rate-limited warnings on stderr
 };
 
 struct RunResult {
   RunOutcome outcome;
-  int exit_code = 0;                // outcome.exit_code
-  Schedule schedule;                // as run (overrides applied)
-  std::string run_dir;              // empty when no folder was written
-  Nanoseconds sim_time_ns = 0;      // logical time at the end
+  int exit_code = 0;            // outcome.exit_code
+  Schedule schedule;            // as run (overrides applied)
+  std::string run_dir;          // empty when no folder was written
+  Nanoseconds sim_time_ns = 0;  // logical time at the end
   double wall_time_s = 0.0;
   std::vector<TaskTiming> timing;
   std::vector<ChannelStats> channels;

@@ -34,10 +34,11 @@ class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& message) const {
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& path,
+                         const std::string& message) const {
     const int line = line_of(at);
-    throw ConfigError(source_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + path + ": " +
-                      message);
+    throw ConfigError(source_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
+                      path + ": " + message);
   }
 
   std::string where(const YAML::Node& at, const std::string& path) const {
@@ -45,7 +46,8 @@ class Reader {
     return source_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + path;
   }
 
-  void check_keys(const YAML::Node& map, const std::string& prefix, const std::vector<std::string>& known) const {
+  void check_keys(const YAML::Node& map, const std::string& prefix,
+                  const std::vector<std::string>& known) const {
     for (const auto& kv : map) {
       const std::string key = kv.first.Scalar();
       if (std::find(known.begin(), known.end(), key) != known.end()) continue;
@@ -102,7 +104,9 @@ std::string one_of(const Reader& r, const YAML::Node& map, const std::string& pa
   std::string list;
   for (std::size_t i = 0; i < names.size(); ++i)
     list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
-  if (given.size() > 1) r.fail(map[given[1]], path, "give only one of " + list + " (got " + given[0] + " and " + given[1] + ")");
+  if (given.size() > 1)
+    r.fail(map[given[1]], path,
+           "give only one of " + list + " (got " + given[0] + " and " + given[1] + ")");
   if (given.empty()) {
     if (required) r.fail(map, path, "needs " + list);
     return "";
@@ -120,26 +124,30 @@ Nanoseconds positive_ms_or_ns(const Reader& r, const YAML::Node& map, const std:
     ns = r.integer(n, full);
   } else {
     const double ms = r.number(n, full);
-    if (allow_zero ? ms < 0 : ms <= 0) r.fail(n, full, std::string("must be ") + rule + " (got " + n.Scalar() + ")");
+    if (allow_zero ? ms < 0 : ms <= 0)
+      r.fail(n, full, std::string("must be ") + rule + " (got " + n.Scalar() + ")");
     ns = static_cast<Nanoseconds>(std::llround(ms * 1e6));
   }
-  if (allow_zero ? ns < 0 : ns <= 0) r.fail(n, full, std::string("must be ") + rule + " (got " + n.Scalar() + ")");
+  if (allow_zero ? ns < 0 : ns <= 0)
+    r.fail(n, full, std::string("must be ") + rule + " (got " + n.Scalar() + ")");
   return ns;
 }
 
 TaskSpec parse_task(const Reader& r, const YAML::Node& node, std::size_t index) {
   const std::string path = "tasks[" + std::to_string(index) + "]";
-  if (!node.IsMap()) r.fail(node, path, "must be a map with name, plugin, rate_hz, ... (got " + shown(node) + ")");
+  if (!node.IsMap())
+    r.fail(node, path, "must be a map with name, plugin, rate_hz, ... (got " + shown(node) + ")");
   r.check_keys(node, path + ".",
-               {"name", "plugin", "rate_hz", "period_ms", "period_ns", "offset_ms", "offset_ns", "deadline_ms",
-                "deadline_ns", "priority", "worker", "params"});
+               {"name", "plugin", "rate_hz", "period_ms", "period_ns", "offset_ms", "offset_ns",
+                "deadline_ms", "deadline_ns", "priority", "worker", "params"});
   TaskSpec t;
   t.line = line_of(node);
   t.where_text = r.where(node, path);
   if (!node["name"]) r.fail(node, path, "missing 'name'");
   t.name = r.string(node["name"], path + ".name");
   if (t.name.empty() || t.name.find_first_of(". \t") != std::string::npos)
-    r.fail(node["name"], path + ".name", "must be non-empty without '.' or spaces (got '" + t.name + "')");
+    r.fail(node["name"], path + ".name",
+           "must be non-empty without '.' or spaces (got '" + t.name + "')");
   if (!node["plugin"]) r.fail(node, path, "missing 'plugin'");
   t.plugin = r.string(node["plugin"], path + ".plugin");
   t.plugin_line = line_of(node["plugin"]);
@@ -169,17 +177,23 @@ TaskSpec parse_task(const Reader& r, const YAML::Node& node, std::size_t index) 
       d = static_cast<Nanoseconds>(std::llround(r.number(n, full) * 1e6));
     }
     if (d <= 0 || d > t.period_ns)
-      r.fail(n, full, "must be > 0 and <= the period (" + format_ms(t.period_ns) + ") (got " + n.Scalar() + ")");
+      r.fail(n, full,
+             "must be > 0 and <= the period (" + format_ms(t.period_ns) + ") (got " + n.Scalar() +
+                 ")");
     t.deadline_ns = d;
   }
-  if (node["priority"]) t.priority = static_cast<int>(r.integer(node["priority"], path + ".priority"));
+  if (node["priority"])
+    t.priority = static_cast<int>(r.integer(node["priority"], path + ".priority"));
   if (node["worker"]) {
     const std::int64_t w = r.integer(node["worker"], path + ".worker");
-    if (w < 0) r.fail(node["worker"], path + ".worker", "must be >= 0 (got " + node["worker"].Scalar() + ")");
+    if (w < 0)
+      r.fail(node["worker"], path + ".worker",
+             "must be >= 0 (got " + node["worker"].Scalar() + ")");
     t.worker = static_cast<int>(w);
   }
   if (node["params"] && !node["params"].IsNull()) {
-    if (!node["params"].IsMap()) r.fail(node["params"], path + ".params", "must be a map (got " + shown(node["params"]) + ")");
+    if (!node["params"].IsMap())
+      r.fail(node["params"], path + ".params", "must be a map (got " + shown(node["params"]) + ")");
     t.params = Params(node["params"], r.source(), t.name);
   } else {
     t.params = Params(YAML::Node(YAML::NodeType::Map), r.source(), t.name);
@@ -187,9 +201,11 @@ TaskSpec parse_task(const Reader& r, const YAML::Node& node, std::size_t index) 
   return t;
 }
 
-ChannelSpec parse_channel(const Reader& r, const YAML::Node& node, std::size_t index, const Schedule& s) {
+ChannelSpec parse_channel(const Reader& r, const YAML::Node& node, std::size_t index,
+                          const Schedule& s) {
   const std::string path = "channels[" + std::to_string(index) + "]";
-  if (!node.IsMap()) r.fail(node, path, "must be a map with from, to, kind (got " + shown(node) + ")");
+  if (!node.IsMap())
+    r.fail(node, path, "must be a map with from, to, kind (got " + shown(node) + ")");
   r.check_keys(node, path + ".", {"from", "to", "kind", "capacity"});
   ChannelSpec c;
   c.line = line_of(node);
@@ -219,21 +235,23 @@ ChannelSpec parse_channel(const Reader& r, const YAML::Node& node, std::size_t i
   }
   if (node["capacity"]) {
     const YAML::Node n = node["capacity"];
-    if (c.kind != ChannelKind::kFifo) r.fail(n, path + ".capacity", "only fifo channels have a capacity");
+    if (c.kind != ChannelKind::kFifo)
+      r.fail(n, path + ".capacity", "only fifo channels have a capacity");
     const std::int64_t cap = r.integer(n, path + ".capacity");
     if (cap < 1 || !is_power_of_two(static_cast<std::size_t>(cap))) {
       std::size_t up = 1;
       while (cap > 0 && up < static_cast<std::size_t>(cap)) up <<= 1;
       r.fail(n, path + ".capacity",
-             "must be a power of two >= 1 (got " + n.Scalar() + (cap > 0 ? "; use " + std::to_string(up) : "") + ")");
+             "must be a power of two >= 1 (got " + n.Scalar() +
+                 (cap > 0 ? "; use " + std::to_string(up) : "") + ")");
     }
     c.capacity = static_cast<std::size_t>(cap);
   }
   for (std::size_t j = 0; j < s.channels.size(); ++j)
     if (s.channels[j].to == c.to)
       r.fail(node["to"], path + ".to",
-             "input " + c.to + " already has a channel (channels[" + std::to_string(j) + "], line " +
-                 std::to_string(s.channels[j].line) + "); an input takes exactly one");
+             "input " + c.to + " already has a channel (channels[" + std::to_string(j) +
+                 "], line " + std::to_string(s.channels[j].line) + "); an input takes exactly one");
   return c;
 }
 
@@ -242,22 +260,27 @@ void parse_realtime(const Reader& r, const YAML::Node& node, RealtimeOptions& rt
   r.check_keys(node, "realtime.", {"fifo_priority", "mlockall", "cpu_affinity", "dispatcher_cpu"});
   if (const YAML::Node n = node["fifo_priority"]) {
     const std::int64_t p = r.integer(n, "realtime.fifo_priority");
-    if (p < 0 || p > 98) r.fail(n, "realtime.fifo_priority", "must be in [0, 98] (0 = off) (got " + n.Scalar() + ")");
+    if (p < 0 || p > 98)
+      r.fail(n, "realtime.fifo_priority", "must be in [0, 98] (0 = off) (got " + n.Scalar() + ")");
     rt.fifo_priority = static_cast<int>(p);
   }
   if (const YAML::Node n = node["mlockall"]) rt.lock_memory = r.boolean(n, "realtime.mlockall");
   if (const YAML::Node n = node["cpu_affinity"]) {
-    if (!n.IsSequence()) r.fail(n, "realtime.cpu_affinity", "must be a list of CPU numbers, one per worker (got " + shown(n) + ")");
+    if (!n.IsSequence())
+      r.fail(n, "realtime.cpu_affinity",
+             "must be a list of CPU numbers, one per worker (got " + shown(n) + ")");
     for (std::size_t i = 0; i < n.size(); ++i) {
       const std::string path = "realtime.cpu_affinity[" + std::to_string(i) + "]";
       const std::int64_t cpu = r.integer(n[i], path);
-      if (cpu < 0 || cpu >= CPU_SETSIZE) r.fail(n[i], path, "must be a CPU number >= 0 (got " + n[i].Scalar() + ")");
+      if (cpu < 0 || cpu >= CPU_SETSIZE)
+        r.fail(n[i], path, "must be a CPU number >= 0 (got " + n[i].Scalar() + ")");
       rt.worker_cpus.push_back(static_cast<int>(cpu));
     }
   }
   if (const YAML::Node n = node["dispatcher_cpu"]) {
     const std::int64_t cpu = r.integer(n, "realtime.dispatcher_cpu");
-    if (cpu < -1 || cpu >= CPU_SETSIZE) r.fail(n, "realtime.dispatcher_cpu", "must be a CPU number or -1 (got " + n.Scalar() + ")");
+    if (cpu < -1 || cpu >= CPU_SETSIZE)
+      r.fail(n, "realtime.dispatcher_cpu", "must be a CPU number or -1 (got " + n.Scalar() + ")");
     rt.dispatcher_cpu = static_cast<int>(cpu);
   }
 }
@@ -283,8 +306,9 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
   } catch (const YAML::Exception& e) {
     throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ": bad YAML: " + e.msg);
   }
-  const std::vector<std::string> top = {"name", "clock", "duration_s", "workers", "realtime",
-                                        "modules", "shared_params", "tasks", "channels"};
+  const std::vector<std::string> top = {"name",          "clock",    "duration_s",
+                                        "workers",       "realtime", "modules",
+                                        "shared_params", "tasks",    "channels"};
   if (!root.IsMap()) {
     std::string list;
     for (const auto& k : top) list += (list.empty() ? "" : ", ") + k;
@@ -299,7 +323,8 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
   if (root["name"]) {
     s.name = r.string(root["name"], "name");
     if (s.name.empty() || s.name.find_first_of("/\\ \t") != std::string::npos)
-      r.fail(root["name"], "name", "must be non-empty without '/' or spaces (got '" + s.name + "')");
+      r.fail(root["name"], "name",
+             "must be non-empty without '/' or spaces (got '" + s.name + "')");
   }
   if (root["clock"]) {
     const std::string clock = r.string(root["clock"], "clock");
@@ -310,7 +335,8 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
     else
       r.fail(root["clock"], "clock", "must be sim or real (got '" + clock + "')");
   }
-  if (!root["duration_s"]) throw ConfigError(source + ": duration_s: missing (the run length in seconds, > 0)");
+  if (!root["duration_s"])
+    throw ConfigError(source + ": duration_s: missing (the run length in seconds, > 0)");
   {
     const YAML::Node n = root["duration_s"];
     const double d = r.number(n, "duration_s");
@@ -325,8 +351,10 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
   }
   if (root["realtime"]) parse_realtime(r, root["realtime"], s.realtime);
   if (const YAML::Node n = root["modules"]) {
-    if (!n.IsSequence()) r.fail(n, "modules", "must be a list of plugin module paths (got " + shown(n) + ")");
-    for (std::size_t i = 0; i < n.size(); ++i) s.modules.push_back(r.string(n[i], "modules[" + std::to_string(i) + "]"));
+    if (!n.IsSequence())
+      r.fail(n, "modules", "must be a list of plugin module paths (got " + shown(n) + ")");
+    for (std::size_t i = 0; i < n.size(); ++i)
+      s.modules.push_back(r.string(n[i], "modules[" + std::to_string(i) + "]"));
   }
   if (const YAML::Node n = root["shared_params"]; n && !n.IsNull()) {
     if (!n.IsMap()) r.fail(n, "shared_params", "must be a map (got " + shown(n) + ")");
@@ -337,7 +365,8 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
 
   const YAML::Node tasks = root["tasks"];
   if (!tasks) throw ConfigError(source + ": tasks: missing (a list of tasks)");
-  if (!tasks.IsSequence() || tasks.size() == 0) r.fail(tasks, "tasks", "must be a non-empty list of tasks (got " + shown(tasks) + ")");
+  if (!tasks.IsSequence() || tasks.size() == 0)
+    r.fail(tasks, "tasks", "must be a non-empty list of tasks (got " + shown(tasks) + ")");
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     TaskSpec t = parse_task(r, tasks[i], i);
     for (std::size_t j = 0; j < s.tasks.size(); ++j)
@@ -348,8 +377,10 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
     s.tasks.push_back(std::move(t));
   }
   if (const YAML::Node channels = root["channels"]; channels && !channels.IsNull()) {
-    if (!channels.IsSequence()) r.fail(channels, "channels", "must be a list of channels (got " + shown(channels) + ")");
-    for (std::size_t i = 0; i < channels.size(); ++i) s.channels.push_back(parse_channel(r, channels[i], i, s));
+    if (!channels.IsSequence())
+      r.fail(channels, "channels", "must be a list of channels (got " + shown(channels) + ")");
+    for (std::size_t i = 0; i < channels.size(); ++i)
+      s.channels.push_back(parse_channel(r, channels[i], i, s));
   }
   return s;
 }

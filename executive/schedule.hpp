@@ -40,26 +40,26 @@ struct TaskSpec {
   Nanoseconds deadline_ns = 0;  // resolved: the period when not given
   int priority = 0;
   int worker = 0;
-  Params params;                // the task's `params:` (scope: the task name)
-  int line = 0;                 // line of the task entry
+  Params params;  // the task's `params:` (scope: the task name)
+  int line = 0;   // line of the task entry
   int plugin_line = 0;
-  std::string where_text;       // "file:line: tasks[i]"
-  std::string plugin_where;     // "file:line: tasks[i].plugin"
+  std::string where_text;    // "file:line: tasks[i]"
+  std::string plugin_where;  // "file:line: tasks[i].plugin"
 };
 
 struct ChannelSpec {
-  std::string from;             // "task.port"
+  std::string from;  // "task.port"
   std::string to;
   ChannelKind kind = ChannelKind::kFifo;
-  std::size_t capacity = 64;    // fifo only; a power of two
+  std::size_t capacity = 64;  // fifo only; a power of two
   int line = 0;
-  std::string where_text;       // "file:line: channels[i]"
+  std::string where_text;  // "file:line: channels[i]"
 };
 
 struct Schedule {
   std::string name;
-  std::string source;           // the file (or name given to parse_schedule)
-  std::string text;             // the file's text (copied into run folders)
+  std::string source;  // the file (or name given to parse_schedule)
+  std::string text;    // the file's text (copied into run folders)
   ClockKind clock = ClockKind::kSim;
   Nanoseconds duration_ns = 0;
   int workers = 1;

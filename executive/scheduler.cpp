@@ -39,8 +39,7 @@ void sleep_until_monotonic(Nanoseconds t) {
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(t / kNanosecondsPerSecond);
   ts.tv_nsec = static_cast<long>(t % kNanosecondsPerSecond);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {}
 }
 
 std::size_t next_power_of_two(std::size_t n) {
@@ -170,13 +169,15 @@ struct Scheduler::Impl {
       param.sched_priority = std::min(priority, sched_get_priority_max(SCHED_FIFO));
       const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
       if (rc != 0)
-        warn_once(warned_priority, std::string("SCHED_FIFO scheduling (realtime.fifo_priority) not granted (") +
-                                       std::strerror(rc) +
-                                       "); running at normal priority (needs CAP_SYS_NICE or an rtprio limit)");
+        warn_once(warned_priority,
+                  std::string("SCHED_FIFO scheduling (realtime.fifo_priority) not granted (") +
+                      std::strerror(rc) +
+                      "); running at normal priority (needs CAP_SYS_NICE or an rtprio limit)");
     }
   }
 
-  void claim_stop(const Task& task, Nanoseconds at, const char* name, int exit_code, const char* detail) {
+  void claim_stop(const Task& task, Nanoseconds at, const char* name, int exit_code,
+                  const char* detail) {
     if (stop_claimed.exchange(true, std::memory_order_acq_rel)) return;
     outcome.name = name;
     outcome.exit_code = exit_code;
@@ -198,7 +199,8 @@ struct Scheduler::Impl {
 
   void run_job(Task& task) {
     const Nanoseconds start = monotonic_ns();
-    const Nanoseconds jitter = real ? std::max<Nanoseconds>(0, start - (start_mono + task.job_release)) : 0;
+    const Nanoseconds jitter =
+        real ? std::max<Nanoseconds>(0, start - (start_mono + task.job_release)) : 0;
     StepContext ctx;
     ctx.release_ns = task.job_release;
     ctx.deadline_ns = task.job_deadline;
@@ -208,11 +210,13 @@ struct Scheduler::Impl {
     try {
       task.plugin->step(ctx);
     } catch (const std::exception& e) {
-      task.error_detail = "task '" + task.name + "' job " + std::to_string(task.job_k) + ": " + e.what();
+      task.error_detail =
+          "task '" + task.name + "' job " + std::to_string(task.job_k) + ": " + e.what();
       task.stop_requested = false;
       task.control.request_stop("error", 2, task.error_detail.c_str());
     } catch (...) {
-      task.error_detail = "task '" + task.name + "' job " + std::to_string(task.job_k) + ": unknown exception";
+      task.error_detail =
+          "task '" + task.name + "' job " + std::to_string(task.job_k) + ": unknown exception";
       task.stop_requested = false;
       task.control.request_stop("error", 2, task.error_detail.c_str());
     }
@@ -224,7 +228,8 @@ struct Scheduler::Impl {
       return;
     }
     std::uint32_t expected = kRunning;
-    if (!task.state.compare_exchange_strong(expected, kDone, std::memory_order_acq_rel, std::memory_order_acquire)) {
+    if (!task.state.compare_exchange_strong(expected, kDone, std::memory_order_acq_rel,
+                                            std::memory_order_acquire)) {
       // kLate: the dispatcher passed the deadline before we finished. Publish late.
       task.timing.record_lateness(finish - (start_mono + task.job_deadline));
       commit_outputs(task);
@@ -236,7 +241,9 @@ struct Scheduler::Impl {
   void worker_loop(Worker& worker) {
     if (real) {
       const auto& rt = options.realtime;
-      const int cpu = worker.index < static_cast<int>(rt.worker_cpus.size()) ? rt.worker_cpus[worker.index] : -1;
+      const int cpu = worker.index < static_cast<int>(rt.worker_cpus.size())
+                          ? rt.worker_cpus[worker.index]
+                          : -1;
       apply_thread_realtime(cpu, rt.fifo_priority);
     }
     for (;;) {
@@ -302,20 +309,23 @@ struct Scheduler::Impl {
     task.in_flight = false;
     if (real) {
       std::uint32_t expected = kRunning;
-      if (task.state.compare_exchange_strong(expected, kLate, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      if (task.state.compare_exchange_strong(expected, kLate, std::memory_order_acq_rel,
+                                             std::memory_order_acquire)) {
         task.timing.record_miss(task.job_k, task.job_release, t);
         char text[200];
         std::snprintf(text, sizeof text,
-                      "deadline miss: task '%s' job %lld (release %.6f s) still running at its deadline %.6f s; "
+                      "deadline miss: task '%s' job %lld (release %.6f s) still running at its "
+                      "deadline %.6f s; "
                       "publishing late",
-                      task.name.c_str(), static_cast<long long>(task.job_k), to_seconds(task.job_release),
-                      to_seconds(t));
+                      task.name.c_str(), static_cast<long long>(task.job_k),
+                      to_seconds(task.job_release), to_seconds(t));
         if (diagnostics) diagnostics->warn(task.miss_topic, text);
         return;
       }
     } else if (!inline_jobs) {
       std::uint32_t s;
-      while ((s = task.state.load(std::memory_order_acquire)) != kDone) task.state.wait(s, std::memory_order_acquire);
+      while ((s = task.state.load(std::memory_order_acquire)) != kDone)
+        task.state.wait(s, std::memory_order_acquire);
     }
     commit_outputs(task);
     task.state.store(kIdle, std::memory_order_release);
@@ -357,7 +367,8 @@ struct Scheduler::Impl {
   }
 };
 
-Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups, std::vector<ConnectionSetup> connections)
+Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
+                     std::vector<ConnectionSetup> connections)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.options = std::move(options);
@@ -374,14 +385,17 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups, st
   for (auto& setup : setups) {
     const std::string where = setup.where.empty() ? "task '" + setup.name + "'" : setup.where;
     if (setup.name.empty()) throw ConfigError(where + ": a task needs a name");
-    if (s.find_task(setup.name)) throw ConfigError(where + ": task name '" + setup.name + "' used twice");
+    if (s.find_task(setup.name))
+      throw ConfigError(where + ": task name '" + setup.name + "' used twice");
     if (!setup.plugin) throw ConfigError(where + ": task '" + setup.name + "' has no plugin");
     if (setup.period_ns <= 0)
-      throw ConfigError(where + ": period must be > 0 ns (got " + std::to_string(setup.period_ns) + ")");
+      throw ConfigError(where + ": period must be > 0 ns (got " + std::to_string(setup.period_ns) +
+                        ")");
     const Nanoseconds deadline = setup.deadline_ns == 0 ? setup.period_ns : setup.deadline_ns;
     if (deadline <= 0 || deadline > setup.period_ns)
-      throw ConfigError(where + ": deadline must be > 0 and <= the period " + std::to_string(setup.period_ns) +
-                        " ns (got " + std::to_string(deadline) + " ns)");
+      throw ConfigError(where + ": deadline must be > 0 and <= the period " +
+                        std::to_string(setup.period_ns) + " ns (got " + std::to_string(deadline) +
+                        " ns)");
     if (setup.offset_ns < 0) throw ConfigError(where + ": offset must be >= 0");
     if (setup.worker < 0) throw ConfigError(where + ": worker must be >= 0");
 
@@ -398,8 +412,8 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups, st
     task->priority = setup.priority;
     task->worker = setup.worker;
     task->miss_topic = "deadline_miss." + setup.name;
-    task->context = std::make_unique<PluginContext>(setup.name, setup.params, setup.period_ns, s.options.run_dir,
-                                                    s.options.shared_params);
+    task->context = std::make_unique<PluginContext>(setup.name, setup.params, setup.period_ns,
+                                                    s.options.run_dir, s.options.shared_params);
     task->plugin = std::move(setup.plugin);
     const std::string who = "task '" + setup.name + "' (plugin " + setup.plugin_name + ")";
     try {
@@ -426,14 +440,15 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups, st
       if (task == nullptr) {
         std::string known;
         for (const auto& t : s.tasks) known += (known.empty() ? "" : ", ") + t->name;
-        throw ConfigError(where + ": " + key + ": no task '" + task_name + "' (tasks: " + known + ")");
+        throw ConfigError(where + ": " + key + ": no task '" + task_name + "' (tasks: " + known +
+                          ")");
       }
       PortBase* port = task->context->find_port(port_name);
       const char* what = direction == PortBase::Direction::kOutput ? "output" : "input";
       if (port == nullptr || port->direction() != direction)
-        throw ConfigError(where + ": " + key + ": task '" + task_name + "' (plugin " + task->plugin_name +
-                          ") has no " + what + " port '" + port_name + "' (" + what +
-                          "s: " + port_list(*task->context, direction) + ")");
+        throw ConfigError(where + ": " + key + ": task '" + task_name + "' (plugin " +
+                          task->plugin_name + ") has no " + what + " port '" + port_name + "' (" +
+                          what + "s: " + port_list(*task->context, direction) + ")");
       return *port;
     };
     Task* from_task = nullptr;
@@ -441,7 +456,8 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups, st
     PortBase& from = resolve(c.from, "from", PortBase::Direction::kOutput, from_task);
     PortBase& to = resolve(c.to, "to", PortBase::Direction::kInput, to_task);
     if (std::find(connected_inputs.begin(), connected_inputs.end(), &to) != connected_inputs.end())
-      throw ConfigError(where + ": to: input port " + c.to + " already has a channel (an input takes exactly one)");
+      throw ConfigError(where + ": to: input port " + c.to +
+                        " already has a channel (an input takes exactly one)");
     std::unique_ptr<ChannelBase> channel;
     try {
       channel = connect_ports(from, to, c.kind, c.capacity, c.from, c.to);
@@ -475,8 +491,9 @@ SchedulerResult Scheduler::run() {
   int saved_policy = SCHED_OTHER;
   cpu_set_t saved_cpus;
   CPU_ZERO(&saved_cpus);
-  const bool have_saved = pthread_getschedparam(pthread_self(), &saved_policy, &saved_param) == 0 &&
-                          pthread_getaffinity_np(pthread_self(), sizeof saved_cpus, &saved_cpus) == 0;
+  const bool have_saved =
+      pthread_getschedparam(pthread_self(), &saved_policy, &saved_param) == 0 &&
+      pthread_getaffinity_np(pthread_self(), sizeof saved_cpus, &saved_cpus) == 0;
   if (s.real) {
     const auto& rt = s.options.realtime;
     if (rt.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
@@ -493,7 +510,8 @@ SchedulerResult Scheduler::run() {
   result.end_ns = s.event_loop();
   s.wait_for_all_jobs();
   s.stop_workers();
-  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   if (s.real) {
     if (s.options.realtime.lock_memory) munlockall();

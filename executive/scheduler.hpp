@@ -48,31 +48,31 @@ enum class ClockKind { kSim, kReal };
 inline const char* to_string(ClockKind c) { return c == ClockKind::kSim ? "sim" : "real"; }
 
 struct RealtimeOptions {
-  int fifo_priority = 0;             // SCHED_FIFO priority of the workers (1..98); 0 = off
-  bool lock_memory = false;          // mlockall(MCL_CURRENT | MCL_FUTURE)
-  std::vector<int> worker_cpus;      // CPU of worker i (shorter list: the rest float)
-  int dispatcher_cpu = -1;           // CPU of the dispatcher; -1 = float
+  int fifo_priority = 0;         // SCHED_FIFO priority of the workers (1..98); 0 = off
+  bool lock_memory = false;      // mlockall(MCL_CURRENT | MCL_FUTURE)
+  std::vector<int> worker_cpus;  // CPU of worker i (shorter list: the rest float)
+  int dispatcher_cpu = -1;       // CPU of the dispatcher; -1 = float
 };
 
 struct TaskSetup {
   std::string name;
-  std::string plugin_name;           // for reports
+  std::string plugin_name;  // for reports
   std::unique_ptr<Plugin> plugin;
   Nanoseconds period_ns = 0;
   Nanoseconds offset_ns = 0;
-  Nanoseconds deadline_ns = 0;       // relative to the release; 0 = the period
-  int priority = 0;                  // higher first among releases of one instant
+  Nanoseconds deadline_ns = 0;  // relative to the release; 0 = the period
+  int priority = 0;             // higher first among releases of one instant
   int worker = 0;
   Params params;
-  std::string where;                 // "file:line: tasks[i]" for errors
+  std::string where;  // "file:line: tasks[i]" for errors
 };
 
 struct ConnectionSetup {
-  std::string from;                  // "task.port" (an output)
-  std::string to;                    // "task.port" (an input)
+  std::string from;  // "task.port" (an output)
+  std::string to;    // "task.port" (an input)
   ChannelKind kind = ChannelKind::kFifo;
-  std::size_t capacity = 16;         // fifo only; a power of two
-  std::string where;                 // "file:line: channels[i]" for errors
+  std::size_t capacity = 16;  // fifo only; a power of two
+  std::string where;          // "file:line: channels[i]" for errors
 };
 
 struct SchedulerOptions {
@@ -81,7 +81,7 @@ struct SchedulerOptions {
   Nanoseconds duration_ns = kNanosecondsPerSecond;
   RealtimeOptions realtime;
   Params shared_params;
-  std::string run_dir;               // given to plugins (PluginContext::run_dir)
+  std::string run_dir;                 // given to plugins (PluginContext::run_dir)
   Diagnostics* diagnostics = nullptr;  // nullptr: warnings go to stderr, rate-limited
   std::size_t max_timing_samples = std::size_t{1} << 22;  // per task, see TaskTimingRecorder
 };
@@ -95,17 +95,18 @@ struct ChannelStats {
 };
 
 struct SchedulerResult {
-  RunOutcome outcome;                // "completed" unless a plugin requested a stop
-  Nanoseconds end_ns = 0;            // logical time at which the run ended
+  RunOutcome outcome;      // "completed" unless a plugin requested a stop
+  Nanoseconds end_ns = 0;  // logical time at which the run ended
   double wall_time_s = 0.0;
-  std::vector<TaskTiming> tasks;     // schedule order
+  std::vector<TaskTiming> tasks;  // schedule order
   std::vector<ChannelStats> channels;
 };
 
 class Scheduler {
  public:
   // Configures the plugins and connects the channels. Throws ConfigError.
-  Scheduler(SchedulerOptions options, std::vector<TaskSetup> tasks, std::vector<ConnectionSetup> connections);
+  Scheduler(SchedulerOptions options, std::vector<TaskSetup> tasks,
+            std::vector<ConnectionSetup> connections);
   ~Scheduler();
   Scheduler(const Scheduler&) = delete;
   Scheduler& operator=(const Scheduler&) = delete;

@@ -46,7 +46,7 @@ class SpscRing {
     if (!is_power_of_two(capacity))
       throw std::invalid_argument("SpscRing capacity must be a power of two (got " +
                                   std::to_string(capacity) + ")");
-    slots_ = static_cast<T*>(::operator new(capacity * sizeof(T), std::align_val_t{kSlotAlign}));
+    slots_ = static_cast<T*>(::operator new (capacity * sizeof(T), std::align_val_t{kSlotAlign}));
   }
   ~SpscRing() {
     if constexpr (!std::is_trivially_destructible_v<T>) {
@@ -54,7 +54,7 @@ class SpscRing {
       const std::uint64_t tail = producer_.tail.load(std::memory_order_acquire);
       for (; head != tail; ++head) slots_[head & mask_].~T();
     }
-    ::operator delete(slots_, std::align_val_t{kSlotAlign});
+    ::operator delete (slots_, std::align_val_t{kSlotAlign});
   }
   SpscRing(const SpscRing&) = delete;
   SpscRing& operator=(const SpscRing&) = delete;
@@ -121,7 +121,8 @@ class SpscRing {
   bool empty_approx() const { return size_approx() == 0; }
 
  private:
-  static constexpr std::size_t kSlotAlign = alignof(T) > kCacheLineBytes ? alignof(T) : kCacheLineBytes;
+  static constexpr std::size_t kSlotAlign = alignof(T) > kCacheLineBytes ? alignof(T)
+                                                                         : kCacheLineBytes;
 
   // Written by the producer, read by the consumer when it finds the ring empty.
   struct alignas(kCacheLineBytes) ProducerLine {
@@ -137,7 +138,8 @@ class SpscRing {
                 "the producer's indices must fill exactly one cache line");
   static_assert(sizeof(ConsumerLine) == kCacheLineBytes && alignof(ConsumerLine) == kCacheLineBytes,
                 "the consumer's indices must fill exactly one cache line");
-  static_assert(std::atomic<std::uint64_t>::is_always_lock_free, "the indices must be lock-free atomics");
+  static_assert(std::atomic<std::uint64_t>::is_always_lock_free,
+                "the indices must be lock-free atomics");
 
   ProducerLine producer_;
   ConsumerLine consumer_;

@@ -34,13 +34,14 @@ struct TaskTiming {
   std::int64_t deadline_misses = 0;   // jobs still running at their deadline
   std::int64_t skipped_releases = 0;  // releases that fell while the previous job still ran
   std::int64_t over_budget = 0;       // jobs whose execution time exceeded deadline - release
-  std::int64_t overflows = 0;         // values dropped: full fifo channels fed by this task + publish() beyond max_per_job
+  std::int64_t overflows =
+      0;  // values dropped: full fifo channels fed by this task + publish() beyond max_per_job
   Nanoseconds exec_median_ns = 0, exec_p99_ns = 0, exec_max_ns = 0;
   bool has_jitter = false;
   Nanoseconds jitter_median_ns = 0, jitter_p99_ns = 0, jitter_max_ns = 0;
-  Nanoseconds max_lateness_ns = 0;    // how long after its deadline a late job finished
-  std::int64_t samples = 0;           // jobs behind the percentiles (<= jobs, see max_samples)
-  std::vector<DeadlineMiss> misses;   // the first misses (at most TaskTimingRecorder::kMissLog)
+  Nanoseconds max_lateness_ns = 0;   // how long after its deadline a late job finished
+  std::int64_t samples = 0;          // jobs behind the percentiles (<= jobs, see max_samples)
+  std::vector<DeadlineMiss> misses;  // the first misses (at most TaskTimingRecorder::kMissLog)
 };
 
 class TaskTimingRecorder {

@@ -21,7 +21,8 @@ inline std::string quote(const std::string& s) {
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+          std::snprintf(buf, sizeof buf, "\\u%04x",
+                        static_cast<unsigned>(static_cast<unsigned char>(c)));
           out += buf;
         } else {
           out += c;
@@ -76,7 +77,8 @@ class Object {
 
 inline std::string array(const std::vector<std::string>& encoded_values) {
   std::string out = "[";
-  for (std::size_t i = 0; i < encoded_values.size(); ++i) out += (i ? ", " : "") + encoded_values[i];
+  for (std::size_t i = 0; i < encoded_values.size(); ++i)
+    out += (i ? ", " : "") + encoded_values[i];
   return out + "]";
 }
 

@@ -57,7 +57,8 @@ Params::Params(YAML::Node root, std::string source, std::string scope)
       source_(std::move(source)),
       scope_(std::move(scope)) {}
 
-Params Params::from_text(const std::string& text, const std::string& source, const std::string& scope) {
+Params Params::from_text(const std::string& text, const std::string& source,
+                         const std::string& scope) {
   try {
     return Params(YAML::Load(text), source, scope);
   } catch (const YAML::Exception& e) {
@@ -202,7 +203,8 @@ std::vector<double> Params::get_doubles(const std::string& key) const {
 }
 Eigen::Vector3d Params::get_vec3(const std::string& key) const {
   const auto v = get_doubles(key);
-  if (v.size() != 3) fail(key, "must be a list of 3 numbers (got " + std::to_string(v.size()) + ")");
+  if (v.size() != 3)
+    fail(key, "must be a list of 3 numbers (got " + std::to_string(v.size()) + ")");
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 Eigen::Vector3d Params::get_vec3(const std::string& key, const Eigen::Vector3d& fallback) const {
@@ -228,7 +230,9 @@ double Params::get_in_range(const std::string& key, double lo, double hi) const 
 }
 Params Params::child(const std::string& key) const {
   const YAML::Node n = find(key);
-  if (!n.IsDefined() || n.IsNull()) return Params(YAML::Node(YAML::NodeType::Map), source_, scope_.empty() ? key : scope_ + "." + key);
+  if (!n.IsDefined() || n.IsNull())
+    return Params(YAML::Node(YAML::NodeType::Map), source_,
+                  scope_.empty() ? key : scope_ + "." + key);
   if (!n.IsMap()) fail(key, "must be a map");
   return Params(n, source_, scope_.empty() ? key : scope_ + "." + key);
 }

@@ -79,7 +79,8 @@ class Handle {
     std::vector<Slot> slots;
     std::atomic<std::uint64_t> release_clock{0};
   };
-  Handle(std::shared_ptr<Storage> storage, Slot* slot) : storage_(std::move(storage)), slot_(slot) {}
+  Handle(std::shared_ptr<Storage> storage, Slot* slot)
+      : storage_(std::move(storage)), slot_(slot) {}
   void retain() {
     if (slot_) slot_->refs.fetch_add(1, std::memory_order_relaxed);
   }
@@ -88,8 +89,9 @@ class Handle {
       // The last handle: stamp the slot free. `storage_` still keeps the slot alive here;
       // the stamp is only a preference for acquire(), so relaxed order is enough.
       if (slot_->refs.fetch_sub(1, std::memory_order_acq_rel) == 1)
-        slot_->released_stamp.store(storage_->release_clock.fetch_add(1, std::memory_order_relaxed) + 1,
-                                    std::memory_order_relaxed);
+        slot_->released_stamp.store(
+            storage_->release_clock.fetch_add(1, std::memory_order_relaxed) + 1,
+            std::memory_order_relaxed);
       slot_ = nullptr;
     }
     storage_.reset();
@@ -110,8 +112,8 @@ class Pool {
   explicit Pool(std::size_t capacity) : Pool(capacity, [](T&) {}) {}
 
   struct Acquired {
-    T* value = nullptr;   // writable until the handle is published
-    Handle<T> handle;     // empty when the pool is exhausted
+    T* value = nullptr;  // writable until the handle is published
+    Handle<T> handle;    // empty when the pool is exhausted
     explicit operator bool() const { return value != nullptr; }
   };
 
@@ -135,7 +137,8 @@ class Pool {
       if (best == nullptr) break;
       // Acquire pairs with the last releaser's acq_rel decrement: every reader finished.
       std::uint32_t expected = 0;
-      if (best->refs.compare_exchange_strong(expected, 1, std::memory_order_acquire, std::memory_order_relaxed))
+      if (best->refs.compare_exchange_strong(expected, 1, std::memory_order_acquire,
+                                             std::memory_order_relaxed))
         return Acquired{&best->value, Handle<T>(storage_, best)};
       // Another producer claimed it between the scan and the CAS: scan again.
     }

@@ -51,7 +51,8 @@ class Random {
   // Derives an independent stream from a base seed and a label (e.g. "camera").
   static std::uint64_t derive(std::uint64_t seed, const char* label) {
     std::uint64_t h = 1469598103934665603ull;  // FNV-1a of the label
-    for (const char* c = label; *c; ++c) h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
+    for (const char* c = label; *c; ++c)
+      h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
     std::uint64_t x = seed ^ h;
     return splitmix64(x);
   }

@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "executive/cli/commands.hpp"
 #include "executive/base/error.hpp"
+#include "executive/cli/commands.hpp"
 
 #ifdef KESTREL_HAS_FLIGHT_HELPERS
 #include "executive/cli/flight_budget.hpp"
@@ -22,26 +22,32 @@ Command add_budget_command(CLI::App& app) {
 #ifdef KESTREL_HAS_FLIGHT_HELPERS
   auto o = std::make_shared<BudgetOptions>();
   auto as_json = std::make_shared<bool>(false);
-  CLI::App* budget = app.add_subcommand(
-      "budget", "Timing budget: each task's p99 execution time vs its deadline, from a short recorded flight");
-  budget->add_option("schedule", o->schedule, "The schedule (e.g. executive/examples/forest.yaml)")->required();
+  CLI::App* budget = app.add_subcommand("budget",
+                                        "Timing budget: each task's p99 execution time vs its "
+                                        "deadline, from a short recorded flight");
+  budget->add_option("schedule", o->schedule, "The schedule (e.g. executive/examples/forest.yaml)")
+      ->required();
   budget->add_option("--scene", o->scene_file, "Scene to fly (default: a procedural forest)");
-  budget->add_option("--forest-seed", o->forest_seed, "Seed of the procedural forest")->capture_default_str();
+  budget->add_option("--forest-seed", o->forest_seed, "Seed of the procedural forest")
+      ->capture_default_str();
   budget->add_option("--speed", o->speed_mps, "Desired speed, m/s")->capture_default_str();
-  budget->add_option("--duration", o->duration_s, "Simulated seconds to record (default: 8 for a flight, else the schedule's)");
+  budget->add_option("--duration", o->duration_s,
+                     "Simulated seconds to record (default: 8 for a flight, else the schedule's)");
   budget->add_option("--set", o->sets, "Set a task parameter: task.key=value (repeatable)");
   budget->add_flag("--json", *as_json, "Print the JSON report instead of the table");
-  budget->add_option("--out", o->out, "Run folder (also gets budget.json and budget.txt)")->capture_default_str();
+  budget->add_option("--out", o->out, "Run folder (also gets budget.json and budget.txt)")
+      ->capture_default_str();
   return [o, as_json] {
     const BudgetReport report = run_budget(*o);
     if (*as_json) {
       std::printf("%s", report.json().c_str());
     } else {
       std::printf("%s", report.table().c_str());
-      std::printf("kestrel budget: %s; %.1f s of flight (%s) in %.1f s wall; step() timed per job with "
-                  "CLOCK_MONOTONIC under the lockstep sim clock; report in %s/budget.json\n",
-                  report.all_within() ? "every p99 within its budget" : "a p99 EXCEEDS its budget",
-                  report.sim_time_s, report.outcome.c_str(), report.wall_time_s, o->out.c_str());
+      std::printf(
+          "kestrel budget: %s; %.1f s of flight (%s) in %.1f s wall; step() timed per job with "
+          "CLOCK_MONOTONIC under the lockstep sim clock; report in %s/budget.json\n",
+          report.all_within() ? "every p99 within its budget" : "a p99 EXCEEDS its budget",
+          report.sim_time_s, report.outcome.c_str(), report.wall_time_s, o->out.c_str());
     }
     return report.all_within() ? 0 : 1;
   };

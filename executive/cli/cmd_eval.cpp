@@ -1,8 +1,10 @@
 // `kestrel eval`: success-rate sweeps over procedural scenes (paper section VI).
 //
-//   kestrel eval [--scene-kind forest] [--density D] [--length L] [--speeds 2,5,7,10,12] [--trials 10]
+//   kestrel eval [--scene-kind forest] [--density D] [--length L] [--speeds 2,5,7,10,12] [--trials
+//   10]
 //                [--ablations gt,noisy,no-edge,single-frame,single-nearest] [--seed S]
-//                [--jobs N] [--shard K/N] [--set task.key=value] [--summaries-only] [--schedule FILE] [--out DIR]
+//                [--jobs N] [--shard K/N] [--set task.key=value] [--summaries-only] [--schedule
+//                FILE] [--out DIR]
 //   kestrel eval merge DIR... --out DIR
 //
 // Exit: 0 the sweep ran (whatever its success rate), 2 bad options or a flight that could
@@ -14,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "executive/cli/commands.hpp"
 #include "executive/base/error.hpp"
+#include "executive/cli/commands.hpp"
 
 #ifdef KESTREL_HAS_FLIGHT_HELPERS
 #include "executive/cli/eval_sweep.hpp"
@@ -87,29 +89,42 @@ EvalOptions to_options(const EvalArgs& a) {
 
 Command add_eval_command(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
-  CLI::App* eval = app.add_subcommand("eval", "Success-rate sweeps: ablations x speeds x trials (paper Table I)");
-  eval->add_option("--scene-kind", args->scene_kind, "forest | blocks | rings | pillars | corridor")->capture_default_str();
-  eval->add_option("--density", args->density, "obstacles per m^2 (default: the kind's, forest 1/25)");
-  eval->add_option("--length", args->length, "course length in m (default: the kind's, forest 50 m)");
-  eval->add_option("--speeds", args->speeds, "target speeds in m/s, comma separated")->capture_default_str();
-  eval->add_option("--trials", args->trials, "trials per speed and ablation")->capture_default_str();
-  eval->add_option("--ablations", args->ablations, "comma separated")->capture_default_str();
-  eval->add_option("--seed", args->seed, "sweep seed: scenes and noise derive from it")->capture_default_str();
-  eval->add_option("--jobs", args->jobs, "flights run in parallel processes")->capture_default_str();
-  eval->add_option("--shard", args->shard, "run only the K-th of N slices (K/N, 1-based); join with `eval merge`")
+  CLI::App* eval = app.add_subcommand(
+      "eval", "Success-rate sweeps: ablations x speeds x trials (paper Table I)");
+  eval->add_option("--scene-kind", args->scene_kind, "forest | blocks | rings | pillars | corridor")
       ->capture_default_str();
-  eval->add_option("--set", args->sets, "task.key=value for every flight (repeatable), e.g. a candidate parameter");
+  eval->add_option("--density", args->density,
+                   "obstacles per m^2 (default: the kind's, forest 1/25)");
+  eval->add_option("--length", args->length,
+                   "course length in m (default: the kind's, forest 50 m)");
+  eval->add_option("--speeds", args->speeds, "target speeds in m/s, comma separated")
+      ->capture_default_str();
+  eval->add_option("--trials", args->trials, "trials per speed and ablation")
+      ->capture_default_str();
+  eval->add_option("--ablations", args->ablations, "comma separated")->capture_default_str();
+  eval->add_option("--seed", args->seed, "sweep seed: scenes and noise derive from it")
+      ->capture_default_str();
+  eval->add_option("--jobs", args->jobs, "flights run in parallel processes")
+      ->capture_default_str();
+  eval->add_option("--shard", args->shard,
+                   "run only the K-th of N slices (K/N, 1-based); join with `eval merge`")
+      ->capture_default_str();
+  eval->add_option("--set", args->sets,
+                   "task.key=value for every flight (repeatable), e.g. a candidate parameter");
   eval->add_flag("--summaries-only", args->summaries_only, "keep only each flight's summary.json");
-  eval->add_option("--schedule", args->schedule, "flight schedule (default executive/examples/forest.yaml)");
+  eval->add_option("--schedule", args->schedule,
+                   "flight schedule (default executive/examples/forest.yaml)");
   eval->add_option("--out", args->out, "sweep folder")->capture_default_str();
-  CLI::App* merge = eval->add_subcommand("merge", "Join the result files of shards (--shard K/N) into one sweep");
+  CLI::App* merge =
+      eval->add_subcommand("merge", "Join the result files of shards (--shard K/N) into one sweep");
   merge->add_option("dirs", args->merge_dirs, "sweep folders of the shards")->required();
   merge->add_option("--out", args->merge_out, "joined sweep folder")->capture_default_str();
   return [args, merge]() -> int {
 #ifdef KESTREL_HAS_FLIGHT_HELPERS
     if (merge->parsed()) {
       const auto results = merge_sweeps(args->merge_dirs, args->merge_out);
-      std::printf("kestrel eval merge: %zu trials -> %s/results.md\n", results.size(), args->merge_out.c_str());
+      std::printf("kestrel eval merge: %zu trials -> %s/results.md\n", results.size(),
+                  args->merge_out.c_str());
       return 0;
     }
     const EvalOptions options = to_options(*args);
@@ -119,11 +134,13 @@ Command add_eval_command(CLI::App& app) {
       ok += r.success();
       errors += r.outcome == "error";
     }
-    std::printf("kestrel eval: %d/%zu flights reached the goal; results in %s/results.md (+ .csv, .json, "
-                "success.png, speed.png)\n",
-                ok, results.size(), options.out.c_str());
+    std::printf(
+        "kestrel eval: %d/%zu flights reached the goal; results in %s/results.md (+ .csv, .json, "
+        "success.png, speed.png)\n",
+        ok, results.size(), options.out.c_str());
     if (errors > 0) {
-      std::fprintf(stderr, "kestrel eval: %d flights could not run (see %s/logs/)\n", errors, options.out.c_str());
+      std::fprintf(stderr, "kestrel eval: %d flights could not run (see %s/logs/)\n", errors,
+                   options.out.c_str());
       return 2;
     }
     return 0;

@@ -74,20 +74,25 @@ int run_command(const RunCommandOptions& o) {
 
 Command add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunCommandOptions>();
-  CLI::App* run = app.add_subcommand(
-      "run",
-      "Run a schedule (tasks, rates, channels) and write its run folder: schedule.yaml, timing.csv, "
-      "timing.json, summary.json. Exit code: 0 completed, the outcome's code when a plugin ends the run "
-      "(1: flight failed), 2 bad schedule or option.");
-  run->add_option("schedule", o->schedule_path, "The schedule file (YAML; see docs/executive.md)")->required();
-  run->add_option("--clock", o->clock, "Override the schedule's clock: sim (virtual, lockstep) or real")
+  CLI::App* run = app.add_subcommand("run",
+                                     "Run a schedule (tasks, rates, channels) and write its run "
+                                     "folder: schedule.yaml, timing.csv, "
+                                     "timing.json, summary.json. Exit code: 0 completed, the "
+                                     "outcome's code when a plugin ends the run "
+                                     "(1: flight failed), 2 bad schedule or option.");
+  run->add_option("schedule", o->schedule_path, "The schedule file (YAML; see docs/executive.md)")
+      ->required();
+  run->add_option("--clock", o->clock,
+                  "Override the schedule's clock: sim (virtual, lockstep) or real")
       ->check(CLI::IsMember({"sim", "real"}));
   run->add_option("--workers", o->workers, "Override the number of worker threads (>= 1)");
   run->add_option("--duration", o->duration_s, "Override the run length, seconds (> 0)");
   run->add_option("--out", o->out_dir, "Run folder (default: runs/<schedule name>)");
-  run->add_option("--set", o->sets, "Set a task parameter: task.key=value (repeatable; key may be dotted)")
+  run->add_option("--set", o->sets,
+                  "Set a task parameter: task.key=value (repeatable; key may be dotted)")
       ->allow_extra_args(false);
-  run->add_option("--shared", o->shared, "Set a shared parameter: key=value (repeatable)")->allow_extra_args(false);
+  run->add_option("--shared", o->shared, "Set a shared parameter: key=value (repeatable)")
+      ->allow_extra_args(false);
   run->add_option("--scene", o->scene_file, "Scene file (alias of --shared scene_file=FILE)");
   run->add_option("--speed", o->speed_mps, "Desired speed, m/s (alias of --shared speed_mps=V)");
   run->add_option("--noise", o->noise, "Sensor noise: none or stereo (alias of --shared noise=...)")

@@ -11,8 +11,8 @@
 #include <optional>
 #include <string>
 
-#include "executive/cli/commands.hpp"
 #include "executive/base/error.hpp"
+#include "executive/cli/commands.hpp"
 #include "models/scene/import.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
@@ -33,10 +33,13 @@ struct SceneArgs {
 void print_summary(const models::Scene& s, const std::string& path) {
   int counts[5] = {0, 0, 0, 0, 0};
   for (const auto& o : s.obstacles) ++counts[o.shape.index()];
-  std::printf("%s: %zu obstacles (%d cylinders, %d boxes, %d spheres, %d capsules, %d meshes); start (%g, %g, %g), goal "
-              "(%g, %g, %g), %.1f m apart\n",
-              path.c_str(), s.obstacles.size(), counts[0], counts[1], counts[2], counts[3], counts[4], s.start.x(),
-              s.start.y(), s.start.z(), s.goal.x(), s.goal.y(), s.goal.z(), (s.goal - s.start).norm());
+  std::printf(
+      "%s: %zu obstacles (%d cylinders, %d boxes, %d spheres, %d capsules, %d meshes); start (%g, "
+      "%g, %g), goal "
+      "(%g, %g, %g), %.1f m apart\n",
+      path.c_str(), s.obstacles.size(), counts[0], counts[1], counts[2], counts[3], counts[4],
+      s.start.x(), s.start.y(), s.start.z(), s.goal.x(), s.goal.y(), s.goal.z(),
+      (s.goal - s.start).norm());
 }
 
 int run_scene(const SceneArgs& a) {
@@ -48,7 +51,8 @@ int run_scene(const SceneArgs& a) {
   if (a.out.empty()) throw ConfigError("kestrel scene " + a.kind + ": -o FILE is required");
   models::Scene scene;
   if (a.kind == "import") {
-    if (a.source.empty()) throw ConfigError("kestrel scene import: give a URDF file or folder, or an SDF world");
+    if (a.source.empty())
+      throw ConfigError("kestrel scene import: give a URDF file or folder, or an SDF world");
     models::ImportOptions io;
     io.seed = a.seed;
     io.density_per_m2 = a.density;
@@ -80,22 +84,30 @@ int run_scene(const SceneArgs& a) {
 
 Command add_scene_command(CLI::App& app) {
   auto args = std::make_shared<SceneArgs>();
-  CLI::App* sub = app.add_subcommand(
-      "scene", "Write a procedural scene (forest, blocks, rings, pillars, corridor), import published assets "
-               "(import URDF_DIR|URDF|SDF), or check a scene file (check FILE)");
-  sub->add_option("kind", args->kind, "forest | blocks | rings | pillars | corridor | import | check")->required();
-  sub->add_option("source", args->source, "import: URDF file or folder, or SDF world; check: the scene file");
+  CLI::App* sub =
+      app.add_subcommand("scene",
+                         "Write a procedural scene (forest, blocks, rings, pillars, corridor), "
+                         "import published assets "
+                         "(import URDF_DIR|URDF|SDF), or check a scene file (check FILE)");
+  sub->add_option("kind", args->kind,
+                  "forest | blocks | rings | pillars | corridor | import | check")
+      ->required();
+  sub->add_option("source", args->source,
+                  "import: URDF file or folder, or SDF world; check: the scene file");
   sub->add_option("-o,--out", args->out, "Scene file to write");
   sub->add_option("--seed", args->seed, "Random seed (same seed, same file)");
   auto optional = [sub](const char* flag, std::optional<double>& target, const char* help) {
-    sub->add_option_function<double>(flag, [&target](const double& v) { target = v; }, help);
+    sub->add_option_function<double>(
+        flag, [&target](const double& v) { target = v; }, help);
   };
-  optional("--density", args->density, "Obstacles per m^2 (forest default 0.04 = 1/25, the paper's)");
+  optional("--density", args->density,
+           "Obstacles per m^2 (forest default 0.04 = 1/25, the paper's)");
   optional("--length", args->length, "Start -> goal distance in m (forest default 50)");
   optional("--width", args->width, "Course width in m (forest default 20)");
   optional("--radius-min", args->radius_min, "Smallest obstacle radius in m (forest default 0.15)");
   optional("--radius-max", args->radius_max, "Largest obstacle radius in m (forest default 0.35)");
-  sub->add_option("--clear-radius", args->clear_radius, "Obstacle-free radius around start and goal in m (2)");
+  sub->add_option("--clear-radius", args->clear_radius,
+                  "Obstacle-free radius around start and goal in m (2)");
   sub->add_flag("--branches", args->branches, "forest: add branches (capsules) to the trunks");
   return [args] { return run_scene(*args); };
 }

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "executive/cli/commands.hpp"
 #include "executive/base/error.hpp"
 #include "executive/base/json.hpp"
+#include "executive/cli/commands.hpp"
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
 #include "models/scene/scene.hpp"
@@ -46,7 +46,8 @@ std::string obstacle_label(const km::CollisionWorld& world, const km::Scene& sce
   const int index = world.body_scene_index(body);
   if (index == km::kGroundSceneIndex) return "ground";
   std::string s = "obstacle " + std::to_string(index) + " (" + world.body_kind(body);
-  if (world.body_source_line(body) > 0) s += ", line " + std::to_string(world.body_source_line(body));
+  if (world.body_source_line(body) > 0)
+    s += ", line " + std::to_string(world.body_source_line(body));
   if (!scene.obstacles[index].name.empty()) s += ", " + scene.obstacles[index].name;
   return s + ")";
 }
@@ -65,96 +66,111 @@ std::string json_vec(const Eigen::Vector3d& v) {
 }
 
 std::string json_point(const km::PathPoint& p) {
-  return "{\"t_s\": " + json_number(p.t_s, "%.6f") + ", \"t_rel_s\": " + json_number(p.t_rel_s, "%.9f") +
-         ", \"sample\": " + std::to_string(p.sample) + ", \"position_m\": " + json_vec(p.position_m) + "}";
+  return "{\"t_s\": " + json_number(p.t_s, "%.6f") +
+         ", \"t_rel_s\": " + json_number(p.t_rel_s, "%.9f") +
+         ", \"sample\": " + std::to_string(p.sample) +
+         ", \"position_m\": " + json_vec(p.position_m) + "}";
 }
 
 std::string json_obstacle(const km::CollisionWorld& world, const km::Scene& scene, int body) {
   if (body < 0) return "null";
   const int index = world.body_scene_index(body);
-  std::string s = "{\"index\": " + (index == km::kGroundSceneIndex ? std::string("null") : std::to_string(index)) +
+  std::string s = "{\"index\": " +
+                  (index == km::kGroundSceneIndex ? std::string("null") : std::to_string(index)) +
                   ", \"kind\": " + json_string(world.body_kind(body));
   if (index != km::kGroundSceneIndex) {
     s += ", \"line\": " + std::to_string(world.body_source_line(body));
-    if (!scene.obstacles[index].name.empty()) s += ", \"name\": " + json_string(scene.obstacles[index].name);
+    if (!scene.obstacles[index].name.empty())
+      s += ", \"name\": " + json_string(scene.obstacles[index].name);
   }
   return s + "}";
 }
 
-void print_json(const VerifyOptions& o, const std::string& trajectory_path, const std::string& scene_path,
-                const km::Trajectory& t, const km::Scene& scene, const km::CollisionWorld& world,
-                const km::PathVerification& r) {
+void print_json(const VerifyOptions& o, const std::string& trajectory_path,
+                const std::string& scene_path, const km::Trajectory& t, const km::Scene& scene,
+                const km::CollisionWorld& world, const km::PathVerification& r) {
   std::string s = "{\n";
   s += "  \"result\": " + json_string(r.clean() ? "clean" : "contact") + ",\n";
   s += "  \"exit_code\": " + std::to_string(r.clean() ? 0 : 1) + ",\n";
   s += "  \"trajectory\": {\"path\": " + json_string(trajectory_path) +
        ", \"format\": " + json_string(km::trajectory_format_name(t.format)) +
-       ", \"samples\": " + std::to_string(r.samples) + ", \"duration_s\": " + json_number(r.duration_s) +
+       ", \"samples\": " + std::to_string(r.samples) +
+       ", \"duration_s\": " + json_number(r.duration_s) +
        ", \"path_length_m\": " + json_number(r.path_length_m) + ", \"notes\": [";
   for (std::size_t i = 0; i < t.notes.size(); ++i) s += (i ? ", " : "") + json_string(t.notes[i]);
   s += "]},\n";
-  s += "  \"scene\": {\"path\": " + json_string(scene_path) + ", \"obstacles\": " +
-       std::to_string(world.obstacle_count()) + ", \"ground_plane\": " + (world.has_ground() ? "true" : "false") +
-       "},\n";
+  s += "  \"scene\": {\"path\": " + json_string(scene_path) +
+       ", \"obstacles\": " + std::to_string(world.obstacle_count()) +
+       ", \"ground_plane\": " + (world.has_ground() ? "true" : "false") + "},\n";
   s += "  \"radius_m\": " + json_number(o.radius_m) + ",\n";
-  s += "  \"min_clearance_m\": " + (r.has_minimum ? json_number(r.minimum.distance_m) : std::string("null")) + ",\n";
+  s += "  \"min_clearance_m\": " +
+       (r.has_minimum ? json_number(r.minimum.distance_m) : std::string("null")) + ",\n";
   if (r.has_minimum)
     s += "  \"minimum\": {\"clearance_m\": " + json_number(r.minimum.distance_m) +
-         ", \"obstacle\": " + json_obstacle(world, scene, r.minimum.body) + ", \"at\": " + json_point(r.minimum.where) +
-         "},\n";
+         ", \"obstacle\": " + json_obstacle(world, scene, r.minimum.body) +
+         ", \"at\": " + json_point(r.minimum.where) + "},\n";
   else
     s += "  \"minimum\": null,\n";
   auto interval = [&](const km::ContactInterval& c) {
     return "{\"begin\": " + json_point(c.begin) + ", \"end\": " + json_point(c.end) +
-           ", \"obstacle\": " + json_obstacle(world, scene, c.first_body) + ", \"deepest_m\": " +
-           json_number(c.deepest_m) + ", \"deepest_obstacle\": " + json_obstacle(world, scene, c.deepest_body) +
+           ", \"obstacle\": " + json_obstacle(world, scene, c.first_body) +
+           ", \"deepest_m\": " + json_number(c.deepest_m) +
+           ", \"deepest_obstacle\": " + json_obstacle(world, scene, c.deepest_body) +
            ", \"obstacles_touched\": " + std::to_string(c.body_count) + "}";
   };
-  s += "  \"first_contact\": " + (r.contacts.empty() ? std::string("null") : interval(r.contacts.front())) + ",\n";
+  s += "  \"first_contact\": " +
+       (r.contacts.empty() ? std::string("null") : interval(r.contacts.front())) + ",\n";
   s += "  \"contacts\": [";
-  for (std::size_t i = 0; i < r.contacts.size(); ++i) s += std::string(i ? "," : "") + "\n    " + interval(r.contacts[i]);
+  for (std::size_t i = 0; i < r.contacts.size(); ++i)
+    s += std::string(i ? "," : "") + "\n    " + interval(r.contacts[i]);
   s += r.contacts.empty() ? "],\n" : "\n  ],\n";
   s += "  \"closest\": [";
   for (std::size_t i = 0; i < r.closest.size(); ++i) {
     const auto& a = r.closest[i];
     s += std::string(i ? "," : "") + "\n    {\"obstacle\": " + json_obstacle(world, scene, a.body) +
-         ", \"clearance_m\": " + json_number(a.distance_m) + ", \"at\": " + json_point(a.where) + "}";
+         ", \"clearance_m\": " + json_number(a.distance_m) + ", \"at\": " + json_point(a.where) +
+         "}";
   }
   s += r.closest.empty() ? "],\n" : "\n  ],\n";
   s += "  \"fcl_queries\": " + std::to_string(r.fcl_queries) + "\n}\n";
   std::fputs(s.c_str(), stdout);
 }
 
-void print_table(const VerifyOptions& o, const std::string& trajectory_path, const std::string& scene_path,
-                 const km::Trajectory& t, const km::Scene& scene, const km::CollisionWorld& world,
-                 const km::PathVerification& r) {
+void print_table(const VerifyOptions& o, const std::string& trajectory_path,
+                 const std::string& scene_path, const km::Trajectory& t, const km::Scene& scene,
+                 const km::CollisionWorld& world, const km::PathVerification& r) {
   std::printf("kestrel verify: %s\n", r.clean() ? "CLEAN - no contact" : "CONTACT");
   std::printf("  trajectory  %s (%s, %lld samples, %.3f s, %.2f m)\n", trajectory_path.c_str(),
-              km::trajectory_format_name(t.format), static_cast<long long>(r.samples), r.duration_s, r.path_length_m);
+              km::trajectory_format_name(t.format), static_cast<long long>(r.samples), r.duration_s,
+              r.path_length_m);
   for (const auto& note : t.notes) std::printf("              note: %s\n", note.c_str());
   std::printf("  scene       %s (%d obstacle%s%s)\n", scene_path.c_str(), world.obstacle_count(),
               world.obstacle_count() == 1 ? "" : "s", world.has_ground() ? " + ground plane" : "");
-  std::printf("  vehicle     sphere of radius %.3f m, swept linearly between samples\n", o.radius_m);
+  std::printf("  vehicle     sphere of radius %.3f m, swept linearly between samples\n",
+              o.radius_m);
   if (r.has_minimum) {
     const auto& m = r.minimum;
-    std::printf("  min clearance  %+.4f m at t = %.3f s, (%.3f, %.3f, %.3f), %s\n", m.distance_m, m.where.t_rel_s,
-                m.where.position_m.x(), m.where.position_m.y(), m.where.position_m.z(),
-                obstacle_label(world, scene, m.body).c_str());
+    std::printf("  min clearance  %+.4f m at t = %.3f s, (%.3f, %.3f, %.3f), %s\n", m.distance_m,
+                m.where.t_rel_s, m.where.position_m.x(), m.where.position_m.y(),
+                m.where.position_m.z(), obstacle_label(world, scene, m.body).c_str());
   } else {
     std::printf("  min clearance  none (the scene has no obstacles and no ground)\n");
   }
   if (!r.contacts.empty()) {
     const auto& c = r.contacts.front();
-    std::printf("  first contact  t = %.6f s (file clock %.6f s), (%.3f, %.3f, %.3f), %s\n", c.begin.t_rel_s,
-                c.begin.t_s, c.begin.position_m.x(), c.begin.position_m.y(), c.begin.position_m.z(),
-                obstacle_label(world, scene, c.first_body).c_str());
+    std::printf("  first contact  t = %.6f s (file clock %.6f s), (%.3f, %.3f, %.3f), %s\n",
+                c.begin.t_rel_s, c.begin.t_s, c.begin.position_m.x(), c.begin.position_m.y(),
+                c.begin.position_m.z(), obstacle_label(world, scene, c.first_body).c_str());
     std::printf("\ncontact intervals (%zu):\n", r.contacts.size());
-    std::printf("  %4s  %11s  %11s  %9s  %10s  %s\n", "#", "begin [s]", "end [s]", "for [s]", "deepest [m]", "obstacle");
+    std::printf("  %4s  %11s  %11s  %9s  %10s  %s\n", "#", "begin [s]", "end [s]", "for [s]",
+                "deepest [m]", "obstacle");
     for (std::size_t i = 0; i < r.contacts.size(); ++i) {
       const auto& k = r.contacts[i];
-      std::printf("  %4zu  %11.6f  %11.6f  %9.6f  %+10.4f  %s%s\n", i + 1, k.begin.t_rel_s, k.end.t_rel_s,
-                  k.end.t_rel_s - k.begin.t_rel_s, k.deepest_m, obstacle_label(world, scene, k.first_body).c_str(),
-                  k.body_count > 1 ? (" and " + std::to_string(k.body_count - 1) + " more").c_str() : "");
+      std::printf(
+          "  %4zu  %11.6f  %11.6f  %9.6f  %+10.4f  %s%s\n", i + 1, k.begin.t_rel_s, k.end.t_rel_s,
+          k.end.t_rel_s - k.begin.t_rel_s, k.deepest_m,
+          obstacle_label(world, scene, k.first_body).c_str(),
+          k.body_count > 1 ? (" and " + std::to_string(k.body_count - 1) + " more").c_str() : "");
     }
   }
   if (!r.closest.empty()) {
@@ -173,7 +189,8 @@ int run_verify(const VerifyOptions& o) {
   const km::TrajectoryFormat format = km::trajectory_format_from_name(o.format);
   if (!(o.radius_m >= 0.0) || !std::isfinite(o.radius_m))
     throw ConfigError("verify: --radius must be >= 0 m (got " + std::to_string(o.radius_m) + ")");
-  if (o.closest < 1) throw ConfigError("verify: --closest must be >= 1 (got " + std::to_string(o.closest) + ")");
+  if (o.closest < 1)
+    throw ConfigError("verify: --closest must be >= 1 (got " + std::to_string(o.closest) + ")");
   std::string trajectory_path = o.input;
   std::string scene_path = o.scene;
   std::error_code ec;
@@ -183,7 +200,8 @@ int run_verify(const VerifyOptions& o) {
   } else if (!fs::exists(o.input, ec)) {
     throw ConfigError(o.input + ": no such run folder or trajectory file");
   } else if (scene_path.empty()) {
-    throw ConfigError("verify: " + o.input + " is a trajectory file: give the scene with --scene SCENE");
+    throw ConfigError("verify: " + o.input +
+                      " is a trajectory file: give the scene with --scene SCENE");
   }
   const km::Trajectory trajectory = km::load_trajectory(trajectory_path, format);
   const km::Scene scene = load_scene_file(scene_path);
@@ -197,7 +215,8 @@ int run_verify(const VerifyOptions& o) {
     t_ns.push_back(s.t_ns);
     positions.push_back(s.position_m);
   }
-  const km::PathVerification result = km::verify_path(world, t_ns, positions, o.radius_m, o.closest);
+  const km::PathVerification result =
+      km::verify_path(world, t_ns, positions, o.radius_m, o.closest);
   if (o.json)
     print_json(o, trajectory_path, scene_path, trajectory, scene, world, result);
   else
@@ -209,12 +228,17 @@ int run_verify(const VerifyOptions& o) {
 
 Command add_verify_command(CLI::App& app) {
   auto options = std::make_shared<VerifyOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "verify", "Collision verification of a logged run: the vehicle sphere swept between samples against the scene");
-  sub->add_option("input", options->input, "RUN_DIR (trajectory.csv + scene.yaml) or a TRAJECTORY file")->required();
+  CLI::App* sub = app.add_subcommand("verify",
+                                     "Collision verification of a logged run: the vehicle sphere "
+                                     "swept between samples against the scene");
+  sub->add_option("input", options->input,
+                  "RUN_DIR (trajectory.csv + scene.yaml) or a TRAJECTORY file")
+      ->required();
   sub->add_option("--scene", options->scene, "Scene file (default RUN_DIR/scene.yaml)");
-  sub->add_option("--radius", options->radius_m, "Vehicle sphere radius in m (default 0.1, the paper's)");
-  sub->add_option("--format", options->format, "Trajectory format: auto|kestrel|tum|euroc (default auto)");
+  sub->add_option("--radius", options->radius_m,
+                  "Vehicle sphere radius in m (default 0.1, the paper's)");
+  sub->add_option("--format", options->format,
+                  "Trajectory format: auto|kestrel|tum|euroc (default auto)");
   sub->add_option("--closest", options->closest, "How many nearest obstacles to list (default 5)");
   sub->add_flag("--json", options->json, "Print the report as JSON");
   return [options] { return run_verify(*options); };

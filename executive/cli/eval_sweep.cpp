@@ -15,8 +15,8 @@
 #include <set>
 #include <sstream>
 
-#include "executive/cli/eval_plots.hpp"
 #include "executive/base/error.hpp"
+#include "executive/cli/eval_plots.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
 
@@ -76,7 +76,8 @@ std::string default_flight_schedule() {
 }
 
 const std::vector<std::string>& ablation_names() {
-  static const std::vector<std::string> names{"gt", "noisy", "no-edge", "single-frame", "single-nearest"};
+  static const std::vector<std::string> names{"gt", "noisy", "no-edge", "single-frame",
+                                              "single-nearest"};
   return names;
 }
 
@@ -87,11 +88,13 @@ Ablation ablation_by_name(const std::string& name) {
   if (name == "no-edge") return {name, "none", {"mpc.edge_adjustment=false"}};
   if (name == "single-frame") return {name, "none", {"perception.keyframes_enabled=false"}};
   if (name == "single-nearest") return {name, "none", {"mpc.nearest_count=1"}};
-  throw ConfigError("--ablations: unknown ablation '" + name + "' (known: " + join(ablation_names(), ", ") + ")");
+  throw ConfigError("--ablations: unknown ablation '" + name +
+                    "' (known: " + join(ablation_names(), ", ") + ")");
 }
 
 std::vector<PlannedTrial> plan_sweep(const EvalOptions& o) {
-  if (o.trials < 1) throw ConfigError("--trials: must be >= 1 (got " + std::to_string(o.trials) + ")");
+  if (o.trials < 1)
+    throw ConfigError("--trials: must be >= 1 (got " + std::to_string(o.trials) + ")");
   if (o.speeds_mps.empty()) throw ConfigError("--speeds: give at least one speed");
   for (double v : o.speeds_mps)
     if (!(v > 0)) throw ConfigError("--speeds: every speed must be > 0 (got " + num(v, "%g") + ")");
@@ -122,9 +125,12 @@ std::vector<PlannedTrial> plan_sweep(const EvalOptions& o) {
 
 std::vector<std::string> flight_arguments(const EvalOptions& o, const PlannedTrial& t) {
   const fs::path out(o.out);
-  std::vector<std::string> args{"run",     o.schedule, "--scene", (out / t.scene_file).string(),
-                                "--speed", num(t.speed_mps, "%.17g"), "--noise", t.ablation.noise,
-                                "--seed",  std::to_string(t.scene_seed), "--out", (out / t.run_dir).string()};
+  std::vector<std::string> args{"run",     o.schedule,
+                                "--scene", (out / t.scene_file).string(),
+                                "--speed", num(t.speed_mps, "%.17g"),
+                                "--noise", t.ablation.noise,
+                                "--seed",  std::to_string(t.scene_seed),
+                                "--out",   (out / t.run_dir).string()};
   for (const auto& s : o.sets) {
     args.push_back("--set");
     args.push_back(s);
@@ -184,7 +190,8 @@ class FlightPool {
     std::chrono::steady_clock::time_point started;
   };
 
-  static pid_t spawn(const std::string& program, const std::vector<std::string>& args, const fs::path& log) {
+  static pid_t spawn(const std::string& program, const std::vector<std::string>& args,
+                     const fs::path& log) {
     std::vector<std::string> argv_store{program};
     argv_store.insert(argv_store.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -221,7 +228,8 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
   EvalOptions o = options;
   if (o.jobs < 1) throw ConfigError("--jobs: must be >= 1 (got " + std::to_string(o.jobs) + ")");
   if (o.schedule.empty() || !fs::exists(o.schedule))
-    throw ConfigError("kestrel eval: flight schedule '" + o.schedule + "' not found (give --schedule FILE)");
+    throw ConfigError("kestrel eval: flight schedule '" + o.schedule +
+                      "' not found (give --schedule FILE)");
   const std::vector<PlannedTrial> plan = plan_sweep(o);
   const fs::path out(o.out);
   fs::create_directories(out / "scenes");
@@ -244,19 +252,25 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
   std::size_t next = 0, done = 0, successes = 0;
   const auto sweep_start = std::chrono::steady_clock::now();
   const auto report_progress = [&](const PlannedTrial& t, const TrialResult& r) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
-    const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(plan.size() - done) : 0;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
+    const double eta =
+        done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(plan.size() - done)
+                 : 0;
     if (o.progress_bar) {
       const int width = 30;
       const int filled = static_cast<int>(width * done / std::max<std::size_t>(1, plan.size()));
-      std::fprintf(stderr, "\r[%s%s] %zu/%zu  ok %zu  elapsed %s  ETA %s   ", std::string(filled, '#').c_str(),
-                   std::string(width - filled, '.').c_str(), done, plan.size(), successes,
-                   format_duration(elapsed).c_str(), format_duration(eta).c_str());
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu  ok %zu  elapsed %s  ETA %s   ",
+                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), done,
+                   plan.size(), successes, format_duration(elapsed).c_str(),
+                   format_duration(eta).c_str());
       if (done == plan.size()) std::fprintf(stderr, "\n");
     } else {
-      std::fprintf(stderr, "kestrel eval: %zu/%zu %s %s m/s trial %d: %s (%.1f s flight, %.1f s wall), ETA %s\n",
-                   done, plan.size(), t.ablation.name.c_str(), speed_label(t.speed_mps).c_str(), t.trial,
-                   r.outcome.c_str(), r.time_s, r.wall_s, format_duration(eta).c_str());
+      std::fprintf(
+          stderr,
+          "kestrel eval: %zu/%zu %s %s m/s trial %d: %s (%.1f s flight, %.1f s wall), ETA %s\n",
+          done, plan.size(), t.ablation.name.c_str(), speed_label(t.speed_mps).c_str(), t.trial,
+          r.outcome.c_str(), r.time_s, r.wall_s, format_duration(eta).c_str());
     }
     std::fflush(stderr);
   };
@@ -276,7 +290,8 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
     if (pid < 0) throw ConfigError("kestrel eval: waitpid failed");
-    const auto it = std::find_if(running.begin(), running.end(), [&](const auto& r) { return r.pid == pid; });
+    const auto it =
+        std::find_if(running.begin(), running.end(), [&](const auto& r) { return r.pid == pid; });
     if (it == running.end()) continue;
     const PlannedTrial& t = plan[it->plan_index];
     TrialResult r = read_trial_summary((out / t.run_dir / "summary.json").string());
@@ -285,7 +300,8 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
     r.trial = t.trial;
     r.scene_seed = t.scene_seed;
     r.run_dir = t.run_dir;
-    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
+    r.wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     if (code >= 2) r.outcome = "error";
     r.exit_code = code;
@@ -307,11 +323,13 @@ namespace {
 std::string trial_json(const TrialResult& r) {
   std::ostringstream s;
   s << "{\"ablation\": " << json_string(r.ablation) << ", \"speed_mps\": " << num(r.speed_mps)
-    << ", \"trial\": " << r.trial << ", \"scene_seed\": " << r.scene_seed << ", \"outcome\": " << json_string(r.outcome)
-    << ", \"exit_code\": " << r.exit_code << ", \"time_s\": " << num(r.time_s)
-    << ", \"distance_m\": " << num(r.distance_m) << ", \"forward_speed_mean_mps\": " << num(r.forward_speed_mean_mps)
+    << ", \"trial\": " << r.trial << ", \"scene_seed\": " << r.scene_seed
+    << ", \"outcome\": " << json_string(r.outcome) << ", \"exit_code\": " << r.exit_code
+    << ", \"time_s\": " << num(r.time_s) << ", \"distance_m\": " << num(r.distance_m)
+    << ", \"forward_speed_mean_mps\": " << num(r.forward_speed_mean_mps)
     << ", \"forward_speed_std_mps\": " << num(r.forward_speed_std_mps)
-    << ", \"max_speed_mps\": " << num(r.max_speed_mps) << ", \"min_clearance_m\": " << num(r.min_clearance_m)
+    << ", \"max_speed_mps\": " << num(r.max_speed_mps)
+    << ", \"min_clearance_m\": " << num(r.min_clearance_m)
     << ", \"goal_distance_m\": " << num(r.goal_distance_m) << ", \"fallbacks\": " << r.fallbacks
     << ", \"run_dir\": " << json_string(r.run_dir) << "}";
   return s.str();
@@ -355,10 +373,11 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
   // results.json: the sweep's options and every trial (no wall-clock values).
   {
     std::ostringstream s;
-    s << "{\n  \"sweep\": {\"scene_kind\": " << json_string(o.scene_kind) << ", \"density_per_m2\": " << density
-      << ", \"length_m\": " << length << ", \"speeds_mps\": [" << join(speed_strings, ", ") << "], \"trials\": " << o.trials << ", \"ablations\": ["
-      << join(ablation_strings, ", ") << "], \"seed\": " << o.seed << ", \"shard\": \"" << o.shard_index << "/"
-      << o.shard_count << "\"";
+    s << "{\n  \"sweep\": {\"scene_kind\": " << json_string(o.scene_kind)
+      << ", \"density_per_m2\": " << density << ", \"length_m\": " << length
+      << ", \"speeds_mps\": [" << join(speed_strings, ", ") << "], \"trials\": " << o.trials
+      << ", \"ablations\": [" << join(ablation_strings, ", ") << "], \"seed\": " << o.seed
+      << ", \"shard\": \"" << o.shard_index << "/" << o.shard_count << "\"";
     std::vector<std::string> sets;
     for (const auto& x : o.sets) sets.push_back(json_string(x));
     if (!sets.empty()) s << ", \"sets\": [" << join(sets, ", ") << "]";
@@ -371,13 +390,15 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
   // results.csv: one row per trial.
   {
     std::ostringstream s;
-    s << "ablation,speed_mps,trial,scene_seed,outcome,exit_code,time_s,distance_m,forward_speed_mean_mps,"
+    s << "ablation,speed_mps,trial,scene_seed,outcome,exit_code,time_s,distance_m,forward_speed_"
+         "mean_mps,"
          "forward_speed_std_mps,max_speed_mps,min_clearance_m,goal_distance_m,fallbacks,run_dir\n";
     for (const auto& r : results)
-      s << r.ablation << "," << num(r.speed_mps) << "," << r.trial << "," << r.scene_seed << "," << r.outcome << ","
-        << r.exit_code << "," << num(r.time_s) << "," << num(r.distance_m) << "," << num(r.forward_speed_mean_mps)
-        << "," << num(r.forward_speed_std_mps) << "," << num(r.max_speed_mps) << "," << num(r.min_clearance_m) << ","
-        << num(r.goal_distance_m) << "," << r.fallbacks << "," << r.run_dir << "\n";
+      s << r.ablation << "," << num(r.speed_mps) << "," << r.trial << "," << r.scene_seed << ","
+        << r.outcome << "," << r.exit_code << "," << num(r.time_s) << "," << num(r.distance_m)
+        << "," << num(r.forward_speed_mean_mps) << "," << num(r.forward_speed_std_mps) << ","
+        << num(r.max_speed_mps) << "," << num(r.min_clearance_m) << "," << num(r.goal_distance_m)
+        << "," << r.fallbacks << "," << r.run_dir << "\n";
     write_text(out / "results.csv", s.str());
   }
   // timing.csv: wall-clock numbers (differ from run to run).
@@ -385,19 +406,21 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
     std::ostringstream s;
     s << "ablation,speed_mps,trial,wall_s,solve_ms_median,solve_ms_p99\n";
     for (const auto& r : results)
-      s << r.ablation << "," << num(r.speed_mps) << "," << r.trial << "," << num(r.wall_s, "%.3f") << ","
-        << num(r.solve_ms_median, "%.3f") << "," << num(r.solve_ms_p99, "%.3f") << "\n";
+      s << r.ablation << "," << num(r.speed_mps) << "," << r.trial << "," << num(r.wall_s, "%.3f")
+        << "," << num(r.solve_ms_median, "%.3f") << "," << num(r.solve_ms_p99, "%.3f") << "\n";
     write_text(out / "timing.csv", s.str());
   }
   // results.md: the paper's Table I layout (rows speeds, columns ablations).
   {
     std::ostringstream s;
-    s << "# Success rate (%), " << o.scene_kind << (o.density_per_m2 > 0 ? ", density " + num(o.density_per_m2) : "")
-      << (o.length_m > 0 ? ", course " + num(o.length_m) + " m" : "")
-      << ", " << o.trials << " trials per cell, seed " << o.seed;
+    s << "# Success rate (%), " << o.scene_kind
+      << (o.density_per_m2 > 0 ? ", density " + num(o.density_per_m2) : "")
+      << (o.length_m > 0 ? ", course " + num(o.length_m) + " m" : "") << ", " << o.trials
+      << " trials per cell, seed " << o.seed;
     if (o.shard_count > 1) s << ", shard " << o.shard_index << "/" << o.shard_count;
     for (const auto& x : o.sets) s << ", --set " << x;
-    s << "\n\nSuccess: within 5 m of the goal, no contact (the paper's criterion).\n\n| speed (m/s) |";
+    s << "\n\nSuccess: within 5 m of the goal, no contact (the paper's criterion).\n\n| speed "
+         "(m/s) |";
     for (const auto& a : o.ablations) s << " " << a << " |";
     s << "\n|---|";
     for (std::size_t i = 0; i < o.ablations.size(); ++i) s << "---|";
@@ -437,10 +460,11 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
     for (const auto& r : results) {
       if (r.success()) continue;
       ++failures;
-      s << "- " << r.ablation << " " << speed_label(r.speed_mps) << " m/s trial " << r.trial << " (scene seed "
-        << r.scene_seed << "): " << r.outcome << " after " << num(r.time_s, "%.2f") << " s, "
-        << num(r.goal_distance_m, "%.1f") << " m from the goal, min clearance " << num(r.min_clearance_m, "%.3f")
-        << " m, " << r.fallbacks << " fallbacks (" << r.run_dir << ")\n";
+      s << "- " << r.ablation << " " << speed_label(r.speed_mps) << " m/s trial " << r.trial
+        << " (scene seed " << r.scene_seed << "): " << r.outcome << " after "
+        << num(r.time_s, "%.2f") << " s, " << num(r.goal_distance_m, "%.1f")
+        << " m from the goal, min clearance " << num(r.min_clearance_m, "%.3f") << " m, "
+        << r.fallbacks << " fallbacks (" << r.run_dir << ")\n";
     }
     if (failures == 0) s << "None.\n";
     write_text(out / "results.md", s.str());
@@ -449,7 +473,8 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
   draw_speed_plot(o.ablations, o.speeds_mps, results, (out / "speed.png").string());
 }
 
-std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, const std::string& out) {
+std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
+                                      const std::string& out) {
   if (dirs.empty()) throw ConfigError("kestrel eval merge: give the sweep folders to join");
   EvalOptions merged;
   std::vector<TrialResult> results;
@@ -465,7 +490,8 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, cons
       throw ConfigError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
     }
     const YAML::Node sweep = root["sweep"];
-    if (!sweep || !root["trials"]) throw ConfigError(path.string() + ": no 'sweep' or 'trials' (not a results.json?)");
+    if (!sweep || !root["trials"])
+      throw ConfigError(path.string() + ": no 'sweep' or 'trials' (not a results.json?)");
     // Shards of one sweep agree on everything but the shard.
     YAML::Node key = YAML::Clone(sweep);
     key.remove("shard");
@@ -474,15 +500,18 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, cons
     if (sweep_key.empty()) {
       sweep_key = e.c_str();
       merged.scene_kind = sweep["scene_kind"].as<std::string>();
-      merged.density_per_m2 = sweep["density_per_m2"].IsNull() ? -1 : sweep["density_per_m2"].as<double>();
-      merged.length_m = !sweep["length_m"] || sweep["length_m"].IsNull() ? -1 : sweep["length_m"].as<double>();
+      merged.density_per_m2 =
+          sweep["density_per_m2"].IsNull() ? -1 : sweep["density_per_m2"].as<double>();
+      merged.length_m =
+          !sweep["length_m"] || sweep["length_m"].IsNull() ? -1 : sweep["length_m"].as<double>();
       merged.speeds_mps = sweep["speeds_mps"].as<std::vector<double>>();
       merged.trials = sweep["trials"].as<int>();
       merged.ablations = sweep["ablations"].as<std::vector<std::string>>();
       merged.seed = sweep["seed"].as<std::uint64_t>();
       if (sweep["sets"]) merged.sets = sweep["sets"].as<std::vector<std::string>>();
     } else if (sweep_key != e.c_str()) {
-      throw ConfigError(path.string() + ": a different sweep (" + e.c_str() + " vs " + sweep_key + ")");
+      throw ConfigError(path.string() + ": a different sweep (" + e.c_str() + " vs " + sweep_key +
+                        ")");
     }
     for (const auto& t : root["trials"]) {
       TrialResult r;
@@ -506,8 +535,8 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs, cons
                       .lexically_relative(fs::absolute(out).lexically_normal())
                       .string();
       if (!seen.insert({r.ablation, r.speed_mps, r.trial}).second)
-        throw ConfigError(path.string() + ": trial " + r.ablation + " " + speed_label(r.speed_mps) + " m/s #" +
-                          std::to_string(r.trial) + " is also in another shard");
+        throw ConfigError(path.string() + ": trial " + r.ablation + " " + speed_label(r.speed_mps) +
+                          " m/s #" + std::to_string(r.trial) + " is also in another shard");
       results.push_back(r);
     }
   }

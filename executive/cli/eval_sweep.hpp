@@ -32,16 +32,17 @@ Ablation ablation_by_name(const std::string& name);
 const std::vector<std::string>& ablation_names();
 
 struct EvalOptions {
-  std::string schedule;             // the flight schedule (forest.yaml)
+  std::string schedule;  // the flight schedule (forest.yaml)
   std::string scene_kind = "forest";
-  double density_per_m2 = -1;       // < 0: the kind's default (forest: 1/25)
-  double length_m = -1;             // course length; < 0: the kind's default (forest: 50 m)
+  double density_per_m2 = -1;  // < 0: the kind's default (forest: 1/25)
+  double length_m = -1;        // course length; < 0: the kind's default (forest: 50 m)
   std::vector<double> speeds_mps{2, 5, 7, 10, 12};
   int trials = 10;
   std::vector<std::string> ablations{"gt", "noisy", "no-edge", "single-frame", "single-nearest"};
   std::uint64_t seed = 1;
   int jobs = 1;
-  std::vector<std::string> sets;    // --set task.key=value for every flight (before the ablation's own)
+  std::vector<std::string>
+      sets;             // --set task.key=value for every flight (before the ablation's own)
   int shard_index = 1;  // K of --shard K/N (1-based)
   int shard_count = 1;  // N
   bool summaries_only = false;

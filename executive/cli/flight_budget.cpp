@@ -73,8 +73,8 @@ static double nearest_rank(std::vector<double> s, double q) {
   return s[std::min(s.size() - 1, k == 0 ? 0 : k - 1)];
 }
 
-BudgetRow summarize_samples(const std::string& name, double rate_hz, double budget_ms, std::vector<double> s,
-                            std::vector<double> cpu) {
+BudgetRow summarize_samples(const std::string& name, double rate_hz, double budget_ms,
+                            std::vector<double> s, std::vector<double> cpu) {
   BudgetRow row;
   row.cpu_p99_ms = nearest_rank(std::move(cpu), 0.99);
   row.name = name;
@@ -95,12 +95,14 @@ bool BudgetReport::all_within() const {
 std::string BudgetReport::table() const {
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof line, "%-18s %8s %10s %10s %10s %10s %11s %8s  %s\n", "task", "rate_hz", "budget_ms",
-                "median_ms", "p99_ms", "max_ms", "cpu_p99_ms", "jobs", "verdict");
+  std::snprintf(line, sizeof line, "%-18s %8s %10s %10s %10s %10s %11s %8s  %s\n", "task",
+                "rate_hz", "budget_ms", "median_ms", "p99_ms", "max_ms", "cpu_p99_ms", "jobs",
+                "verdict");
   out += line;
   for (const auto& r : rows) {
-    std::snprintf(line, sizeof line, "%-18s %8.2f %10.3f %10.3f %10.3f %10.3f %11.3f %8lld  %s\n", r.name.c_str(),
-                  r.rate_hz, r.budget_ms, r.median_ms, r.p99_ms, r.max_ms, r.cpu_p99_ms, static_cast<long long>(r.samples),
+    std::snprintf(line, sizeof line, "%-18s %8.2f %10.3f %10.3f %10.3f %10.3f %11.3f %8lld  %s\n",
+                  r.name.c_str(), r.rate_hz, r.budget_ms, r.median_ms, r.p99_ms, r.max_ms,
+                  r.cpu_p99_ms, static_cast<long long>(r.samples),
                   r.within() ? "ok" : "OVER BUDGET");
     out += line;
   }
@@ -122,7 +124,9 @@ std::string BudgetReport::json() const {
                         .boolean("within_budget", r.within())
                         .text());
   return json::Object()
-             .str("method", "each task's step() timed per job (CLOCK_MONOTONIC) during a lockstep-sim recorded flight")
+             .str("method",
+                  "each task's step() timed per job (CLOCK_MONOTONIC) during a lockstep-sim "
+                  "recorded flight")
              .str("flight_outcome", outcome)
              .num("sim_time_s", sim_time_s)
              .num("wall_time_s", wall_time_s)
@@ -174,7 +178,8 @@ BudgetReport run_budget(const BudgetOptions& o) {
     const auto max_jobs = static_cast<std::size_t>(std::ceil(duration_s * rate)) + 2;
     const std::string timed_name = "budget-timed:" + task.name;
     registry.add(timed_name, [inner_name, t, max_jobs]() -> std::unique_ptr<Plugin> {
-      return std::make_unique<TimedPlugin>(PluginRegistry::instance().create(inner_name), t, max_jobs);
+      return std::make_unique<TimedPlugin>(PluginRegistry::instance().create(inner_name), t,
+                                           max_jobs);
     });
     task.plugin = timed_name;
   }
@@ -186,8 +191,9 @@ BudgetReport run_budget(const BudgetOptions& o) {
   report.outcome = result.outcome.name;
   for (const auto& task : result.schedule.tasks) {
     const double rate = 1e9 / static_cast<double>(task.period_ns);
-    report.rows.push_back(summarize_samples(task.name, rate, static_cast<double>(task.deadline_ns) * 1e-6,
-                                            to_ms(times[task.name]->by_job), to_ms(times[task.name]->cpu_by_job)));
+    report.rows.push_back(
+        summarize_samples(task.name, rate, static_cast<double>(task.deadline_ns) * 1e-6,
+                          to_ms(times[task.name]->by_job), to_ms(times[task.name]->cpu_by_job)));
   }
   // The planning cycle: perception job k + MPC job k of the same frame.
   const TaskSpec* perception = nullptr;
@@ -209,7 +215,8 @@ BudgetReport run_budget(const BudgetOptions& o) {
       }
     const double budget_ms =
         static_cast<double>(mpc->offset_ns + mpc->deadline_ns - perception->offset_ns) * 1e-6;
-    report.rows.push_back(summarize_samples("perception+mpc", 1e9 / static_cast<double>(mpc->period_ns), budget_ms,
+    report.rows.push_back(summarize_samples("perception+mpc",
+                                            1e9 / static_cast<double>(mpc->period_ns), budget_ms,
                                             std::move(cycle), std::move(cycle_cpu)));
   }
   write_text_file(o.out + "/budget.json", report.json());

@@ -23,21 +23,22 @@ namespace kestrel::cli {
 
 struct BudgetOptions {
   std::string schedule;
-  std::string scene_file;              // fly this scene; empty: a forest from forest_seed
+  std::string scene_file;  // fly this scene; empty: a forest from forest_seed
   std::uint64_t forest_seed = 1;
   double speed_mps = 7.0;
-  std::optional<double> duration_s;    // simulated seconds; default 8 for a flight, else the schedule's
-  std::string out = "runs/budget";     // run folder (+ budget.json, budget.md)
-  std::vector<std::string> sets;       // --set task.key=value
+  std::optional<double>
+      duration_s;  // simulated seconds; default 8 for a flight, else the schedule's
+  std::string out = "runs/budget";  // run folder (+ budget.json, budget.md)
+  std::vector<std::string> sets;    // --set task.key=value
 };
 
 struct BudgetRow {
-  std::string name;                    // task name, or "perception+mpc" for the cycle
+  std::string name;  // task name, or "perception+mpc" for the cycle
   double rate_hz = 0;
   double budget_ms = 0;
   std::int64_t samples = 0;
   double median_ms = 0, p99_ms = 0, max_ms = 0;  // wall clock
-  double cpu_p99_ms = 0;                           // thread CPU time
+  double cpu_p99_ms = 0;                         // thread CPU time
   bool within() const { return p99_ms <= budget_ms; }
 };
 
@@ -47,7 +48,7 @@ struct BudgetReport {
   double wall_time_s = 0;
   std::string outcome;
   bool all_within() const;
-  std::string table() const;   // the text table
+  std::string table() const;  // the text table
   std::string json() const;
 };
 
@@ -55,7 +56,8 @@ struct BudgetReport {
 BudgetReport run_budget(const BudgetOptions& options);
 
 // Nearest-rank summary of durations in ms (exposed for tests).
-BudgetRow summarize_samples(const std::string& name, double rate_hz, double budget_ms, std::vector<double> samples_ms,
+BudgetRow summarize_samples(const std::string& name, double rate_hz, double budget_ms,
+                            std::vector<double> samples_ms,
                             std::vector<double> cpu_samples_ms = {});
 
 }  // namespace kestrel::cli

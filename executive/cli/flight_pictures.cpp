@@ -7,8 +7,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "executive/cli/png_writer.hpp"
 #include "executive/base/error.hpp"
+#include "executive/cli/png_writer.hpp"
 
 namespace kestrel::cli {
 namespace {
@@ -74,7 +74,8 @@ struct Canvas {
   double plot_height_px() const { return (hi.y() - lo.y()) * px_per_m; }
 };
 
-Canvas make_canvas(Vec2 lo, Vec2 hi, int long_side_px, double max_px_per_m, int min_plot_height_px) {
+Canvas make_canvas(Vec2 lo, Vec2 hi, int long_side_px, double max_px_per_m,
+                   int min_plot_height_px) {
   Canvas c;
   const Vec2 extent = (hi - lo).cwiseMax(Vec2(1, 1));
   c.px_per_m = std::min(max_px_per_m, long_side_px / std::max(extent.x(), extent.y()));
@@ -94,7 +95,9 @@ Canvas make_canvas(Vec2 lo, Vec2 hi, int long_side_px, double max_px_per_m, int 
 }
 
 void draw_grid(Canvas& c, const char* x_label, const char* y_label, bool lines) {
-  const auto step_for = [](double span) { return span > 120 ? 20.0 : span > 40 ? 10.0 : span > 15 ? 5.0 : 1.0; };
+  const auto step_for = [](double span) {
+    return span > 120 ? 20.0 : span > 40 ? 10.0 : span > 15 ? 5.0 : 1.0;
+  };
   const double step = step_for(c.hi.x() - c.lo.x());
   const double y_step = step_for(c.hi.y() - c.lo.y());
   const int bottom = c.top + static_cast<int>(c.plot_height_px());
@@ -106,7 +109,8 @@ void draw_grid(Canvas& c, const char* x_label, const char* y_label, bool lines) 
     }
     char label[32];
     std::snprintf(label, sizeof label, "%g", x + 0.0);  // no "-0"
-    cv::putText(c.image, label, {u + 2, bottom + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1, cv::LINE_AA);
+    cv::putText(c.image, label, {u + 2, bottom + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1,
+                cv::LINE_AA);
   }
   for (double y = std::ceil(c.lo.y() / y_step) * y_step; y <= c.hi.y(); y += y_step) {
     const int v = c.to_px(Vec2(0, y)).y;
@@ -121,8 +125,8 @@ void draw_grid(Canvas& c, const char* x_label, const char* y_label, bool lines) 
   if (lines) return;
   char axes[96];
   std::snprintf(axes, sizeof axes, "%s / %s [m], grid %g / %g m", x_label, y_label, step, y_step);
-  cv::putText(c.image, axes, {c.image.cols - 330, bottom + 30}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1,
-              cv::LINE_AA);
+  cv::putText(c.image, axes, {c.image.cols - 330, bottom + 30}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              kText, 1, cv::LINE_AA);
 }
 
 void draw_obstacles(Canvas& c, const models::Scene& scene, const Project& project,
@@ -132,7 +136,8 @@ void draw_obstacles(Canvas& c, const models::Scene& scene, const Project& projec
     if (const auto* mesh = std::get_if<models::TriangleMesh>(&obstacle.shape)) {
       for (const auto& tri : mesh->triangles) {
         std::vector<cv::Point> poly;
-        for (int i = 0; i < 3; ++i) poly.push_back(c.to_px(project(mesh->vertices[static_cast<std::size_t>(tri[i])])));
+        for (int i = 0; i < 3; ++i)
+          poly.push_back(c.to_px(project(mesh->vertices[static_cast<std::size_t>(tri[i])])));
         cv::fillConvexPoly(c.image, poly, kObstacleFill, cv::LINE_AA);
       }
       continue;
@@ -159,9 +164,10 @@ cv::Scalar speed_colour(double speed, double max_speed) {
   return cv::Scalar(bgr[0], bgr[1], bgr[2]);
 }
 
-void draw_flight(Canvas& c, const std::vector<TrajectorySample>& trajectory, const std::vector<HorizonPath>& horizons,
-                 const models::Scene& scene, const FlightPictureMarks& marks, const Project& project,
-                 double max_speed, bool goal_ring) {
+void draw_flight(Canvas& c, const std::vector<TrajectorySample>& trajectory,
+                 const std::vector<HorizonPath>& horizons, const models::Scene& scene,
+                 const FlightPictureMarks& marks, const Project& project, double max_speed,
+                 bool goal_ring) {
   for (const auto& h : horizons) {
     std::vector<cv::Point> line;
     for (const auto& p : h.position_m) line.push_back(c.to_px(project(p)));
@@ -169,14 +175,15 @@ void draw_flight(Canvas& c, const std::vector<TrajectorySample>& trajectory, con
   }
   for (std::size_t i = 1; i < trajectory.size(); ++i) {
     const double speed = trajectory[i].velocity_mps.norm();
-    cv::line(c.image, c.to_px(project(trajectory[i - 1].position_m)), c.to_px(project(trajectory[i].position_m)),
-             speed_colour(speed, max_speed), 2, cv::LINE_AA);
+    cv::line(c.image, c.to_px(project(trajectory[i - 1].position_m)),
+             c.to_px(project(trajectory[i].position_m)), speed_colour(speed, max_speed), 2,
+             cv::LINE_AA);
   }
   cv::circle(c.image, c.to_px(project(scene.start)), 6, kStart, cv::FILLED, cv::LINE_AA);
   cv::circle(c.image, c.to_px(project(scene.goal)), 6, kGoal, cv::FILLED, cv::LINE_AA);
   if (goal_ring)
-    cv::circle(c.image, c.to_px(project(scene.goal)), static_cast<int>(marks.success_radius_m * c.px_per_m), kGoal, 1,
-               cv::LINE_AA);
+    cv::circle(c.image, c.to_px(project(scene.goal)),
+               static_cast<int>(marks.success_radius_m * c.px_per_m), kGoal, 1, cv::LINE_AA);
   if (marks.contact_m) {
     const cv::Point p = c.to_px(project(*marks.contact_m));
     cv::drawMarker(c.image, p, kContact, cv::MARKER_TILTED_CROSS, 18, 3, cv::LINE_AA);
@@ -188,7 +195,8 @@ void draw_flight(Canvas& c, const std::vector<TrajectorySample>& trajectory, con
 void clear_bands(Canvas& c) {
   const int bottom = c.top + static_cast<int>(std::ceil(c.plot_height_px()));
   cv::rectangle(c.image, cv::Rect(0, 0, c.image.cols, c.top), kBackground, cv::FILLED);
-  cv::rectangle(c.image, cv::Rect(0, bottom + 1, c.image.cols, c.image.rows - bottom - 1), kBackground, cv::FILLED);
+  cv::rectangle(c.image, cv::Rect(0, bottom + 1, c.image.cols, c.image.rows - bottom - 1),
+                kBackground, cv::FILLED);
   cv::line(c.image, {0, bottom}, {c.image.cols, bottom}, cv::Scalar(120, 120, 120), 1);
 }
 
@@ -196,30 +204,37 @@ void draw_legend(Canvas& c, double max_speed, bool has_contact) {
   const int y = c.image.rows - 28;
   const int x0 = 10, width = 200;
   for (int i = 0; i < width; ++i)
-    cv::line(c.image, {x0 + i, y}, {x0 + i, y + 12}, speed_colour(max_speed * i / (width - 1), max_speed), 1);
+    cv::line(c.image, {x0 + i, y}, {x0 + i, y + 12},
+             speed_colour(max_speed * i / (width - 1), max_speed), 1);
   char label[64];
   std::snprintf(label, sizeof label, "speed 0 .. %.1f m/s", max_speed);
   cv::putText(c.image, label, {x0, y - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
   int x = x0 + width + 20;
   cv::circle(c.image, {x, y + 6}, 5, kStart, cv::FILLED, cv::LINE_AA);
-  cv::putText(c.image, "start", {x + 9, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+  cv::putText(c.image, "start", {x + 9, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1,
+              cv::LINE_AA);
   x += 60;
   cv::circle(c.image, {x, y + 6}, 5, kGoal, cv::FILLED, cv::LINE_AA);
-  cv::putText(c.image, "goal", {x + 9, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+  cv::putText(c.image, "goal", {x + 9, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1,
+              cv::LINE_AA);
   x += 55;
   cv::line(c.image, {x - 6, y + 6}, {x + 8, y + 6}, kHorizon, 1, cv::LINE_AA);
-  cv::putText(c.image, "predicted horizon", {x + 12, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+  cv::putText(c.image, "predicted horizon", {x + 12, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText,
+              1, cv::LINE_AA);
   if (has_contact) {
     x += 150;
     cv::drawMarker(c.image, {x, y + 6}, kContact, cv::MARKER_TILTED_CROSS, 10, 2);
-    cv::putText(c.image, "contact", {x + 9, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+    cv::putText(c.image, "contact", {x + 9, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1,
+                cv::LINE_AA);
   }
 }
 
 }  // namespace
 
-FlightPicturePaths draw_flight_pictures(const models::Scene& scene, const std::vector<TrajectorySample>& trajectory,
-                                        const std::vector<HorizonPath>& horizons, const FlightPictureMarks& marks,
+FlightPicturePaths draw_flight_pictures(const models::Scene& scene,
+                                        const std::vector<TrajectorySample>& trajectory,
+                                        const std::vector<HorizonPath>& horizons,
+                                        const FlightPictureMarks& marks,
                                         const std::string& out_dir) {
   double max_speed = 1.0;
   for (const auto& s : trajectory) max_speed = std::max(max_speed, s.velocity_mps.norm());
@@ -243,19 +258,23 @@ FlightPicturePaths draw_flight_pictures(const models::Scene& scene, const std::v
   along.z() = 0;
   along = along.norm() > 1e-9 ? along.normalized() : Eigen::Vector3d::UnitX();
   const Project top_view = [](const Eigen::Vector3d& p) { return Vec2(p.x(), p.y()); };
-  const Project side_view = [&](const Eigen::Vector3d& p) { return Vec2((p - scene.start).dot(along), p.z()); };
+  const Project side_view = [&](const Eigen::Vector3d& p) {
+    return Vec2((p - scene.start).dot(along), p.z());
+  };
 
   FlightPicturePaths paths{out_dir + "/topdown.png", out_dir + "/side.png"};
   {
     const double margin = marks.success_radius_m + 2.0;
-    Canvas c = make_canvas(Vec2(region.min().x() - margin, region.min().y() - margin),
-                           Vec2(region.max().x() + margin, region.max().y() + margin), 1400, 40.0, 300);
+    Canvas c =
+        make_canvas(Vec2(region.min().x() - margin, region.min().y() - margin),
+                    Vec2(region.max().x() + margin, region.max().y() + margin), 1400, 40.0, 300);
     draw_grid(c, "x", "y", true);
     draw_obstacles(c, scene, top_view, [](const models::Shape&) { return true; });
     draw_flight(c, trajectory, horizons, scene, marks, top_view, max_speed, true);
     clear_bands(c);
     draw_grid(c, "x", "y", false);
-    cv::putText(c.image, marks.title + " (top view)", {10, 26}, cv::FONT_HERSHEY_SIMPLEX, 0.6, kText, 1, cv::LINE_AA);
+    cv::putText(c.image, marks.title + " (top view)", {10, 26}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                kText, 1, cv::LINE_AA);
     draw_legend(c, max_speed, marks.contact_m.has_value());
     write_png(c.image, paths.topdown);
   }
@@ -273,12 +292,14 @@ FlightPicturePaths draw_flight_pictures(const models::Scene& scene, const std::v
       }
       return false;
     };
-    double lo_s = std::min(0.0, side_view(region.min()).x()), hi_s = (scene.goal - scene.start).dot(along);
+    double lo_s = std::min(0.0, side_view(region.min()).x()),
+           hi_s = (scene.goal - scene.start).dot(along);
     for (const auto& s : trajectory) {
       lo_s = std::min(lo_s, side_view(s.position_m).x());
       hi_s = std::max(hi_s, side_view(s.position_m).x());
     }
-    const double z_lo = std::min(scene.ground_plane ? scene.ground_z_m : region.min().z(), region.min().z()) - 0.5;
+    const double z_lo =
+        std::min(scene.ground_plane ? scene.ground_z_m : region.min().z(), region.min().z()) - 0.5;
     const double z_hi = std::max(region.max().z(), z_lo + 4.0) + 1.0;
     Canvas c = make_canvas(Vec2(lo_s - 3, z_lo), Vec2(hi_s + 3, z_hi), 1400, 40.0, 240);
     draw_grid(c, "along start->goal", "z", true);

@@ -27,8 +27,10 @@ struct FlightPicturePaths {
 
 // Writes out_dir/topdown.png and out_dir/side.png. Throws ConfigError when a file cannot
 // be written.
-FlightPicturePaths draw_flight_pictures(const models::Scene& scene, const std::vector<TrajectorySample>& trajectory,
-                                        const std::vector<HorizonPath>& horizons, const FlightPictureMarks& marks,
+FlightPicturePaths draw_flight_pictures(const models::Scene& scene,
+                                        const std::vector<TrajectorySample>& trajectory,
+                                        const std::vector<HorizonPath>& horizons,
+                                        const FlightPictureMarks& marks,
                                         const std::string& out_dir);
 
 }  // namespace kestrel::cli

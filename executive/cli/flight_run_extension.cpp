@@ -41,8 +41,8 @@ struct FlightState {
   bool no_pictures = false;
   // Resolved in before_run.
   bool is_flight = false;
-  std::string scene_file;    // what the plugins read
-  std::string scene_label;   // for titles
+  std::string scene_file;   // what the plugins read
+  std::string scene_label;  // for titles
   double speed_mps = 0;
   double vehicle_radius_m = 0.1;
   models::Scene scene;
@@ -90,8 +90,14 @@ void add_goal_task(Schedule& schedule) {
   t.plugin_where = where + " tasks[goal].plugin";
   const std::string mpc_name = mpc->name, dynamics_name = dynamics->name;
   schedule.tasks.push_back(std::move(t));
-  ChannelSpec state{dynamics_name + ".estimate", "goal.state", ChannelKind::kLatest, 64, 0, where + " channels[goal.state]"};
-  ChannelSpec goal{"goal.goal", mpc_name + ".goal", ChannelKind::kLatest, 64, 0, where + " channels[" + mpc_name + ".goal]"};
+  ChannelSpec state{dynamics_name + ".estimate",    "goal.state", ChannelKind::kLatest, 64, 0,
+                    where + " channels[goal.state]"};
+  ChannelSpec goal{"goal.goal",
+                   mpc_name + ".goal",
+                   ChannelKind::kLatest,
+                   64,
+                   0,
+                   where + " channels[" + mpc_name + ".goal]"};
   schedule.channels.push_back(std::move(state));
   schedule.channels.push_back(std::move(goal));
 }
@@ -125,7 +131,8 @@ void before_flight(Schedule& schedule, RunOptions& options) {
   if (f.scene.goal_arc) add_goal_task(schedule);
   const std::string speed = shared_value(schedule, options, "speed_mps");
   f.speed_mps = speed.empty() ? 0.0 : std::atof(speed.c_str());
-  if (!(f.speed_mps > 0)) throw ConfigError("kestrel run: the flight needs a speed > 0 (--speed V; got '" + speed + "')");
+  if (!(f.speed_mps > 0))
+    throw ConfigError("kestrel run: the flight needs a speed > 0 (--speed V; got '" + speed + "')");
   const std::string radius = shared_value(schedule, options, "vehicle_radius_m");
   if (!radius.empty()) f.vehicle_radius_m = std::atof(radius.c_str());
   if (!options.overrides.duration_s) {
@@ -140,14 +147,17 @@ std::optional<int> after_flight(const RunResult& run) {
   const std::string dir = run.run_dir;
   std::vector<TrajectorySample> trajectory;
   std::vector<HorizonPath> horizons;
-  if (std::filesystem::exists(dir + "/trajectory.csv")) trajectory = read_trajectory_csv(dir + "/trajectory.csv");
-  if (std::filesystem::exists(dir + "/horizons.csv")) horizons = read_horizons_csv(dir + "/horizons.csv");
-  const FlightSummary summary = summarize_flight(run, f.scene, trajectory, f.speed_mps, f.vehicle_radius_m);
+  if (std::filesystem::exists(dir + "/trajectory.csv"))
+    trajectory = read_trajectory_csv(dir + "/trajectory.csv");
+  if (std::filesystem::exists(dir + "/horizons.csv"))
+    horizons = read_horizons_csv(dir + "/horizons.csv");
+  const FlightSummary summary =
+      summarize_flight(run, f.scene, trajectory, f.speed_mps, f.vehicle_radius_m);
   write_text_file(dir + "/summary.json", add_flight_section(run.summary_json(), summary));
 
   char title[160];
-  std::snprintf(title, sizeof title, "%s, %.3g m/s: %s after %.1f s", f.scene_label.c_str(), f.speed_mps,
-                summary.outcome.c_str(), summary.time_s);
+  std::snprintf(title, sizeof title, "%s, %.3g m/s: %s after %.1f s", f.scene_label.c_str(),
+                f.speed_mps, summary.outcome.c_str(), summary.time_s);
   std::string pictures;
   if (!f.no_pictures) {
     FlightPictureMarks marks;
@@ -156,13 +166,15 @@ std::optional<int> after_flight(const RunResult& run) {
     const auto paths = draw_flight_pictures(f.scene, trajectory, horizons, marks, dir);
     pictures = paths.topdown + ", " + paths.side;
   }
-  std::printf("kestrel: flight %s: %s after %.2f s (%s); %.1f m flown, forward speed %.2f +- %.2f m/s (target %.3g), "
-              "max %.2f m/s; min clearance %.3f m (%s); %.1f m from the goal; %lld MPC fallbacks\n",
-              f.scene_label.c_str(), summary.outcome.c_str(), summary.time_s,
-              summary.detail.empty() ? "-" : summary.detail.c_str(), summary.distance_m,
-              summary.forward_speed_mean_mps, summary.forward_speed_std_mps, f.speed_mps, summary.max_speed_mps,
-              summary.min_clearance_m, summary.min_clearance_source.c_str(), summary.goal_distance_m,
-              static_cast<long long>(summary.fallback_count));
+  std::printf(
+      "kestrel: flight %s: %s after %.2f s (%s); %.1f m flown, forward speed %.2f +- %.2f m/s "
+      "(target %.3g), "
+      "max %.2f m/s; min clearance %.3f m (%s); %.1f m from the goal; %lld MPC fallbacks\n",
+      f.scene_label.c_str(), summary.outcome.c_str(), summary.time_s,
+      summary.detail.empty() ? "-" : summary.detail.c_str(), summary.distance_m,
+      summary.forward_speed_mean_mps, summary.forward_speed_std_mps, f.speed_mps,
+      summary.max_speed_mps, summary.min_clearance_m, summary.min_clearance_source.c_str(),
+      summary.goal_distance_m, static_cast<long long>(summary.fallback_count));
   if (!pictures.empty()) std::printf("kestrel: pictures %s\n", pictures.c_str());
   std::fflush(stdout);
   // The flight's outcome decides the exit code: a flight whose duration ran out (the
@@ -174,7 +186,8 @@ const RunExtensionRegistrar flight_extension{{
     "flight",
     [](CLI::App& run) {
       run.add_option("--forest-seed", state().forest_seed,
-                     "Fly a fresh procedural forest (paper density 1/25 per m^2) from this seed; it is written "
+                     "Fly a fresh procedural forest (paper density 1/25 per m^2) from this seed; "
+                     "it is written "
                      "to the run folder as scene.yaml");
       run.add_flag("--no-pictures", state().no_pictures, "Do not draw topdown.png and side.png");
     },

@@ -43,7 +43,8 @@ Csv read_csv(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    if (!bad.empty()) throw ConfigError(path + ":" + std::to_string(bad_line) + ": malformed row: " + bad);
+    if (!bad.empty())
+      throw ConfigError(path + ":" + std::to_string(bad_line) + ": malformed row: " + bad);
     const auto cells = split(line);
     std::vector<double> row;
     bool ok = cells.size() == csv.header.size();
@@ -75,8 +76,10 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path) {
   for (const auto& r : csv.rows) {
     TrajectorySample s;
     s.t_s = r[static_cast<std::size_t>(t)];
-    s.position_m = {r[static_cast<std::size_t>(px)], r[static_cast<std::size_t>(py)], r[static_cast<std::size_t>(pz)]};
-    s.velocity_mps = {r[static_cast<std::size_t>(vx)], r[static_cast<std::size_t>(vy)], r[static_cast<std::size_t>(vz)]};
+    s.position_m = {r[static_cast<std::size_t>(px)], r[static_cast<std::size_t>(py)],
+                    r[static_cast<std::size_t>(pz)]};
+    s.velocity_mps = {r[static_cast<std::size_t>(vx)], r[static_cast<std::size_t>(vy)],
+                      r[static_cast<std::size_t>(vz)]};
     out.push_back(s);
   }
   return out;
@@ -90,7 +93,8 @@ std::vector<HorizonPath> read_horizons_csv(const std::string& path) {
   for (const auto& r : csv.rows) {
     const double ts = r[static_cast<std::size_t>(t)];
     if (out.empty() || out.back().t_s != ts) out.push_back(HorizonPath{ts, {}});
-    out.back().position_m.emplace_back(r[static_cast<std::size_t>(px)], r[static_cast<std::size_t>(py)],
+    out.back().position_m.emplace_back(r[static_cast<std::size_t>(px)],
+                                       r[static_cast<std::size_t>(py)],
                                        r[static_cast<std::size_t>(pz)]);
   }
   return out;

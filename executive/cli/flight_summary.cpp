@@ -11,7 +11,8 @@ namespace kestrel::cli {
 namespace {
 
 // A numeric report field, when the plugin reported it.
-std::optional<double> report_number(const RunResult& run, const std::string& task, const std::string& key) {
+std::optional<double> report_number(const RunResult& run, const std::string& task,
+                                    const std::string& key) {
   const std::string* text = run.report_field(task, key);
   if (text == nullptr || *text == "null") return std::nullopt;
   char* end = nullptr;
@@ -20,11 +21,13 @@ std::optional<double> report_number(const RunResult& run, const std::string& tas
   return v;
 }
 
-std::optional<Eigen::Vector3d> report_vec3(const RunResult& run, const std::string& task, const std::string& key) {
+std::optional<Eigen::Vector3d> report_vec3(const RunResult& run, const std::string& task,
+                                           const std::string& key) {
   const std::string* text = run.report_field(task, key);
   if (text == nullptr) return std::nullopt;
   Eigen::Vector3d v;
-  if (std::sscanf(text->c_str(), " [ %lf , %lf , %lf ]", &v.x(), &v.y(), &v.z()) != 3) return std::nullopt;
+  if (std::sscanf(text->c_str(), " [ %lf , %lf , %lf ]", &v.x(), &v.y(), &v.z()) != 3)
+    return std::nullopt;
   return v;
 }
 
@@ -37,8 +40,9 @@ std::string task_of(const RunResult& run, const std::string& plugin) {
 
 }  // namespace
 
-double min_clearance_along(const models::Scene& scene, const std::vector<TrajectorySample>& trajectory,
-                           double radius_m, Eigen::Vector3d* where) {
+double min_clearance_along(const models::Scene& scene,
+                           const std::vector<TrajectorySample>& trajectory, double radius_m,
+                           Eigen::Vector3d* where) {
   double best = std::numeric_limits<double>::infinity();
   // Broad phase: obstacle boxes grown by the best clearance so far skip most pairs.
   std::vector<Eigen::AlignedBox3d> boxes;
@@ -46,7 +50,8 @@ double min_clearance_along(const models::Scene& scene, const std::vector<Traject
   for (const auto& o : scene.obstacles) boxes.push_back(models::bounding_box(o.shape));
   for (const auto& s : trajectory) {
     for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
-      if (std::isfinite(best) && boxes[i].exteriorDistance(s.position_m) - radius_m > best) continue;
+      if (std::isfinite(best) && boxes[i].exteriorDistance(s.position_m) - radius_m > best)
+        continue;
       const double d = models::distance_to_shape(scene.obstacles[i].shape, s.position_m) - radius_m;
       if (d < best) {
         best = d;
@@ -65,12 +70,13 @@ double min_clearance_along(const models::Scene& scene, const std::vector<Traject
 }
 
 FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
-                               const std::vector<TrajectorySample>& trajectory, double target_speed_mps,
-                               double vehicle_radius_m) {
+                               const std::vector<TrajectorySample>& trajectory,
+                               double target_speed_mps, double vehicle_radius_m) {
   FlightSummary f;
   f.outcome = run.outcome.name == "completed" ? "timeout" : run.outcome.name;
-  f.detail = run.outcome.name == "completed" ? "the schedule's duration ran out before the goal was reached"
-                                             : run.outcome.detail;
+  f.detail = run.outcome.name == "completed"
+                 ? "the schedule's duration ran out before the goal was reached"
+                 : run.outcome.detail;
   f.exit_code = f.outcome == "reached" ? 0 : 1;
   f.time_s = to_seconds(run.sim_time_ns);
   f.target_speed_mps = target_speed_mps;
@@ -92,14 +98,17 @@ FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
   }
   f.distance_m = report_number(run, logger, "distance_m").value_or(distance);
   f.forward_speed_mean_mps = report_number(run, logger, "forward_speed_mean_mps").value_or(mean);
-  f.forward_speed_std_mps = report_number(run, logger, "forward_speed_std_mps")
-                                .value_or(trajectory.size() > 1 ? std::sqrt(m2 / (trajectory.size() - 1.0)) : 0.0);
+  f.forward_speed_std_mps =
+      report_number(run, logger, "forward_speed_std_mps")
+          .value_or(trajectory.size() > 1 ? std::sqrt(m2 / (trajectory.size() - 1.0)) : 0.0);
   f.max_speed_mps = report_number(run, logger, "max_speed_mps").value_or(vmax);
-  f.fallback_count = static_cast<std::int64_t>(report_number(run, logger, "fallback_count").value_or(0));
+  f.fallback_count =
+      static_cast<std::int64_t>(report_number(run, logger, "fallback_count").value_or(0));
   f.solve_ms_median = report_number(run, logger, "solve_ms_median").value_or(NAN);
   f.solve_ms_p99 = report_number(run, logger, "solve_ms_p99").value_or(NAN);
   f.solve_ms_max = report_number(run, logger, "solve_ms_max").value_or(NAN);
-  for (const char* key : {"dropped_trajectory", "dropped_commands", "dropped_horizons", "dropped_in_channels"})
+  for (const char* key :
+       {"dropped_trajectory", "dropped_commands", "dropped_horizons", "dropped_in_channels"})
     f.dropped_records += static_cast<std::int64_t>(report_number(run, logger, key).value_or(0));
 
   const Eigen::Vector3d last = trajectory.empty() ? scene.start : trajectory.back().position_m;
@@ -121,17 +130,28 @@ FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
 
 std::string FlightSummary::json() const {
   json::Object o;
-  o.str("outcome", outcome).integer("exit_code", exit_code).str("detail", detail).num("time_s", time_s)
-      .num("target_speed_mps", target_speed_mps).num("distance_m", distance_m)
-      .num("forward_speed_mean_mps", forward_speed_mean_mps).num("forward_speed_std_mps", forward_speed_std_mps)
-      .num("max_speed_mps", max_speed_mps).num("min_clearance_m", min_clearance_m)
-      .str("min_clearance_source", min_clearance_source).num("goal_distance_m", goal_distance_m);
+  o.str("outcome", outcome)
+      .integer("exit_code", exit_code)
+      .str("detail", detail)
+      .num("time_s", time_s)
+      .num("target_speed_mps", target_speed_mps)
+      .num("distance_m", distance_m)
+      .num("forward_speed_mean_mps", forward_speed_mean_mps)
+      .num("forward_speed_std_mps", forward_speed_std_mps)
+      .num("max_speed_mps", max_speed_mps)
+      .num("min_clearance_m", min_clearance_m)
+      .str("min_clearance_source", min_clearance_source)
+      .num("goal_distance_m", goal_distance_m);
   if (contact_m)
-    o.raw("contact_position_m", json::array({json::number(contact_m->x()), json::number(contact_m->y()),
-                                             json::number(contact_m->z())}));
-  o.integer("fallback_count", fallback_count).num("solve_ms_median", solve_ms_median)
-      .num("solve_ms_p99", solve_ms_p99).num("solve_ms_max", solve_ms_max)
-      .integer("deadline_misses", deadline_misses).integer("dropped_records", dropped_records);
+    o.raw("contact_position_m",
+          json::array({json::number(contact_m->x()), json::number(contact_m->y()),
+                       json::number(contact_m->z())}));
+  o.integer("fallback_count", fallback_count)
+      .num("solve_ms_median", solve_ms_median)
+      .num("solve_ms_p99", solve_ms_p99)
+      .num("solve_ms_max", solve_ms_max)
+      .integer("deadline_misses", deadline_misses)
+      .integer("dropped_records", dropped_records);
   return o.text(2);
 }
 

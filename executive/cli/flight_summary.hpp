@@ -19,8 +19,8 @@
 namespace kestrel::cli {
 
 struct FlightSummary {
-  std::string outcome;   // reached | collision | timeout | the run's own outcome name
-  int exit_code = 1;     // 0 reached, 1 otherwise
+  std::string outcome;  // reached | collision | timeout | the run's own outcome name
+  int exit_code = 1;    // 0 reached, 1 otherwise
   std::string detail;
   double time_s = 0;
   double target_speed_mps = 0;
@@ -28,9 +28,9 @@ struct FlightSummary {
   double forward_speed_mean_mps = 0;
   double forward_speed_std_mps = 0;
   double max_speed_mps = 0;
-  double min_clearance_m = 0;          // body surface to the nearest obstacle (radius subtracted)
-  std::string min_clearance_source;    // "collision_monitor" or "trajectory"
-  double goal_distance_m = 0;          // from the last position
+  double min_clearance_m = 0;        // body surface to the nearest obstacle (radius subtracted)
+  std::string min_clearance_source;  // "collision_monitor" or "trajectory"
+  double goal_distance_m = 0;        // from the last position
   std::optional<Eigen::Vector3d> contact_m;
   std::int64_t fallback_count = 0;
   double solve_ms_median = 0, solve_ms_p99 = 0, solve_ms_max = 0;
@@ -42,12 +42,13 @@ struct FlightSummary {
 
 // Minimum over samples and obstacles of the surface distance minus the body radius
 // (exact for primitives; meshes by their nearest triangle). Also returns where.
-double min_clearance_along(const models::Scene& scene, const std::vector<TrajectorySample>& trajectory,
-                           double radius_m, Eigen::Vector3d* where = nullptr);
+double min_clearance_along(const models::Scene& scene,
+                           const std::vector<TrajectorySample>& trajectory, double radius_m,
+                           Eigen::Vector3d* where = nullptr);
 
 FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
-                               const std::vector<TrajectorySample>& trajectory, double target_speed_mps,
-                               double vehicle_radius_m);
+                               const std::vector<TrajectorySample>& trajectory,
+                               double target_speed_mps, double vehicle_radius_m);
 
 // summary.json text with `"flight": {...}` added as the last field of the root object.
 std::string add_flight_section(const std::string& summary_json, const FlightSummary& flight);

@@ -4,11 +4,12 @@
 #include <exception>
 #include <vector>
 
-#include "executive/cli/commands.hpp"
 #include "executive/base/error.hpp"
+#include "executive/cli/commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Kestrel: mapless collision-free quadrotor flight on a deterministic real-time executive"};
+  CLI::App app{
+      "Kestrel: mapless collision-free quadrotor flight on a deterministic real-time executive"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "kestrel 0.1.0");
   std::vector<std::pair<CLI::App*, kestrel::cli::Command>> commands;

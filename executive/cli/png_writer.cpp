@@ -21,7 +21,8 @@ void put_u32_be(std::vector<unsigned char>& out, std::uint32_t v) {
 }
 
 // A chunk is length, 4-byte type, data, CRC-32 over type and data (PNG spec, 5.3).
-void put_chunk(std::vector<unsigned char>& out, const char (&type)[5], const unsigned char* data, std::size_t size) {
+void put_chunk(std::vector<unsigned char>& out, const char (&type)[5], const unsigned char* data,
+               std::size_t size) {
   put_u32_be(out, static_cast<std::uint32_t>(size));
   const std::size_t type_at = out.size();
   out.insert(out.end(), type, type + 4);
@@ -46,11 +47,13 @@ std::vector<unsigned char> filtered_scanlines(const cv::Mat& image) {
   for (int y = 0; y < image.rows; ++y) {
     const unsigned char* src = image.ptr<unsigned char>(y);
     for (int x = 0; x < image.cols; ++x)
-      for (int c = 0; c < channels; ++c) row[x * channels + c] = src[x * channels + source_channel[c]];
+      for (int c = 0; c < channels; ++c)
+        row[x * channels + c] = src[x * channels + source_channel[c]];
     unsigned char* dst = raw.data() + y * (row_bytes + 1);
     dst[0] = 1;
     for (std::size_t i = 0; i < row_bytes; ++i)
-      dst[1 + i] = static_cast<unsigned char>(row[i] - (i >= static_cast<std::size_t>(channels) ? row[i - channels] : 0));
+      dst[1 + i] = static_cast<unsigned char>(
+          row[i] - (i >= static_cast<std::size_t>(channels) ? row[i - channels] : 0));
   }
   return raw;
 }
@@ -58,14 +61,16 @@ std::vector<unsigned char> filtered_scanlines(const cv::Mat& image) {
 }  // namespace
 
 void write_png(const cv::Mat& image, const std::string& path) {
-  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4) ||
-      image.empty())
-    throw ConfigError(path + ": cannot write picture: need a non-empty 8-bit grey, BGR or BGRA image");
+  if (image.depth() != CV_8U ||
+      (image.channels() != 1 && image.channels() != 3 && image.channels() != 4) || image.empty())
+    throw ConfigError(path +
+                      ": cannot write picture: need a non-empty 8-bit grey, BGR or BGRA image");
 
   const std::vector<unsigned char> raw = filtered_scanlines(image);
   uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
   std::vector<unsigned char> packed(packed_size);
-  if (compress2(packed.data(), &packed_size, raw.data(), static_cast<uLong>(raw.size()), Z_DEFAULT_COMPRESSION) != Z_OK)
+  if (compress2(packed.data(), &packed_size, raw.data(), static_cast<uLong>(raw.size()),
+                Z_DEFAULT_COMPRESSION) != Z_OK)
     throw ConfigError(path + ": cannot write picture: zlib compression failed");
 
   std::vector<unsigned char> file = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
@@ -81,9 +86,11 @@ void write_png(const cv::Mat& image, const std::string& path) {
   put_chunk(file, "IDAT", packed.data(), packed_size);
   put_chunk(file, "IEND", nullptr, 0);
 
-  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(std::fopen(path.c_str(), "wb"), &std::fclose);
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(std::fopen(path.c_str(), "wb"),
+                                                            &std::fclose);
   if (!out) throw ConfigError(path + ": cannot write picture: cannot open the file");
-  if (std::fwrite(file.data(), 1, file.size(), out.get()) != file.size() || std::fflush(out.get()) != 0)
+  if (std::fwrite(file.data(), 1, file.size(), out.get()) != file.size() ||
+      std::fflush(out.get()) != 0)
     throw ConfigError(path + ": cannot write picture: write failed");
 }
 

@@ -8,7 +8,8 @@
 //       "forest",
 //       [](CLI::App& run) { run.add_option("--forest-seed", forest_seed, "..."); },
 //       [](kestrel::Schedule& s, kestrel::RunOptions& o) { /* before the run */ },
-//       [](const kestrel::RunResult& r) -> std::optional<int> { /* after: the run folder is written */ return {}; },
+//       [](const kestrel::RunResult& r) -> std::optional<int> { /* after: the run folder is written
+//       */ return {}; },
 //   }};
 //   }
 //
@@ -40,7 +41,9 @@ struct RunExtension {
 std::vector<RunExtension>& run_extensions();
 
 struct RunExtensionRegistrar {
-  explicit RunExtensionRegistrar(RunExtension extension) { run_extensions().push_back(std::move(extension)); }
+  explicit RunExtensionRegistrar(RunExtension extension) {
+    run_extensions().push_back(std::move(extension));
+  }
 };
 
 }  // namespace kestrel::cli

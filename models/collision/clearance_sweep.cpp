@@ -16,7 +16,8 @@ bool later(const auto& x, const auto& y) { return x.trigger_m > y.trigger_m; }  
 
 ClearanceSweep::ClearanceSweep(CollisionWorld& world, double radius_m, int closest_count)
     : world_(world), radius_m_(radius_m), closest_count_(closest_count) {
-  if (!(radius_m >= 0.0)) throw ConfigError("vehicle radius must be >= 0 (got " + std::to_string(radius_m) + ")");
+  if (!(radius_m >= 0.0))
+    throw ConfigError("vehicle radius must be >= 0 (got " + std::to_string(radius_m) + ")");
   if (closest_count < 1) throw ConfigError("closest_count must be >= 1");
   const std::size_t n = static_cast<std::size_t>(world.body_count());
   base_m_.resize(n);
@@ -92,7 +93,8 @@ void ClearanceSweep::evaluate(int body, SweepStep& step) {
 
 void ClearanceSweep::push(int body) {
   heap_.push_back({base_m_[body] - need(body) - kSlack_m, body});
-  std::push_heap(heap_.begin(), heap_.end(), [](const HeapEntry& x, const HeapEntry& y) { return later(x, y); });
+  std::push_heap(heap_.begin(), heap_.end(),
+                 [](const HeapEntry& x, const HeapEntry& y) { return later(x, y); });
 }
 
 SweepStep ClearanceSweep::add_sample(const Eigen::Vector3d& position_m) {
@@ -132,8 +134,8 @@ SweepStep ClearanceSweep::add_sample(const Eigen::Vector3d& position_m) {
   return step;
 }
 
-double first_contact_fraction(CollisionWorld& world, int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                              double radius_m) {
+double first_contact_fraction(CollisionWorld& world, int body, const Eigen::Vector3d& a,
+                              const Eigen::Vector3d& b, double radius_m) {
   if (world.swept_distance(body, a, a, radius_m).distance_m <= 0.0) return 0.0;
   double lo = 0.0;  // free
   double hi = 1.0;  // touching

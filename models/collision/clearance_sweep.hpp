@@ -29,18 +29,18 @@ namespace kestrel::models {
 // The closest the path came to one body.
 struct BodyApproach {
   int body = -1;
-  double distance_m = 0.0;      // signed; <= 0 contact
-  std::int64_t sample = -1;     // the segment ends at this sample (0: the first sample alone)
-  double fraction = 0.0;        // along the segment, 0 = previous sample, 1 = `sample`
+  double distance_m = 0.0;   // signed; <= 0 contact
+  std::int64_t sample = -1;  // the segment ends at this sample (0: the first sample alone)
+  double fraction = 0.0;     // along the segment, 0 = previous sample, 1 = `sample`
   Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  // vehicle centre there
 };
 
 struct SweepStep {
   bool contact = false;
-  int contact_count = 0;              // bodies in contact on this segment
+  int contact_count = 0;                    // bodies in contact on this segment
   const SweptDistance* contacts = nullptr;  // [contact_count], valid until the next add_sample
-  SweptDistance deepest;              // the most negative of them (when contact)
-  int queries = 0;                    // exact FCL queries this step
+  SweptDistance deepest;                    // the most negative of them (when contact)
+  int queries = 0;                          // exact FCL queries this step
 };
 
 class ClearanceSweep {
@@ -82,13 +82,13 @@ class ClearanceSweep {
   double arc_length_m_ = 0.0;
   Eigen::Vector3d previous_ = Eigen::Vector3d::Zero();
 
-  std::vector<double> base_m_;        // per body: last exact distance + arc length then
-  std::vector<BodyApproach> best_;    // per body: closest approach so far
-  std::vector<int> top_;              // closest_count_ bodies with the smallest best
+  std::vector<double> base_m_;      // per body: last exact distance + arc length then
+  std::vector<BodyApproach> best_;  // per body: closest approach so far
+  std::vector<int> top_;            // closest_count_ bodies with the smallest best
   int top_count_ = 0;
-  std::vector<HeapEntry> heap_;       // min-heap on trigger_m
+  std::vector<HeapEntry> heap_;  // min-heap on trigger_m
   std::vector<int> popped_;
-  std::vector<int> order_;            // ranking at the first sample
+  std::vector<int> order_;  // ranking at the first sample
   std::vector<SweptDistance> contacts_;
   std::int64_t queries_ = 0;
 };
@@ -96,7 +96,7 @@ class ClearanceSweep {
 // Where on the segment a -> b the vehicle first touches `body`: the smallest u in [0, 1]
 // with the capsule a -> a + u (b - a) in contact (it only grows with u, so bisection is
 // exact for linear motion; ~40 FCL queries). Requires contact at u = 1.
-double first_contact_fraction(CollisionWorld& world, int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                              double radius_m);
+double first_contact_fraction(CollisionWorld& world, int body, const Eigen::Vector3d& a,
+                              const Eigen::Vector3d& b, double radius_m);
 
 }  // namespace kestrel::models

@@ -72,7 +72,8 @@ bool is_closed(const std::vector<Eigen::Vector3i>& triangles) {
   std::vector<std::pair<int, int>> edges;
   edges.reserve(3 * triangles.size());
   for (const auto& t : triangles)
-    for (int k = 0; k < 3; ++k) edges.emplace_back(std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3]));
+    for (int k = 0; k < 3; ++k)
+      edges.emplace_back(std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3]));
   std::sort(edges.begin(), edges.end());
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
@@ -85,8 +86,8 @@ bool is_closed(const std::vector<Eigen::Vector3i>& triangles) {
 
 // Point inside a closed mesh: parity of a ray's crossings (Moller-Trumbore). The ray
 // direction is fixed and skewed so it does not run along the axes of typical meshes.
-bool inside_solid(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3i>& triangles,
-                  const Eigen::Vector3d& p) {
+bool inside_solid(const std::vector<Eigen::Vector3d>& v,
+                  const std::vector<Eigen::Vector3i>& triangles, const Eigen::Vector3d& p) {
   const Eigen::Vector3d dir = Eigen::Vector3d(0.5773, 0.5779, 0.5769).normalized();
   int crossings = 0;
   for (const auto& t : triangles) {
@@ -234,7 +235,8 @@ CollisionWorld::CollisionWorld(const Scene& scene) : fcl_(std::make_unique<Fcl>(
             const int n = static_cast<int>(vertices.size());
             for (const auto& t : shape.triangles) {
               if (t.minCoeff() < 0 || t.maxCoeff() >= n)
-                throw ConfigError(where(i, line) + ": mesh '" + shape.path + "' has a triangle with a vertex index outside 0.." +
+                throw ConfigError(where(i, line) + ": mesh '" + shape.path +
+                                  "' has a triangle with a vertex index outside 0.." +
                                   std::to_string(n - 1));
               triangles.emplace_back(t[0], t[1], t[2]);
             }
@@ -274,7 +276,8 @@ CollisionWorld::CollisionWorld(const Scene& scene) : fcl_(std::make_unique<Fcl>(
   if (has_ground_) {
     BodyInfo ground;
     const double inf = std::numeric_limits<double>::infinity();
-    ground.box = Eigen::AlignedBox3d(Eigen::Vector3d(-inf, -inf, -inf), Eigen::Vector3d(inf, inf, ground_z_m_));
+    ground.box = Eigen::AlignedBox3d(Eigen::Vector3d(-inf, -inf, -inf),
+                                     Eigen::Vector3d(inf, inf, ground_z_m_));
     ground.kind = "ground";
     bodies_.push_back(ground);
   }
@@ -287,7 +290,8 @@ CollisionWorld::~CollisionWorld() = default;
 const char* CollisionWorld::body_kind(int body) const { return bodies_[body].kind; }
 int CollisionWorld::body_source_line(int body) const { return bodies_[body].source_line; }
 
-void CollisionWorld::set_probe(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius_m) {
+void CollisionWorld::set_probe(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               double radius_m) {
   probe_a_ = a;
   probe_b_ = b;
   probe_radius_m_ = radius_m;
@@ -310,13 +314,15 @@ void CollisionWorld::set_probe(const Eigen::Vector3d& a, const Eigen::Vector3d& 
 }
 
 // Maps FCL's nearest point on the probe's surface back to the vehicle centre on a->b.
-SweptDistance CollisionWorld::finish(int body, double distance, const Eigen::Vector3d& nearest_on_probe) const {
+SweptDistance CollisionWorld::finish(int body, double distance,
+                                     const Eigen::Vector3d& nearest_on_probe) const {
   SweptDistance out;
   out.body = body;
   out.distance_m = distance;
   const Eigen::Vector3d axis = probe_b_ - probe_a_;
   const double length2 = axis.squaredNorm();
-  out.fraction = length2 > 0.0 ? std::clamp((nearest_on_probe - probe_a_).dot(axis) / length2, 0.0, 1.0) : 0.0;
+  out.fraction =
+      length2 > 0.0 ? std::clamp((nearest_on_probe - probe_a_).dot(axis) / length2, 0.0, 1.0) : 0.0;
   out.center_m = probe_a_ + out.fraction * axis;
   return out;
 }
@@ -347,7 +353,8 @@ SweptDistance CollisionWorld::probe_distance(int body) {
     double u = 0.0;
     const double depth =
         ab.squaredNorm() > 0.0
-            ? minimise_on_segment([&](double t) { return point_signed_distance(shape, a + t * ab); }, &u)
+            ? minimise_on_segment(
+                  [&](double t) { return point_signed_distance(shape, a + t * ab); }, &u)
             : point_signed_distance(shape, a);
     SweptDistance out;
     out.body = body;
@@ -370,14 +377,14 @@ SweptDistance CollisionWorld::probe_distance(int body) {
   return finish(body, distance, result.nearest_points[0]);
 }
 
-SweptDistance CollisionWorld::swept_distance(int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                             double radius_m) {
+SweptDistance CollisionWorld::swept_distance(int body, const Eigen::Vector3d& a,
+                                             const Eigen::Vector3d& b, double radius_m) {
   set_probe(a, b, radius_m);
   return probe_distance(body);
 }
 
-SweptDistance CollisionWorld::swept_distance_to_scene(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                                      double radius_m) {
+SweptDistance CollisionWorld::swept_distance_to_scene(const Eigen::Vector3d& a,
+                                                      const Eigen::Vector3d& b, double radius_m) {
   set_probe(a, b, radius_m);
   SceneQuery query;
   query.world = this;
@@ -398,13 +405,15 @@ SweptDistance CollisionWorld::swept_distance_to_scene(const Eigen::Vector3d& a, 
     // On overlap the distance pass may stop at the first contact; every body that
     // overlaps the vehicle overlaps its AABB, so a collide pass finds the deepest.
     if (query.best.distance_m <= 0.0) {
-      fcl_->manager.collide(fcl_->probe, &query, [](fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data) {
-        auto* q = static_cast<SceneQuery*>(data);
-        const std::intptr_t tag = std::max(tag_of(o1), tag_of(o2));
-        const SweptDistance d = q->world->probe_distance(static_cast<int>(tag - 1));
-        if (d.distance_m < q->best.distance_m) q->best = d;
-        return false;
-      });
+      fcl_->manager.collide(fcl_->probe, &query,
+                            [](fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data) {
+                              auto* q = static_cast<SceneQuery*>(data);
+                              const std::intptr_t tag = std::max(tag_of(o1), tag_of(o2));
+                              const SweptDistance d =
+                                  q->world->probe_distance(static_cast<int>(tag - 1));
+                              if (d.distance_m < q->best.distance_m) q->best = d;
+                              return false;
+                            });
     }
   }
   if (has_ground_) {
@@ -414,8 +423,8 @@ SweptDistance CollisionWorld::swept_distance_to_scene(const Eigen::Vector3d& a, 
   return query.best;
 }
 
-double CollisionWorld::swept_distance_lower_bound(int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                                  double radius_m) const {
+double CollisionWorld::swept_distance_lower_bound(int body, const Eigen::Vector3d& a,
+                                                  const Eigen::Vector3d& b, double radius_m) const {
   if (body >= obstacle_count_) return std::min(a.z(), b.z()) - ground_z_m_ - radius_m;
   const Eigen::AlignedBox3d segment_box(a.cwiseMin(b), a.cwiseMax(b));
   return segment_box.exteriorDistance(bodies_[body].box) - radius_m;

@@ -18,10 +18,11 @@
 // along the segment (the deepest its centre got, minus r), from the primitive's closed-
 // form signed distance: FCL 0.7's own signed distance (enable_signed_distance, EPA via
 // libccd) aborts on an internal assertion for some capsule/cylinder overlaps (FCL issues
-// #322, #578), so it is not used; without it FCL reports -1 on any overlap. FCL treats meshes as surfaces: a probe touching the surface reports 0 (depth
-// unknown); a probe wholly inside a closed (watertight) mesh reports minus its depth (ray
-// parity test), for a capsule a lower bound on it (the depth of its shallowest point); an
-// open mesh is a surface only, so its "inside" is free space.
+// #322, #578), so it is not used; without it FCL reports -1 on any overlap. FCL treats meshes as
+// surfaces: a probe touching the surface reports 0 (depth unknown); a probe wholly inside a closed
+// (watertight) mesh reports minus its depth (ray parity test), for a capsule a lower bound on it
+// (the depth of its shallowest point); an open mesh is a surface only, so its "inside" is free
+// space.
 //
 // Not thread-safe: queries reuse one probe object. Use one CollisionWorld per thread.
 // FCL's distance queries allocate internally (GJK/EPA simplices, BVH traversal nodes);
@@ -38,9 +39,9 @@ namespace kestrel::models {
 constexpr int kGroundSceneIndex = -1;
 
 struct SweptDistance {
-  double distance_m = 0.0;             // signed; <= 0 contact
-  int body = -1;                       // which body (see CollisionWorld::body_*)
-  double fraction = 0.0;               // where on a->b the vehicle centre is closest (0 = a)
+  double distance_m = 0.0;  // signed; <= 0 contact
+  int body = -1;            // which body (see CollisionWorld::body_*)
+  double fraction = 0.0;    // where on a->b the vehicle centre is closest (0 = a)
   Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  // that vehicle centre
 };
 
@@ -59,15 +60,18 @@ class CollisionWorld {
   bool has_ground() const { return has_ground_; }
   // Index in Scene::obstacles, or kGroundSceneIndex for the ground body.
   int body_scene_index(int body) const { return body < obstacle_count_ ? body : kGroundSceneIndex; }
-  const char* body_kind(int body) const;  // "cylinder", "box", "sphere", "capsule", "mesh", "ground"
+  const char* body_kind(
+      int body) const;  // "cylinder", "box", "sphere", "capsule", "mesh", "ground"
   int body_source_line(int body) const;
   const Eigen::AlignedBox3d& body_box(int body) const { return bodies_[body].box; }
 
   // Signed distance between the capsule a->b (radius r) and one body: exact (FCL).
-  SweptDistance swept_distance(int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius_m);
+  SweptDistance swept_distance(int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               double radius_m);
   // The same against the whole scene through the broadphase manager (DynamicAABBTree
   // distance, then a collide pass when overlapping so the deepest contact is found).
-  SweptDistance swept_distance_to_scene(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius_m);
+  SweptDistance swept_distance_to_scene(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                        double radius_m);
   // A cheap lower bound on swept_distance(body, ...) from the bounding boxes.
   double swept_distance_lower_bound(int body, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                     double radius_m) const;

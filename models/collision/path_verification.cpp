@@ -7,11 +7,14 @@
 namespace kestrel::models {
 
 PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64_t>& t_ns,
-                             const std::vector<Eigen::Vector3d>& positions_m, double radius_m, int closest_count) {
-  if (t_ns.size() != positions_m.size()) throw ConfigError("verify_path: times and positions differ in length");
+                             const std::vector<Eigen::Vector3d>& positions_m, double radius_m,
+                             int closest_count) {
+  if (t_ns.size() != positions_m.size())
+    throw ConfigError("verify_path: times and positions differ in length");
   if (t_ns.empty()) throw ConfigError("verify_path: empty path");
   for (std::size_t i = 1; i < t_ns.size(); ++i)
-    if (t_ns[i] <= t_ns[i - 1]) throw ConfigError("verify_path: time does not increase at sample " + std::to_string(i));
+    if (t_ns[i] <= t_ns[i - 1])
+      throw ConfigError("verify_path: time does not increase at sample " + std::to_string(i));
 
   const std::int64_t t0 = t_ns.front();
   const auto point_at = [&](std::int64_t sample, double fraction) {
@@ -34,8 +37,8 @@ PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64
 
   ClearanceSweep sweep(world, radius_m, closest_count);
   bool in_contact = false;
-  std::vector<int> touched;          // distinct bodies of the open interval
-  std::vector<int> last_bodies;      // bodies in contact on the interval's last segment
+  std::vector<int> touched;      // distinct bodies of the open interval
+  std::vector<int> last_bodies;  // bodies in contact on the interval's last segment
   ContactInterval open;
 
   const auto close_interval = [&](std::int64_t last_sample) {
@@ -44,7 +47,8 @@ PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64
     const std::size_t prev = k == 0 ? 0 : k - 1;
     double latest = 0.0;
     for (int body : last_bodies)
-      latest = std::max(latest, 1.0 - first_contact_fraction(world, body, positions_m[k], positions_m[prev], radius_m));
+      latest = std::max(latest, 1.0 - first_contact_fraction(world, body, positions_m[k],
+                                                             positions_m[prev], radius_m));
     open.end = point_at(last_sample, k == 0 ? 0.0 : latest);
     open.body_count = static_cast<int>(touched.size());
     out.contacts.push_back(open);
@@ -66,7 +70,9 @@ PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64
       const std::size_t prev = k == 0 ? 0 : k - 1;
       double earliest = 1.0;
       for (const SweptDistance& c : contacts) {
-        const double u = k == 0 ? 0.0 : first_contact_fraction(world, c.body, positions_m[prev], positions_m[k], radius_m);
+        const double u = k == 0 ? 0.0
+                                : first_contact_fraction(world, c.body, positions_m[prev],
+                                                         positions_m[k], radius_m);
         if (u < earliest || open.first_body < 0) {
           earliest = u;
           open.first_body = c.body;
@@ -83,7 +89,8 @@ PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64
     last_bodies.clear();
     for (const SweptDistance& c : contacts) {
       last_bodies.push_back(c.body);
-      if (std::find(touched.begin(), touched.end(), c.body) == touched.end()) touched.push_back(c.body);
+      if (std::find(touched.begin(), touched.end(), c.body) == touched.end())
+        touched.push_back(c.body);
     }
   }
   if (in_contact) close_interval(out.samples - 1);

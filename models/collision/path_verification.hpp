@@ -26,9 +26,9 @@ struct PathPoint {
 
 // A run of consecutive segments in contact.
 struct ContactInterval {
-  PathPoint begin;         // first instant of contact
-  PathPoint end;           // last instant of contact
-  int first_body = -1;     // the body touched first
+  PathPoint begin;      // first instant of contact
+  PathPoint end;        // last instant of contact
+  int first_body = -1;  // the body touched first
   int deepest_body = -1;
   double deepest_m = 0.0;  // most negative signed distance in the interval
   int body_count = 0;      // distinct bodies touched in it
@@ -45,11 +45,11 @@ struct PathVerification {
   std::int64_t samples = 0;
   double duration_s = 0.0;
   double path_length_m = 0.0;
-  bool has_minimum = false;  // false for a scene without bodies
-  Approach minimum;          // signed minimum clearance
-  std::vector<Approach> closest;            // nearest bodies, nearest first
-  std::vector<ContactInterval> contacts;    // in time order; empty = clean
-  std::int64_t fcl_queries = 0;             // exact distance queries made
+  bool has_minimum = false;               // false for a scene without bodies
+  Approach minimum;                       // signed minimum clearance
+  std::vector<Approach> closest;          // nearest bodies, nearest first
+  std::vector<ContactInterval> contacts;  // in time order; empty = clean
+  std::int64_t fcl_queries = 0;           // exact distance queries made
   bool clean() const { return contacts.empty(); }
 };
 

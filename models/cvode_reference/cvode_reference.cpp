@@ -36,7 +36,9 @@ struct CvodeIntegrator::Impl {
     return 0;
   }
   void check(int flag, const char* what) const {
-    if (flag < 0) throw std::runtime_error(std::string("CVODE: ") + what + " failed (flag " + std::to_string(flag) + ")");
+    if (flag < 0)
+      throw std::runtime_error(std::string("CVODE: ") + what + " failed (flag " +
+                               std::to_string(flag) + ")");
   }
   long steps() const {
     long nst = 0;
@@ -45,7 +47,8 @@ struct CvodeIntegrator::Impl {
   }
 };
 
-CvodeIntegrator::CvodeIntegrator(int dimension, Rhs rhs, CvodeTolerances tolerances) : impl_(std::make_unique<Impl>()) {
+CvodeIntegrator::CvodeIntegrator(int dimension, Rhs rhs, CvodeTolerances tolerances)
+    : impl_(std::make_unique<Impl>()) {
   if (dimension < 1) throw std::invalid_argument("CvodeIntegrator: dimension must be >= 1");
   Impl& m = *impl_;
   m.n = dimension;
@@ -58,7 +61,8 @@ CvodeIntegrator::CvodeIntegrator(int dimension, Rhs rhs, CvodeTolerances toleran
   // Adams-Moulton: the ODEs are smooth and non-stiff between switches, and Adams reaches
   // order 12, so the tight tolerance costs few steps.
   m.cvode = CVodeCreate(CV_ADAMS, m.context);
-  if (!m.y || !m.matrix || !m.solver || !m.cvode) throw std::runtime_error("CVODE: allocation failed");
+  if (!m.y || !m.matrix || !m.solver || !m.cvode)
+    throw std::runtime_error("CVODE: allocation failed");
 }
 
 CvodeIntegrator::~CvodeIntegrator() {
@@ -107,8 +111,9 @@ long CvodeIntegrator::steps_taken() const { return impl_->steps_before_reset + i
 
 // ---- point mass -----------------------------------------------------------------------
 
-std::vector<State> cvode_point_mass_trajectory(const State& x0, const std::vector<Input>& inputs, double dt_s,
-                                               const PointMassParams& params, CvodeTolerances tolerances) {
+std::vector<State> cvode_point_mass_trajectory(const State& x0, const std::vector<Input>& inputs,
+                                               double dt_s, const PointMassParams& params,
+                                               CvodeTolerances tolerances) {
   Input held = Input::Zero();
   CvodeIntegrator cvode(
       kStateDim,
@@ -132,8 +137,9 @@ std::vector<State> cvode_point_mass_trajectory(const State& x0, const std::vecto
   return out;
 }
 
-std::vector<State> rk4_point_mass_trajectory(const State& x0, const std::vector<Input>& inputs, double dt_s,
-                                             int substeps, const PointMassParams& params) {
+std::vector<State> rk4_point_mass_trajectory(const State& x0, const std::vector<Input>& inputs,
+                                             double dt_s, int substeps,
+                                             const PointMassParams& params) {
   std::vector<State> out;
   out.reserve(inputs.size() + 1);
   out.push_back(x0);
@@ -156,7 +162,8 @@ bool StateGroupErrors::within(const StateGroupErrors& b) const {
 }
 
 StateGroupErrors max_group_errors(const std::vector<State>& a, const std::vector<State>& b) {
-  if (a.size() != b.size()) throw std::invalid_argument("max_group_errors: trajectories differ in length");
+  if (a.size() != b.size())
+    throw std::invalid_argument("max_group_errors: trajectories differ in length");
   StateGroupErrors e;
   auto upd = [](double& m, double v) { m = std::isnan(v) || std::isnan(m) ? NAN : std::max(m, v); };
   for (std::size_t k = 0; k < a.size(); ++k) {
@@ -190,7 +197,8 @@ std::vector<Input> step_input_sequence(double horizon_s, double dt_s, double gra
 std::vector<Input> random_input_sequence(double duration_s, double dt_s, std::uint64_t seed) {
   const int n = static_cast<int>(std::lround(duration_s / dt_s));
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> horizontal(-7.0, 7.0), vertical(5.0, 15.0), yaw(-M_PI, M_PI);
+  std::uniform_real_distribution<double> horizontal(-7.0, 7.0), vertical(5.0, 15.0),
+      yaw(-M_PI, M_PI);
   std::vector<Input> out(static_cast<std::size_t>(n));
   for (auto& u : out) {
     // Evaluation order fixed (not inside one expression) so every compiler draws alike.
@@ -218,7 +226,8 @@ double log_log_slope(const std::vector<double>& x, const std::vector<double>& y)
   return (dn * sxy - sx * sy) / (dn * sxx - sx * sx);
 }
 
-OrderFit observed_order(const State& x0, const std::vector<Input>& inputs, double dt_s, const PointMassParams& params) {
+OrderFit observed_order(const State& x0, const std::vector<Input>& inputs, double dt_s,
+                        const PointMassParams& params) {
   const std::vector<State> reference = cvode_point_mass_trajectory(x0, inputs, dt_s, params);
   OrderFit fit;
   for (int substeps : {1, 2, 4, 8}) {
@@ -239,7 +248,7 @@ ModelCheckBounds model_check_bounds(bool drag) {
     b.horizon_1s = {3e-5, 5e-4, 8e-3, 3e-5};  // measured 9.8e-6, 1.6e-4, 2.5e-3, 7.2e-6
     b.random_10s = {3e-5, 5e-4, 7e-3, 4e-5};  // measured 9.1e-6, 1.4e-4, 2.3e-3, 1.3e-5
   } else {
-    b.horizon_1s = {3e-5, 5e-4, 8e-3, 3e-5};  // measured 8.4e-6, 1.6e-4, 2.5e-3, 7.2e-6
+    b.horizon_1s = {3e-5, 5e-4, 8e-3, 3e-5};    // measured 8.4e-6, 1.6e-4, 2.5e-3, 7.2e-6
     b.random_10s = {1.5e-3, 8e-4, 7e-3, 4e-5};  // measured 4.8e-4, 2.4e-4, 2.3e-3, 1.3e-5
   }
   return b;
@@ -252,13 +261,15 @@ StateGroupErrors scale_bound(const StateGroupErrors& ref, double h_s, double flo
 }
 
 ModelCheckResult run_model_check(const ModelCheckConfig& config, const PointMassParams& params_in) {
-  if (!(config.dt_s > 0) || !std::isfinite(config.dt_s)) throw std::invalid_argument("dt must be > 0");
+  if (!(config.dt_s > 0) || !std::isfinite(config.dt_s))
+    throw std::invalid_argument("dt must be > 0");
   if (config.substeps < 1) throw std::invalid_argument("substeps must be >= 1");
   if (!(config.horizon_s >= config.dt_s) || !(config.random_duration_s >= config.dt_s))
     throw std::invalid_argument("durations must be >= dt");
   PointMassParams params = params_in;
   if (!config.drag) params.drag_per_s.setZero();
-  if (config.drag && !params.drag_enabled()) throw std::invalid_argument("drag requested but drag_per_s is zero");
+  if (config.drag && !params.drag_enabled())
+    throw std::invalid_argument("drag requested but drag_per_s is zero");
 
   ModelCheckResult result;
   result.config = config;
@@ -266,8 +277,10 @@ ModelCheckResult run_model_check(const ModelCheckConfig& config, const PointMass
   const double h = config.dt_s / config.substeps;
   const State x0 = hover_state(params, 5.0);
 
-  const std::vector<Input> steps = step_input_sequence(config.horizon_s, config.dt_s, params.gravity_mps2);
-  const std::vector<Input> random = random_input_sequence(config.random_duration_s, config.dt_s, config.seed);
+  const std::vector<Input> steps =
+      step_input_sequence(config.horizon_s, config.dt_s, params.gravity_mps2);
+  const std::vector<Input> random =
+      random_input_sequence(config.random_duration_s, config.dt_s, config.seed);
   struct Scenario {
     const char* name;
     const std::vector<Input>* inputs;
@@ -281,15 +294,17 @@ ModelCheckResult run_model_check(const ModelCheckConfig& config, const PointMass
   for (const Scenario& s : scenarios) {
     ModelCheckRow row;
     row.scenario = s.name;
-    row.error = max_group_errors(rk4_point_mass_trajectory(x0, *s.inputs, config.dt_s, config.substeps, params),
-                                 cvode_point_mass_trajectory(x0, *s.inputs, config.dt_s, params));
+    row.error = max_group_errors(
+        rk4_point_mass_trajectory(x0, *s.inputs, config.dt_s, config.substeps, params),
+        cvode_point_mass_trajectory(x0, *s.inputs, config.dt_s, params));
     row.bound = s.bound;
     row.pass = row.error.within(row.bound);
     result.pass = result.pass && row.pass;
     result.rows.push_back(row);
   }
   result.order = observed_order(x0, steps, config.dt_s, params);
-  result.order_pass = result.order.slope >= bounds.order_min && result.order.slope <= bounds.order_max;
+  result.order_pass =
+      result.order.slope >= bounds.order_min && result.order.slope <= bounds.order_max;
   result.pass = result.pass && result.order_pass;
   return result;
 }

@@ -57,7 +57,8 @@ std::vector<State> cvode_point_mass_trajectory(const State& x0, const std::vecto
                                                double dt_s, const PointMassParams& params,
                                                CvodeTolerances tolerances = {});
 std::vector<State> rk4_point_mass_trajectory(const State& x0, const std::vector<Input>& inputs,
-                                             double dt_s, int substeps, const PointMassParams& params);
+                                             double dt_s, int substeps,
+                                             const PointMassParams& params);
 
 struct StateGroupErrors {
   double position_m = 0.0;
@@ -97,9 +98,9 @@ double log_log_slope(const std::vector<double>& x, const std::vector<double>& y)
 // with a margin of about 3x over the value measured on this machine (docs/models.md),
 // plus a floor for CVODE's own error. The order must come out within [3.5, 4.5].
 struct ModelCheckBounds {
-  StateGroupErrors horizon_1s;   // at h = 0.033 s
-  StateGroupErrors random_10s;   // at h = 0.033 s
-  double floor = 1e-8;           // below this an error is CVODE's, not RK4's
+  StateGroupErrors horizon_1s;  // at h = 0.033 s
+  StateGroupErrors random_10s;  // at h = 0.033 s
+  double floor = 1e-8;          // below this an error is CVODE's, not RK4's
   double order_min = 3.5;
   double order_max = 4.5;
 };

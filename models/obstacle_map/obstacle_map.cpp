@@ -52,7 +52,8 @@ constexpr float kFloatInfinity = std::numeric_limits<float>::infinity();
 }  // namespace
 
 std::array<std::vector<float>*, 10> KeyframeBounds::planes() {
-  return {&lo_x_, &lo_y_, &lo_z_, &hi_x_, &hi_y_, &hi_z_, &centre_x_, &centre_y_, &centre_z_, &min_range_m_};
+  return {&lo_x_, &lo_y_,     &lo_z_,     &hi_x_,     &hi_y_,
+          &hi_z_, &centre_x_, &centre_y_, &centre_z_, &min_range_m_};
 }
 
 void KeyframeBounds::reserve(std::size_t max_keyframes) {
@@ -72,7 +73,8 @@ void KeyframeBounds::push_back(const Keyframe& kf, bool skip) {
     const std::size_t padded = size_ + kBlock;
     for (auto* plane : {&lo_x_, &lo_y_, &lo_z_}) plane->resize(padded, kFloatInfinity);
     for (auto* plane : {&hi_x_, &hi_y_, &hi_z_}) plane->resize(padded, -kFloatInfinity);
-    for (auto* plane : {&centre_x_, &centre_y_, &centre_z_, &min_range_m_}) plane->resize(padded, 0.0f);
+    for (auto* plane : {&centre_x_, &centre_y_, &centre_z_, &min_range_m_})
+      plane->resize(padded, 0.0f);
   }
   const std::size_t i = size_++;
   if (skip || kf.cloud.empty()) return;  // stays an empty box
@@ -89,7 +91,8 @@ void KeyframeBounds::push_back(const Keyframe& kf, bool skip) {
   min_range_m_[i] = static_cast<float>(kf.min_range_m);
 }
 
-void KeyframeBounds::lower_bounds_sq(const Eigen::Vector3f& q, std::size_t block, float* __restrict out) const {
+void KeyframeBounds::lower_bounds_sq(const Eigen::Vector3f& q, std::size_t block,
+                                     float* __restrict out) const {
   const std::size_t first = block * kBlock;
   const float* lo_x = lo_x_.data() + first;
   const float* lo_y = lo_y_.data() + first;
@@ -113,7 +116,8 @@ void KeyframeBounds::lower_bounds_sq(const Eigen::Vector3f& q, std::size_t block
     // exact test, plus 1e-6 relative for the float rounding of both lengths.
     const float dx = qx - c_x[k], dy = qy - c_y[k], dz = qz - c_z[k];
     const float to_centre = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const float shell = std::max(range[k] - to_centre - (1e-4f + 1e-6f * (range[k] + to_centre)), 0.0f);
+    const float shell =
+        std::max(range[k] - to_centre - (1e-4f + 1e-6f * (range[k] + to_centre)), 0.0f);
     // 1e-5 relative below both: nanoflann's float distances are within a few ulp of exact.
     out[k] = std::max(box_sq, shell * shell) * (1.0f - 1e-5f);
   }
@@ -163,7 +167,8 @@ std::size_t ObstacleMap::keyframe_count() const { return keyframes_.size(); }
 void ObstacleMap::build_from_points(const std::vector<Eigen::Vector3d>& obstacle_points,
                                     const std::vector<Eigen::Vector3d>& edge_points, bool blind) {
   reset();
-  if (own_frame_.cloud.capacity() < obstacle_points.size()) own_frame_.cloud.reserve(obstacle_points.size());
+  if (own_frame_.cloud.capacity() < obstacle_points.size())
+    own_frame_.cloud.reserve(obstacle_points.size());
   if (edges_.capacity() < edge_points.size()) edges_.reserve(edge_points.size());
   for (const auto& p : obstacle_points) own_frame_.cloud.push_back(p.cast<float>());
   for (const auto& p : edge_points) edges_.push_back(p.cast<float>());
@@ -203,8 +208,8 @@ void FrameCoverage::build(const Keyframe& frame) {
   side_.clear();
   const FieldOfView& fov = frame.fov;
   const auto& points = frame.cloud.points();
-  use_grid_ = !fov.unlimited() && fov.width() > 0 && fov.height() > 0 && points.size() <= side_.capacity() &&
-              !bin_x_.empty();
+  use_grid_ = !fov.unlimited() && fov.width() > 0 && fov.height() > 0 &&
+              points.size() <= side_.capacity() && !bin_x_.empty();
   if (!use_grid_) return;
   rotation_ = fov.camera_from_world().linear().cast<float>();
   translation_ = fov.camera_from_world().translation().cast<float>();
@@ -212,9 +217,10 @@ void FrameCoverage::build(const Keyframe& frame) {
   fy_ = static_cast<float>(fov.fy());
   cx_ = static_cast<float>(fov.cx());
   cy_ = static_cast<float>(fov.cy());
-  u_axis_ = {-0.5f, static_cast<float>(fov.width()) - 0.5f, kGridWidth / static_cast<float>(fov.width()), kGridWidth};
-  v_axis_ = {-0.5f, static_cast<float>(fov.height()) - 0.5f, kGridHeight / static_cast<float>(fov.height()),
-             kGridHeight};
+  u_axis_ = {-0.5f, static_cast<float>(fov.width()) - 0.5f,
+             kGridWidth / static_cast<float>(fov.width()), kGridWidth};
+  v_axis_ = {-0.5f, static_cast<float>(fov.height()) - 0.5f,
+             kGridHeight / static_cast<float>(fov.height()), kGridHeight};
 
   std::fill(bin_x_.begin(), bin_x_.end(), kEmptyBin);
   std::fill(bin_y_.begin(), bin_y_.end(), kEmptyBin);
@@ -246,7 +252,8 @@ void FrameCoverage::build(const Keyframe& frame) {
   }
 }
 
-void FrameCoverage::to_camera(const Eigen::Vector3f* points, int count, float* x, float* y, float* z) const {
+void FrameCoverage::to_camera(const Eigen::Vector3f* points, int count, float* x, float* y,
+                              float* z) const {
   for (int k = 0; k < count; ++k) {
     const Eigen::Vector3f c = rotation_ * points[k] + translation_;
     x[k] = c.x();
@@ -255,7 +262,8 @@ void FrameCoverage::to_camera(const Eigen::Vector3f* points, int count, float* x
   }
 }
 
-bool FrameCoverage::row_has_point_within(const Eigen::Vector3f& p, float radius_sq, int row, int x0, int x1) const {
+bool FrameCoverage::row_has_point_within(const Eigen::Vector3f& p, float radius_sq, int row, int x0,
+                                         int x1) const {
   const std::size_t base = static_cast<std::size_t>(row) * kGridWidth;
   const float* xs = bin_x_.data() + base;
   const float* ys = bin_y_.data() + base;
@@ -273,7 +281,8 @@ bool FrameCoverage::row_has_point_within(const Eigen::Vector3f& p, float radius_
 // The window of bins the ball of radius r around each point can project into (see the
 // header), for up to kBlock points at once: straight-line arithmetic over arrays, so the
 // compiler vectorises it (sqrt included: the library is built with -fno-math-errno).
-void FrameCoverage::windows(const Eigen::Vector3f* points, int count, float radius, Window* out) const {
+void FrameCoverage::windows(const Eigen::Vector3f* points, int count, float radius,
+                            Window* out) const {
   // A slightly larger ball for the window: float distances below radius^2 may belong to
   // points a rounding error beyond the radius.
   const float r = radius * 1.001f + 1e-5f;
@@ -333,14 +342,17 @@ bool FrameCoverage::answer(const Eigen::Vector3f& p, float radius, const Window&
   if (w.kind == Window::kBins) {
     // p's own bin first, then rows outward from p's own (points on p's ray are the likeliest
     // hits: its own bin answers 87 % of the questions on TUM fr1_rpy, 33 % in the forest).
-    const auto own = static_cast<std::size_t>(w.centre_row) * kGridWidth + static_cast<std::size_t>(w.centre_column);
+    const auto own = static_cast<std::size_t>(w.centre_row) * kGridWidth +
+                     static_cast<std::size_t>(w.centre_column);
     const float dx = p.x() - bin_x_[own], dy = p.y() - bin_y_[own], dz = p.z() - bin_z_[own];
     if (dx * dx + dy * dy + dz * dz < radius_sq) return true;
     if (row_has_point_within(p, radius_sq, w.centre_row, w.x0, w.x1)) return true;
     for (int step = 1; w.centre_row - step >= w.y0 || w.centre_row + step <= w.y1; ++step) {
-      if (w.centre_row - step >= w.y0 && row_has_point_within(p, radius_sq, w.centre_row - step, w.x0, w.x1))
+      if (w.centre_row - step >= w.y0 &&
+          row_has_point_within(p, radius_sq, w.centre_row - step, w.x0, w.x1))
         return true;
-      if (w.centre_row + step <= w.y1 && row_has_point_within(p, radius_sq, w.centre_row + step, w.x0, w.x1))
+      if (w.centre_row + step <= w.y1 &&
+          row_has_point_within(p, radius_sq, w.centre_row + step, w.x0, w.x1))
         return true;
     }
   }
@@ -371,13 +383,16 @@ void FrameCoverage::any_within(const Eigen::Vector3f* points, std::size_t n, flo
   for (std::size_t begin = 0; begin < n; begin += kBlock) {
     const int count = static_cast<int>(std::min<std::size_t>(kBlock, n - begin));
     windows(points + begin, count, radius, block);
-    for (int k = 0; k < count; ++k) covered[begin + static_cast<std::size_t>(k)] = answer(points[begin + static_cast<std::size_t>(k)], radius, block[k]);
+    for (int k = 0; k < count; ++k)
+      covered[begin + static_cast<std::size_t>(k)] =
+          answer(points[begin + static_cast<std::size_t>(k)], radius, block[k]);
   }
 }
 
 // ---- ObstacleMapBuilder ---------------------------------------------------------------
 
-ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t max_points_per_frame,
+ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy,
+                                       std::size_t max_points_per_frame,
                                        std::size_t max_edge_points, std::size_t map_pool_capacity,
                                        std::size_t kd_leaf_size)
     : policy_(policy),
@@ -387,7 +402,8 @@ ObstacleMapBuilder::ObstacleMapBuilder(const KeyframePolicy& policy, std::size_t
               // Maps built here always use a keyframe slot as their current frame, except
               // when the keyframe pool runs dry: then own_frame_ needs the full capacity.
               map.reserve(max_points_per_frame, max_edge_points,
-                          static_cast<std::size_t>(std::max(policy.max_keyframes, 0)), kd_leaf_size);
+                          static_cast<std::size_t>(std::max(policy.max_keyframes, 0)),
+                          kd_leaf_size);
             }),
       keyframe_pool_(3 * static_cast<std::size_t>(std::max(policy.max_keyframes, 0)) +
                          3 * map_pool_capacity + 4,
@@ -452,7 +468,8 @@ double ObstacleMapBuilder::min_range(const Keyframe& kf) {
   // the query's range-shell cull leaves for rounding.
   const Eigen::Vector3f centre = kf.fov.world_from_camera().translation().cast<float>();
   float nearest_sq = std::numeric_limits<float>::infinity();
-  for (const auto& p : kf.cloud.points()) nearest_sq = std::min(nearest_sq, (p - centre).squaredNorm());
+  for (const auto& p : kf.cloud.points())
+    nearest_sq = std::min(nearest_sq, (p - centre).squaredNorm());
   return std::sqrt(static_cast<double>(nearest_sq));
 }
 
@@ -461,7 +478,8 @@ bool ObstacleMapBuilder::wholly_behind(const Keyframe& kf, const Eigen::Vector3d
   if (kf.cloud.empty()) return true;
   // Every point is behind when every corner of the bounding box is (a conservative test:
   // a keyframe is kept a little longer rather than dropped while still beside us).
-  const Eigen::Vector3d lo = kf.cloud.box_min().cast<double>(), hi = kf.cloud.box_max().cast<double>();
+  const Eigen::Vector3d lo = kf.cloud.box_min().cast<double>(),
+                        hi = kf.cloud.box_max().cast<double>();
   for (int corner = 0; corner < 8; ++corner) {
     const Eigen::Vector3d c((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
                             (corner & 4) ? hi.z() : lo.z());
@@ -470,7 +488,8 @@ bool ObstacleMapBuilder::wholly_behind(const Keyframe& kf, const Eigen::Vector3d
   return true;
 }
 
-void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const FrameCloud& frame) {
+void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current,
+                                          const FrameCloud& frame) {
   const Keyframe& now = *current;
   // 1. Keyframes wholly behind the vehicle are of no further use.
   auto behind = [&](const KeyframeRef& kf) {
@@ -497,7 +516,8 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current, const
   if (policy_.coverage_by_projection) {
     coverage_.any_within(last_points.data(), last_points.size(), th, covered_.data());
   } else {
-    for (std::size_t i = 0; i < last_points.size(); ++i) covered_[i] = now.cloud.any_within(last_points[i], th);
+    for (std::size_t i = 0; i < last_points.size(); ++i)
+      covered_[i] = now.cloud.any_within(last_points[i], th);
   }
   int differing = 0;
   for (const std::uint8_t near : covered_) differing += !near;

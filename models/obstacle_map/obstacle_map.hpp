@@ -70,8 +70,8 @@ class FieldOfView {
   // Inward unit normals of the four side planes (through the camera centre), camera frame.
   // Zero when unlimited (unused then), so copying a default FieldOfView reads no
   // uninitialised doubles (GCC's -Wuninitialized under -fsanitize=undefined).
-  Eigen::Vector3d side_normals_[4] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
-                                      Eigen::Vector3d::Zero()};
+  Eigen::Vector3d side_normals_[4] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                      Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   double near_m_ = 0.0;
   double far_m_ = std::numeric_limits<double>::infinity();
 };
@@ -95,8 +95,8 @@ struct Keyframe {
   // Distance from the camera centre (fov.world_from_camera()) to the nearest of its points:
   // no point is nearer to q than min_range_m - |q - centre| (a cull for queries).
   double min_range_m = 0.0;
-  bool shares_tree = false;            // searches KeyframeRef::tree with `removed` skipped
-  std::vector<std::uint8_t> removed;   // per point of the shared tree (reserved)
+  bool shares_tree = false;           // searches KeyframeRef::tree with `removed` skipped
+  std::vector<std::uint8_t> removed;  // per point of the shared tree (reserved)
 };
 
 // A keyframe as a map holds it: the version, and the slot whose KD-tree it searches
@@ -191,10 +191,12 @@ class ObstacleMap {
   void for_each_keyframe_newest_first(const Eigen::Vector3f& q, Visit&& visit) const {
     float bound_sq[KeyframeBounds::kBlock];
     const std::size_t n = keyframes_.size();
-    for (std::size_t block = (n + KeyframeBounds::kBlock - 1) / KeyframeBounds::kBlock; block-- > 0;) {
+    for (std::size_t block = (n + KeyframeBounds::kBlock - 1) / KeyframeBounds::kBlock;
+         block-- > 0;) {
       keyframe_bounds_.lower_bounds_sq(q, block, bound_sq);
       const std::size_t first = block * KeyframeBounds::kBlock;
-      for (std::size_t k = std::min(n, first + KeyframeBounds::kBlock); k-- > first;) visit(k, bound_sq[k - first]);
+      for (std::size_t k = std::min(n, first + KeyframeBounds::kBlock); k-- > first;)
+        visit(k, bound_sq[k - first]);
     }
   }
 
@@ -210,9 +212,9 @@ class ObstacleMap {
 
 // Paper IV-2 multi-frame strategy; values from the public reference configuration.
 struct KeyframePolicy {
-  bool enabled = true;       // false: single-frame maps (ablation)
-  double th_dist_m = 0.1;    // a keyframe point "differs" when farther than this from the frame
-  int th_count = 10;         // new keyframe when at least this many points differ
+  bool enabled = true;     // false: single-frame maps (ablation)
+  double th_dist_m = 0.1;  // a keyframe point "differs" when farther than this from the frame
+  int th_count = 10;       // new keyframe when at least this many points differ
   int max_keyframes = 100;
   // How "is a current point within th_dist_m?" is answered: true through the current
   // frame's image (FrameCoverage below), false by a KD-tree search per point (the old
@@ -252,7 +254,8 @@ class FrameCoverage {
   // any_within(points[i], radius) for every i < n, into covered[i] (0 or 1): the same
   // answers, with the projections and windows of each block of points computed side by
   // side (a loop the compiler vectorises).
-  void any_within(const Eigen::Vector3f* points, std::size_t n, float radius, std::uint8_t* covered) const;
+  void any_within(const Eigen::Vector3f* points, std::size_t n, float radius,
+                  std::uint8_t* covered) const;
   // Calls answered by the tree instead of the grid since build() (for tests and docs).
   std::size_t tree_fallbacks() const { return tree_fallbacks_; }
   // Points in the side list since build() (for tests).
@@ -272,12 +275,14 @@ class FrameCoverage {
       return std::min(static_cast<int>((clamped - min) * bins_per_px), bins - 1);
     }
     // True when [lo, hi] misses the image by more than the rounding margin.
-    bool misses(float lo, float hi) const { return (hi < min - kMarginPx) | (lo > max + kMarginPx); }
+    bool misses(float lo, float hi) const {
+      return (hi < min - kMarginPx) | (lo > max + kMarginPx);
+    }
   };
   // Where to look for points near one query point.
   struct Window {
     enum Kind : std::uint8_t { kBins, kSideListOnly, kTree } kind = kTree;
-    int x0 = 0, x1 = -1, y0 = 0, y1 = -1;  // bins, inclusive
+    int x0 = 0, x1 = -1, y0 = 0, y1 = -1;   // bins, inclusive
     int centre_column = 0, centre_row = 0;  // the bin of p's own pixel (clamped into the window)
   };
   static constexpr int kBlock = 16;  // points whose windows are computed together
@@ -285,7 +290,8 @@ class FrameCoverage {
   void to_camera(const Eigen::Vector3f* points, int count, float* x, float* y, float* z) const;
   void windows(const Eigen::Vector3f* points, int count, float radius, Window* out) const;
   bool answer(const Eigen::Vector3f& p, float radius, const Window& window) const;
-  bool row_has_point_within(const Eigen::Vector3f& p, float radius_sq, int row, int x0, int x1) const;
+  bool row_has_point_within(const Eigen::Vector3f& p, float radius_sq, int row, int x0,
+                            int x1) const;
 
   const Keyframe* frame_ = nullptr;
   bool use_grid_ = false;
@@ -314,8 +320,8 @@ struct FrameCloud {
 struct ObstacleMapStats {
   std::int64_t frames = 0;
   std::int64_t keyframes_created = 0;
-  std::int64_t keyframes_pruned = 0;          // replaced by a pruned copy
-  std::int64_t keyframes_pruned_shared = 0;   // ... that kept searching its predecessor's tree
+  std::int64_t keyframes_pruned = 0;         // replaced by a pruned copy
+  std::int64_t keyframes_pruned_shared = 0;  // ... that kept searching its predecessor's tree
   std::int64_t keyframe_points_pruned = 0;
   std::int64_t keyframes_dropped_behind = 0;
   std::int64_t keyframes_dropped_empty = 0;   // pruned to nothing

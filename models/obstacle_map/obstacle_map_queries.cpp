@@ -114,10 +114,12 @@ class NearestWithin {
 // outside a convex frustum is at least its largest plane violation, -inside_margin, away
 // from it) and no nearer to its camera centre than min_range_m (triangle inequality;
 // 1e-4 m spare for rounding). The keyframe cull of both nearest searches below.
-bool cannot_hold_nearer(const Keyframe& kf, const Eigen::Vector3d& p, const Eigen::Vector3f& q, float worst_sq) {
+bool cannot_hold_nearer(const Keyframe& kf, const Eigen::Vector3d& p, const Eigen::Vector3f& q,
+                        float worst_sq) {
   const double worst = static_cast<double>(worst_sq);
   if (kf.cloud.box_distance_sq(q) >= worst_sq) return true;
-  const double shell = kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
+  const double shell =
+      kf.min_range_m - (p - kf.fov.world_from_camera().translation()).norm() - 1e-4;
   if (shell > 0.0 && shell * shell >= worst) return true;
   const double kf_margin = kf.fov.inside_margin(p);
   return kf_margin < 0.0 && kf_margin * kf_margin >= worst;
@@ -130,7 +132,8 @@ constexpr double kCapSlack = 1e-3;
 
 float capped_sq(double distance_m) {
   const double sq = distance_m * distance_m * (1.0 + kCapSlack);
-  return sq >= static_cast<double>(std::numeric_limits<float>::max()) ? kInfinity : static_cast<float>(sq);
+  return sq >= static_cast<double>(std::numeric_limits<float>::max()) ? kInfinity
+                                                                      : static_cast<float>(sq);
 }
 
 }  // namespace
@@ -219,7 +222,8 @@ double ObstacleMap::nearest_distance_within(const Eigen::Vector3d& p, double lim
   }
   // No current point below the cap: c > margin when the margin is below the cap too, and
   // then the answer is the keyframes' (below the cap) or beyond the limit.
-  if (outside_view || margin * margin < static_cast<double>(cap_sq)) return within_limit(keyframes_nearest_sq(cap_sq));
+  if (outside_view || margin * margin < static_cast<double>(cap_sq))
+    return within_limit(keyframes_nearest_sq(cap_sq));
   // The margin is wider than the cap: whether the keyframes count depends on a current
   // nearest within the margin (then the answer is that one, beyond the limit). One more
   // search of the current frame, up to the margin, tells (cheaper than the keyframes).

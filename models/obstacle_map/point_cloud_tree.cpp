@@ -43,12 +43,14 @@ class AnyWithinResult {
 }  // namespace
 
 PointCloudTree::PointCloudTree()
-    : index_(3, *this,
-             nanoflann::KDTreeSingleIndexAdaptorParams(
-                 kDefaultLeafSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {}
+    : index_(
+          3, *this,
+          nanoflann::KDTreeSingleIndexAdaptorParams(
+              kDefaultLeafSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {}
 
 void PointCloudTree::set_leaf_size(std::size_t points) {
-  if (points == 0) throw std::invalid_argument("PointCloudTree: the KD-tree leaf size must be at least 1 point");
+  if (points == 0)
+    throw std::invalid_argument("PointCloudTree: the KD-tree leaf size must be at least 1 point");
   index_.m_leaf_max_size = points;  // nanoflann reads it at the next buildIndex()
 }
 
@@ -105,7 +107,8 @@ std::size_t PointCloudTree::index_memory_bytes() const {
 int PointCloudTree::knn(const Eigen::Vector3f& q, int k, std::uint32_t* indices,
                         float* distances_sq) const {
   if (built_size_ == 0 || k <= 0) return 0;
-  nanoflann::KNNResultSet<float, std::uint32_t, std::uint32_t> result(static_cast<std::uint32_t>(k));
+  nanoflann::KNNResultSet<float, std::uint32_t, std::uint32_t> result(
+      static_cast<std::uint32_t>(k));
   result.init(indices, distances_sq);
   search(result, q);
   return static_cast<int>(result.size());

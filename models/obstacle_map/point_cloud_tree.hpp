@@ -84,7 +84,9 @@ class PointCloudTree {
 
   // nanoflann dataset adaptor interface.
   std::size_t kdtree_get_point_count() const { return points_.size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points_[i][static_cast<int>(dim)]; }
+  float kdtree_get_pt(std::size_t i, std::size_t dim) const {
+    return points_[i][static_cast<int>(dim)];
+  }
   template <typename BoundingBox>
   bool kdtree_get_bbox(BoundingBox& bb) const {
     for (int d = 0; d < 3; ++d) {
@@ -95,8 +97,9 @@ class PointCloudTree {
   }
 
  private:
-  using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointCloudTree>,
-                                                    PointCloudTree, 3, std::uint32_t>;
+  using Index =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointCloudTree>,
+                                          PointCloudTree, 3, std::uint32_t>;
   std::vector<Eigen::Vector3f> points_;
   Eigen::Vector3f box_min_ = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
   Eigen::Vector3f box_max_ = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());

@@ -1,8 +1,8 @@
 #include "models/point_mass/point_mass.hpp"
 
 #include <Eigen/Geometry>  // cross(): without it the template is declared but never defined (link error)
-#include <unsupported/Eigen/AutoDiff>
 #include <cmath>
+#include <unsupported/Eigen/AutoDiff>
 
 #include "executive/base/params.hpp"
 
@@ -69,9 +69,11 @@ Vec<S> rk4(const Vec<S>& x0, const In<S>& u, double dt, int substeps, const Poin
 const char* point_mass_default_yaml() { return kestrel_point_mass_yaml; }
 
 PointMassParams load_point_mass_params(const std::string& yaml_text, const std::string& source) {
-  const Params defaults = Params::from_text(kestrel_point_mass_yaml, "models/params/point_mass.yaml");
-  const Params p = yaml_text.empty() ? defaults
-                                     : Params::overlay(defaults, Params::from_text(yaml_text, source));
+  const Params defaults =
+      Params::from_text(kestrel_point_mass_yaml, "models/params/point_mass.yaml");
+  const Params p = yaml_text.empty()
+                       ? defaults
+                       : Params::overlay(defaults, Params::from_text(yaml_text, source));
   PointMassParams out;
   out.tau_inv_a_per_s = p.get_vec3("tau_inv_a_per_s");
   out.gain_a = p.get_vec3("gain_a");
@@ -91,7 +93,8 @@ State point_mass_derivative(const State& x, const Input& u, const PointMassParam
   return derivative<double>(x, u, params);
 }
 
-State rk4_step(const State& x, const Input& u, double dt_s, int substeps, const PointMassParams& params) {
+State rk4_step(const State& x, const Input& u, double dt_s, int substeps,
+               const PointMassParams& params) {
   return rk4<double>(x, u, dt_s, substeps, params);
 }
 
@@ -109,8 +112,10 @@ State rk4_step_with_jacobians(const State& x, const Input& u, double dt_s, int s
   State value;
   for (int i = 0; i < kStateDim; ++i) {
     value(i) = next(i).value();
-    if (dx_next_dx) dx_next_dx->row(i) = next(i).derivatives().template head<kStateDim>().transpose();
-    if (dx_next_du) dx_next_du->row(i) = next(i).derivatives().template tail<kInputDim>().transpose();
+    if (dx_next_dx)
+      dx_next_dx->row(i) = next(i).derivatives().template head<kStateDim>().transpose();
+    if (dx_next_du)
+      dx_next_du->row(i) = next(i).derivatives().template tail<kInputDim>().transpose();
   }
   return value;
 }

@@ -54,14 +54,16 @@ QuadrotorParams load_quadrotor_params(const Params& p) {
   out.gust_tau_s = p.get_positive("gust_tau_s");
   for (int i = 0; i < 3; ++i)
     if (!(out.drag_per_s(i) >= 0)) p.fail("drag_per_s", "every entry must be >= 0");
-  if (out.min_thrust_to_weight >= out.thrust_to_weight) p.fail("min_thrust_to_weight", "must be < thrust_to_weight");
+  if (out.min_thrust_to_weight >= out.thrust_to_weight)
+    p.fail("min_thrust_to_weight", "must be < thrust_to_weight");
   return out;
 }
 
 QuadrotorParams load_quadrotor_params(const std::string& yaml_text, const std::string& source) {
   const Params defaults = Params::from_text(kestrel_quadrotor_yaml, "models/params/quadrotor.yaml");
-  return load_quadrotor_params(yaml_text.empty() ? defaults
-                                                 : Params::overlay(defaults, Params::from_text(yaml_text, source)));
+  return load_quadrotor_params(
+      yaml_text.empty() ? defaults
+                        : Params::overlay(defaults, Params::from_text(yaml_text, source)));
 }
 
 double QuadrotorState::yaw_rad() const {
@@ -82,8 +84,9 @@ PlantTarget plant_target(const QuadrotorCommand& command, const QuadrotorParams&
     z_axis = a / thrust;
   } else {
     // Outside the cone: keep the vertical part, shrink the horizontal to the cone edge.
-    const Eigen::Vector2d dir = horizontal > 1e-12 ? Eigen::Vector2d(a.x() / horizontal, a.y() / horizontal)
-                                                   : Eigen::Vector2d(1.0, 0.0);
+    const Eigen::Vector2d dir = horizontal > 1e-12
+                                    ? Eigen::Vector2d(a.x() / horizontal, a.y() / horizontal)
+                                    : Eigen::Vector2d(1.0, 0.0);
     const double s = std::sin(prm.tilt_max_rad), c = std::cos(prm.tilt_max_rad);
     z_axis = Eigen::Vector3d(s * dir.x(), s * dir.y(), c);
     thrust = a.z() > 0 ? a.z() / c : t_min;
@@ -94,9 +97,10 @@ PlantTarget plant_target(const QuadrotorCommand& command, const QuadrotorParams&
   return target;
 }
 
-Eigen::Vector3d attitude_rate(const Eigen::Quaterniond& q, const Eigen::Quaterniond& target, double tau_s) {
+Eigen::Vector3d attitude_rate(const Eigen::Quaterniond& q, const Eigen::Quaterniond& target,
+                              double tau_s) {
   Eigen::Quaterniond err = q.conjugate() * target;  // body-frame rotation to the target
-  if (err.w() < 0) err.coeffs() = -err.coeffs();     // the shorter way round
+  if (err.w() < 0) err.coeffs() = -err.coeffs();    // the shorter way round
   const Eigen::Vector3d v = err.vec();
   const double n = v.norm();
   // Log map: rotation vector = 2 atan2(|v|, w) v / |v|, smooth at |v| -> 0 (limit 2 v / w).
@@ -104,8 +108,8 @@ Eigen::Vector3d attitude_rate(const Eigen::Quaterniond& q, const Eigen::Quaterni
   return (scale / tau_s) * v;
 }
 
-PlantVector plant_derivative(const PlantVector& x, const PlantTarget& target, const Eigen::Vector3d& wind_mps,
-                             const QuadrotorParams& prm) {
+PlantVector plant_derivative(const PlantVector& x, const PlantTarget& target,
+                             const Eigen::Vector3d& wind_mps, const QuadrotorParams& prm) {
   const Eigen::Quaterniond q = quaternion_of(x);
   const Eigen::Matrix3d r = q.toRotationMatrix();
   const Eigen::Vector3d v = x.segment<3>(kV);
@@ -134,7 +138,8 @@ PlantVector to_vector(const QuadrotorState& s) {
   return x;
 }
 
-QuadrotorState from_vector(const PlantVector& x, const PlantTarget& target, const QuadrotorParams& prm) {
+QuadrotorState from_vector(const PlantVector& x, const PlantTarget& target,
+                           const QuadrotorParams& prm) {
   QuadrotorState s;
   s.position_m = x.segment<3>(kP);
   s.velocity_mps = x.segment<3>(kV);
@@ -208,7 +213,8 @@ void QuadrotorPlant::advance_to(Nanoseconds t_end_ns) {
   while (t_ns_ < t_end_ns) {
     apply_due_commands();
     Nanoseconds next = std::min(t_ns_ + substep_ns_, t_end_ns);
-    if (count_ > 0 && ring_[head_].effective_ns < next) next = ring_[head_].effective_ns;  // > t_ns_ here
+    if (count_ > 0 && ring_[head_].effective_ns < next)
+      next = ring_[head_].effective_ns;  // > t_ns_ here
     const double h = to_seconds(next - t_ns_);
     update_wind(h);
     const PlantVector k1 = plant_derivative(x_, target_, wind_, params_);

@@ -58,7 +58,8 @@ const char* quadrotor_default_yaml();
 // `plant:` child). Throws ConfigError naming the key on a bad value.
 QuadrotorParams load_quadrotor_params(const Params& params);
 // The shipped defaults overlaid by `yaml_text` (strict: unknown keys are errors).
-QuadrotorParams load_quadrotor_params(const std::string& yaml_text = "", const std::string& source = "<quadrotor>");
+QuadrotorParams load_quadrotor_params(const std::string& yaml_text = "",
+                                      const std::string& source = "<quadrotor>");
 
 struct QuadrotorCommand {
   Eigen::Vector3d accel_mps2{0.0, 0.0, 9.81};  // world specific thrust incl. gravity compensation
@@ -68,11 +69,13 @@ struct QuadrotorCommand {
 struct QuadrotorState {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body -> world
-  double thrust_mps2 = 9.81;                                        // along z_b
-  Eigen::Vector3d angular_velocity_radps = Eigen::Vector3d::Zero(); // body frame
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();   // body -> world
+  double thrust_mps2 = 9.81;                                         // along z_b
+  Eigen::Vector3d angular_velocity_radps = Eigen::Vector3d::Zero();  // body frame
   // Derived: world specific thrust T z_b, and yaw of the body x axis.
-  Eigen::Vector3d thrust_accel_mps2() const { return thrust_mps2 * (orientation * Eigen::Vector3d::UnitZ()); }
+  Eigen::Vector3d thrust_accel_mps2() const {
+    return thrust_mps2 * (orientation * Eigen::Vector3d::UnitZ());
+  }
   double yaw_rad() const;
 };
 
@@ -86,12 +89,14 @@ struct PlantTarget {
 // The limited target a command asks for (tilt cone, thrust limits). `command` must be finite.
 PlantTarget plant_target(const QuadrotorCommand& command, const QuadrotorParams& params);
 // x' for the target held and the wind w (world, m/s).
-PlantVector plant_derivative(const PlantVector& x, const PlantTarget& target, const Eigen::Vector3d& wind_mps,
-                             const QuadrotorParams& params);
+PlantVector plant_derivative(const PlantVector& x, const PlantTarget& target,
+                             const Eigen::Vector3d& wind_mps, const QuadrotorParams& params);
 // omega = Log(q^-1 q_target) / tau (body, rad/s), the shorter way round.
-Eigen::Vector3d attitude_rate(const Eigen::Quaterniond& q, const Eigen::Quaterniond& target, double tau_s);
+Eigen::Vector3d attitude_rate(const Eigen::Quaterniond& q, const Eigen::Quaterniond& target,
+                              double tau_s);
 PlantVector to_vector(const QuadrotorState& s);
-QuadrotorState from_vector(const PlantVector& x, const PlantTarget& target, const QuadrotorParams& params);
+QuadrotorState from_vector(const PlantVector& x, const PlantTarget& target,
+                           const QuadrotorParams& params);
 
 class QuadrotorPlant {
  public:

@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "executive/base/error.hpp"
-#include "models/scene/procedural.hpp"
 #include "executive/base/random.hpp"
+#include "models/scene/procedural.hpp"
 
 namespace kestrel::models {
 namespace {
@@ -63,8 +63,13 @@ class XmlReader {
   [[noreturn]] void fail(const std::string& what) const {
     throw ConfigError(file_ + ":" + std::to_string(line()) + ": XML: " + what);
   }
-  int line() const { return 1 + static_cast<int>(std::count(s_.begin(), s_.begin() + std::min(pos_, s_.size()), '\n')); }
-  bool starts(const char* p) const { return s_.compare(pos_, std::char_traits<char>::length(p), p) == 0; }
+  int line() const {
+    return 1 +
+           static_cast<int>(std::count(s_.begin(), s_.begin() + std::min(pos_, s_.size()), '\n'));
+  }
+  bool starts(const char* p) const {
+    return s_.compare(pos_, std::char_traits<char>::length(p), p) == 0;
+  }
   void skip_ws() {
     while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
   }
@@ -112,8 +117,9 @@ class XmlReader {
   }
   std::string name() {
     const std::size_t start = pos_;
-    while (pos_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_' ||
-                                s_[pos_] == '-' || s_[pos_] == ':' || s_[pos_] == '.'))
+    while (pos_ < s_.size() &&
+           (std::isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_' ||
+            s_[pos_] == '-' || s_[pos_] == ':' || s_[pos_] == '.'))
       ++pos_;
     if (pos_ == start) fail("expected a name");
     return s_.substr(start, pos_ - start);
@@ -139,7 +145,8 @@ class XmlReader {
       if (!starts("=")) fail("expected '=' after attribute '" + key + "'");
       ++pos_;
       skip_ws();
-      if (pos_ >= s_.size() || (s_[pos_] != '"' && s_[pos_] != '\'')) fail("expected a quoted value");
+      if (pos_ >= s_.size() || (s_[pos_] != '"' && s_[pos_] != '\''))
+        fail("expected a quoted value");
       const char quote = s_[pos_++];
       const std::size_t end = s_.find(quote, pos_);
       if (end == std::string::npos) fail("unterminated attribute value");
@@ -170,7 +177,8 @@ class XmlReader {
         e->children.push_back(element());
       } else {
         const std::size_t end = s_.find('<', pos_);
-        e->text += decode(s_.substr(pos_, end == std::string::npos ? std::string::npos : end - pos_));
+        e->text +=
+            decode(s_.substr(pos_, end == std::string::npos ? std::string::npos : end - pos_));
         pos_ = end == std::string::npos ? s_.size() : end;
       }
     }
@@ -189,13 +197,16 @@ std::unique_ptr<XmlElement> read_xml(const std::string& path) {
   return XmlReader(text.str(), path).parse();
 }
 
-std::vector<double> parse_numbers(const std::string& text, std::size_t count, const std::string& where) {
+std::vector<double> parse_numbers(const std::string& text, std::size_t count,
+                                  const std::string& where) {
   std::istringstream in(text);
   std::vector<double> out;
   double v = 0;
   while (in >> v) out.push_back(v);
-  if (!in.eof() || out.size() != count || !std::all_of(out.begin(), out.end(), [](double x) { return std::isfinite(x); }))
-    throw ConfigError(where + ": expected " + std::to_string(count) + " numbers (got '" + text + "')");
+  if (!in.eof() || out.size() != count ||
+      !std::all_of(out.begin(), out.end(), [](double x) { return std::isfinite(x); }))
+    throw ConfigError(where + ": expected " + std::to_string(count) + " numbers (got '" + text +
+                      "')");
   return out;
 }
 
@@ -203,7 +214,8 @@ double parse_positive(const XmlElement& e, const std::string& key, const std::st
   const std::string text = e.attr(key);
   if (text.empty()) throw ConfigError(where + ": <" + e.name + "> needs '" + key + "'");
   const double v = parse_numbers(text, 1, where + ": " + e.name + " " + key)[0];
-  if (!(v > 0)) throw ConfigError(where + ": <" + e.name + "> '" + key + "' must be > 0 (got " + text + ")");
+  if (!(v > 0))
+    throw ConfigError(where + ": <" + e.name + "> '" + key + "' must be > 0 (got " + text + ")");
   return v;
 }
 
@@ -214,7 +226,8 @@ Eigen::Isometry3d urdf_origin(const XmlElement* origin, const std::string& where
   const auto xyz = parse_numbers(origin->attr("xyz", "0 0 0"), 3, where + ": origin xyz");
   const auto rpy = parse_numbers(origin->attr("rpy", "0 0 0"), 3, where + ": origin rpy");
   t.translation() = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
-  t.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+  t.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
                 Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
                    .toRotationMatrix();
   return t;
@@ -269,7 +282,8 @@ bool natural_less(const fs::path& a, const fs::path& b) {
 Scene import_urdf_folder(const std::string& dir, const ImportOptions& io) {
   std::vector<fs::path> files;
   for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && entry.path().extension() == ".urdf") files.push_back(entry.path());
+    if (entry.is_regular_file() && entry.path().extension() == ".urdf")
+      files.push_back(entry.path());
   if (files.empty()) throw ConfigError(dir + ": no .urdf files in this folder");
   std::sort(files.begin(), files.end(), natural_less);
   std::vector<std::vector<Obstacle>> models;
@@ -328,13 +342,15 @@ Scene import_urdf_folder(const std::string& dir, const ImportOptions& io) {
       s.obstacles.push_back(std::move(p));
     }
   }
-  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-2 * margin, -half_w - 2 * margin, 0),
-                                 Eigen::Vector3d(length + 2 * margin, half_w + 2 * margin, std::max(top, 5.0) + 2));
+  s.bounds = Eigen::AlignedBox3d(
+      Eigen::Vector3d(-2 * margin, -half_w - 2 * margin, 0),
+      Eigen::Vector3d(length + 2 * margin, half_w + 2 * margin, std::max(top, 5.0) + 2));
   char buf[256];
-  std::snprintf(buf, sizeof buf, ", %.6g trees/m^2 (Poisson), course %.6g m x %.6g m, clear zone %.6g m",
-                density, length, width, layout.clear_radius_m);
-  s.description = "imported from " + dir + " (" + std::to_string(files.size()) + " URDF models, used in order, random yaw): seed " +
-                  std::to_string(io.seed) + buf;
+  std::snprintf(buf, sizeof buf,
+                ", %.6g trees/m^2 (Poisson), course %.6g m x %.6g m, clear zone %.6g m", density,
+                length, width, layout.clear_radius_m);
+  s.description = "imported from " + dir + " (" + std::to_string(files.size()) +
+                  " URDF models, used in order, random yaw): seed " + std::to_string(io.seed) + buf;
   return s;
 }
 
@@ -347,7 +363,8 @@ Scene import_urdf_file(const std::string& path) {
   s.goal = Eigen::Vector3d(6, 0, 1.5);
   Eigen::AlignedBox3d box(Eigen::Vector3d(-10, -10, 0), Eigen::Vector3d(10, 10, 5));
   for (const auto& o : s.obstacles) box.extend(bounding_box(o.shape));
-  s.bounds = Eigen::AlignedBox3d(box.min() - Eigen::Vector3d::Constant(2), box.max() + Eigen::Vector3d::Constant(2));
+  s.bounds = Eigen::AlignedBox3d(box.min() - Eigen::Vector3d::Constant(2),
+                                 box.max() + Eigen::Vector3d::Constant(2));
   s.bounds.min().z() = std::min(0.0, s.bounds.min().z());
   s.description = "imported from " + path + " (one URDF object at the origin)";
   return s;
@@ -387,7 +404,8 @@ Scene import_sdf(const std::string& path, const ImportOptions& io) {
     o.name = (name ? name->text : std::string("tree")) + " (" + stand_in->uri_part + " stand-in)";
     s.obstacles.push_back(o);
   }
-  if (s.obstacles.empty()) throw ConfigError(path + ": no tree <include> (Oak Tree / Pine Tree) found");
+  if (s.obstacles.empty())
+    throw ConfigError(path + ": no tree <include> (Oak Tree / Pine Tree) found");
   Eigen::AlignedBox3d box;
   for (const auto& o : s.obstacles) box.extend(bounding_box(o.shape));
   const double y_mean = [&] {
@@ -397,10 +415,12 @@ Scene import_sdf(const std::string& path, const ImportOptions& io) {
   }();
   s.start = Eigen::Vector3d(box.min().x() - 5, y_mean, io.flight_height_m);
   s.goal = Eigen::Vector3d(box.max().x() + 5, y_mean, io.flight_height_m);
-  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(box.min().x() - 15, box.min().y() - 10, 0),
-                                 Eigen::Vector3d(box.max().x() + 15, box.max().y() + 10, box.max().z() + 2));
+  s.bounds = Eigen::AlignedBox3d(
+      Eigen::Vector3d(box.min().x() - 15, box.min().y() - 10, 0),
+      Eigen::Vector3d(box.max().x() + 15, box.max().y() + 10, box.max().z() + 2));
   s.description = "imported from " + path + ": " + std::to_string(s.obstacles.size()) +
-                  " tree include poses as stand-in cylinders (Oak Tree r 0.30 m h 10 m, Pine Tree r 0.20 m h 12 m; "
+                  " tree include poses as stand-in cylinders (Oak Tree r 0.30 m h 10 m, Pine Tree "
+                  "r 0.20 m h 12 m; "
                   "the Fuel meshes are not available offline), " +
                   std::to_string(skipped) + " other includes (grass patches) skipped";
   return s;
@@ -410,12 +430,14 @@ Scene import_sdf(const std::string& path, const ImportOptions& io) {
 
 std::vector<Obstacle> read_urdf(const std::string& path) {
   const auto root = read_xml(path);
-  if (root->name != "robot") throw ConfigError(path + ":" + std::to_string(root->line) + ": expected <robot>");
+  if (root->name != "robot")
+    throw ConfigError(path + ":" + std::to_string(root->line) + ": expected <robot>");
   std::map<std::string, const XmlElement*> links;
   std::vector<std::string> link_order;
   for (const XmlElement* l : root->all("link")) {
     const std::string name = l->attr("name");
-    if (name.empty()) throw ConfigError(path + ":" + std::to_string(l->line) + ": <link> without a name");
+    if (name.empty())
+      throw ConfigError(path + ":" + std::to_string(l->line) + ": <link> without a name");
     links[name] = l;
     link_order.push_back(name);
   }
@@ -425,7 +447,8 @@ std::vector<Obstacle> read_urdf(const std::string& path) {
     const std::string where = path + ":" + std::to_string(j->line);
     const XmlElement* parent = j->child("parent");
     const XmlElement* child = j->child("child");
-    if (!parent || !child) throw ConfigError(where + ": <joint> needs <parent link> and <child link>");
+    if (!parent || !child)
+      throw ConfigError(where + ": <joint> needs <parent link> and <child link>");
     const std::string c = child->attr("link"), p = parent->attr("link");
     if (!links.count(c) || !links.count(p))
       throw ConfigError(where + ": joint '" + j->attr("name") + "' names an unknown link");
@@ -436,7 +459,8 @@ std::vector<Obstacle> read_urdf(const std::string& path) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     std::string at = link;
     for (std::size_t depth = 0; parent_of.count(at); ++depth) {
-      if (depth > links.size()) throw ConfigError(path + ": the joints form a loop at link '" + link + "'");
+      if (depth > links.size())
+        throw ConfigError(path + ": the joints form a loop at link '" + link + "'");
       const auto& [parent, origin] = parent_of.at(at);
       t = origin * t;
       at = parent;
@@ -451,7 +475,8 @@ std::vector<Obstacle> read_urdf(const std::string& path) {
     for (const XmlElement* col : link->all("collision")) {
       const std::string where = path + ":" + std::to_string(col->line);
       const XmlElement* geometry = col->child("geometry");
-      if (geometry == nullptr || geometry->children.empty()) throw ConfigError(where + ": <collision> without <geometry>");
+      if (geometry == nullptr || geometry->children.empty())
+        throw ConfigError(where + ": <collision> without <geometry>");
       const Eigen::Isometry3d t = link_pose * urdf_origin(col->child("origin"), where);
       const XmlElement& g = *geometry->children.front();
       Shape shape;
@@ -464,7 +489,8 @@ std::vector<Obstacle> read_urdf(const std::string& path) {
         Box b;
         const auto size = parse_numbers(g.attr("size"), 3, where + ": box size");
         b.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
-        if (!(b.size_m.minCoeff() > 0)) throw ConfigError(where + ": box size must be > 0 (got '" + g.attr("size") + "')");
+        if (!(b.size_m.minCoeff() > 0))
+          throw ConfigError(where + ": box size must be > 0 (got '" + g.attr("size") + "')");
         shape = b;
       } else if (g.name == "sphere") {
         Sphere sp;
@@ -492,7 +518,8 @@ Scene import_scene(const std::string& path, const ImportOptions& options) {
   const std::string ext = fs::path(path).extension().string();
   if (ext == ".urdf") return import_urdf_file(path);
   if (ext == ".sdf" || ext == ".world") return import_sdf(path, options);
-  throw ConfigError(path + ": cannot import '" + ext + "' files (a folder of .urdf, .urdf, .sdf, .world)");
+  throw ConfigError(path + ": cannot import '" + ext +
+                    "' files (a folder of .urdf, .urdf, .sdf, .world)");
 }
 
 }  // namespace kestrel::models

@@ -26,7 +26,7 @@
 namespace kestrel::models {
 
 struct ImportOptions {
-  std::uint64_t seed = 1;       // folder import: layout and yaw
+  std::uint64_t seed = 1;                // folder import: layout and yaw
   std::optional<double> density_per_m2;  // unset = forest default (1/25)
   std::optional<double> length_m;        // unset = forest default (50)
   std::optional<double> width_m;         // unset = forest default (20)

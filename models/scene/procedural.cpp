@@ -12,10 +12,12 @@ namespace {
 // Coordinates are rounded to 0.1 mm: short, readable numbers in the file, and the file
 // reads back to exactly the generated scene.
 double round4(double v) { return std::round(v * 1e4) / 1e4; }
-Eigen::Vector3d round4(const Eigen::Vector3d& v) { return {round4(v.x()), round4(v.y()), round4(v.z())}; }
+Eigen::Vector3d round4(const Eigen::Vector3d& v) {
+  return {round4(v.x()), round4(v.y()), round4(v.z())};
+}
 
-constexpr double kTreeHeight_m = 10.0;  // well above the 1.5 m flight height
-constexpr double kCourseMargin_m = 5.0; // obstacles also fill 5 m before start / after goal
+constexpr double kTreeHeight_m = 10.0;   // well above the 1.5 m flight height
+constexpr double kCourseMargin_m = 5.0;  // obstacles also fill 5 m before start / after goal
 
 std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0, double e = 0) {
   char buf[256];
@@ -33,8 +35,8 @@ struct Opts {
 };
 
 Opts resolve(const ProceduralOptions& o) {
-  return {o.kind, o.seed, *o.density_per_m2, *o.length_m, *o.width_m, *o.radius_min_m, *o.radius_max_m,
-          o.branches, o.clear_radius_m, o.flight_height_m};
+  return {o.kind,          o.seed,          *o.density_per_m2, *o.length_m,      *o.width_m,
+          *o.radius_min_m, *o.radius_max_m, o.branches,        o.clear_radius_m, o.flight_height_m};
 }
 
 struct Course {
@@ -47,8 +49,8 @@ struct Course {
 };
 
 Course straight_course(const Opts& o) {
-  return {Eigen::Vector3d(0, 0, o.flight_height_m), Eigen::Vector3d(o.length_m, 0, o.flight_height_m),
-          o.clear_radius_m};
+  return {Eigen::Vector3d(0, 0, o.flight_height_m),
+          Eigen::Vector3d(o.length_m, 0, o.flight_height_m), o.clear_radius_m};
 }
 
 Scene base_scene(const Opts& o, const Course& c, double top_m) {
@@ -60,15 +62,17 @@ Scene base_scene(const Opts& o, const Course& c, double top_m) {
   s.ground_plane = true;
   s.ground_z_m = 0;
   const double half_w = 0.5 * o.width_m;
-  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-2 * kCourseMargin_m, -half_w - 2 * kCourseMargin_m, 0),
-                                 Eigen::Vector3d(o.length_m + 2 * kCourseMargin_m, half_w + 2 * kCourseMargin_m, top_m));
+  s.bounds = Eigen::AlignedBox3d(
+      Eigen::Vector3d(-2 * kCourseMargin_m, -half_w - 2 * kCourseMargin_m, 0),
+      Eigen::Vector3d(o.length_m + 2 * kCourseMargin_m, half_w + 2 * kCourseMargin_m, top_m));
   return s;
 }
 
 // Poisson point process on the rectangle x in [x0, x1], y in [y0, y1]: count ~
 // Poisson(density * area), positions uniform. Calls place(x, y) for each point.
 template <typename Place>
-void poisson_points(Random& rng, double density, double x0, double x1, double y0, double y1, Place&& place) {
+void poisson_points(Random& rng, double density, double x0, double x1, double y0, double y1,
+                    Place&& place) {
   const std::int64_t n = rng.poisson(density * (x1 - x0) * (y1 - y0));
   for (std::int64_t i = 0; i < n; ++i) {
     const double x = rng.uniform(x0, x1);
@@ -93,8 +97,8 @@ Scene make_forest(const Opts& o) {
   const Course course = straight_course(o);
   Scene s = base_scene(o, course, kTreeHeight_m + 2);
   int tree = 0;
-  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m, -0.5 * o.width_m,
-                 0.5 * o.width_m, [&](double x, double y) {
+  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m,
+                 -0.5 * o.width_m, 0.5 * o.width_m, [&](double x, double y) {
                    // Draw every number of the tree first, so a rejected tree consumes the
                    // same randomness as a kept one (neighbours do not shift).
                    const double r = rng.uniform(o.radius_min_m, o.radius_max_m);
@@ -112,7 +116,8 @@ Scene make_forest(const Opts& o) {
                      Capsule c;
                      c.a = round4(Eigen::Vector3d(x, y, z));
                      c.b = round4(c.a + len * Eigen::Vector3d(std::cos(azimuth) * std::cos(tilt),
-                                                              std::sin(azimuth) * std::cos(tilt), std::sin(tilt)));
+                                                              std::sin(azimuth) * std::cos(tilt),
+                                                              std::sin(tilt)));
                      c.radius_m = round4(std::max(0.03, 0.3 * r));
                      branches.push_back(c);
                    }
@@ -124,10 +129,11 @@ Scene make_forest(const Opts& o) {
                    for (const auto& c : branches)
                      if (course.clear_of(c)) add(s, c, name + "/branch_" + std::to_string(k++));
                  });
-  s.description = "forest: seed " + std::to_string(o.seed) +
-                  fmt(", %.6g trees/m^2 (Poisson), course %.6g m x %.6g m, trunk radius %.6g..%.6g m", o.density_per_m2,
-                      o.length_m, o.width_m, o.radius_min_m, o.radius_max_m) +
-                  (o.branches ? ", with branches" : "") + fmt(", clear zone %.6g m", o.clear_radius_m);
+  s.description =
+      "forest: seed " + std::to_string(o.seed) +
+      fmt(", %.6g trees/m^2 (Poisson), course %.6g m x %.6g m, trunk radius %.6g..%.6g m",
+          o.density_per_m2, o.length_m, o.width_m, o.radius_min_m, o.radius_max_m) +
+      (o.branches ? ", with branches" : "") + fmt(", clear zone %.6g m", o.clear_radius_m);
   return s;
 }
 
@@ -141,41 +147,44 @@ Scene make_blocks(const Opts& o) {
   const Course course = straight_course(o);
   Scene s = base_scene(o, course, 8);
   int index = 0;
-  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m, -0.5 * o.width_m,
-                 0.5 * o.width_m, [&](double x, double y) {
-                   const double pick = rng.uniform();
-                   const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform(), u4 = rng.uniform();
-                   Shape shape;
-                   std::string kind;
-                   if (pick < 0.5) {
-                     Box b;
-                     const double edge = 1.0 + 2.0 * u1;
-                     const double lift = u2 < 0.5 ? 0.0 : 3.0 * u3;
-                     b.center = round4(Eigen::Vector3d(x, y, 0.5 * edge + lift));
-                     b.size_m = Eigen::Vector3d::Constant(round4(edge));
-                     b.orientation = Eigen::AngleAxisd(round4(u4 * M_PI / 2), Eigen::Vector3d::UnitZ());
-                     shape = b;
-                     kind = "cube";
-                   } else if (pick < 0.7) {
-                     Box b;
-                     const double thick = 0.3 + 0.3 * u1;
-                     const double len = 4.0 + 6.0 * u2;
-                     b.center = round4(Eigen::Vector3d(x, y, 1.0 + 2.5 * u3));
-                     b.size_m = round4(Eigen::Vector3d(thick, len, thick));
-                     b.orientation = Eigen::AngleAxisd(round4((u4 - 0.5) * M_PI / 3), Eigen::Vector3d::UnitZ());
-                     shape = b;
-                     kind = "beam";
-                   } else {
-                     Sphere sp;
-                     sp.center = round4(Eigen::Vector3d(x, y, 0.5 + 3.5 * u1));
-                     sp.radius_m = round4(o.radius_min_m + (o.radius_max_m - o.radius_min_m) * u2);
-                     shape = sp;
-                     kind = "sphere";
-                   }
-                   if (course.clear_of(shape)) add(s, shape, kind + "_" + std::to_string(index++));
-                 });
+  poisson_points(
+      rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m, -0.5 * o.width_m,
+      0.5 * o.width_m, [&](double x, double y) {
+        const double pick = rng.uniform();
+        const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform(), u4 = rng.uniform();
+        Shape shape;
+        std::string kind;
+        if (pick < 0.5) {
+          Box b;
+          const double edge = 1.0 + 2.0 * u1;
+          const double lift = u2 < 0.5 ? 0.0 : 3.0 * u3;
+          b.center = round4(Eigen::Vector3d(x, y, 0.5 * edge + lift));
+          b.size_m = Eigen::Vector3d::Constant(round4(edge));
+          b.orientation = Eigen::AngleAxisd(round4(u4 * M_PI / 2), Eigen::Vector3d::UnitZ());
+          shape = b;
+          kind = "cube";
+        } else if (pick < 0.7) {
+          Box b;
+          const double thick = 0.3 + 0.3 * u1;
+          const double len = 4.0 + 6.0 * u2;
+          b.center = round4(Eigen::Vector3d(x, y, 1.0 + 2.5 * u3));
+          b.size_m = round4(Eigen::Vector3d(thick, len, thick));
+          b.orientation =
+              Eigen::AngleAxisd(round4((u4 - 0.5) * M_PI / 3), Eigen::Vector3d::UnitZ());
+          shape = b;
+          kind = "beam";
+        } else {
+          Sphere sp;
+          sp.center = round4(Eigen::Vector3d(x, y, 0.5 + 3.5 * u1));
+          sp.radius_m = round4(o.radius_min_m + (o.radius_max_m - o.radius_min_m) * u2);
+          shape = sp;
+          kind = "sphere";
+        }
+        if (course.clear_of(shape)) add(s, shape, kind + "_" + std::to_string(index++));
+      });
   s.description = "blocks: seed " + std::to_string(o.seed) +
-                  fmt(", %.6g obstacles/m^2 (Poisson; cubes 50 %%, beams 20 %%, spheres 30 %%), course %.6g m x %.6g m, "
+                  fmt(", %.6g obstacles/m^2 (Poisson; cubes 50 %%, beams 20 %%, spheres 30 %%), "
+                      "course %.6g m x %.6g m, "
                       "sphere radius %.6g..%.6g m",
                       o.density_per_m2, o.length_m, o.width_m, o.radius_min_m, o.radius_max_m);
   return s;
@@ -210,8 +219,8 @@ Scene make_rings(const Opts& o) {
     }
   }
   int post = 0;
-  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m, -0.5 * o.width_m,
-                 0.5 * o.width_m, [&](double x, double y) {
+  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m,
+                 -0.5 * o.width_m, 0.5 * o.width_m, [&](double x, double y) {
                    Cylinder c;
                    c.center = round4(Eigen::Vector3d(x, y, 3.0));
                    c.radius_m = 0.2;
@@ -220,10 +229,11 @@ Scene make_rings(const Opts& o) {
                    if (std::abs(y) < 2.5 || !course.clear_of(c)) return;
                    add(s, c, "post_" + std::to_string(post++));
                  });
-  s.description = "rings: seed " + std::to_string(o.seed) +
-                  fmt(", a ring every 6..10 m (radius %.6g..%.6g m, tube 0.1 m), posts %.6g /m^2 off the axis, "
-                      "course %.6g m x %.6g m",
-                      o.radius_min_m, o.radius_max_m, o.density_per_m2, o.length_m, o.width_m);
+  s.description =
+      "rings: seed " + std::to_string(o.seed) +
+      fmt(", a ring every 6..10 m (radius %.6g..%.6g m, tube 0.1 m), posts %.6g /m^2 off the axis, "
+          "course %.6g m x %.6g m",
+          o.radius_min_m, o.radius_max_m, o.density_per_m2, o.length_m, o.width_m);
   return s;
 }
 
@@ -235,8 +245,8 @@ Scene make_pillars(const Opts& o) {
   const Course course = straight_course(o);
   Scene s = base_scene(o, course, 17);
   int index = 0;
-  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m, -0.5 * o.width_m,
-                 0.5 * o.width_m, [&](double x, double y) {
+  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m,
+                 -0.5 * o.width_m, 0.5 * o.width_m, [&](double x, double y) {
                    Cylinder c;
                    c.center = round4(Eigen::Vector3d(x, y, 7.5));
                    c.radius_m = round4(rng.uniform(o.radius_min_m, o.radius_max_m));
@@ -244,8 +254,8 @@ Scene make_pillars(const Opts& o) {
                    if (course.clear_of(c)) add(s, c, "pillar_" + std::to_string(index++));
                  });
   s.description = "pillars: seed " + std::to_string(o.seed) +
-                  fmt(", %.6g pillars/m^2 (Poisson), radius %.6g..%.6g m, course %.6g m x %.6g m", o.density_per_m2,
-                      o.radius_min_m, o.radius_max_m, o.length_m, o.width_m);
+                  fmt(", %.6g pillars/m^2 (Poisson), radius %.6g..%.6g m, course %.6g m x %.6g m",
+                      o.density_per_m2, o.radius_min_m, o.radius_max_m, o.length_m, o.width_m);
   return s;
 }
 
@@ -267,8 +277,8 @@ Scene make_corridor(const Opts& o) {
   };
   const double end_s = o.length_m + kCourseMargin_m;
   const Eigen::Vector2d g = on_arc(o.length_m, 0);
-  Course course{Eigen::Vector3d(0, 0, o.flight_height_m), Eigen::Vector3d(g.x(), g.y(), o.flight_height_m),
-                o.clear_radius_m};
+  Course course{Eigen::Vector3d(0, 0, o.flight_height_m),
+                Eigen::Vector3d(g.x(), g.y(), o.flight_height_m), o.clear_radius_m};
   Scene s;
   s.name = "corridor_seed_" + std::to_string(o.seed);
   s.start = course.start;
@@ -293,7 +303,8 @@ Scene make_corridor(const Opts& o) {
       b.center = round4(Eigen::Vector3d(mid.x(), mid.y(), 2.5));
       // Slightly longer than the chord so neighbouring segments overlap (no slits).
       b.size_m = round4(Eigen::Vector3d((p1 - p0).norm() + 0.1, wall_t, 5.0));
-      b.orientation = Eigen::AngleAxisd(round4(std::atan2(p1.y() - p0.y(), p1.x() - p0.x())), Eigen::Vector3d::UnitZ());
+      b.orientation = Eigen::AngleAxisd(round4(std::atan2(p1.y() - p0.y(), p1.x() - p0.x())),
+                                        Eigen::Vector3d::UnitZ());
       add(s, b, std::string(side < 0 ? "inner" : "outer") + "_wall_" + std::to_string(wall++));
     }
   }
@@ -320,11 +331,12 @@ Scene make_corridor(const Opts& o) {
     if (course.clear_of(c)) add(s, c, "obstacle_" + std::to_string(index++));
   }
   s.goal_arc = GoalArc{centre, true};
-  s.description = "corridor: seed " + std::to_string(o.seed) +
-                  fmt(", circular corridor, centre (0, %.6g) m, centre-line radius %.6g m, width %.6g m, "
-                      "goal at arc length %.6g m; obstacles %.6g /m^2",
-                      kArcRadius_m, kArcRadius_m, o.width_m, o.length_m, o.density_per_m2) +
-                  fmt(", radius %.6g..%.6g m", o.radius_min_m, o.radius_max_m);
+  s.description =
+      "corridor: seed " + std::to_string(o.seed) +
+      fmt(", circular corridor, centre (0, %.6g) m, centre-line radius %.6g m, width %.6g m, "
+          "goal at arc length %.6g m; obstacles %.6g /m^2",
+          kArcRadius_m, kArcRadius_m, o.width_m, o.length_m, o.density_per_m2) +
+      fmt(", radius %.6g..%.6g m", o.radius_min_m, o.radius_max_m);
   return s;
 }
 
@@ -388,7 +400,8 @@ Scene generate_scene(const ProceduralOptions& options) {
   check(o.clear_radius_m >= 0, fmt("clear radius must be >= 0 (got %g)", o.clear_radius_m));
   if (o.kind == "corridor") {
     check(o.width_m < 40, fmt("corridor --width must be < 40 m (got %g)", o.width_m));
-    check(o.length_m < 2 * M_PI * 30 - 15, fmt("corridor --length must be < 173 m, one turn (got %g)", o.length_m));
+    check(o.length_m < 2 * M_PI * 30 - 15,
+          fmt("corridor --length must be < 173 m, one turn (got %g)", o.length_m));
   }
   if (o.kind == "forest") return make_forest(o);
   if (o.kind == "blocks") return make_blocks(o);

@@ -26,9 +26,9 @@ struct ProceduralOptions {
   std::optional<double> width_m;         // course width (y extent; corridor: wall to wall)
   std::optional<double> radius_min_m;    // obstacle radius range (trunks, pillars, ...)
   std::optional<double> radius_max_m;
-  bool branches = false;        // forest: add branches as capsules
-  double clear_radius_m = 2.0;  // free zone around start and goal
-  double flight_height_m = 1.5; // z of start and goal
+  bool branches = false;         // forest: add branches as capsules
+  double clear_radius_m = 2.0;   // free zone around start and goal
+  double flight_height_m = 1.5;  // z of start and goal
 };
 
 // The defaults of one kind, filled in (density, length, width, radius range).

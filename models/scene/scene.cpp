@@ -73,7 +73,9 @@ class MapReader {
     if (!std::isfinite(v)) fail_value(key, "must be finite");
     return v;
   }
-  double number(const std::string& key, double fallback) const { return has(key) ? number(key) : fallback; }
+  double number(const std::string& key, double fallback) const {
+    return has(key) ? number(key) : fallback;
+  }
   double positive(const std::string& key) const {
     const double v = number(key);
     if (!(v > 0)) fail_value(key, "must be > 0");
@@ -83,7 +85,8 @@ class MapReader {
     if (!has(key)) return fallback;
     bool v = false;
     const YAML::Node n = map_[key];
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail_value(key, "must be true or false");
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
+      fail_value(key, "must be true or false");
     return v;
   }
   std::string text(const std::string& key) const {
@@ -144,9 +147,10 @@ class MapReader {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
         throw ConfigError(file_ + ":" + std::to_string(line_of(kv.first)) + ": " +
-                          (obstacle_index_ >= 0 ? "obstacle " + std::to_string(obstacle_index_) +
-                                                      (kind_.empty() ? "" : " (" + kind_ + ")") + ": "
-                                                : std::string()) +
+                          (obstacle_index_ >= 0
+                               ? "obstacle " + std::to_string(obstacle_index_) +
+                                     (kind_.empty() ? "" : " (" + kind_ + ")") + ": "
+                               : std::string()) +
                           "unknown key '" + key + "' (known: " + list + ")");
       }
     }
@@ -161,8 +165,9 @@ class MapReader {
 
 Obstacle parse_obstacle(const std::string& file, const YAML::Node& node, int index) {
   if (!node.IsMap())
-    throw ConfigError(file + ":" + std::to_string(line_of(node)) + ": obstacle " + std::to_string(index) +
-                      ": must be a map with a 'type' (got " + describe(node) + ")");
+    throw ConfigError(file + ":" + std::to_string(line_of(node)) + ": obstacle " +
+                      std::to_string(index) + ": must be a map with a 'type' (got " +
+                      describe(node) + ")");
   MapReader r(file, node, index, "");
   const std::string type = r.text("type");
   MapReader o(file, node, index, type);
@@ -234,7 +239,9 @@ std::string num(double v) {
   const auto res = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, res.ptr);
 }
-std::string vec(const Eigen::Vector3d& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
+std::string vec(const Eigen::Vector3d& v) {
+  return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]";
+}
 
 // A YAML scalar that reads back as the same string (quoted when it needs to be).
 std::string yaml_quoted(const std::string& s) {
@@ -252,7 +259,8 @@ std::string orientation_text(const Eigen::Quaterniond& q) {
     const Eigen::Quaterniond back(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
     if (back.coeffs() == n.coeffs()) return yaw == 0 ? "" : ", yaw_rad: " + num(yaw);
   }
-  return ", quaternion_wxyz: [" + num(n.w()) + ", " + num(n.x()) + ", " + num(n.y()) + ", " + num(n.z()) + "]";
+  return ", quaternion_wxyz: [" + num(n.w()) + ", " + num(n.x()) + ", " + num(n.y()) + ", " +
+         num(n.z()) + "]";
 }
 
 std::string obstacle_text(const Obstacle& o, const fs::path& out_dir) {
@@ -261,8 +269,8 @@ std::string obstacle_text(const Obstacle& o, const fs::path& out_dir) {
     const std::string& name;
     const fs::path& out_dir;
     std::string operator()(const Cylinder& c) const {
-      std::string s = "{type: cylinder" + name + ", center: " + vec(c.center) + ", radius: " + num(c.radius_m) +
-                      ", height: " + num(c.height_m);
+      std::string s = "{type: cylinder" + name + ", center: " + vec(c.center) +
+                      ", radius: " + num(c.radius_m) + ", height: " + num(c.height_m);
       if (c.axis != Eigen::Vector3d::UnitZ()) s += ", axis: " + vec(c.axis);
       return s + "}";
     }
@@ -271,23 +279,27 @@ std::string obstacle_text(const Obstacle& o, const fs::path& out_dir) {
              orientation_text(b.orientation) + "}";
     }
     std::string operator()(const Sphere& s) const {
-      return "{type: sphere" + name + ", center: " + vec(s.center) + ", radius: " + num(s.radius_m) + "}";
+      return "{type: sphere" + name + ", center: " + vec(s.center) +
+             ", radius: " + num(s.radius_m) + "}";
     }
     std::string operator()(const Capsule& c) const {
-      return "{type: capsule" + name + ", a: " + vec(c.a) + ", b: " + vec(c.b) + ", radius: " + num(c.radius_m) + "}";
+      return "{type: capsule" + name + ", a: " + vec(c.a) + ", b: " + vec(c.b) +
+             ", radius: " + num(c.radius_m) + "}";
     }
     std::string operator()(const TriangleMesh& m) const {
       std::string path = m.path;
       if (!m.resolved_path.empty() && !fs::path(m.path).is_absolute()) {
         std::error_code ec;
-        const fs::path rel = fs::relative(fs::absolute(m.resolved_path, ec), fs::absolute(out_dir, ec), ec);
+        const fs::path rel =
+            fs::relative(fs::absolute(m.resolved_path, ec), fs::absolute(out_dir, ec), ec);
         if (!ec && !rel.empty()) path = rel.string();
       }
-      std::string s = "{type: mesh" + name + ", path: " + yaml_quoted(path) + ", position: " + vec(m.position) +
-                      orientation_text(m.orientation);
+      std::string s = "{type: mesh" + name + ", path: " + yaml_quoted(path) +
+                      ", position: " + vec(m.position) + orientation_text(m.orientation);
       if (m.scale != Eigen::Vector3d::Ones()) {
-        s += m.scale.x() == m.scale.y() && m.scale.y() == m.scale.z() ? ", scale: " + num(m.scale.x())
-                                                                       : ", scale: " + vec(m.scale);
+        s += m.scale.x() == m.scale.y() && m.scale.y() == m.scale.z()
+                 ? ", scale: " + num(m.scale.x())
+                 : ", scale: " + vec(m.scale);
       }
       return s + "}";
     }
@@ -295,7 +307,8 @@ std::string obstacle_text(const Obstacle& o, const fs::path& out_dir) {
   return std::visit(Writer{name, out_dir}, o.shape);
 }
 
-Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p) {
+Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                   const Eigen::Vector3d& p) {
   const Eigen::Vector3d ab = b - a;
   const double len2 = ab.squaredNorm();
   const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
@@ -303,8 +316,8 @@ Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& a, const Eigen::Vector
 }
 
 // Ericson, Real-Time Collision Detection 5.1.5: closest point on triangle abc to p.
-Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    const Eigen::Vector3d& c) {
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                    const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return a;
@@ -319,7 +332,8 @@ Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
   const double denom = 1.0 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -330,7 +344,8 @@ void read_mesh_file(const std::string& path, std::vector<Eigen::Vector3d>* verti
                     std::vector<Eigen::Vector3i>* triangles) {
   if (!fs::is_regular_file(path)) throw ConfigError(path + ": no such file");
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
   if (scene == nullptr || scene->mRootNode == nullptr)
     throw ConfigError(path + ": not a readable mesh: " + importer.GetErrorString());
   vertices->clear();
@@ -354,12 +369,14 @@ void read_mesh_file(const std::string& path, std::vector<Eigen::Vector3d>* verti
       for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
         const aiFace& face = mesh->mFaces[f];
         if (face.mNumIndices != 3) continue;  // points and lines carry no surface
-        triangles->emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+        triangles->emplace_back(base + static_cast<int>(face.mIndices[0]),
+                                base + static_cast<int>(face.mIndices[1]),
                                 base + static_cast<int>(face.mIndices[2]));
       }
     }
     for (unsigned c = 0; c < item.node->mNumChildren; ++c)
-      stack.push_back({item.node->mChildren[c], item.transform * item.node->mChildren[c]->mTransformation});
+      stack.push_back(
+          {item.node->mChildren[c], item.transform * item.node->mChildren[c]->mTransformation});
   }
   if (triangles->empty()) throw ConfigError(path + ": the mesh has no triangles");
 }
@@ -378,10 +395,11 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": bad YAML: " + e.msg);
   }
-  if (!root.IsMap()) throw ConfigError(path + ":1: a scene file must be a YAML map (start, goal, obstacles, ...)");
+  if (!root.IsMap())
+    throw ConfigError(path + ":1: a scene file must be a YAML map (start, goal, obstacles, ...)");
   MapReader top(path, root, -1, "");
-  top.only_keys({"name", "description", "start", "start_yaw_rad", "goal", "goal_arc", "bounds", "ground_plane",
-                 "ground_z_m", "obstacles"});
+  top.only_keys({"name", "description", "start", "start_yaw_rad", "goal", "goal_arc", "bounds",
+                 "ground_plane", "ground_z_m", "obstacles"});
   Scene scene;
   if (top.has("name")) scene.name = top.text("name");
   if (top.has("description")) scene.description = top.text("description");
@@ -396,13 +414,13 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
     MapReader br(path, b, -1, "");
     br.only_keys({"min", "max"});
     const Eigen::Vector3d lo = br.vec3("min"), hi = br.vec3("max");
-    if (!(lo.array() < hi.array()).all())
-      top.fail_value("bounds", "needs min < max on every axis");
+    if (!(lo.array() < hi.array()).all()) top.fail_value("bounds", "needs min < max on every axis");
     scene.bounds = Eigen::AlignedBox3d(lo, hi);
   }
   if (top.has("goal_arc")) {
     const YAML::Node a = root["goal_arc"];
-    if (!a.IsMap()) top.fail_value("goal_arc", "must be a map {center_m: [x, y], turn: left|right}");
+    if (!a.IsMap())
+      top.fail_value("goal_arc", "must be a map {center_m: [x, y], turn: left|right}");
     MapReader ar(path, a, -1, "");
     ar.only_keys({"center_m", "turn"});
     GoalArc arc;
@@ -413,10 +431,12 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
     arc.counterclockwise = turn == "left";
     const double r_start = (scene.start.head<2>() - arc.center_m).norm();
     const double r_goal = (scene.goal.head<2>() - arc.center_m).norm();
-    if (!(r_start > 1e-6)) ar.fail_value("center_m", "must not be the start's position (the arc needs a radius)");
+    if (!(r_start > 1e-6))
+      ar.fail_value("center_m", "must not be the start's position (the arc needs a radius)");
     if (std::abs(r_goal - r_start) > 1e-3 * r_start + 1e-3)
-      ar.fail_value("center_m", "must be as far from the goal as from the start (start " + num(r_start) +
-                                    " m, goal " + num(r_goal) + " m: not one circle)");
+      ar.fail_value("center_m", "must be as far from the goal as from the start (start " +
+                                    num(r_start) + " m, goal " + num(r_goal) +
+                                    " m: not one circle)");
     scene.goal_arc = arc;
   }
   if (top.has("obstacles")) {
@@ -437,18 +457,22 @@ Scene load_scene(const std::string& path) {
 }
 
 std::string scene_to_text(const Scene& scene, const std::string& path) {
-  const fs::path out_dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+  const fs::path out_dir =
+      fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
   std::ostringstream out;
-  out << "# Kestrel scene (format: docs/file-formats.md, \"Scene\"). Lengths in metres, world ENU.\n";
+  out << "# Kestrel scene (format: docs/file-formats.md, \"Scene\"). Lengths in metres, world "
+         "ENU.\n";
   if (!scene.name.empty()) out << "name: " << yaml_quoted(scene.name) << "\n";
   if (!scene.description.empty()) out << "description: " << yaml_quoted(scene.description) << "\n";
   out << "start: " << vec(scene.start) << "\n";
   out << "start_yaw_rad: " << num(scene.start_yaw_rad) << "\n";
   out << "goal: " << vec(scene.goal) << "\n";
   if (scene.goal_arc)
-    out << "goal_arc: {center_m: [" << num(scene.goal_arc->center_m.x()) << ", " << num(scene.goal_arc->center_m.y())
+    out << "goal_arc: {center_m: [" << num(scene.goal_arc->center_m.x()) << ", "
+        << num(scene.goal_arc->center_m.y())
         << "], turn: " << (scene.goal_arc->counterclockwise ? "left" : "right") << "}\n";
-  out << "bounds: {min: " << vec(scene.bounds.min()) << ", max: " << vec(scene.bounds.max()) << "}\n";
+  out << "bounds: {min: " << vec(scene.bounds.min()) << ", max: " << vec(scene.bounds.max())
+      << "}\n";
   out << "ground_plane: " << (scene.ground_plane ? "true" : "false") << "\n";
   out << "ground_z_m: " << num(scene.ground_z_m) << "\n";
   if (scene.obstacles.empty()) {
@@ -487,11 +511,13 @@ Eigen::AlignedBox3d bounding_box(const Shape& shape) {
       const Eigen::Vector3d a = c.axis.normalized();
       Eigen::Vector3d half;
       for (int i = 0; i < 3; ++i)
-        half[i] = 0.5 * c.height_m * std::abs(a[i]) + c.radius_m * std::sqrt(std::max(0.0, 1 - a[i] * a[i]));
+        half[i] = 0.5 * c.height_m * std::abs(a[i]) +
+                  c.radius_m * std::sqrt(std::max(0.0, 1 - a[i] * a[i]));
       return {c.center - half, c.center + half};
     }
     Eigen::AlignedBox3d operator()(const Box& b) const {
-      const Eigen::Vector3d half = b.orientation.normalized().toRotationMatrix().cwiseAbs() * (0.5 * b.size_m);
+      const Eigen::Vector3d half =
+          b.orientation.normalized().toRotationMatrix().cwiseAbs() * (0.5 * b.size_m);
       return {b.center - half, b.center + half};
     }
     Eigen::AlignedBox3d operator()(const Sphere& s) const {
@@ -531,11 +557,14 @@ double distance_to_shape(const Shape& shape, const Eigen::Vector3d& p) {
       return d.cwiseMax(0.0).norm();
     }
     double operator()(const Sphere& s) const { return (p - s.center).norm() - s.radius_m; }
-    double operator()(const Capsule& c) const { return (p - closest_on_segment(c.a, c.b, p)).norm() - c.radius_m; }
+    double operator()(const Capsule& c) const {
+      return (p - closest_on_segment(c.a, c.b, p)).norm() - c.radius_m;
+    }
     double operator()(const TriangleMesh& m) const {
       double best = std::numeric_limits<double>::infinity();
       for (const auto& t : m.triangles) {
-        const Eigen::Vector3d q = closest_on_triangle(p, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]);
+        const Eigen::Vector3d q =
+            closest_on_triangle(p, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]);
         best = std::min(best, (p - q).squaredNorm());
       }
       return std::sqrt(best);

@@ -18,11 +18,11 @@ struct Cylinder {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // middle of the axis segment
   double radius_m = 0.5;
   double height_m = 1.0;
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit
 };
 struct Box {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
-  Eigen::Vector3d size_m = Eigen::Vector3d::Ones();  // full edge lengths
+  Eigen::Vector3d size_m = Eigen::Vector3d::Ones();                 // full edge lengths
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // box -> world
 };
 struct Sphere {
@@ -74,7 +74,7 @@ struct Scene {
   Eigen::AlignedBox3d bounds{Eigen::Vector3d(-100, -100, -1), Eigen::Vector3d(100, 100, 20)};
   bool ground_plane = true;
   double ground_z_m = 0.0;
-  std::string description;  // free text: how the scene was made (generator, seed, ...)
+  std::string description;          // free text: how the scene was made (generator, seed, ...)
   std::optional<GoalArc> goal_arc;  // only for a goal that moves along an arc
 };
 

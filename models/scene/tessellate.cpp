@@ -36,7 +36,8 @@ struct RoundMesh {
 // Sphere rings from latitude lat0 to lat1 (radians), `bands` bands, `n` segments, centred
 // at z = z_offset (caps of a capsule are shifted by +-half_len after the fact).
 // Latitude +-pi/2 is a single pole vertex.
-void add_cap(RoundMesh& m, int n, int bands, double lat0, double lat1, double z_offset, bool track_clearance) {
+void add_cap(RoundMesh& m, int n, int bands, double lat0, double lat1, double z_offset,
+             bool track_clearance) {
   std::vector<std::vector<int>> ring_ids;
   for (int j = 0; j <= bands; ++j) {
     const double lat = lat0 + (lat1 - lat0) * j / bands;
@@ -48,7 +49,8 @@ void add_cap(RoundMesh& m, int n, int bands, double lat0, double lat1, double z_
       for (int k = 0; k < n; ++k) {
         const double th = 2 * M_PI * k / n;
         ids.push_back(static_cast<int>(m.local.size()));
-        m.local.emplace_back(std::cos(lat) * std::cos(th), std::cos(lat) * std::sin(th), std::sin(lat) + z_offset);
+        m.local.emplace_back(std::cos(lat) * std::cos(th), std::cos(lat) * std::sin(th),
+                             std::sin(lat) + z_offset);
       }
     }
     ring_ids.push_back(std::move(ids));
@@ -81,8 +83,8 @@ void add_cap(RoundMesh& m, int n, int bands, double lat0, double lat1, double z_
   }
 }
 
-void emit(const RoundMesh& m, double scale_radial, double half_len, const Eigen::Vector3d& centre, const Frame& f,
-          Triangles* out) {
+void emit(const RoundMesh& m, double scale_radial, double half_len, const Eigen::Vector3d& centre,
+          const Frame& f, Triangles* out) {
   const int base = static_cast<int>(out->vertices.size());
   for (const auto& p : m.local) {
     // z beyond +-1 belongs to a cap shifted by half_len (capsule); scale only the round part.
@@ -99,14 +101,18 @@ void emit(const RoundMesh& m, double scale_radial, double half_len, const Eigen:
 }
 
 void check(const TessellationOptions& o) {
-  if (o.segments < 3) throw ConfigError("tessellation: segments must be >= 3 (got " + std::to_string(o.segments) + ")");
-  if (o.rings < 2) throw ConfigError("tessellation: rings must be >= 2 (got " + std::to_string(o.rings) + ")");
+  if (o.segments < 3)
+    throw ConfigError("tessellation: segments must be >= 3 (got " + std::to_string(o.segments) +
+                      ")");
+  if (o.rings < 2)
+    throw ConfigError("tessellation: rings must be >= 2 (got " + std::to_string(o.rings) + ")");
 }
 
 double cylinder(const Cylinder& c, int n, Triangles* out) {
   const Frame f = frame_of(c.axis);
   const double R = c.radius_m / std::cos(M_PI / n);  // faces tangent to the true circle
-  const Eigen::Vector3d lo = c.center - 0.5 * c.height_m * f.w, hi = c.center + 0.5 * c.height_m * f.w;
+  const Eigen::Vector3d lo = c.center - 0.5 * c.height_m * f.w,
+                        hi = c.center + 0.5 * c.height_m * f.w;
   if (out != nullptr) {
     const int base = static_cast<int>(out->vertices.size());
     // Vertices at the half-angles so face k is tangent at angle 2 pi k / n.
@@ -133,8 +139,8 @@ double cylinder(const Cylinder& c, int n, Triangles* out) {
   return R - c.radius_m;
 }
 
-double round_shape(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius, double half_len,
-                   const TessellationOptions& o, Triangles* out) {
+double round_shape(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius,
+                   double half_len, const TessellationOptions& o, Triangles* out) {
   RoundMesh m;
   const int n = o.segments;
   if (half_len <= 0) {
@@ -143,8 +149,8 @@ double round_shape(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, d
     // Capsule: two hemispheres (local z +-1 marks which cap; emit() shifts them by
     // +-half_len) joined by a prism between their equators.
     const int half_rings = std::max(1, o.rings / 2);
-    add_cap(m, n, half_rings, 0, M_PI / 2, 1.0, true);    // top cap about z = +1
-    const std::size_t top_equator = 0;                      // its first ring
+    add_cap(m, n, half_rings, 0, M_PI / 2, 1.0, true);  // top cap about z = +1
+    const std::size_t top_equator = 0;                  // its first ring
     const std::size_t bottom_start = m.local.size();
     add_cap(m, n, half_rings, -M_PI / 2, 0, -1.0, true);  // bottom cap about z = -1
     const std::size_t bottom_equator = m.local.size() - static_cast<std::size_t>(n);
@@ -178,7 +184,8 @@ double tessellate(const Shape& shape, const TessellationOptions& options, Triang
     }
     double operator()(const Capsule& c) const {
       const Eigen::Vector3d d = c.b - c.a;
-      if (d.norm() < 1e-12) return round_shape(c.a, Eigen::Vector3d::UnitZ(), c.radius_m, 0, o, out);
+      if (d.norm() < 1e-12)
+        return round_shape(c.a, Eigen::Vector3d::UnitZ(), c.radius_m, 0, o, out);
       return round_shape(0.5 * (c.a + c.b), d, c.radius_m, 0.5 * d.norm(), o, out);
     }
     double operator()(const Box& b) const {
@@ -186,11 +193,13 @@ double tessellate(const Shape& shape, const TessellationOptions& options, Triang
       const int base = static_cast<int>(out->vertices.size());
       const Eigen::Matrix3d R = b.orientation.normalized().toRotationMatrix();
       for (int i = 0; i < 8; ++i) {
-        const Eigen::Vector3d corner((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
+        const Eigen::Vector3d corner((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5,
+                                     (i & 4) ? 0.5 : -0.5);
         out->vertices.push_back(b.center + R * corner.cwiseProduct(b.size_m));
       }
       // Faces as quads of corner indices (bit 0 = x, bit 1 = y, bit 2 = z), CCW outside.
-      static const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+      static const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                      {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
       for (const auto& q : quads) {
         out->triangles.emplace_back(base + q[0], base + q[1], base + q[2]);
         out->triangles.emplace_back(base + q[0], base + q[2], base + q[3]);
@@ -201,7 +210,8 @@ double tessellate(const Shape& shape, const TessellationOptions& options, Triang
       if (out == nullptr) return 0;
       const int base = static_cast<int>(out->vertices.size());
       out->vertices.insert(out->vertices.end(), m.vertices.begin(), m.vertices.end());
-      for (const auto& t : m.triangles) out->triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
+      for (const auto& t : m.triangles)
+        out->triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
       return 0;
     }
   };

@@ -42,7 +42,8 @@ std::vector<std::string_view> split_commas(std::string_view s) {
   std::size_t start = 0;
   for (;;) {
     const auto comma = s.find(',', start);
-    out.push_back(trim(s.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    out.push_back(trim(
+        s.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -70,7 +71,8 @@ void for_each_line(const std::string& text, F&& f) {
 std::string quoted(std::string_view s) { return "'" + std::string(s.substr(0, 40)) + "'"; }
 
 // A finite double, or an error naming the line and the column.
-double parse_value(std::string_view field, const std::string& path, int line, const std::string& column) {
+double parse_value(std::string_view field, const std::string& path, int line,
+                   const std::string& column) {
   double value = 0.0;
   const char* begin = field.data();
   const char* end = field.data() + field.size();
@@ -79,7 +81,8 @@ double parse_value(std::string_view field, const std::string& path, int line, co
   if (field.empty() || ec != std::errc() || ptr != end)
     fail_at(path, line, "column " + column + ": not a number (got " + quoted(field) + ")");
   if (!std::isfinite(value))
-    fail_at(path, line, "column " + column + ": must be a finite number (got " + quoted(field) + ")");
+    fail_at(path, line,
+            "column " + column + ": must be a finite number (got " + quoted(field) + ")");
   return value;
 }
 
@@ -93,32 +96,40 @@ std::int64_t parse_seconds_as_ns(std::string_view field, const std::string& path
   if (text.empty() || end != text.c_str() + text.size())
     fail_at(path, line, "column " + column + ": not a time in seconds (got " + quoted(field) + ")");
   if (!std::isfinite(seconds) || std::fabs(seconds) > 9.0e9L)
-    fail_at(path, line, "column " + column + ": time must be finite and below 9e9 s (got " + quoted(field) + ")");
+    fail_at(
+        path, line,
+        "column " + column + ": time must be finite and below 9e9 s (got " + quoted(field) + ")");
   return static_cast<std::int64_t>(std::llroundl(seconds * 1.0e9L));
 }
 
-std::int64_t parse_nanoseconds(std::string_view field, const std::string& path, int line, const std::string& column) {
+std::int64_t parse_nanoseconds(std::string_view field, const std::string& path, int line,
+                               const std::string& column) {
   std::int64_t value = 0;
   const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
   if (field.empty() || ec != std::errc() || ptr != field.data() + field.size())
-    fail_at(path, line, "column " + column + ": not an integer timestamp in ns (got " + quoted(field) + ")");
+    fail_at(path, line,
+            "column " + column + ": not an integer timestamp in ns (got " + quoted(field) + ")");
   return value;
 }
 
-Eigen::Quaterniond unit_quaternion(double w, double x, double y, double z, const std::string& path, int line) {
+Eigen::Quaterniond unit_quaternion(double w, double x, double y, double z, const std::string& path,
+                                   int line) {
   Eigen::Quaterniond q(w, x, y, z);
   const double norm = q.norm();
-  if (!(norm > 1e-6)) fail_at(path, line, "quaternion has zero norm (" + std::to_string(norm) + ")");
+  if (!(norm > 1e-6))
+    fail_at(path, line, "quaternion has zero norm (" + std::to_string(norm) + ")");
   q.coeffs() /= norm;
   return q;
 }
 
-void append_checked(Trajectory& trajectory, const TrajectorySample& sample, int line, int& previous_line) {
+void append_checked(Trajectory& trajectory, const TrajectorySample& sample, int line,
+                    int& previous_line) {
   if (!trajectory.samples.empty() && sample.t_ns <= trajectory.samples.back().t_ns) {
     std::ostringstream message;
     message.precision(15);
     message << "time " << 1e-9 * static_cast<double>(sample.t_ns) << " s does not increase (line "
-            << previous_line << " has " << 1e-9 * static_cast<double>(trajectory.samples.back().t_ns) << " s)";
+            << previous_line << " has "
+            << 1e-9 * static_cast<double>(trajectory.samples.back().t_ns) << " s)";
     fail_at(trajectory.path, line, message.str());
   }
   trajectory.samples.push_back(sample);
@@ -156,33 +167,41 @@ void parse_kestrel(const std::string& text, Trajectory& out) {
       for (int i = 0; i < 3; ++i) col_v[i] = find(v_names[i]);
       if (col_t < 0) fail_at(out.path, line, "header has no 't_s' column (got " + quoted(s) + ")");
       for (int i = 0; i < 3; ++i)
-        if (col_p[i] < 0) fail_at(out.path, line, std::string("header has no '") + p_names[i] + "' column");
+        if (col_p[i] < 0)
+          fail_at(out.path, line, std::string("header has no '") + p_names[i] + "' column");
       out.has_orientation = col_q[0] >= 0 && col_q[1] >= 0 && col_q[2] >= 0 && col_q[3] >= 0;
       out.has_velocity = col_v[0] >= 0 && col_v[1] >= 0 && col_v[2] >= 0;
       return true;
     }
     if (fields.size() != names.size())
-      fail_at(out.path, line, "expected " + std::to_string(names.size()) + " comma-separated values as in the header (line " +
-                                  std::to_string(header_line) + "), got " + std::to_string(fields.size()));
+      fail_at(out.path, line,
+              "expected " + std::to_string(names.size()) +
+                  " comma-separated values as in the header (line " + std::to_string(header_line) +
+                  "), got " + std::to_string(fields.size()));
     TrajectorySample sample;
     sample.t_ns = parse_seconds_as_ns(fields[col_t], out.path, line, "t_s");
-    for (int i = 0; i < 3; ++i) sample.position_m[i] = parse_value(fields[col_p[i]], out.path, line, names[col_p[i]]);
+    for (int i = 0; i < 3; ++i)
+      sample.position_m[i] = parse_value(fields[col_p[i]], out.path, line, names[col_p[i]]);
     if (out.has_orientation) {
       double q[4];
-      for (int i = 0; i < 4; ++i) q[i] = parse_value(fields[col_q[i]], out.path, line, names[col_q[i]]);
+      for (int i = 0; i < 4; ++i)
+        q[i] = parse_value(fields[col_q[i]], out.path, line, names[col_q[i]]);
       sample.orientation = unit_quaternion(q[0], q[1], q[2], q[3], out.path, line);
     }
     if (out.has_velocity)
-      for (int i = 0; i < 3; ++i) sample.velocity_mps[i] = parse_value(fields[col_v[i]], out.path, line, names[col_v[i]]);
+      for (int i = 0; i < 3; ++i)
+        sample.velocity_mps[i] = parse_value(fields[col_v[i]], out.path, line, names[col_v[i]]);
     append_checked(out, sample, line, previous_line);
     return true;
   });
-  if (names.empty()) throw ConfigError(out.path + ": empty file (expected a header 't_s,px,py,pz,...')");
+  if (names.empty())
+    throw ConfigError(out.path + ": empty file (expected a header 't_s,px,py,pz,...')");
 }
 
 // ---- TUM -----------------------------------------------------------------------------
 void parse_tum(const std::string& text, Trajectory& out) {
-  static const char* names[8] = {"1 (timestamp)", "2 (tx)", "3 (ty)", "4 (tz)", "5 (qx)", "6 (qy)", "7 (qz)", "8 (qw)"};
+  static const char* names[8] = {"1 (timestamp)", "2 (tx)", "3 (ty)", "4 (tz)",
+                                 "5 (qx)",        "6 (qy)", "7 (qz)", "8 (qw)"};
   int previous_line = 0;
   int rows_with_extra = 0;
   int first_extra_line = 0;
@@ -191,14 +210,17 @@ void parse_tum(const std::string& text, Trajectory& out) {
     if (is_comment(s)) return true;
     const auto fields = split_whitespace(s);
     if (fields.size() < 8)
-      fail_at(out.path, line, "expected 8 values 'timestamp tx ty tz qx qy qz qw', got " + std::to_string(fields.size()));
+      fail_at(out.path, line,
+              "expected 8 values 'timestamp tx ty tz qx qy qz qw', got " +
+                  std::to_string(fields.size()));
     if (fields.size() > 8) {
       if (rows_with_extra++ == 0) first_extra_line = line;
       extra_columns = std::max(extra_columns, fields.size() - 8);
     }
     TrajectorySample sample;
     sample.t_ns = parse_seconds_as_ns(fields[0], out.path, line, names[0]);
-    for (int i = 0; i < 3; ++i) sample.position_m[i] = parse_value(fields[1 + i], out.path, line, names[1 + i]);
+    for (int i = 0; i < 3; ++i)
+      sample.position_m[i] = parse_value(fields[1 + i], out.path, line, names[1 + i]);
     double q[4];  // x y z w
     for (int i = 0; i < 4; ++i) q[i] = parse_value(fields[4 + i], out.path, line, names[4 + i]);
     sample.orientation = unit_quaternion(q[3], q[0], q[1], q[2], out.path, line);
@@ -207,14 +229,16 @@ void parse_tum(const std::string& text, Trajectory& out) {
   });
   out.has_orientation = true;
   if (rows_with_extra > 0)
-    out.notes.push_back(std::to_string(rows_with_extra) + " rows have up to " + std::to_string(extra_columns) +
-                        " columns after qw (first at line " + std::to_string(first_extra_line) + "); ignored");
+    out.notes.push_back(std::to_string(rows_with_extra) + " rows have up to " +
+                        std::to_string(extra_columns) + " columns after qw (first at line " +
+                        std::to_string(first_extra_line) + "); ignored");
 }
 
 // ---- EuRoC ground-truth CSV ----------------------------------------------------------
 void parse_euroc(const std::string& text, Trajectory& out) {
-  static const char* names[11] = {"1 (timestamp ns)", "2 (p_x)", "3 (p_y)", "4 (p_z)", "5 (q_w)", "6 (q_x)",
-                                  "7 (q_y)", "8 (q_z)", "9 (v_x)", "10 (v_y)", "11 (v_z)"};
+  static const char* names[11] = {"1 (timestamp ns)", "2 (p_x)",  "3 (p_y)", "4 (p_z)",
+                                  "5 (q_w)",          "6 (q_x)",  "7 (q_y)", "8 (q_z)",
+                                  "9 (v_x)",          "10 (v_y)", "11 (v_z)"};
   int previous_line = 0;
   std::size_t columns = 0;
   int columns_line = 0;
@@ -222,38 +246,44 @@ void parse_euroc(const std::string& text, Trajectory& out) {
     if (is_comment(s)) return true;
     const auto fields = split_commas(s);
     if (fields.size() < 8)
-      fail_at(out.path, line, "expected at least 8 comma-separated values 'timestamp_ns, px, py, pz, qw, qx, qy, qz', got " +
-                                  std::to_string(fields.size()));
+      fail_at(out.path, line,
+              "expected at least 8 comma-separated values 'timestamp_ns, px, py, pz, qw, qx, qy, "
+              "qz', got " +
+                  std::to_string(fields.size()));
     if (columns == 0) {
       columns = fields.size();
       columns_line = line;
       out.has_velocity = columns >= 11;
     } else if (fields.size() != columns) {
-      fail_at(out.path, line, "expected " + std::to_string(columns) + " values as on line " + std::to_string(columns_line) +
-                                  ", got " + std::to_string(fields.size()));
+      fail_at(out.path, line,
+              "expected " + std::to_string(columns) + " values as on line " +
+                  std::to_string(columns_line) + ", got " + std::to_string(fields.size()));
     }
     TrajectorySample sample;
     sample.t_ns = parse_nanoseconds(fields[0], out.path, line, names[0]);
-    for (int i = 0; i < 3; ++i) sample.position_m[i] = parse_value(fields[1 + i], out.path, line, names[1 + i]);
+    for (int i = 0; i < 3; ++i)
+      sample.position_m[i] = parse_value(fields[1 + i], out.path, line, names[1 + i]);
     double q[4];  // w x y z
     for (int i = 0; i < 4; ++i) q[i] = parse_value(fields[4 + i], out.path, line, names[4 + i]);
     sample.orientation = unit_quaternion(q[0], q[1], q[2], q[3], out.path, line);
     if (out.has_velocity)
-      for (int i = 0; i < 3; ++i) sample.velocity_mps[i] = parse_value(fields[8 + i], out.path, line, names[8 + i]);
+      for (int i = 0; i < 3; ++i)
+        sample.velocity_mps[i] = parse_value(fields[8 + i], out.path, line, names[8 + i]);
     append_checked(out, sample, line, previous_line);
     return true;
   });
   out.has_orientation = true;
   if (columns > (out.has_velocity ? 11u : 8u))
-    out.notes.push_back("columns " + std::to_string(out.has_velocity ? 12 : 9) + ".." + std::to_string(columns) +
-                        " (biases) ignored");
+    out.notes.push_back("columns " + std::to_string(out.has_velocity ? 12 : 9) + ".." +
+                        std::to_string(columns) + " (biases) ignored");
 }
 
 }  // namespace
 
 double Trajectory::path_length_m() const {
   double length = 0.0;
-  for (std::size_t i = 1; i < samples.size(); ++i) length += (samples[i].position_m - samples[i - 1].position_m).norm();
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    length += (samples[i].position_m - samples[i - 1].position_m).norm();
   return length;
 }
 
@@ -281,25 +311,32 @@ TrajectoryFormat detect_trajectory_format(const std::string& text, const std::st
         format = TrajectoryFormat::kKestrel;
       } else {
         std::int64_t ns = 0;
-        const auto [ptr, ec] = std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), ns);
-        if (ec == std::errc() && ptr == fields[0].data() + fields[0].size()) format = TrajectoryFormat::kEuroc;
+        const auto [ptr, ec] =
+            std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), ns);
+        if (ec == std::errc() && ptr == fields[0].data() + fields[0].size())
+          format = TrajectoryFormat::kEuroc;
       }
     } else {
       double value = 0.0;
       const auto fields = split_whitespace(s);
-      const auto [ptr, ec] = std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), value);
-      if (ec == std::errc() && ptr == fields[0].data() + fields[0].size()) format = TrajectoryFormat::kTum;
+      const auto [ptr, ec] =
+          std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), value);
+      if (ec == std::errc() && ptr == fields[0].data() + fields[0].size())
+        format = TrajectoryFormat::kTum;
     }
     return false;
   });
   if (format != TrajectoryFormat::kAuto) return format;
   if (first_line == 0) throw ConfigError(path + ": no trajectory rows (empty or only comments)");
   fail_at(path, first_line,
-          "cannot tell the trajectory format (expected a kestrel header 't_s,px,...', TUM 'timestamp tx ty tz qx qy qz "
-          "qw' or EuRoC 'timestamp_ns,px,py,pz,qw,qx,qy,qz'; got " + quoted(first) + "); use --format");
+          "cannot tell the trajectory format (expected a kestrel header 't_s,px,...', TUM "
+          "'timestamp tx ty tz qx qy qz "
+          "qw' or EuRoC 'timestamp_ns,px,py,pz,qw,qx,qy,qz'; got " +
+              quoted(first) + "); use --format");
 }
 
-Trajectory parse_trajectory(const std::string& text, const std::string& path, TrajectoryFormat format) {
+Trajectory parse_trajectory(const std::string& text, const std::string& path,
+                            TrajectoryFormat format) {
   Trajectory out;
   out.path = path;
   out.format = format == TrajectoryFormat::kAuto ? detect_trajectory_format(text, path) : format;

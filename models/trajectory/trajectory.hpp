@@ -33,7 +33,8 @@ struct TrajectorySample {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body -> world, unit
   // NaN when the file carries no velocity.
-  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d velocity_mps =
+      Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct Trajectory {
@@ -46,7 +47,9 @@ struct Trajectory {
   std::vector<std::string> notes;
 
   double duration_s() const {
-    return samples.size() < 2 ? 0.0 : 1e-9 * static_cast<double>(samples.back().t_ns - samples.front().t_ns);
+    return samples.size() < 2
+               ? 0.0
+               : 1e-9 * static_cast<double>(samples.back().t_ns - samples.front().t_ns);
   }
   // Length of the polyline through the positions.
   double path_length_m() const;
@@ -54,7 +57,8 @@ struct Trajectory {
 
 // Reads a trajectory file; kAuto detects the format from the content (see
 // detect_trajectory_format). Throws ConfigError.
-Trajectory load_trajectory(const std::string& path, TrajectoryFormat format = TrajectoryFormat::kAuto);
+Trajectory load_trajectory(const std::string& path,
+                           TrajectoryFormat format = TrajectoryFormat::kAuto);
 // Parses trajectory text; `path` is used in messages only.
 Trajectory parse_trajectory(const std::string& text, const std::string& path,
                             TrajectoryFormat format = TrajectoryFormat::kAuto);

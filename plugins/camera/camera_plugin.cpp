@@ -13,7 +13,8 @@ namespace kestrel::camera {
 
 void CameraPlugin::configure(PluginContext& ctx) {
   const Params defaults = Params::from_text(kestrel_camera_yaml, "plugins/camera/camera.yaml");
-  const Params p = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
+  const Params p =
+      Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
   state_in_ = &ctx.input<msg::VehicleState>("state");
   depth_out_ = &ctx.output<msg::DepthFrame>("depth");
 
@@ -27,7 +28,8 @@ void CameraPlugin::configure(PluginContext& ctx) {
   intrinsics_.cy_px = p.get_double("cy_px");
   intrinsics_.min_depth_m = p.get_in_range("min_depth_m", 0.0, 1e3);
   intrinsics_.max_depth_m = p.get_in_range("max_depth_m", 1e-3, 1e5);
-  if (intrinsics_.max_depth_m <= intrinsics_.min_depth_m) p.fail("max_depth_m", "must be > min_depth_m");
+  if (intrinsics_.max_depth_m <= intrinsics_.min_depth_m)
+    p.fail("max_depth_m", "must be > min_depth_m");
 
   const auto r = p.get_doubles("rotation_body_from_camera");
   if (r.size() != 9) p.fail("rotation_body_from_camera", "must hold 9 numbers (row-major 3x3)");
@@ -43,7 +45,8 @@ void CameraPlugin::configure(PluginContext& ctx) {
   ro.tessellation.rings = static_cast<int>(p.get_in_range("sphere_rings", 2, 1024));
 
   const std::string scene_file = p.get_string("scene_file");
-  if (scene_file.empty()) p.fail("scene_file", "the camera needs a scene (shared_params scene_file)");
+  if (scene_file.empty())
+    p.fail("scene_file", "the camera needs a scene (shared_params scene_file)");
   const models::Scene scene = models::load_scene(scene_file);
   renderer_ = std::make_unique<DepthRenderer>(scene, ro);
 

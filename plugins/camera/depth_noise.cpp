@@ -48,8 +48,10 @@ inline std::uint32_t pixel_bits(std::uint32_t index, std::uint32_t key) {
 // Sky (+inf) and missing (0) neighbours count as depth edges: |other - z| is large.
 // Win < 0: the window from c.win (generic).
 template <int Win>
-[[gnu::always_inline]] inline void stereo_row(const float* padded, const float* up, const float* down, float* out, int W, std::uint32_t first_index,
-                std::uint32_t key, const StereoRowConstants& c) {
+[[gnu::always_inline]] inline void stereo_row(const float* padded, const float* up,
+                                              const float* down, float* out, int W,
+                                              std::uint32_t first_index, std::uint32_t key,
+                                              const StereoRowConstants& c) {
   const int win = Win >= 0 ? Win : c.win;
   const float* row = padded + win;
   for (int u = 0; u < W; ++u) {
@@ -69,8 +71,10 @@ template <int Win>
     // a table lookup would be a gather, which GCC does not vectorise here.
     const std::uint32_t index = first_index + static_cast<std::uint32_t>(u);
     const std::uint32_t bits = pixel_bits(index, key);
-    const std::uint32_t byte_sum = (bits & 0xFFu) + ((bits >> 8) & 0xFFu) + ((bits >> 16) & 0xFFu) + (bits >> 24);
-    const float noise_px = c.sigma_per_sum * (static_cast<float>(static_cast<int>(byte_sum)) - 510.0f);
+    const std::uint32_t byte_sum =
+        (bits & 0xFFu) + ((bits >> 8) & 0xFFu) + ((bits >> 16) & 0xFFu) + (bits >> 24);
+    const float noise_px =
+        c.sigma_per_sum * (static_cast<float>(static_cast<int>(byte_sum)) - 510.0f);
     const std::uint32_t drop_draw = pixel_bits(index, key ^ 0x5BD1E995u) >> 16;
     // The neighbours' largest depth step, when this pixel's dropout draw says "drop".
     const float edge_step = drop_draw < c.edge_threshold ? std::max(hi - z, z - lo) : -1.0f;
@@ -92,8 +96,8 @@ template <int Win>
 // AVX2 (8 lanes; picked at run time when the CPU has it). No FMA: contracting
 // d * levels + magic would change the rounding, and the bytes must not depend on the
 // CPU. Both give the same bytes (IEEE single precision, same operations).
-using StereoRowFn = void (*)(const float*, const float*, const float*, float*, int, std::uint32_t, std::uint32_t,
-                             const StereoRowConstants&);
+using StereoRowFn = void (*)(const float*, const float*, const float*, float*, int, std::uint32_t,
+                             std::uint32_t, const StereoRowConstants&);
 
 template <int Win>
 void stereo_row_baseline(const float* padded, const float* up, const float* down, float* out, int W,
@@ -103,8 +107,9 @@ void stereo_row_baseline(const float* padded, const float* up, const float* down
 
 #if defined(__x86_64__) && defined(__GNUC__)
 template <int Win>
-[[gnu::target("avx2")]] void stereo_row_avx2(const float* padded, const float* up, const float* down, float* out,
-                                             int W, std::uint32_t first, std::uint32_t key,
+[[gnu::target("avx2")]] void stereo_row_avx2(const float* padded, const float* up,
+                                             const float* down, float* out, int W,
+                                             std::uint32_t first, std::uint32_t key,
                                              const StereoRowConstants& c) {
   stereo_row<Win>(padded, up, down, out, W, first, key, c);
 }
@@ -166,7 +171,8 @@ void DepthNoise::apply(float* depth) {
 
 void DepthNoise::apply_dropouts(float* depth) {
   const std::size_t n = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
-  const auto threshold = static_cast<std::uint64_t>(std::llround(options_.dropout_probability * 65536.0));
+  const auto threshold =
+      static_cast<std::uint64_t>(std::llround(options_.dropout_probability * 65536.0));
   for (std::size_t i = 0; i < n; i += 4) {
     std::uint64_t bits = rng_.next_u64();  // four 16-bit draws
     for (std::size_t j = i; j < std::min(n, i + 4); ++j, bits >>= 16)
@@ -180,15 +186,16 @@ void DepthNoise::apply_stereo(float* depth) {
   const auto levels = static_cast<float>(s.subpixel_levels);
   const auto max_range = static_cast<float>(s.max_range_m);
   const int win = s.edge_window_px;
-  const StereoRowConstants c{fb,
-                             levels,
-                             1.0f / levels,
-                             max_range,
-                             fb / max_range,
-                             static_cast<float>(s.edge_threshold_rel),
-                             static_cast<float>(s.disparity_sigma_px / kByteSumSd),
-                             static_cast<std::uint32_t>(std::llround(s.edge_dropout_prob * 65536.0)),
-                             win};
+  const StereoRowConstants c{
+      fb,
+      levels,
+      1.0f / levels,
+      max_range,
+      fb / max_range,
+      static_cast<float>(s.edge_threshold_rel),
+      static_cast<float>(s.disparity_sigma_px / kByteSumSd),
+      static_cast<std::uint32_t>(std::llround(s.edge_dropout_prob * 65536.0)),
+      win};
   const auto key = static_cast<std::uint32_t>(rng_.next_u64() >> 32);  // this frame's draws
   const StereoRowFn row_kernel = stereo_row_for(win);
   const int W = width_;

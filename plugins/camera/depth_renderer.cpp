@@ -16,16 +16,17 @@ namespace {
 
 void on_embree_error(void* user, RTCError code, const char* message) {
   auto* last = static_cast<std::string*>(user);
-  *last = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
+  *last =
+      "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
 }
 
 // One Embree triangle geometry from our triangles, attached under `id`.
 void attach_triangles(RTCDevice device, RTCScene scene, const models::Triangles& t, unsigned id) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), t.vertices.size()));
-  auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                           3 * sizeof(unsigned), t.triangles.size()));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), t.vertices.size()));
+  auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), t.triangles.size()));
   if (v == nullptr || i == nullptr) {
     rtcReleaseGeometry(g);
     throw ConfigError("camera: Embree could not allocate a geometry buffer");
@@ -58,7 +59,8 @@ DepthRenderer::DepthRenderer(const models::Scene& scene, const RenderOptions& op
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);  // static scene: build once, trace often
   for (std::size_t k = 0; k < scene.obstacles.size(); ++k) {
     models::Triangles t;
-    error_bound_m_ = std::max(error_bound_m_, models::tessellate(scene.obstacles[k].shape, options.tessellation, &t));
+    error_bound_m_ = std::max(
+        error_bound_m_, models::tessellate(scene.obstacles[k].shape, options.tessellation, &t));
     triangle_count_ += t.triangles.size();
     attach_triangles(device_, scene_, t, static_cast<unsigned>(k));
   }
@@ -69,7 +71,8 @@ DepthRenderer::DepthRenderer(const models::Scene& scene, const RenderOptions& op
   }
   rtcCommitScene(scene_);
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE || !last_error.empty()) {
-    const std::string what = last_error.empty() ? std::string("Embree failed to build the scene") : last_error;
+    const std::string what =
+        last_error.empty() ? std::string("Embree failed to build the scene") : last_error;
     rtcReleaseScene(scene_);
     rtcReleaseDevice(device_);
     throw ConfigError("camera: " + what);
@@ -89,7 +92,7 @@ namespace {
 struct FrameRays {
   float c0[3], c1[3], c2[3];  // direction of pixel (u, v) = c2 + u c0 + v c1
   float origin[3];
-  float ground_height;        // camera z - ground z (<= 0: below ground, depth 0)
+  float ground_height;  // camera z - ground z (<= 0: below ground, depth 0)
   bool ground;
   float min_depth, max_depth;
   int width, height;
@@ -98,7 +101,8 @@ struct FrameRays {
 };
 
 // The frame's ray loop: 4 x 4 packets, rtcIntersect16, depth (and ids) out.
-[[gnu::always_inline]] inline void trace_frame(const FrameRays& f, float* depth, std::uint32_t* ids) {
+[[gnu::always_inline]] inline void trace_frame(const FrameRays& f, float* depth,
+                                               std::uint32_t* ids) {
   const float inf = std::numeric_limits<float>::infinity();
   const float min_depth = f.min_depth, max_depth = f.max_depth;
   const float c0x = f.c0[0], c0y = f.c0[1], c0z = f.c0[2];
@@ -146,7 +150,8 @@ struct FrameRays {
         packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       }
       const bool inside = u0 + 4 <= W && v0 + 4 <= H;
-      for (int i = 0; i < 16; ++i) valid[i] = (inside || (u0 + (i & 3) < W && v0 + (i >> 2) < H)) ? -1 : 0;
+      for (int i = 0; i < 16; ++i)
+        valid[i] = (inside || (u0 + (i & 3) < W && v0 + (i >> 2) < H)) ? -1 : 0;
       rtcIntersect16(valid, f.scene, &context, &packet);
       if (inside && ids == nullptr) {
         // The common case, branch-free over the 16 lanes (every select between 32-bit
@@ -156,20 +161,24 @@ struct FrameRays {
           const float z = packet.ray.tfar[i];
           const float seen_depth = z < min_depth ? 0.0f : z;
           const float ground_or_sky = ground_t[i] < max_depth ? seen_depth : inf;
-          lane_depth[i] = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID ? seen_depth : ground_or_sky;
+          lane_depth[i] =
+              packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID ? seen_depth : ground_or_sky;
         }
         for (int row = 0; row < 4; ++row)
-          std::memcpy(depth + static_cast<std::size_t>(v0 + row) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u0),
+          std::memcpy(depth + static_cast<std::size_t>(v0 + row) * static_cast<std::size_t>(W) +
+                          static_cast<std::size_t>(u0),
                       lane_depth + 4 * row, 4 * sizeof(float));
         continue;
       }
       for (int i = 0; i < 16; ++i) {
         if (!valid[i]) continue;
         const int u = u0 + (i & 3), v = v0 + (i >> 2);
-        const std::size_t at = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
+        const std::size_t at =
+            static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
         // With no Embree hit, tfar is still min(ground, max_depth): the ground's depth.
         std::uint32_t id = packet.hit.geomID[i];
-        if (id == RTC_INVALID_GEOMETRY_ID) id = ground_t[i] < max_depth ? f.ground_id : DepthRenderer::kNoHit;
+        if (id == RTC_INVALID_GEOMETRY_ID)
+          id = ground_t[i] < max_depth ? f.ground_id : DepthRenderer::kNoHit;
         const float z = packet.ray.tfar[i];
         depth[at] = id == DepthRenderer::kNoHit ? inf : (z < min_depth ? 0.0f : z);
         if (ids != nullptr) ids[at] = id;
@@ -187,15 +196,19 @@ struct FrameRays {
 // stalls. Same IEEE single-precision operations in the same order and no FMA
 // (-ffp-contract=off for this file, see CMakeLists.txt), so all three give the same bytes
 // (tests/plugins/camera_test.cpp compares them).
-void trace_frame_baseline(const FrameRays& f, float* depth, std::uint32_t* ids) { trace_frame(f, depth, ids); }
-
-#if defined(__x86_64__) && defined(__GNUC__)
-[[gnu::target("avx2")]] void trace_frame_avx2(const FrameRays& f, float* depth, std::uint32_t* ids) {
+void trace_frame_baseline(const FrameRays& f, float* depth, std::uint32_t* ids) {
   trace_frame(f, depth, ids);
 }
 
-[[gnu::target("avx512f,prefer-vector-width=512")]] void trace_frame_avx512(const FrameRays& f, float* depth,
-                                                                            std::uint32_t* ids) {
+#if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx2")]] void trace_frame_avx2(const FrameRays& f, float* depth,
+                                              std::uint32_t* ids) {
+  trace_frame(f, depth, ids);
+}
+
+[[gnu::target("avx512f,prefer-vector-width=512")]] void trace_frame_avx512(const FrameRays& f,
+                                                                           float* depth,
+                                                                           std::uint32_t* ids) {
   trace_frame(f, depth, ids);
 }
 #endif
@@ -224,14 +237,15 @@ bool DepthRenderer::cpu_supports(RayLoop loop) {
   return false;
 }
 
-void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin, const Eigen::Matrix3d& R,
-                           float* depth, std::uint32_t* ids) const {
+void DepthRenderer::render(const Intrinsics& k, const Eigen::Vector3d& origin,
+                           const Eigen::Matrix3d& R, float* depth, std::uint32_t* ids) const {
   FrameRays f;
   // Direction of pixel (u, v) = R (x, y, 1) with x = (u - cx) / fx, y = (v - cy) / fy,
   // NOT normalised: the ray parameter t is then the depth z itself.
   const Eigen::Vector3f c0 = R.col(0).cast<float>() / static_cast<float>(k.fx_px);
   const Eigen::Vector3f c1 = R.col(1).cast<float>() / static_cast<float>(k.fy_px);
-  const Eigen::Vector3f c2 = (R.col(2) - R.col(0) * (k.cx_px / k.fx_px) - R.col(1) * (k.cy_px / k.fy_px)).cast<float>();
+  const Eigen::Vector3f c2 =
+      (R.col(2) - R.col(0) * (k.cx_px / k.fx_px) - R.col(1) * (k.cy_px / k.fy_px)).cast<float>();
   const Eigen::Vector3f o = origin.cast<float>();
   for (int c = 0; c < 3; ++c) {
     f.c0[c] = c0[c];

@@ -58,8 +58,9 @@ class DepthRenderer {
   // Renders into depth[height_px * width_px] (row-major). `ids` (optional, same size)
   // receives the obstacle index hit per pixel, ground_id() for the ground, kNoHit else.
   // R_world_camera: camera axes (x right, y down, z forward) expressed in the world.
-  void render(const Intrinsics& k, const Eigen::Vector3d& camera_position_world, const Eigen::Matrix3d& R_world_camera,
-              float* depth, std::uint32_t* ids = nullptr) const;
+  void render(const Intrinsics& k, const Eigen::Vector3d& camera_position_world,
+              const Eigen::Matrix3d& R_world_camera, float* depth,
+              std::uint32_t* ids = nullptr) const;
 
   // Largest tessellation error over the scene's obstacles (m): a rendered hit point is
   // on or outside its obstacle and at most this far from its surface.

@@ -8,14 +8,18 @@ extern const char kestrel_collision_monitor_yaml[];
 namespace kestrel::collision_monitor {
 
 void CollisionMonitorPlugin::configure(PluginContext& ctx) {
-  const Params defaults = Params::from_text(kestrel_collision_monitor_yaml, "plugins/collision_monitor/collision_monitor.yaml",
-                                            ctx.task_name());
-  const Params p = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
+  const Params defaults =
+      Params::from_text(kestrel_collision_monitor_yaml,
+                        "plugins/collision_monitor/collision_monitor.yaml", ctx.task_name());
+  const Params p =
+      Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
   state_in_ = &ctx.input<msg::VehicleState>("state");
 
   const std::string scene_file = p.get_string("scene_file");
   if (scene_file.empty())
-    p.fail("scene_file", "the collision monitor needs the scene: set shared_params.scene_file (kestrel run --scene)");
+    p.fail("scene_file",
+           "the collision monitor needs the scene: set shared_params.scene_file (kestrel run "
+           "--scene)");
   scene_ = models::load_scene(scene_file);
   world_ = std::make_unique<models::CollisionWorld>(scene_);
 
@@ -28,7 +32,8 @@ void CollisionMonitorPlugin::configure(PluginContext& ctx) {
   if (timeout_s == 0.0) {
     const double speed = p.get_positive("speed_mps");
     const double course_m = (scene_.goal - scene_.start).norm();
-    timeout_s = course_m / speed * p.get_positive("timeout_factor") + p.get_in_range("timeout_margin_s", 0.0, 1e7);
+    timeout_s = course_m / speed * p.get_positive("timeout_factor") +
+                p.get_in_range("timeout_margin_s", 0.0, 1e7);
   }
   timeout_ns_ = static_cast<Nanoseconds>(std::llround(timeout_s * 1e9));
 
@@ -50,7 +55,8 @@ void CollisionMonitorPlugin::check(const msg::VehicleState& s, const StepContext
   const models::SweepStep step = sweep_->add_sample(s.position_m);
   const Nanoseconds t_prev = has_previous_ ? previous_.t_ns : s.t_ns;
   if (sweep_->has_minimum() && sweep_->minimum().sample == states_)
-    min_t_ns_ = t_prev + static_cast<Nanoseconds>(std::llround(sweep_->minimum().fraction * static_cast<double>(s.t_ns - t_prev)));
+    min_t_ns_ = t_prev + static_cast<Nanoseconds>(std::llround(
+                             sweep_->minimum().fraction * static_cast<double>(s.t_ns - t_prev)));
   ++states_;
   last_t_ns_ = s.t_ns;
 
@@ -63,7 +69,9 @@ void CollisionMonitorPlugin::check(const msg::VehicleState& s, const StepContext
     const Eigen::Vector3d a = has_previous_ ? previous_.position_m : s.position_m;
     for (int i = 0; i < count; ++i) {
       const int body = step.contacts[i].body;  // copied: the call below reuses the probe
-      const double u = has_previous_ ? models::first_contact_fraction(*world_, body, a, s.position_m, radius_m_) : 0.0;
+      const double u =
+          has_previous_ ? models::first_contact_fraction(*world_, body, a, s.position_m, radius_m_)
+                        : 0.0;
       if (u < first_u || i == 0) {
         first_u = u;
         first_body = body;
@@ -73,16 +81,19 @@ void CollisionMonitorPlugin::check(const msg::VehicleState& s, const StepContext
     contact_.body = first_body;
     contact_.depth_m = depth;
     contact_.position_m = a + first_u * (s.position_m - a);
-    contact_.t_ns = t_prev + static_cast<Nanoseconds>(std::llround(first_u * static_cast<double>(s.t_ns - t_prev)));
+    contact_.t_ns = t_prev + static_cast<Nanoseconds>(
+                                 std::llround(first_u * static_cast<double>(s.t_ns - t_prev)));
     const int index = world_->body_scene_index(first_body);
-    std::snprintf(detail_.data(), detail_.size(), "contact with %s %d at t = %.3f s, (%.2f, %.2f, %.2f)",
+    std::snprintf(detail_.data(), detail_.size(),
+                  "contact with %s %d at t = %.3f s, (%.2f, %.2f, %.2f)",
                   world_->body_kind(first_body), index, 1e-9 * static_cast<double>(contact_.t_ns),
                   contact_.position_m.x(), contact_.position_m.y(), contact_.position_m.z());
     stop_once(ctx, "collision", 1);
   }
-  if (!contact_.happened && outcome_[0] == '\0' && (s.position_m - scene_.goal).norm() <= goal_radius_m_) {
-    std::snprintf(detail_.data(), detail_.size(), "within %.1f m of the goal at t = %.3f s", goal_radius_m_,
-                  1e-9 * static_cast<double>(s.t_ns));
+  if (!contact_.happened && outcome_[0] == '\0' &&
+      (s.position_m - scene_.goal).norm() <= goal_radius_m_) {
+    std::snprintf(detail_.data(), detail_.size(), "within %.1f m of the goal at t = %.3f s",
+                  goal_radius_m_, 1e-9 * static_cast<double>(s.t_ns));
     stop_once(ctx, "reached", 0);
   }
   previous_ = s;
@@ -93,7 +104,8 @@ void CollisionMonitorPlugin::step(const StepContext& ctx) {
   msg::VehicleState s;
   while (state_in_->pop(s)) check(s, ctx);
   if (outcome_[0] == '\0' && ctx.release_ns >= timeout_ns_) {
-    std::snprintf(detail_.data(), detail_.size(), "goal not reached after %.1f s", 1e-9 * static_cast<double>(timeout_ns_));
+    std::snprintf(detail_.data(), detail_.size(), "goal not reached after %.1f s",
+                  1e-9 * static_cast<double>(timeout_ns_));
     stop_once(ctx, "timeout", 1);
   }
 }

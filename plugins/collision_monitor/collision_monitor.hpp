@@ -49,7 +49,9 @@ class CollisionMonitorPlugin final : public Plugin {
   // For tests.
   const char* outcome() const { return outcome_; }  // "" while running
   bool in_contact() const { return contact_.happened; }
-  double min_clearance_m() const { return sweep_->has_minimum() ? sweep_->minimum().distance_m : 1e300; }
+  double min_clearance_m() const {
+    return sweep_->has_minimum() ? sweep_->minimum().distance_m : 1e300;
+  }
   double timeout_s() const { return 1e-9 * static_cast<double>(timeout_ns_); }
   double distance_flown_m() const { return sweep_->path_length_m(); }
   std::int64_t states_checked() const { return states_; }

@@ -30,12 +30,14 @@ Params dynamics_defaults() {
 }  // namespace
 
 void DynamicsPlugin::configure(PluginContext& ctx) {
-  const Params p = Params::overlay(Params::overlay_known(dynamics_defaults(), ctx.shared_params()), ctx.params());
+  const Params p = Params::overlay(Params::overlay_known(dynamics_defaults(), ctx.shared_params()),
+                                   ctx.params());
   command_in_ = &ctx.input<msg::AccelerationCommand>("command");
   true_state_out_ = &ctx.output<msg::VehicleState>("true_state");
   estimate_out_ = &ctx.output<msg::VehicleState>("estimate");
 
-  if (ctx.period_ns() <= 0) throw ConfigError("task '" + ctx.task_name() + "': dynamics needs a period (rate_hz)");
+  if (ctx.period_ns() <= 0)
+    throw ConfigError("task '" + ctx.task_name() + "': dynamics needs a period (rate_hz)");
   period_ns_ = ctx.period_ns();
   const double estimate_rate_hz = p.get_in_range("estimate_rate_hz", 0.1, 1e5);
   estimate_period_ns_ = period_from_rate_hz(estimate_rate_hz);
@@ -43,10 +45,12 @@ void DynamicsPlugin::configure(PluginContext& ctx) {
   max_horizontal_ = p.get_positive("max_horizontal_accel_mps2");
   min_vertical_ = p.get_double("min_vertical_accel_mps2");
   max_vertical_ = p.get_double("max_vertical_accel_mps2");
-  if (!(max_vertical_ > min_vertical_)) p.fail("max_vertical_accel_mps2", "must be > min_vertical_accel_mps2");
+  if (!(max_vertical_ > min_vertical_))
+    p.fail("max_vertical_accel_mps2", "must be > min_vertical_accel_mps2");
 
   const std::string noise = p.get_string("noise");
-  if (noise != "none" && noise != "stereo") p.fail("noise", "must be \"none\" or \"stereo\" (got \"" + noise + "\")");
+  if (noise != "none" && noise != "stereo")
+    p.fail("noise", "must be \"none\" or \"stereo\" (got \"" + noise + "\")");
   noise_ = p.get_bool("noise_enabled") || noise == "stereo";
   position_sigma_m_ = p.get_in_range("position_noise_sigma_m", 0.0, 100.0);
   velocity_sigma_mps_ = p.get_in_range("velocity_noise_sigma_mps", 0.0, 100.0);
@@ -59,15 +63,16 @@ void DynamicsPlugin::configure(PluginContext& ctx) {
     const Params scene = Params::from_file(scene_file, ctx.task_name());
     start_m_ = scene.get_vec3("start");
     start_yaw_rad_ = scene.get_double("start_yaw_rad", 0.0);
-    if (!start_m_.allFinite() || !std::isfinite(start_yaw_rad_)) scene.fail("start", "must be finite");
+    if (!start_m_.allFinite() || !std::isfinite(start_yaw_rad_))
+      scene.fail("start", "must be finite");
   } else {
     start_m_ = p.get_vec3("start_m");
     start_yaw_rad_ = p.get_double("start_yaw_rad");
   }
 
   const models::QuadrotorParams plant_params = models::load_quadrotor_params(p.child("plant"));
-  plant_ = std::make_unique<models::QuadrotorPlant>(plant_params,
-                                                    derive_seed(static_cast<std::uint64_t>(seed), kGustStream));
+  plant_ = std::make_unique<models::QuadrotorPlant>(
+      plant_params, derive_seed(static_cast<std::uint64_t>(seed), kGustStream));
   plant_->reset(0, start_m_, start_yaw_rad_);
   started_ = false;
 }
@@ -79,7 +84,8 @@ bool DynamicsPlugin::same_as_last_seen(const msg::AccelerationCommand& c) const 
          std::memcmp(&c.yaw_rad, &last_seen_.yaw_rad, sizeof(double)) == 0;
 }
 
-msg::VehicleState DynamicsPlugin::to_message(const models::QuadrotorState& s, Nanoseconds t_ns) const {
+msg::VehicleState DynamicsPlugin::to_message(const models::QuadrotorState& s,
+                                             Nanoseconds t_ns) const {
   msg::VehicleState m;
   m.t_ns = t_ns;
   m.position_m = s.position_m;
@@ -106,7 +112,8 @@ void DynamicsPlugin::step(const StepContext& ctx) {
     if (!c->accel_mps2.allFinite() || !std::isfinite(c->yaw_rad)) {
       ++rejected_;
       char text[128];
-      std::snprintf(text, sizeof text, "non-finite command rejected, holding the last good one (%lld rejected so far)",
+      std::snprintf(text, sizeof text,
+                    "non-finite command rejected, holding the last good one (%lld rejected so far)",
                     static_cast<long long>(rejected_));
       ctx.warn("dynamics.command_rejected", text);
     } else {
@@ -128,9 +135,10 @@ void DynamicsPlugin::step(const StepContext& ctx) {
         ++clamped_;
         char text[160];
         std::snprintf(text, sizeof text,
-                      "command (%.2f, %.2f, %.2f) m/s^2 outside |a_xy| <= %.1f, a_z in [%.1f, %.1f]: clamped (%lld so far)",
-                      c->accel_mps2.x(), c->accel_mps2.y(), c->accel_mps2.z(), max_horizontal_, min_vertical_,
-                      max_vertical_, static_cast<long long>(clamped_));
+                      "command (%.2f, %.2f, %.2f) m/s^2 outside |a_xy| <= %.1f, a_z in [%.1f, "
+                      "%.1f]: clamped (%lld so far)",
+                      c->accel_mps2.x(), c->accel_mps2.y(), c->accel_mps2.z(), max_horizontal_,
+                      min_vertical_, max_vertical_, static_cast<long long>(clamped_));
         ctx.warn("dynamics.command_clamped", text);
       }
       plant_->command(ctx.release_ns, q);
@@ -146,7 +154,8 @@ void DynamicsPlugin::step(const StepContext& ctx) {
     msg::VehicleState estimate = truth;
     if (noise_) {
       for (int i = 0; i < 3; ++i) estimate.position_m(i) += position_sigma_m_ * normal_(noise_rng_);
-      for (int i = 0; i < 3; ++i) estimate.velocity_mps(i) += velocity_sigma_mps_ * normal_(noise_rng_);
+      for (int i = 0; i < 3; ++i)
+        estimate.velocity_mps(i) += velocity_sigma_mps_ * normal_(noise_rng_);
     }
     estimate_out_->publish(estimate);
     ++estimates_;

@@ -10,8 +10,12 @@ extern const char kestrel_goal_yaml[];
 namespace kestrel::goal {
 using models::wrap_angle;  // (-pi, pi]
 
-ArcPath::ArcPath(const models::GoalArc& arc, const Eigen::Vector3d& start, const Eigen::Vector3d& goal)
-    : centre_(arc.center_m), sense_(arc.counterclockwise ? 1.0 : -1.0), start_z_(start.z()), goal_z_(goal.z()) {
+ArcPath::ArcPath(const models::GoalArc& arc, const Eigen::Vector3d& start,
+                 const Eigen::Vector3d& goal)
+    : centre_(arc.center_m),
+      sense_(arc.counterclockwise ? 1.0 : -1.0),
+      start_z_(start.z()),
+      goal_z_(goal.z()) {
   const Eigen::Vector2d a = start.head<2>() - centre_, b = goal.head<2>() - centre_;
   radius_m_ = a.norm();
   start_angle_ = std::atan2(a.y(), a.x());
@@ -37,12 +41,16 @@ double ArcPath::angle_from_start(const Eigen::Vector3d& p) const {
 
 void GoalPlugin::configure(PluginContext& ctx) {
   const Params defaults = Params::from_text(kestrel_goal_yaml, "plugins/goal/goal.yaml");
-  const Params p = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
+  const Params p =
+      Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
   lead_m_ = p.get_positive("lead_m");
   const std::string scene_file = p.get_string("scene_file");
-  if (scene_file.empty()) p.fail("scene_file", "the goal task needs a scene with a goal_arc (shared_params scene_file)");
+  if (scene_file.empty())
+    p.fail("scene_file", "the goal task needs a scene with a goal_arc (shared_params scene_file)");
   const models::Scene scene = models::load_scene(scene_file);
-  if (!scene.goal_arc) p.fail("scene_file", scene_file + ": the scene has no goal_arc (the goal task moves the goal along it)");
+  if (!scene.goal_arc)
+    p.fail("scene_file",
+           scene_file + ": the scene has no goal_arc (the goal task moves the goal along it)");
   path_ = ArcPath(*scene.goal_arc, scene.start, scene.goal);
   s_goal_m_ = std::min(lead_m_, path_.length_m());
   state_in_ = &ctx.input<msg::VehicleState>("state");

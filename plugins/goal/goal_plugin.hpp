@@ -63,7 +63,7 @@ class GoalPlugin final : public Plugin {
   ArcPath path_;
   double lead_m_ = 15.0;
   bool has_angle_ = false;
-  double angle_rad_ = 0;      // the vehicle's unwrapped turn angle from the start
+  double angle_rad_ = 0;  // the vehicle's unwrapped turn angle from the start
   double s_vehicle_m_ = 0;
   double s_goal_m_ = 0;
   std::int64_t published_ = 0;

@@ -16,7 +16,8 @@ namespace kestrel::logger {
 
 const char kTrajectoryHeader[] = "t_s,px,py,pz,qw,qx,qy,qz,vx,vy,vz,ax,ay,az";
 const char kCommandsHeader[] =
-    "t_s,ax,ay,az,yaw_rad,source,iterations,rounds,solve_ms,predicted_clearance_m,fallback,solver_status";
+    "t_s,ax,ay,az,yaw_rad,source,iterations,rounds,solve_ms,predicted_clearance_m,fallback,solver_"
+    "status";
 const char kHorizonsHeader[] = "t_s,k,px,py,pz,vx,vy,vz";
 
 namespace {
@@ -41,7 +42,7 @@ std::FILE* open_csv(const std::string& dir, const char* name, const char* header
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) ;
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
   return v[std::min(v.size() - 1, i == 0 ? 0 : i - 1)];
 }
 }  // namespace
@@ -66,24 +67,31 @@ double FlightStats::forward_std_mps() const {
 Logger::~Logger() { stop(); }
 
 void Logger::configure(PluginContext& ctx) {
-  const Params defaults = Params::from_text(kestrel_logger_defaults_yaml, "plugins/logger/params/logger.yaml",
-                                            ctx.task_name());
-  const Params p = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
+  const Params defaults = Params::from_text(kestrel_logger_defaults_yaml,
+                                            "plugins/logger/params/logger.yaml", ctx.task_name());
+  const Params p =
+      Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
   trajectory_every_n_ = static_cast<int>(p.get_int("trajectory_every_n"));
   horizon_every_n_ = static_cast<int>(p.get_int("horizon_every_n"));
   writer_period_ms_ = static_cast<int>(p.get_int("writer_period_ms"));
-  if (trajectory_every_n_ < 1) p.fail("trajectory_every_n", "must be >= 1 (got " + std::to_string(trajectory_every_n_) + ")");
-  if (horizon_every_n_ < 1) p.fail("horizon_every_n", "must be >= 1 (got " + std::to_string(horizon_every_n_) + ")");
-  if (writer_period_ms_ < 1) p.fail("writer_period_ms", "must be >= 1 (got " + std::to_string(writer_period_ms_) + ")");
+  if (trajectory_every_n_ < 1)
+    p.fail("trajectory_every_n", "must be >= 1 (got " + std::to_string(trajectory_every_n_) + ")");
+  if (horizon_every_n_ < 1)
+    p.fail("horizon_every_n", "must be >= 1 (got " + std::to_string(horizon_every_n_) + ")");
+  if (writer_period_ms_ < 1)
+    p.fail("writer_period_ms", "must be >= 1 (got " + std::to_string(writer_period_ms_) + ")");
   const auto capacity = [&](const char* key) {
     const std::int64_t n = p.get_int(key);
     if (n < 2) p.fail(key, "must be >= 2 (got " + std::to_string(n) + ")");
     return std::bit_ceil(static_cast<std::size_t>(n));  // SpscRing needs a power of two
   };
-  trajectory_ring_ = std::make_unique<SpscRing<msg::VehicleState>>(capacity("trajectory_ring_capacity"));
+  trajectory_ring_ =
+      std::make_unique<SpscRing<msg::VehicleState>>(capacity("trajectory_ring_capacity"));
   command_ring_ = std::make_unique<SpscRing<CommandRecord>>(capacity("command_ring_capacity"));
-  horizon_ring_ = std::make_unique<SpscRing<msg::PredictedHorizon>>(capacity("horizon_ring_capacity"));
-  solve_ms_.reserve(static_cast<std::size_t>(std::max<std::int64_t>(0, p.get_int("max_solve_time_samples"))));
+  horizon_ring_ =
+      std::make_unique<SpscRing<msg::PredictedHorizon>>(capacity("horizon_ring_capacity"));
+  solve_ms_.reserve(
+      static_cast<std::size_t>(std::max<std::int64_t>(0, p.get_int("max_solve_time_samples"))));
 
   forward_unit_ = p.get_vec3("forward_direction");
   const std::string scene_file = p.get_string("scene_file");
@@ -97,7 +105,8 @@ void Logger::configure(PluginContext& ctx) {
     forward_unit_ = scene.get_vec3("goal") - scene.get_vec3("start");
 #endif
   }
-  if (forward_unit_.norm() < 1e-9) p.fail("forward_direction", "must not be zero (or start == goal in the scene)");
+  if (forward_unit_.norm() < 1e-9)
+    p.fail("forward_direction", "must not be zero (or start == goal in the scene)");
   forward_unit_.normalize();
 
   true_state_ = &ctx.input<msg::VehicleState>("true_state");
@@ -161,7 +170,8 @@ void Logger::step(const StepContext&) {
   msg::VehicleState s;
   while (true_state_->pop(s)) {
     stats_.add(s, forward_unit_);
-    if (trajectory_seen_++ % trajectory_every_n_ == 0 && !trajectory_ring_->try_push(s)) ++dropped_trajectory_;
+    if (trajectory_seen_++ % trajectory_every_n_ == 0 && !trajectory_ring_->try_push(s))
+      ++dropped_trajectory_;
   }
   msg::MpcStatus st;
   while (status_->pop(st)) take_status(st);
@@ -170,7 +180,8 @@ void Logger::step(const StepContext&) {
   flush_pending(false);
   msg::PredictedHorizon& h = step_horizon_;
   while (horizon_->pop(h)) {
-    if (horizons_seen_++ % horizon_every_n_ == 0 && !horizon_ring_->try_push(h)) ++dropped_horizons_;
+    if (horizons_seen_++ % horizon_every_n_ == 0 && !horizon_ring_->try_push(h))
+      ++dropped_horizons_;
   }
 }
 
@@ -182,17 +193,18 @@ void Logger::drain_once() {
     const auto& q = s.orientation;
     const auto& v = s.velocity_mps;
     const auto& a = s.thrust_accel_mps2;
-    std::fprintf(trajectory_file_, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
-                 to_seconds(s.t_ns), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), v.x(), v.y(), v.z(), a.x(),
-                 a.y(), a.z());
+    std::fprintf(trajectory_file_,
+                 "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                 to_seconds(s.t_ns), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), v.x(), v.y(),
+                 v.z(), a.x(), a.y(), a.z());
     ++rows_trajectory_;
   }
   CommandRecord r;
   while (command_ring_->try_pop(r)) {
     if (commands_file_ == nullptr) continue;
     const auto& a = r.command.accel_mps2;
-    std::fprintf(commands_file_, "%.6f,%.9g,%.9g,%.9g,%.9g,%s,", to_seconds(r.command.t_ns), a.x(), a.y(), a.z(),
-                 r.command.yaw_rad, source_name(r.command.source));
+    std::fprintf(commands_file_, "%.6f,%.9g,%.9g,%.9g,%.9g,%s,", to_seconds(r.command.t_ns), a.x(),
+                 a.y(), a.z(), r.command.yaw_rad, source_name(r.command.source));
     if (r.has_status)
       std::fprintf(commands_file_, "%d,%d,%.6f,%.9g,%s,%d\n", r.status.iterations, r.status.rounds,
                    to_seconds(r.status.solve_ns) * 1e3, r.status.predicted_clearance_m,
@@ -208,8 +220,8 @@ void Logger::drain_once() {
     for (int k = 0; k <= steps; ++k) {
       const auto& p = h.position_m[static_cast<std::size_t>(k)];
       const auto& v = h.velocity_mps[static_cast<std::size_t>(k)];
-      std::fprintf(horizons_file_, "%.6f,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", to_seconds(h.t_ns), k, p.x(), p.y(),
-                   p.z(), v.x(), v.y(), v.z());
+      std::fprintf(horizons_file_, "%.6f,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", to_seconds(h.t_ns), k,
+                   p.x(), p.y(), p.z(), v.x(), v.y(), v.z());
     }
     ++rows_horizons_;
   }
@@ -259,13 +271,15 @@ void Logger::report(Report& report) const {
   report.add("mpc_statuses", statuses_seen_);
   report.add("solve_ms_median", percentile(solve_ms_, 0.5));
   report.add("solve_ms_p99", percentile(solve_ms_, 0.99));
-  report.add("solve_ms_max", solve_ms_.empty() ? 0.0 : *std::max_element(solve_ms_.begin(), solve_ms_.end()));
+  report.add("solve_ms_max",
+             solve_ms_.empty() ? 0.0 : *std::max_element(solve_ms_.begin(), solve_ms_.end()));
   std::ostringstream fb;
   fb << "{";
   bool first = true;
   for (std::size_t i = 0; i < fallbacks_.size(); ++i) {
     if (fallbacks_[i] == 0 || i == static_cast<std::size_t>(msg::MpcFallback::kNone)) continue;
-    fb << (first ? "" : ", ") << "\"" << msg::to_string(static_cast<msg::MpcFallback>(i)) << "\": " << fallbacks_[i];
+    fb << (first ? "" : ", ") << "\"" << msg::to_string(static_cast<msg::MpcFallback>(i))
+       << "\": " << fallbacks_[i];
     first = false;
   }
   fb << "}";
@@ -280,8 +294,8 @@ void Logger::report(Report& report) const {
   report.add("dropped_commands", static_cast<std::int64_t>(dropped_commands_));
   report.add("dropped_horizons", static_cast<std::int64_t>(dropped_horizons_));
   report.add("dropped_in_channels",
-             static_cast<std::int64_t>(true_state_->dropped() + command_->dropped() + status_->dropped() +
-                                       horizon_->dropped()));
+             static_cast<std::int64_t>(true_state_->dropped() + command_->dropped() +
+                                       status_->dropped() + horizon_->dropped()));
 }
 
 KESTREL_REGISTER_PLUGIN("logger", Logger);

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "executive/base/pool.hpp"
-#include "executive/ports.hpp"
 #include "executive/base/time.hpp"
+#include "executive/ports.hpp"
 
 namespace kestrel::models {
 class ObstacleMap;  // models/obstacle_map/obstacle_map.hpp
@@ -23,9 +23,9 @@ constexpr double kGravity_mps2 = 9.81;
 // The vehicle's state, true (from the plant) or estimated (with noise).
 struct VehicleState {
   Nanoseconds t_ns = 0;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();        // world
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();             // world
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body -> world
-  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();       // world
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();           // world
   // Specific thrust acceleration in world (thrust / mass; hover = (0, 0, g)): the
   // point-mass model's `a`, which includes gravity compensation.
   Eigen::Vector3d thrust_accel_mps2 = Eigen::Vector3d(0, 0, kGravity_mps2);
@@ -52,7 +52,7 @@ struct DepthImage {
   int width = 0;
   int height = 0;
   DepthEncoding encoding = DepthEncoding::kF32;
-  double scale_m = 1.0;            // metres per unit (kU16 only)
+  double scale_m = 1.0;             // metres per unit (kU16 only)
   std::vector<std::uint8_t> bytes;  // row-major; reserved for the maximum size up front
   const float* f32() const { return reinterpret_cast<const float*>(bytes.data()); }
   const std::uint16_t* u16() const { return reinterpret_cast<const std::uint16_t*>(bytes.data()); }
@@ -62,7 +62,7 @@ struct DepthImage {
 
 struct DepthFrame {
   Nanoseconds capture_ns = 0;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();        // body in world at capture
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();             // body in world at capture
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body -> world at capture
   Handle<DepthImage> image;
 };
@@ -114,12 +114,12 @@ inline const char* to_string(MpcFallback f) {
 
 struct MpcStatus {
   Nanoseconds t_ns = 0;
-  int iterations = 0;          // Ipopt iterations summed over the rounds
-  int rounds = 0;              // solve / re-query rounds
-  Nanoseconds solve_ns = 0;    // wall time of the whole step's solving (informational)
+  int iterations = 0;                  // Ipopt iterations summed over the rounds
+  int rounds = 0;                      // solve / re-query rounds
+  Nanoseconds solve_ns = 0;            // wall time of the whole step's solving (informational)
   double predicted_clearance_m = 0.0;  // min distance of the plan to obstacle points
   MpcFallback fallback = MpcFallback::kNone;
-  int solver_status = 0;       // Ipopt ApplicationReturnStatus of the last round
+  int solver_status = 0;  // Ipopt ApplicationReturnStatus of the last round
 };
 
 }  // namespace kestrel::msg

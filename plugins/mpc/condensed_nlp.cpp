@@ -56,7 +56,8 @@ CondensedMpcNlp::CondensedMpcNlp(const MpcSettings& settings) : settings_(settin
     models::Input u;
     for (int i = 0; i < models::kStateDim; ++i) x(i) = uni(rng);
     for (int i = 0; i < models::kInputDim; ++i) u(i) = uni(rng);
-    const State exact = models::rk4_step(x, u, settings.dt_s, settings.rk4_substeps, settings.model);
+    const State exact =
+        models::rk4_step(x, u, settings.dt_s, settings.rk4_substeps, settings.model);
     const State affine = a_ * x + b_ * u + c_;
     if ((exact - affine).norm() > 1e-9 * (1 + exact.norm()))
       throw ConfigError("mpc: the point-mass model is not affine (drag?); cannot condense");
@@ -125,7 +126,8 @@ Eigen::Matrix<double, 10, 10> CondensedMpcNlp::waypoint_weight(double heading) c
   const double c = std::cos(heading), s = std::sin(heading);
   const Eigen::Vector2d fwd(c, s), lat(-s, c);
   auto put = [&](int base, const Eigen::Vector3d& weight) {
-    const Eigen::Matrix2d xy = weight(0) * fwd * fwd.transpose() + weight(1) * lat * lat.transpose();
+    const Eigen::Matrix2d xy =
+        weight(0) * fwd * fwd.transpose() + weight(1) * lat * lat.transpose();
     w.block<2, 2>(base, base) = xy;
     w(base + 2, base + 2) = weight(2);
   };
@@ -193,10 +195,12 @@ void CondensedMpcNlp::rebuild_track_hessian() {
     const int a = kGroup[r];
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
-        hess_track_(a * n + i, a * n + j) += 2.0 * wg(r, r) * sens_[r][n - 1 - i] * sens_[r][n - 1 - j];
+        hess_track_(a * n + i, a * n + j) +=
+            2.0 * wg(r, r) * sens_[r][n - 1 - i] * sens_[r][n - 1 - j];
   }
   for (int a = 0; a < 4; ++a)
-    for (int j = 0; j < n; ++j) hess_track_(a * n + j, a * n + j) += 2.0 * settings_.input_weight(a);
+    for (int j = 0; j < n; ++j)
+      hess_track_(a * n + j, a * n + j) += 2.0 * settings_.input_weight(a);
 }
 
 // Yaw QP: J(w) = sum_k W_y (yaw_k - ref)^2 + W_gy (yaw_N - ref)^2 + q sum_j (w_j - ref/k)^2,
@@ -226,7 +230,8 @@ double CondensedMpcNlp::yaw_cost(const double* w) const {
   const double ref = problem_.yaw_ref_rad;
   double yaw = problem_.x0(models::kYaw), f = 0;
   for (int k = 1; k <= n; ++k) {
-    yaw = a_(models::kYaw, models::kYaw) * yaw + b_(models::kYaw, models::kYawCmd) * w[k - 1] + c_(models::kYaw);
+    yaw = a_(models::kYaw, models::kYaw) * yaw + b_(models::kYaw, models::kYawCmd) * w[k - 1] +
+          c_(models::kYaw);
     const double e = yaw - ref;
     f += (settings_.waypoint_yaw_weight + (k == n ? settings_.goal_yaw_weight : 0.0)) * e * e;
     const double du = w[k - 1] - ref / settings_.model.gain_yaw;
@@ -263,7 +268,8 @@ void CondensedMpcNlp::ensure_states(const double* u) const {
   std::memcpy(u_cache_.data(), u, bytes);
 }
 
-void CondensedMpcNlp::collision_stage(int k, const State& x, bool want_hess, CollisionTerm& out) const {
+void CondensedMpcNlp::collision_stage(int k, const State& x, bool want_hess,
+                                      CollisionTerm& out) const {
   out.value = 0;
   out.grad.setZero();
   if (want_hess) out.hess.setZero();
@@ -292,9 +298,9 @@ void CondensedMpcNlp::collision_stage(int k, const State& x, bool want_hess, Col
     const double g2 = eps * eps / (g * g * g);
     const double h = softplus(z);
     const double sig = sigmoid(z);
-    const double h1 = -beta * sig;                   // dh/dd
-    const double h2 = beta * beta * sig * (1 - sig); // d2h/dd2
-    const Eigen::Vector3d q = (v - s * nrm) / d;     // ds/dp
+    const double h1 = -beta * sig;                    // dh/dd
+    const double h2 = beta * beta * sig * (1 - sig);  // d2h/dd2
+    const Eigen::Vector3d q = (v - s * nrm) / d;      // ds/dp
     out.value += lam * g * h;
     out.grad.head<3>() += lam * (g1 * h * q + g * h1 * nrm);
     out.grad.tail<3>() += lam * g1 * h * nrm;
@@ -359,7 +365,8 @@ void CondensedMpcNlp::gradient(const double* u, double* grad) const {
   for (int j = 0; j < n; ++j) {
     const models::Input bl = b_.transpose() * adjoint_[j + 1];
     for (int a = 0; a < 3; ++a)
-      grad_stage_[a * n + j] = 2.0 * settings_.input_weight(a) * (u_stage_[a * n + j] - hover(a)) + bl(a);
+      grad_stage_[a * n + j] =
+          2.0 * settings_.input_weight(a) * (u_stage_[a * n + j] - hover(a)) + bl(a);
   }
   // Blocked inputs: d/du_block = sum over the block's stages.
   const int nb = n_blocks_;
@@ -414,7 +421,8 @@ void CondensedMpcNlp::hessian_dense(const double* u, double obj_factor, const do
           const double c0 = obj_factor * (hpp * tp + hpv * tv);
           const double c1 = obj_factor * (hvp * tp + hvv * tv);
           double* col_ptr = &hs(a * n, b * n + j);
-          for (int i = 0; i < k; ++i) col_ptr[i] += sens_[rp][k - 1 - i] * c0 + sens_[rv][k - 1 - i] * c1;
+          for (int i = 0; i < k; ++i)
+            col_ptr[i] += sens_[rp][k - 1 - i] * c0 + sens_[rv][k - 1 - i] * c1;
         }
       }
   }
@@ -489,13 +497,15 @@ bool CondensedMpcNlp::eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::
   return std::isfinite(obj_value);
 }
 
-bool CondensedMpcNlp::eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) {
+bool CondensedMpcNlp::eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool,
+                                  Ipopt::Number* grad_f) {
   if (inject_failure_) return false;
   gradient(x, grad_f);
   return true;
 }
 
-bool CondensedMpcNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) {
+bool CondensedMpcNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index,
+                             Ipopt::Number* g) {
   if (inject_failure_) return false;
   constraints(x, g);
   return true;

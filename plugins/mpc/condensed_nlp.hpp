@@ -10,7 +10,8 @@
 //   min_u  sum_{k=1..N} (x_k - w_k)^T W (x_k - w_k)                waypoints, heading frame
 //          + (x_N - g)^T W_goal (x_N - g)                          terminal goal
 //          + sum_{j=0..N-1} (u_j - u_hover)^T Q (u_j - u_hover)    smoothness
-//          + sum_{k=1..N} sum_i lambda sqrt((v_k . n_ki)^2 + eps^2) softplus(beta (r - |p_k - o_ki|))
+//          + sum_{k=1..N} sum_i lambda sqrt((v_k . n_ki)^2 + eps^2) softplus(beta (r - |p_k -
+//          o_ki|))
 //   s.t.   |a_cmd_x| <= a_max, |a_cmd_y| <= a_max, a_cmd_z in [z_min, z_max]   (bounds)
 //          a_cmd_x^2 + a_cmd_y^2 <= a_max^2                        (when exact_xy_bound)
 //
@@ -38,8 +39,8 @@
 // on every OptimizeTNLP / ReOptimizeTNLP call; see docs/mpc.md.)
 #include <IpTNLP.hpp>
 
-#include <Eigen/Core>
 #include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <array>
 #include <vector>
 
@@ -61,9 +62,9 @@ struct MpcProblem {
   // Index k = 1..N (index 0 unused): waypoint position and velocity for stage k.
   std::array<Eigen::Vector3d, kMaxStages + 1> waypoint_position_m{};
   std::array<Eigen::Vector3d, kMaxStages + 1> waypoint_velocity_mps{};
-  Eigen::Vector3d goal_position_m = Eigen::Vector3d::Zero();    // terminal target
+  Eigen::Vector3d goal_position_m = Eigen::Vector3d::Zero();  // terminal target
   Eigen::Vector3d goal_velocity_mps = Eigen::Vector3d::Zero();
-  std::array<StageObstacles, kMaxStages + 1> obstacles{};       // k = 1..N
+  std::array<StageObstacles, kMaxStages + 1> obstacles{};  // k = 1..N
 };
 
 // The result of one Ipopt run: primal and dual, for the warm start of the next one.
@@ -125,19 +126,20 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
                        Ipopt::Number* g_l, Ipopt::Number* g_u) override;
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
-                          Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m,
-                          bool init_lambda, Ipopt::Number* lambda) override;
-  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& obj_value) override;
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad_f) override;
+                          Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda,
+                          Ipopt::Number* lambda) override;
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
+              Ipopt::Number& obj_value) override;
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
+                   Ipopt::Number* grad_f) override;
   bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m,
               Ipopt::Number* g) override;
   bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m,
                   Ipopt::Index nele_jac, Ipopt::Index* iRow, Ipopt::Index* jCol,
                   Ipopt::Number* values) override;
   bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor,
-              Ipopt::Index m, const Ipopt::Number* lambda, bool new_lambda,
-              Ipopt::Index nele_hess, Ipopt::Index* iRow, Ipopt::Index* jCol,
-              Ipopt::Number* values) override;
+              Ipopt::Index m, const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess,
+              Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override;
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
                          const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
                          const Ipopt::Number* g, const Ipopt::Number* lambda,
@@ -158,7 +160,7 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
 
   void rebuild_track_hessian();
   void solve_yaw();
-  void expand(const double* u, double* stage) const;              // blocks -> stages
+  void expand(const double* u, double* stage) const;  // blocks -> stages
   void predict_stages(const double* u_stage, models::State* states) const;
   // Adds stage k's collision terms at state x; hess only when want_hess.
   void collision_stage(int k, const models::State& x, bool want_hess, CollisionTerm& out) const;

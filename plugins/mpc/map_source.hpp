@@ -16,7 +16,9 @@ class MapSource final : public ObstacleSource {
   bool nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point) const override {
     return map_->nearest_edge(p, edge_point);
   }
-  double nearest_distance(const Eigen::Vector3d& p) const override { return map_->nearest_distance(p); }
+  double nearest_distance(const Eigen::Vector3d& p) const override {
+    return map_->nearest_distance(p);
+  }
   double nearest_distance_within(const Eigen::Vector3d& p, double limit_m) const override {
     return map_->nearest_distance_within(p, limit_m);
   }

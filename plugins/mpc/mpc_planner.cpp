@@ -1,15 +1,15 @@
 #include "plugins/mpc/mpc_planner.hpp"
 
+#include <sys/resource.h>
 #include <IpSolveStatistics.hpp>
 #include <IpUtils.hpp>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <string>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "executive/base/error.hpp"
 
@@ -34,8 +34,12 @@ double rusage_seconds(bool system) {
 }  // namespace
 
 namespace Ipopt {
-Number CpuTime() { return ipopt_cpu_timers.load(std::memory_order_relaxed) ? rusage_seconds(false) : 0.0; }
-Number SysTime() { return ipopt_cpu_timers.load(std::memory_order_relaxed) ? rusage_seconds(true) : 0.0; }
+Number CpuTime() {
+  return ipopt_cpu_timers.load(std::memory_order_relaxed) ? rusage_seconds(false) : 0.0;
+}
+Number SysTime() {
+  return ipopt_cpu_timers.load(std::memory_order_relaxed) ? rusage_seconds(true) : 0.0;
+}
 }  // namespace Ipopt
 
 namespace kestrel::mpc {
@@ -138,7 +142,8 @@ models::Input MpcPlanner::brake(const State& x) const {
   const Eigen::Vector3d g(0, 0, settings_.model.gravity_mps2);
   const Eigen::Vector3d v = x.segment<3>(models::kVx);
   const Eigen::Vector3d a = x.segment<3>(models::kAx);
-  const Eigen::Vector3d cmd = clamp_accel(-settings_.brake_kp_per_s * v - settings_.brake_kd * (a - g) + g);
+  const Eigen::Vector3d cmd =
+      clamp_accel(-settings_.brake_kp_per_s * v - settings_.brake_kd * (a - g) + g);
   models::Input u;
   u << cmd, models::wrap_angle(x(models::kYaw));
   return u;
@@ -149,7 +154,8 @@ Eigen::Vector3d MpcPlanner::drag_feedforward(const State& x) const {
   if (d.isZero()) return Eigen::Vector3d::Zero();
   const Eigen::Vector3d a = x.segment<3>(models::kAx);
   const double thrust = a.norm();
-  const Eigen::Vector3d z_b = thrust > 1e-6 ? Eigen::Vector3d(a / thrust) : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d z_b =
+      thrust > 1e-6 ? Eigen::Vector3d(a / thrust) : Eigen::Vector3d::UnitZ();
   const double yaw = x(models::kYaw);
   Eigen::Vector3d y_b = z_b.cross(Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0));
   if (y_b.norm() < 1e-6) y_b = z_b.cross(Eigen::Vector3d::UnitX());  // thrust horizontal: any frame
@@ -178,29 +184,34 @@ bool MpcPlanner::corridor_free(const Eigen::Vector3d& p0, const Eigen::Vector3d&
   return true;
 }
 
-double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3d& dir, double speed,
-                                 double goal_distance, const ObstacleSource& obstacles) {
-  const double length =
-      std::min(goal_distance, std::max(settings_.detour_min_lookahead_m, speed * settings_.detour_lookahead_s));
+double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3d& dir,
+                                 double speed, double goal_distance,
+                                 const ObstacleSource& obstacles) {
+  const double length = std::min(goal_distance, std::max(settings_.detour_min_lookahead_m,
+                                                         speed * settings_.detour_lookahead_s));
   // Next to an obstacle already (passing a trunk), a heading counts as free when it keeps
   // at least the present distance: otherwise every heading would be blocked at its start.
   // `here` matters only below detour_clearance_m + kHereSlack (above it the clearance is
   // detour_clearance_m), so the bounded query suffices; 1e-6 m more keeps the rounding of
   // here - kHereSlack on the right side of detour_clearance_m at that boundary.
   constexpr double kHereSlack = 0.05;
-  const double here = obstacles.nearest_distance_within(p0, settings_.detour_clearance_m + kHereSlack + 1e-6);
-  const double clearance =
-      std::min(settings_.detour_clearance_m, std::max(settings_.collision_distance_m(), here - kHereSlack));
+  const double here =
+      obstacles.nearest_distance_within(p0, settings_.detour_clearance_m + kHereSlack + 1e-6);
+  const double clearance = std::min(settings_.detour_clearance_m,
+                                    std::max(settings_.collision_distance_m(), here - kHereSlack));
   if (corridor_free(p0, dir, length, clearance, obstacles)) {
     detour_offset_rad_ = 0;
     return 0;  // the side is remembered for the next blockage
   }
-  const int steps = static_cast<int>(std::floor(settings_.detour_max_rad / settings_.detour_step_rad + 1e-9));
+  const int steps =
+      static_cast<int>(std::floor(settings_.detour_max_rad / settings_.detour_step_rad + 1e-9));
   double left = -1, right = -1;  // smallest free deviation on each side, -1: none
   for (int k = 1; k <= steps && (left < 0 || right < 0); ++k) {
     const double off = k * settings_.detour_step_rad;
-    if (left < 0 && corridor_free(p0, turned_about_z(dir, off), length, clearance, obstacles)) left = off;
-    if (right < 0 && corridor_free(p0, turned_about_z(dir, -off), length, clearance, obstacles)) right = off;
+    if (left < 0 && corridor_free(p0, turned_about_z(dir, off), length, clearance, obstacles))
+      left = off;
+    if (right < 0 && corridor_free(p0, turned_about_z(dir, -off), length, clearance, obstacles))
+      right = off;
   }
   if (left < 0 && right < 0) return detour_offset_rad_;  // nothing free: hold the last choice
   const double penalty = settings_.detour_switch_penalty_rad;
@@ -224,7 +235,8 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
   const double yaw0 = x0(models::kYaw);
   const Eigen::Vector3d to_goal = goal - p0;
   const double dist = to_goal.norm();
-  const Eigen::Vector3d dir = dist > 1e-9 ? Eigen::Vector3d(to_goal / dist) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d dir =
+      dist > 1e-9 ? Eigen::Vector3d(to_goal / dist) : Eigen::Vector3d::Zero();
   // Heading of the waypoint frame and the reference yaw: the horizontal goal direction
   // (unwrapped to within pi of the current yaw, so no 2 pi jump), or the current yaw
   // when the goal is straight above/below or reached.
@@ -233,7 +245,8 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
   // Detour: the waypoints (and the frame and yaw reference) along a free heading instead.
   Eigen::Vector3d path = dir;
   double detour = 0;
-  if (settings_.detour_enabled && horiz > 1e-6) detour = choose_detour(p0, dir, speed, dist, obstacles);
+  if (settings_.detour_enabled && horiz > 1e-6)
+    detour = choose_detour(p0, dir, speed, dist, obstacles);
   if (detour != 0) {
     path = turned_about_z(dir, detour);
     heading += detour;
@@ -281,7 +294,8 @@ bool MpcPlanner::query_stages(const ObstacleSource& obstacles, const Eigen::Vect
     double new_nearest = std::numeric_limits<double>::infinity();
     double old_nearest = std::numeric_limits<double>::infinity();
     for (int i = 0; i < scratch_.count; ++i) new_nearest = std::min(new_nearest, dist_scratch_[i]);
-    for (int i = 0; i < st.count; ++i) old_nearest = std::min(old_nearest, (st.points[i] - positions[k]).norm());
+    for (int i = 0; i < st.count; ++i)
+      old_nearest = std::min(old_nearest, (st.points[i] - positions[k]).norm());
     if (new_nearest < active_range && new_nearest < old_nearest - settings_.requery_tolerance_m)
       changed = true;
     st = scratch_;
@@ -347,10 +361,8 @@ static bool usable(int status) {
     case Ipopt::Solved_To_Acceptable_Level:
     case Ipopt::Maximum_Iterations_Exceeded:
     case Ipopt::Search_Direction_Becomes_Too_Small:
-    case Ipopt::Feasible_Point_Found:
-      return true;
-    default:
-      return false;
+    case Ipopt::Feasible_Point_Found: return true;
+    default: return false;
   }
 }
 
@@ -418,9 +430,11 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     // The minimum over the stages, exact: a stage changes it only when nearer than the
     // running minimum, so each query is bounded by it (the first one is not: +inf).
     for (int k = 1; k <= n; ++k)
-      out.clearance_m = std::min(out.clearance_m, obstacles.nearest_distance_within(
-                                                      out.states[k].segment<3>(models::kPx), out.clearance_m));
-    if (out.clearance_m < settings_.collision_distance_m()) out.fallback = msg::MpcFallback::kStillColliding;
+      out.clearance_m =
+          std::min(out.clearance_m, obstacles.nearest_distance_within(
+                                        out.states[k].segment<3>(models::kPx), out.clearance_m));
+    if (out.clearance_m < settings_.collision_distance_m())
+      out.fallback = msg::MpcFallback::kStillColliding;
   }
 
   if (out.fallback != msg::MpcFallback::kNone) {

@@ -72,12 +72,12 @@ class PointListSource final : public ObstacleSource {
 struct PlanResult {
   msg::MpcFallback fallback = msg::MpcFallback::kNone;
   models::Input command = models::Input::Zero();  // a_cmd (3, incl. gravity), yaw_cmd wrapped
-  int iterations = 0;         // Ipopt iterations summed over the rounds
-  int rounds = 0;             // solves this step
-  int solver_status = 0;      // Ipopt ApplicationReturnStatus of the last solve
-  double clearance_m = 0;     // min distance of predicted positions 1..N to obstacle points
-  double solve_s = 0;         // wall time of the Ipopt calls
-  int steps = 0;              // N
+  int iterations = 0;                             // Ipopt iterations summed over the rounds
+  int rounds = 0;                                 // solves this step
+  int solver_status = 0;                          // Ipopt ApplicationReturnStatus of the last solve
+  double clearance_m = 0;  // min distance of predicted positions 1..N to obstacle points
+  double solve_s = 0;      // wall time of the Ipopt calls
+  int steps = 0;           // N
   std::array<models::State, kMaxStages + 1> states{};  // predicted x_0..x_N
 };
 

@@ -35,7 +35,8 @@ Eigen::Vector3d scene_goal(const std::string& path) {
   }
   const YAML::Node g = root["goal"];
   if (!g || !g.IsSequence() || g.size() != 3)
-    throw ConfigError("mpc: " + path + ": top-level 'goal' must be a list of 3 numbers (the MPC's goal)");
+    throw ConfigError("mpc: " + path +
+                      ": top-level 'goal' must be a list of 3 numbers (the MPC's goal)");
   try {
     return Eigen::Vector3d(g[0].as<double>(), g[1].as<double>(), g[2].as<double>());
   } catch (const YAML::Exception&) {
@@ -45,15 +46,16 @@ Eigen::Vector3d scene_goal(const std::string& path) {
 }
 
 bool finite_state(const msg::VehicleState& s) {
-  return s.position_m.allFinite() && s.velocity_mps.allFinite() && s.thrust_accel_mps2.allFinite() &&
-         std::isfinite(s.yaw_rad);
+  return s.position_m.allFinite() && s.velocity_mps.allFinite() &&
+         s.thrust_accel_mps2.allFinite() && std::isfinite(s.yaw_rad);
 }
 
 const char* fallback_message(msg::MpcFallback f) {
   switch (f) {
     case msg::MpcFallback::kBlind: return "mpc: braking: obstacle snapshot is blind";
     case msg::MpcFallback::kSolverFailed: return "mpc: braking: Ipopt failed";
-    case msg::MpcFallback::kStillColliding: return "mpc: braking: the plan passes closer than radius + d_s";
+    case msg::MpcFallback::kStillColliding:
+      return "mpc: braking: the plan passes closer than radius + d_s";
     case msg::MpcFallback::kBadState: return "mpc: braking: state estimate has NaN/inf";
     case msg::MpcFallback::kNoSnapshot: return "mpc: braking: no obstacle snapshot yet";
     case msg::MpcFallback::kNoState: return "mpc: holding: no state estimate yet";
@@ -65,8 +67,8 @@ const char* fallback_message(msg::MpcFallback f) {
 class MpcPlugin final : public Plugin {
  public:
   void configure(PluginContext& ctx) override {
-    const Params params =
-        Params::overlay(Params::overlay_known(mpc_default_params(), ctx.shared_params()), ctx.params());
+    const Params params = Params::overlay(
+        Params::overlay_known(mpc_default_params(), ctx.shared_params()), ctx.params());
     settings_ = load_mpc_settings(params);
     goal_ = settings_.goal_m;
     const std::string scene = ctx.shared_params().get_string("scene_file", "");
@@ -127,12 +129,13 @@ class MpcPlugin final : public Plugin {
       publish_horizon(ctx.release_ns, result_);
     } else {
       planner_->reset_warm_start();
-      if (status.fallback == msg::MpcFallback::kNoState || status.fallback == msg::MpcFallback::kBadState) {
+      if (status.fallback == msg::MpcFallback::kNoState ||
+          status.fallback == msg::MpcFallback::kBadState) {
         // No usable state: hover thrust, hold the last commanded yaw.
         cmd.accel_mps2 = Eigen::Vector3d(0, 0, settings_.model.gravity_mps2);
         cmd.yaw_rad = last_yaw_cmd_;
         cmd.source = status.fallback == msg::MpcFallback::kNoState ? msg::CommandSource::kHold
-                                                                    : msg::CommandSource::kBrake;
+                                                                   : msg::CommandSource::kBrake;
       } else {
         const models::Input b = planner_->brake(x0_);
         cmd.accel_mps2 = b.head<3>();
@@ -145,8 +148,9 @@ class MpcPlugin final : public Plugin {
       warn_rate_limited(ctx, status.fallback);
       ++fallback_count_[static_cast<int>(status.fallback)];
     }
-    status.solve_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                          std::chrono::steady_clock::now() - t0).count();
+    status.solve_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
     last_yaw_cmd_ = cmd.yaw_rad;
     command_out_->publish(cmd);
     status_out_->publish(status);

@@ -48,13 +48,15 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.waypoint_accel_weight = nonnegative_vec3(p, "waypoint_accel_weight");
   s.goal_position_weight = nonnegative_vec3(p, "goal_position_weight");
   if (s.goal_position_weight(0) != s.goal_position_weight(1))
-    p.fail("goal_position_weight", "x and y weights must be equal (the terminal cost is in world axes)");
+    p.fail("goal_position_weight",
+           "x and y weights must be equal (the terminal cost is in world axes)");
   s.goal_yaw_weight = nonnegative(p, "goal_yaw_weight");
   s.goal_velocity_weight = nonnegative_vec3(p, "goal_velocity_weight");
   const auto iw = p.get_doubles("input_weight");
   if (iw.size() != 4) p.fail("input_weight", "needs 4 entries (a_x, a_y, a_z, yaw)");
   for (int i = 0; i < 4; ++i) {
-    if (!(iw[i] > 0)) p.fail("input_weight", "every entry must be > 0 (keeps the NLP strictly convex in u)");
+    if (!(iw[i] > 0))
+      p.fail("input_weight", "every entry must be > 0 (keeps the NLP strictly convex in u)");
     s.input_weight(i) = iw[i];
   }
 
@@ -90,7 +92,8 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.ipopt.acceptable_tol = p.get_positive("ipopt.acceptable_tol");
   s.ipopt.mu_strategy = p.get_string("ipopt.mu_strategy");
   if (s.ipopt.mu_strategy != "monotone" && s.ipopt.mu_strategy != "adaptive")
-    p.fail("ipopt.mu_strategy", "must be 'monotone' or 'adaptive' (got '" + s.ipopt.mu_strategy + "')");
+    p.fail("ipopt.mu_strategy",
+           "must be 'monotone' or 'adaptive' (got '" + s.ipopt.mu_strategy + "')");
   s.ipopt.mu_init = p.get_positive("ipopt.mu_init");
   s.ipopt.warm_start = p.get_bool("ipopt.warm_start");
   s.ipopt.warm_start_duals = p.get_bool("ipopt.warm_start_duals");
@@ -103,9 +106,12 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.ipopt.reoptimize = p.get_bool("ipopt.reoptimize");
   s.ipopt.same_structure = p.get_bool("ipopt.same_structure");
   s.ipopt.cpu_timers = p.get_bool("ipopt.cpu_timers");
-  s.ipopt.mumps_permuting_scaling = static_cast<int>(p.get_in_range("ipopt.mumps_permuting_scaling", 0, 7));
-  s.ipopt.min_refinement_steps = static_cast<int>(p.get_in_range("ipopt.min_refinement_steps", 0, 100));
-  s.ipopt.max_refinement_steps = static_cast<int>(p.get_in_range("ipopt.max_refinement_steps", 0, 100));
+  s.ipopt.mumps_permuting_scaling =
+      static_cast<int>(p.get_in_range("ipopt.mumps_permuting_scaling", 0, 7));
+  s.ipopt.min_refinement_steps =
+      static_cast<int>(p.get_in_range("ipopt.min_refinement_steps", 0, 100));
+  s.ipopt.max_refinement_steps =
+      static_cast<int>(p.get_in_range("ipopt.max_refinement_steps", 0, 100));
 
   s.inject_solver_failure = p.get_bool("inject_solver_failure");
   s.model = models::load_point_mass_params();

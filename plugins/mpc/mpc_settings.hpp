@@ -30,8 +30,9 @@ struct IpoptSettings {
   int mumps_scaling = 0;
   int print_level = 0;
   bool reoptimize = true;
-  bool same_structure = false;  // warm_start_same_structure on re-solves: keep MUMPS' analysis (changes rounding)
-  bool cpu_timers = false;     // Ipopt's getrusage timers (mpc_planner.cpp); false: they read 0
+  bool same_structure =
+      false;  // warm_start_same_structure on re-solves: keep MUMPS' analysis (changes rounding)
+  bool cpu_timers = false;  // Ipopt's getrusage timers (mpc_planner.cpp); false: they read 0
   int mumps_permuting_scaling = 0;
   int min_refinement_steps = 0;
   int max_refinement_steps = 10;
@@ -80,13 +81,13 @@ struct MpcSettings {
   // side of the previous detour unless the other side is better by the switch penalty.
   double yaw_command_max_lead_rad = 1.5;  // |yaw_cmd - yaw| of the sent command
   bool detour_enabled = true;
-  double detour_lookahead_s = 1.0;       // corridor length = max(min, speed * this)
+  double detour_lookahead_s = 1.0;  // corridor length = max(min, speed * this)
   double detour_min_lookahead_m = 5.0;
-  double detour_clearance_m = 0.8;       // corridor half-width (obstacle-point distance)
-  double detour_step_rad = 0.0873;       // candidate heading spacing (5 deg)
-  double detour_max_rad = 1.22;          // largest deviation from the goal heading (70 deg)
+  double detour_clearance_m = 0.8;  // corridor half-width (obstacle-point distance)
+  double detour_step_rad = 0.0873;  // candidate heading spacing (5 deg)
+  double detour_max_rad = 1.22;     // largest deviation from the goal heading (70 deg)
   double detour_switch_penalty_rad = 0.35;
-  double detour_sample_m = 0.2;          // spacing of the corridor test points
+  double detour_sample_m = 0.2;  // spacing of the corridor test points
 
   // Feed-forward of the plant's rotor drag R D R^T v (body-frame D), added to the sent
   // command and taken out of the measured thrust before planning; zero = off.

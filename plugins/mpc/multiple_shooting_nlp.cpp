@@ -41,7 +41,8 @@ void MultipleShootingMpcNlp::refresh() const {
   yaw_[0] = base_.problem_.x0(models::kYaw);
   for (int k = 0; k < n_; ++k)
     yaw_[k + 1] = a(models::kYaw, models::kYaw) * yaw_[k] +
-                  base_.b_(models::kYaw, models::kYawCmd) * base_.yaw_u_[k] + base_.c_(models::kYaw);
+                  base_.b_(models::kYaw, models::kYawCmd) * base_.yaw_u_[k] +
+                  base_.c_(models::kYaw);
 }
 
 State MultipleShootingMpcNlp::full_state(const double* w, int k) const {
@@ -119,25 +120,28 @@ void MultipleShootingMpcNlp::constraints(const double* w, double* g) const {
 
 void MultipleShootingMpcNlp::jacobian_dense(Eigen::MatrixXd& jac) const {
   jac = Eigen::MatrixXd::Zero(num_constraints(), num_variables());
-  for (std::size_t i = 0; i < jac_vals_.size(); ++i) jac(jac_rows_[i], jac_cols_[i]) += jac_vals_[i];
+  for (std::size_t i = 0; i < jac_vals_.size(); ++i)
+    jac(jac_rows_[i], jac_cols_[i]) += jac_vals_[i];
 }
 
-Eigen::Matrix<double, 10, 10> MultipleShootingMpcNlp::stage_hessian(const double* w, int k,
-                                                                    const Eigen::Matrix<double, 10, 10>& W,
-                                                                    const Eigen::Matrix<double, 10, 10>& Wg) const {
+Eigen::Matrix<double, 10, 10> MultipleShootingMpcNlp::stage_hessian(
+    const double* w, int k, const Eigen::Matrix<double, 10, 10>& W,
+    const Eigen::Matrix<double, 10, 10>& Wg) const {
   Eigen::Matrix<double, 10, 10> h = 2.0 * W;
   if (k == n_) h += 2.0 * Wg;
   CondensedMpcNlp::CollisionTerm col;
   base_.collision_stage(k, full_state(w, k), true, col);
   if (col.active) {
-    const int idx[6] = {models::kPx, models::kPy, models::kPz, models::kVx, models::kVy, models::kVz};
+    const int idx[6] = {models::kPx, models::kPy, models::kPz,
+                        models::kVx, models::kVy, models::kVz};
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) h(idx[i], idx[j]) += col.hess(i, j);
   }
   return h;
 }
 
-void MultipleShootingMpcNlp::hessian_dense(const double* w, double obj_factor, Eigen::MatrixXd& hess) const {
+void MultipleShootingMpcNlp::hessian_dense(const double* w, double obj_factor,
+                                           Eigen::MatrixXd& hess) const {
   const int nv = num_variables();
   hess = Eigen::MatrixXd::Zero(nv, nv);
   const Eigen::Matrix<double, 10, 10> W = base_.waypoint_weight(base_.problem_.heading_rad);
@@ -145,7 +149,8 @@ void MultipleShootingMpcNlp::hessian_dense(const double* w, double obj_factor, E
   for (int k = 1; k <= n_; ++k) {
     const Eigen::Matrix<double, 10, 10> h = stage_hessian(w, k, W, Wg);
     for (int r = 0; r < 9; ++r)
-      for (int c = 0; c < 9; ++c) hess(s_index(r, k), s_index(c, k)) = obj_factor * h(kRows[r], kRows[c]);
+      for (int c = 0; c < 9; ++c)
+        hess(s_index(r, k), s_index(c, k)) = obj_factor * h(kRows[r], kRows[c]);
   }
   for (int j = 0; j < n_; ++j)
     for (int a = 0; a < 3; ++a)
@@ -165,7 +170,8 @@ bool MultipleShootingMpcNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipop
 }
 
 bool MultipleShootingMpcNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u,
-                                             Ipopt::Index m, Ipopt::Number* g_l, Ipopt::Number* g_u) {
+                                             Ipopt::Index m, Ipopt::Number* g_l,
+                                             Ipopt::Number* g_u) {
   const auto& s = base_.settings_;
   std::fill(x_l, x_l + n, -1e19);
   std::fill(x_u, x_u + n, 1e19);
@@ -180,9 +186,10 @@ bool MultipleShootingMpcNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l,
   return true;
 }
 
-bool MultipleShootingMpcNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
-                                                Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m,
-                                                bool init_lambda, Ipopt::Number* lambda) {
+bool MultipleShootingMpcNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x,
+                                                bool init_z, Ipopt::Number* z_L, Ipopt::Number* z_U,
+                                                Ipopt::Index m, bool init_lambda,
+                                                Ipopt::Number* lambda) {
   refresh();
   if (init_x) std::copy(start_.begin(), start_.begin() + n, x);
   if (init_z) {
@@ -197,7 +204,8 @@ bool MultipleShootingMpcNlp::eval_f(Ipopt::Index, const Ipopt::Number* x, bool, 
   f = objective(x);
   return true;
 }
-bool MultipleShootingMpcNlp::eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* g) {
+bool MultipleShootingMpcNlp::eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool,
+                                         Ipopt::Number* g) {
   gradient(x, g);
   return true;
 }
@@ -218,9 +226,10 @@ bool MultipleShootingMpcNlp::eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool
   return true;
 }
 
-bool MultipleShootingMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number obj_factor,
-                                    Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index,
-                                    Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) {
+bool MultipleShootingMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool,
+                                    Ipopt::Number obj_factor, Ipopt::Index, const Ipopt::Number*,
+                                    bool, Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
+                                    Ipopt::Number* values) {
   int idx = 0;
   if (values == nullptr) {
     for (int k = 1; k <= n_; ++k)
@@ -245,11 +254,12 @@ bool MultipleShootingMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, 
   return true;
 }
 
-void MultipleShootingMpcNlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                                               const Ipopt::Number* z_L, const Ipopt::Number* z_U,
-                                               Ipopt::Index m, const Ipopt::Number*,
-                                               const Ipopt::Number* lambda, Ipopt::Number,
-                                               const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
+void MultipleShootingMpcNlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n,
+                                               const Ipopt::Number* x, const Ipopt::Number* z_L,
+                                               const Ipopt::Number* z_U, Ipopt::Index m,
+                                               const Ipopt::Number*, const Ipopt::Number* lambda,
+                                               Ipopt::Number, const Ipopt::IpoptData*,
+                                               Ipopt::IpoptCalculatedQuantities*) {
   std::copy(x, x + n, result_.begin());
   std::copy(z_L, z_L + n, zl_.begin());
   std::copy(z_U, z_U + n, zu_.begin());

@@ -46,19 +46,20 @@ class MultipleShootingMpcNlp final : public Ipopt::TNLP {
   bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
                        Ipopt::Number* g_l, Ipopt::Number* g_u) override;
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
-                          Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m,
-                          bool init_lambda, Ipopt::Number* lambda) override;
-  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& obj_value) override;
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad_f) override;
+                          Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda,
+                          Ipopt::Number* lambda) override;
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
+              Ipopt::Number& obj_value) override;
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
+                   Ipopt::Number* grad_f) override;
   bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m,
               Ipopt::Number* g) override;
   bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m,
                   Ipopt::Index nele_jac, Ipopt::Index* iRow, Ipopt::Index* jCol,
                   Ipopt::Number* values) override;
   bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor,
-              Ipopt::Index m, const Ipopt::Number* lambda, bool new_lambda,
-              Ipopt::Index nele_hess, Ipopt::Index* iRow, Ipopt::Index* jCol,
-              Ipopt::Number* values) override;
+              Ipopt::Index m, const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess,
+              Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override;
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
                          const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
                          const Ipopt::Number* g, const Ipopt::Number* lambda,
@@ -72,8 +73,10 @@ class MultipleShootingMpcNlp final : public Ipopt::TNLP {
   // The objective's Hessian block of stage k over the full state, unscaled by Ipopt's
   // obj_factor: 2 W (+ 2 Wg at k = N) plus the collision term at the stage's state.
   // W and Wg are the condensed NLP's waypoint and goal weights, computed once per call site.
-  Eigen::Matrix<double, 10, 10> stage_hessian(const double* w, int k, const Eigen::Matrix<double, 10, 10>& W,
+  Eigen::Matrix<double, 10, 10> stage_hessian(const double* w, int k,
+                                              const Eigen::Matrix<double, 10, 10>& W,
                                               const Eigen::Matrix<double, 10, 10>& Wg) const;
+
  public:
   // Recomputes the yaw trajectory from the condensed NLP's yaw commands (after its
   // problem_changed()).

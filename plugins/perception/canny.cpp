@@ -11,8 +11,8 @@ namespace kestrel::perception {
 
 Canny8u::Canny8u(int width, int height) : width_(width), height_(height), padded_width_(width + 2) {
   if (width < 1 || height < 1)
-    throw std::invalid_argument("Canny8u: image size must be >= 1 x 1 (got " + std::to_string(width) + " x " +
-                                std::to_string(height) + ")");
+    throw std::invalid_argument("Canny8u: image size must be >= 1 x 1 (got " +
+                                std::to_string(width) + " x " + std::to_string(height) + ")");
   const auto pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   const auto padded = static_cast<std::size_t>(width + 2) * static_cast<std::size_t>(height + 2);
   padded_.resize(padded);
@@ -39,7 +39,8 @@ void Canny8u::run(const cv::Mat& src, double low_threshold, double high_threshol
     out[w + 1] = in[w - 1];
   }
   std::copy(padded_.data() + pw, padded_.data() + 2 * pw, padded_.data());
-  std::copy(padded_.data() + static_cast<std::ptrdiff_t>(h) * pw, padded_.data() + static_cast<std::ptrdiff_t>(h + 1) * pw,
+  std::copy(padded_.data() + static_cast<std::ptrdiff_t>(h) * pw,
+            padded_.data() + static_cast<std::ptrdiff_t>(h + 1) * pw,
             padded_.data() + static_cast<std::ptrdiff_t>(h + 1) * pw);
 
   // Sobel 3x3 (correlation: dx = right - left, dy = below - above) and |dx| + |dy|.
@@ -51,8 +52,10 @@ void Canny8u::run(const cv::Mat& src, double low_threshold, double high_threshol
     std::int16_t* dy = dy_.data() + static_cast<std::ptrdiff_t>(y) * w;
     std::int32_t* mag = mag_.data() + static_cast<std::ptrdiff_t>(y + 1) * pw + 1;
     for (int x = 0; x < w; ++x) {
-      const int gx = (above[x + 1] - above[x - 1]) + 2 * (row[x + 1] - row[x - 1]) + (below[x + 1] - below[x - 1]);
-      const int gy = (below[x - 1] + 2 * below[x] + below[x + 1]) - (above[x - 1] + 2 * above[x] + above[x + 1]);
+      const int gx = (above[x + 1] - above[x - 1]) + 2 * (row[x + 1] - row[x - 1]) +
+                     (below[x + 1] - below[x - 1]);
+      const int gy = (below[x - 1] + 2 * below[x] + below[x + 1]) -
+                     (above[x - 1] + 2 * above[x] + above[x + 1]);
       dx[x] = static_cast<std::int16_t>(gx);
       dy[x] = static_cast<std::int16_t>(gy);
       mag[x] = std::abs(gx) + std::abs(gy);
@@ -61,7 +64,8 @@ void Canny8u::run(const cv::Mat& src, double low_threshold, double high_threshol
 
   // Non-maximum suppression and the strong seeds.
   constexpr int kShift = 15;
-  constexpr int kTan22 = static_cast<int>(0.4142135623730950488016887242097 * (1 << kShift) + 0.5);  // 13573
+  constexpr int kTan22 =
+      static_cast<int>(0.4142135623730950488016887242097 * (1 << kShift) + 0.5);  // 13573
   int top = 0;
   for (int y = 0; y < h; ++y) {
     const std::int32_t* mag = mag_.data() + static_cast<std::ptrdiff_t>(y + 1) * pw + 1;

@@ -40,7 +40,7 @@ struct Band {
   using Pixel = Unsigned;
   using Key = Unsigned;
   static constexpr Key kUnset = std::numeric_limits<Key>::max();  // ranks as nothing seen
-  Key lo;                  // the smallest valid pixel value
+  Key lo;                                                         // the smallest valid pixel value
   std::int64_t valid_max;  // largest valid key (negative: none is valid)
   std::int64_t far_max;    // largest "beyond depth_max" key (65534 or +inf's bits, minus lo)
 
@@ -50,9 +50,9 @@ struct Band {
     return k <= valid_max ? Kind::kValid : (k <= far_max ? Kind::kFar : Kind::kUnseen);
   }
   Pixel pixel_of(Key key) const { return static_cast<Pixel>(key + lo); }
-  __attribute__((target_clones("avx2", "default")))
-  void band_row(const Pixel* __restrict row, int width, Key* __restrict column_min, Key y,
-                Key* __restrict column_row) const {
+  __attribute__((target_clones("avx2", "default"))) void band_row(
+      const Pixel* __restrict row, int width, Key* __restrict column_min, Key y,
+      Key* __restrict column_row) const {
     for (int x = 0; x < width; ++x) {
       const auto key = static_cast<Key>(row[x] - lo);
       const bool nearer = key < column_min[x];
@@ -70,11 +70,14 @@ const char* to_string(FrameError error) {
   switch (error) {
     case FrameError::kNone: return "none";
     case FrameError::kNoImage: return "depth frame without an image";
-    case FrameError::kWrongSize: return "depth image size differs from camera.width_px x camera.height_px";
+    case FrameError::kWrongSize:
+      return "depth image size differs from camera.width_px x camera.height_px";
     case FrameError::kWrongEncoding: return "depth image encoding is neither u16 nor f32";
-    case FrameError::kShortBuffer: return "depth image holds fewer bytes than width x height pixels";
+    case FrameError::kShortBuffer:
+      return "depth image holds fewer bytes than width x height pixels";
     case FrameError::kBadScale: return "u16 depth image scale_m is not a finite number > 0";
-    case FrameError::kBadPose: return "depth frame pose is not finite or its quaternion is not unit";
+    case FrameError::kBadPose:
+      return "depth frame pose is not finite or its quaternion is not unit";
   }
   return "unknown";
 }
@@ -102,10 +105,12 @@ PerceptionConfig PerceptionConfig::from_params(const Params& p) {
   c.cx_px = p.get_double("camera.cx_px");
   c.cy_px = p.get_double("camera.cy_px");
   const auto r = p.get_doubles("camera.rotation_body_from_camera");
-  if (r.size() != 9) p.fail("camera.rotation_body_from_camera", "must be 9 numbers (a row-major 3x3 rotation)");
+  if (r.size() != 9)
+    p.fail("camera.rotation_body_from_camera", "must be 9 numbers (a row-major 3x3 rotation)");
   Eigen::Matrix3d rotation;
   rotation << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
-  if (!(rotation.transpose() * rotation).isIdentity(1e-6) || std::abs(rotation.determinant() - 1.0) > 1e-6)
+  if (!(rotation.transpose() * rotation).isIdentity(1e-6) ||
+      std::abs(rotation.determinant() - 1.0) > 1e-6)
     p.fail("camera.rotation_body_from_camera", "must be a rotation (orthonormal, determinant +1)");
   c.body_from_camera = Eigen::Isometry3d::Identity();
   c.body_from_camera.linear() = rotation;
@@ -152,7 +157,8 @@ int PerceptionConfig::dilation_kernel_px() const {
 namespace {
 
 // dst[j] = min(a[j], a[j + offset]) for j < count (a and dst distinct: it vectorises).
-void min_of_pairs(const float* __restrict a, std::size_t offset, std::size_t count, float* __restrict dst) {
+void min_of_pairs(const float* __restrict a, std::size_t offset, std::size_t count,
+                  float* __restrict dst) {
   for (std::size_t j = 0; j < count; ++j) dst[j] = std::min(a[j], a[j + offset]);
 }
 
@@ -160,7 +166,8 @@ void min_of_pairs(const float* __restrict a, std::size_t offset, std::size_t cou
 // lane l: a sliding minimum along one axis of (n_out + k - 1) elements of `lanes` floats
 // each, by doubling. tmp_a and tmp_b hold (n_out + k - 1) * lanes floats each; in, out and
 // both distinct.
-void sliding_min(const float* in, int n_out, int k, int lanes, float* tmp_a, float* tmp_b, float* out) {
+void sliding_min(const float* in, int n_out, int k, int lanes, float* tmp_a, float* tmp_b,
+                 float* out) {
   const auto n_in = static_cast<std::size_t>(n_out + k - 1);
   const auto stride = static_cast<std::size_t>(lanes);
   const float* current = in;  // current[i]: the minimum over `width` elements from i
@@ -173,7 +180,8 @@ void sliding_min(const float* in, int n_out, int k, int lanes, float* tmp_a, flo
     width *= 2;
   }
   // [i, i + width) and [i + k - width, i + k) overlap (2 width > k) and cover the window.
-  min_of_pairs(current, (static_cast<std::size_t>(k) - width) * stride, static_cast<std::size_t>(n_out) * stride, out);
+  min_of_pairs(current, (static_cast<std::size_t>(k) - width) * stride,
+               static_cast<std::size_t>(n_out) * stride, out);
 }
 
 }  // namespace
@@ -191,8 +199,10 @@ SquareMinFilter::SquareMinFilter(int max_width, int max_height, int max_k)
 
 void SquareMinFilter::apply(const cv::Mat& src, int k, cv::Mat& dst) {
   const int w = src.cols, h = src.rows, half = k / 2;
-  if (w > max_width_ || h > max_height_ || k > max_k_ || k < 1 || !dst.isContinuous() || dst.size() != src.size())
-    throw std::invalid_argument("SquareMinFilter: image or kernel larger than configured, or dst not src-sized");
+  if (w > max_width_ || h > max_height_ || k > max_k_ || k < 1 || !dst.isContinuous() ||
+      dst.size() != src.size())
+    throw std::invalid_argument(
+        "SquareMinFilter: image or kernel larger than configured, or dst not src-sized");
   // Rows: each padded with copies of its end pixels, then its sliding minimum.
   for (int y = 0; y < h; ++y) {
     const float* in = src.ptr<float>(y);
@@ -201,14 +211,18 @@ void SquareMinFilter::apply(const cv::Mat& src, int k, cv::Mat& dst) {
       pad_[static_cast<std::size_t>(half + w + i)] = in[w - 1];
     }
     std::copy(in, in + w, pad_.begin() + half);
-    sliding_min(pad_.data(), w, k, 1, tmp_a_.data(), tmp_b_.data(), rows_.data() + static_cast<std::size_t>(y) * w);
+    sliding_min(pad_.data(), w, k, 1, tmp_a_.data(), tmp_b_.data(),
+                rows_.data() + static_cast<std::size_t>(y) * w);
   }
   // Columns: the row results stacked with copies of the first and last row, then the
   // sliding minimum over rows (all columns side by side).
   const auto row_floats = static_cast<std::size_t>(w);
   for (int r = -half; r < h + half; ++r) {
-    const float* row = rows_.data() + static_cast<std::size_t>(std::clamp(r, 0, h - 1)) * row_floats;
-    std::copy(row, row + w, pad_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r + half) * row_floats));
+    const float* row =
+        rows_.data() + static_cast<std::size_t>(std::clamp(r, 0, h - 1)) * row_floats;
+    std::copy(row, row + w,
+              pad_.begin() +
+                  static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r + half) * row_floats));
   }
   sliding_min(pad_.data(), h, k, w, tmp_a_.data(), tmp_b_.data(), dst.ptr<float>(0));
 }
@@ -216,14 +230,17 @@ void SquareMinFilter::apply(const cv::Mat& src, int k, cv::Mat& dst) {
 DepthProcessor::DepthProcessor(const PerceptionConfig& config)
     : config_(config),
       canny_detector_(config.ds_width_px, config.ds_height_px),
-      min_filter_(config.ds_width_px, config.ds_height_px, std::max(config.dilation_kernel_px(), 3)) {
+      min_filter_(config.ds_width_px, config.ds_height_px,
+                  std::max(config.dilation_kernel_px(), 3)) {
   const int w = config_.ds_width_px, h = config_.ds_height_px;
   kernel_px_ = config_.dilation_kernel_px();
   far_m_ = static_cast<float>(4.0 * config_.depth_max_m + 100.0);
   cell_x_begin_.resize(static_cast<std::size_t>(w) + 1);
   cell_y_begin_.resize(static_cast<std::size_t>(h) + 1);
-  for (int i = 0; i <= w; ++i) cell_x_begin_[static_cast<std::size_t>(i)] = i * config_.width_px / w;
-  for (int j = 0; j <= h; ++j) cell_y_begin_[static_cast<std::size_t>(j)] = j * config_.height_px / h;
+  for (int i = 0; i <= w; ++i)
+    cell_x_begin_[static_cast<std::size_t>(i)] = i * config_.width_px / w;
+  for (int j = 0; j <= h; ++j)
+    cell_y_begin_[static_cast<std::size_t>(j)] = j * config_.height_px / h;
   const auto width = static_cast<std::size_t>(config_.width_px);
   column_min_u16_.resize(width);
   column_min_u32_.resize(width);
@@ -290,7 +307,8 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
     for (int y = y_begin; y < y_end; ++y) {
       const Pixel* row = pixels + static_cast<std::ptrdiff_t>(y) * width;
       if (y + kPrefetchRows < config_.height_px) {
-        const char* ahead = reinterpret_cast<const char*>(row + static_cast<std::ptrdiff_t>(kPrefetchRows) * width);
+        const char* ahead =
+            reinterpret_cast<const char*>(row + static_cast<std::ptrdiff_t>(kPrefetchRows) * width);
         for (std::size_t b = 0; b < width * sizeof(Pixel); b += 64) __builtin_prefetch(ahead + b);
       }
       band.band_row(row, width, column_min, static_cast<Key>(y), column_row);
@@ -338,7 +356,8 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
   }
 }
 
-FrameError DepthProcessor::process(const msg::DepthImage& image, const Eigen::Vector3d& body_position_m,
+FrameError DepthProcessor::process(const msg::DepthImage& image,
+                                   const Eigen::Vector3d& body_position_m,
                                    const Eigen::Quaterniond& body_orientation) {
   if (image.width != config_.width_px || image.height != config_.height_px) {
     fail(FrameError::kWrongSize);
@@ -349,7 +368,8 @@ FrameError DepthProcessor::process(const msg::DepthImage& image, const Eigen::Ve
     return error_;
   }
   const bool is_u16 = image.encoding == msg::DepthEncoding::kU16;
-  const std::size_t pixels = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  const std::size_t pixels =
+      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
   if (image.bytes.size() < pixels * (is_u16 ? 2u : 4u)) {
     fail(FrameError::kShortBuffer);
     return error_;
@@ -371,9 +391,9 @@ FrameError DepthProcessor::process(const msg::DepthImage& image, const Eigen::Ve
   world_from_camera_ = world_from_body * config_.body_from_camera;
   body_position_m_ = body_position_m;
   body_forward_ = world_from_body.linear().col(0);
-  fov_ = models::FieldOfView::from_camera(world_from_camera_, config_.fx_px, config_.fy_px, config_.cx_px,
-                                          config_.cy_px, config_.width_px, config_.height_px,
-                                          config_.depth_min_m, config_.depth_max_m);
+  fov_ = models::FieldOfView::from_camera(
+      world_from_camera_, config_.fx_px, config_.fy_px, config_.cx_px, config_.cy_px,
+      config_.width_px, config_.height_px, config_.depth_min_m, config_.depth_max_m);
 
   double metres_per_unit = 1.0;
   if (is_u16) {
@@ -383,10 +403,12 @@ FrameError DepthProcessor::process(const msg::DepthImage& image, const Eigen::Ve
     const double hi = std::min(65534.0, std::floor(config_.depth_max_m / metres_per_unit));
     const auto raw_lo = static_cast<std::int64_t>(std::min(lo, 65535.0));
     const auto raw_hi = static_cast<std::int64_t>(std::max(hi, 0.0));
-    downsample(image.u16(), U16Band{static_cast<std::uint16_t>(raw_lo), raw_hi - raw_lo, 65534 - raw_lo},
+    downsample(image.u16(),
+               U16Band{static_cast<std::uint16_t>(raw_lo), raw_hi - raw_lo, 65534 - raw_lo},
                metres_per_unit);
   } else {
-    const auto lo = static_cast<float>(config_.depth_min_m), hi = static_cast<float>(config_.depth_max_m);
+    const auto lo = static_cast<float>(config_.depth_min_m),
+               hi = static_cast<float>(config_.depth_max_m);
     std::uint32_t lo_bits, hi_bits;
     std::memcpy(&lo_bits, &lo, sizeof lo);
     std::memcpy(&hi_bits, &hi, sizeof hi);
@@ -434,8 +456,8 @@ void DepthProcessor::back_project_cells(double metres_per_unit, bool is_u16) {
       obstacle_points_[obstacle_count_++] = rotation * camera_point + translation;
     }
   }
-  blind_ = center_cells_ == 0 ||
-           static_cast<double>(center_unseen_cells_) > config_.blind_unseen_fraction * center_cells_;
+  blind_ = center_cells_ == 0 || static_cast<double>(center_unseen_cells_) >
+                                     config_.blind_unseen_fraction * center_cells_;
 }
 
 void DepthProcessor::find_edges() {
@@ -445,7 +467,8 @@ void DepthProcessor::find_edges() {
   min_filter_.apply(dilated_, 3, near3_);
   const double range = config_.depth_max_m - config_.depth_min_m;
   dilated_.convertTo(gray_, CV_8U, 254.0 / range, -config_.depth_min_m * 254.0 / range);
-  canny_detector_.run(gray_, config_.canny_low, config_.canny_high, canny_);  // = cv::Canny, aperture 3, L1
+  canny_detector_.run(gray_, config_.canny_low, config_.canny_high,
+                      canny_);  // = cv::Canny, aperture 3, L1
 
   // Canny marks the border on either side of a depth step. Take, around each Canny pixel,
   // the pixels on the OUTER side (their dilated depth is edge_min_step_m beyond their
@@ -461,7 +484,8 @@ void DepthProcessor::find_edges() {
       for (int ny = std::max(0, y - 1); ny <= std::min(h - 1, y + 1); ++ny)
         for (int nx = std::max(0, x - 1); nx <= std::min(w - 1, x + 1); ++nx) {
           const float near = near3_.at<float>(ny, nx);
-          if (near <= max_depth && dilated_.at<float>(ny, nx) - near >= step) edge_mask_.at<std::uint8_t>(ny, nx) = 1;
+          if (near <= max_depth && dilated_.at<float>(ny, nx) - near >= step)
+            edge_mask_.at<std::uint8_t>(ny, nx) = 1;
         }
     }
   }
@@ -469,14 +493,16 @@ void DepthProcessor::find_edges() {
   const Eigen::Vector3f translation = world_from_camera_.translation().cast<float>();
   edge_count_ = 0;
   for (int y = 0; y < h; ++y) {
-    const double v = 0.5 * (cell_y_begin_[static_cast<std::size_t>(y)] + cell_y_begin_[static_cast<std::size_t>(y) + 1] - 1);
+    const double v = 0.5 * (cell_y_begin_[static_cast<std::size_t>(y)] +
+                            cell_y_begin_[static_cast<std::size_t>(y) + 1] - 1);
     for (int x = 0; x < w; ++x) {
       if (!edge_mask_.at<std::uint8_t>(y, x)) continue;
-      const double u = 0.5 * (cell_x_begin_[static_cast<std::size_t>(x)] + cell_x_begin_[static_cast<std::size_t>(x) + 1] - 1);
+      const double u = 0.5 * (cell_x_begin_[static_cast<std::size_t>(x)] +
+                              cell_x_begin_[static_cast<std::size_t>(x) + 1] - 1);
       const double z = near3_.at<float>(y, x);
-      const Eigen::Vector3f camera_point(static_cast<float>((u - config_.cx_px) / config_.fx_px * z),
-                                         static_cast<float>((v - config_.cy_px) / config_.fy_px * z),
-                                         static_cast<float>(z));
+      const Eigen::Vector3f camera_point(
+          static_cast<float>((u - config_.cx_px) / config_.fx_px * z),
+          static_cast<float>((v - config_.cy_px) / config_.fy_px * z), static_cast<float>(z));
       edge_points_[edge_count_++] = rotation * camera_point + translation;
     }
   }

@@ -185,7 +185,7 @@ class DepthProcessor {
   std::vector<std::uint8_t> cell_far_;
   std::vector<std::int32_t> cell_key_;  // the kept pixel's key (its exact depth)
   cv::Mat depth_ds_, dilated_, near3_, gray_, canny_, edge_mask_;
-  SquareMinFilter min_filter_;    // the dilation and the 3 x 3 nearest neighbour
+  SquareMinFilter min_filter_;  // the dilation and the 3 x 3 nearest neighbour
   std::vector<Eigen::Vector3f> obstacle_points_, edge_points_;
   std::size_t obstacle_count_ = 0, edge_count_ = 0;
   Eigen::Isometry3d world_from_camera_ = Eigen::Isometry3d::Identity();

@@ -20,13 +20,15 @@ class PerceptionPlugin final : public Plugin {
  public:
   void configure(PluginContext& ctx) override {
     const Params defaults = PerceptionConfig::default_params();
-    const Params params = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
+    const Params params =
+        Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
     config_ = PerceptionConfig::from_params(params);
     processor_ = std::make_unique<DepthProcessor>(config_);
-    const std::size_t cells = static_cast<std::size_t>(config_.ds_width_px) * static_cast<std::size_t>(config_.ds_height_px);
-    builder_ = std::make_unique<models::ObstacleMapBuilder>(config_.keyframes, cells, cells,
-                                                            static_cast<std::size_t>(config_.map_pool_size),
-                                                            static_cast<std::size_t>(config_.kd_tree_leaf_size));
+    const std::size_t cells = static_cast<std::size_t>(config_.ds_width_px) *
+                              static_cast<std::size_t>(config_.ds_height_px);
+    builder_ = std::make_unique<models::ObstacleMapBuilder>(
+        config_.keyframes, cells, cells, static_cast<std::size_t>(config_.map_pool_size),
+        static_cast<std::size_t>(config_.kd_tree_leaf_size));
     depth_ = &ctx.input<msg::DepthFrame>("depth");
     obstacles_ = &ctx.output<msg::ObstacleSnapshot>("obstacles");
   }
@@ -34,7 +36,9 @@ class PerceptionPlugin final : public Plugin {
   void step(const StepContext& ctx) override {
     const msg::DepthFrame* frame = depth_->latest();
     if (frame == nullptr) return;
-    if (have_last_ && frame->capture_ns == last_capture_ns_ && frame->image.slot_index() == last_slot_) return;
+    if (have_last_ && frame->capture_ns == last_capture_ns_ &&
+        frame->image.slot_index() == last_slot_)
+      return;
     have_last_ = true;
     last_capture_ns_ = frame->capture_ns;
     last_slot_ = frame->image.slot_index();
@@ -66,7 +70,8 @@ class PerceptionPlugin final : public Plugin {
     report.add("perception.frames", frames_);
     report.add("perception.bad_frames", bad_frames_);
     report.add("perception.blind_frames", blind_frames_);
-    report.add("perception.dilation_kernel_px", static_cast<std::int64_t>(config_.dilation_kernel_px()));
+    report.add("perception.dilation_kernel_px",
+               static_cast<std::int64_t>(config_.dilation_kernel_px()));
     report.add("perception.keyframes_created", s.keyframes_created);
     report.add("perception.keyframes_dropped_behind", s.keyframes_dropped_behind);
     report.add("perception.keyframes_dropped_oldest", s.keyframes_dropped_oldest);

@@ -25,7 +25,8 @@ class ChecksumSink final : public Plugin {
     const Params defaults = Params::from_text(kDefaults, "checksum_sink defaults", ctx.task_name());
     const Params p = Params::overlay(defaults, ctx.params());
     const std::string read = p.get_string("read");
-    if (read != "pop" && read != "latest") p.fail("read", "must be pop or latest (got '" + read + "')");
+    if (read != "pop" && read != "latest")
+      p.fail("read", "must be pop or latest (got '" + read + "')");
     latest_ = read == "latest";
     stop_after_jobs_ = p.get_int("stop_after_jobs");
     stop_outcome_ = p.get_string("stop_outcome");
@@ -54,7 +55,8 @@ class ChecksumSink final : public Plugin {
     empty_jobs_ += got == 0 ? 1 : 0;
     ++jobs_;
     if (stop_after_jobs_ > 0 && jobs_ == stop_after_jobs_ && ctx.run != nullptr)
-      ctx.run->request_stop(stop_outcome_.c_str(), stop_exit_code_, "checksum_sink: stop_after_jobs reached");
+      ctx.run->request_stop(stop_outcome_.c_str(), stop_exit_code_,
+                            "checksum_sink: stop_after_jobs reached");
   }
   void report(Report& r) const override {
     char hex[24];

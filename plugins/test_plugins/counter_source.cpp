@@ -20,13 +20,16 @@ seed: 1           # random mode; overridden by shared_params.seed
 class CounterSource final : public Plugin {
  public:
   void configure(PluginContext& ctx) override {
-    const Params defaults = Params::from_text(kDefaults, "counter_source defaults", ctx.task_name());
-    const Params p = Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
+    const Params defaults =
+        Params::from_text(kDefaults, "counter_source defaults", ctx.task_name());
+    const Params p =
+        Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
     next_ = p.get_int("start");
     per_job_ = p.get_int("per_job");
     if (per_job_ < 1) p.fail("per_job", "must be >= 1 (got " + std::to_string(per_job_) + ")");
     const std::string mode = p.get_string("mode");
-    if (mode != "count" && mode != "random") p.fail("mode", "must be count or random (got '" + mode + "')");
+    if (mode != "count" && mode != "random")
+      p.fail("mode", "must be count or random (got '" + mode + "')");
     random_ = mode == "random";
     seed_ = static_cast<std::uint64_t>(p.get_int("seed"));
     out_ = &ctx.output<Sample>("out", static_cast<std::size_t>(per_job_));
@@ -37,7 +40,8 @@ class CounterSource final : public Plugin {
       s.sequence = next_++;
       s.job_index = ctx.job_index;
       s.release_ns = ctx.release_ns;
-      s.payload = random_ ? splitmix64(seed_ ^ static_cast<std::uint64_t>(s.sequence)) : static_cast<std::uint64_t>(s.sequence);
+      s.payload = random_ ? splitmix64(seed_ ^ static_cast<std::uint64_t>(s.sequence))
+                          : static_cast<std::uint64_t>(s.sequence);
       out_->publish(s);
     }
   }

@@ -14,7 +14,8 @@ max_per_job: 64   # values forwarded per job at most
 class Relay final : public Plugin {
  public:
   void configure(PluginContext& ctx) override {
-    const Params p = Params::overlay(Params::from_text(kDefaults, "relay defaults", ctx.task_name()), ctx.params());
+    const Params p = Params::overlay(
+        Params::from_text(kDefaults, "relay defaults", ctx.task_name()), ctx.params());
     const std::int64_t max = p.get_int("max_per_job");
     if (max < 1) p.fail("max_per_job", "must be >= 1 (got " + std::to_string(max) + ")");
     in_ = &ctx.input<Sample>("in");

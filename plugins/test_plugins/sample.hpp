@@ -3,8 +3,8 @@
 // value with enough fields to tell values, jobs and times apart in a checksum.
 #include <cstdint>
 
-#include "executive/ports.hpp"
 #include "executive/base/time.hpp"
+#include "executive/ports.hpp"
 
 namespace kestrel::test_plugins {
 

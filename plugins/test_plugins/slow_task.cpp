@@ -1,7 +1,7 @@
 // slow_task: busy-waits `busy_us` microseconds of wall-clock time in job `first_slow_job`
-// and every `every_n`-th job after it (for deadline-miss tests), then publishes one Sample on `out`. It can also fail on
-// purpose: `fail_at_job` throws from step() at that job, `fail_in_configure` throws from
-// configure() (for the error-path tests).
+// and every `every_n`-th job after it (for deadline-miss tests), then publishes one Sample on
+// `out`. It can also fail on purpose: `fail_at_job` throws from step() at that job,
+// `fail_in_configure` throws from configure() (for the error-path tests).
 #include <time.h>
 
 #include <stdexcept>
@@ -29,8 +29,10 @@ std::int64_t now_ns() {
 class SlowTask final : public Plugin {
  public:
   void configure(PluginContext& ctx) override {
-    const Params p = Params::overlay(Params::from_text(kDefaults, "slow_task defaults", ctx.task_name()), ctx.params());
-    if (p.get_bool("fail_in_configure")) throw std::runtime_error("slow_task: fail_in_configure is set");
+    const Params p = Params::overlay(
+        Params::from_text(kDefaults, "slow_task defaults", ctx.task_name()), ctx.params());
+    if (p.get_bool("fail_in_configure"))
+      throw std::runtime_error("slow_task: fail_in_configure is set");
     busy_ns_ = p.get_int("busy_us") * 1000;
     every_n_ = p.get_int("every_n");
     if (every_n_ < 1) p.fail("every_n", "must be >= 1 (got " + std::to_string(every_n_) + ")");
@@ -42,8 +44,7 @@ class SlowTask final : public Plugin {
     if (ctx.job_index == fail_at_job_) throw std::runtime_error("slow_task: fail_at_job reached");
     if (ctx.job_index >= first_slow_job_ && (ctx.job_index - first_slow_job_) % every_n_ == 0) {
       const std::int64_t until = now_ns() + busy_ns_;
-      while (now_ns() < until) {
-      }
+      while (now_ns() < until) {}
       ++slow_jobs_;
     }
     Sample s;

@@ -10,8 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "executive/cli/png_writer.hpp"
 #include "executive/base/error.hpp"
+#include "executive/cli/png_writer.hpp"
 
 namespace kestrel::cli {
 namespace {
@@ -100,7 +100,9 @@ TEST(PngWriter, RoundTripsThroughImreadExactly) {
   rng.fill(big, cv::RNG::UNIFORM, 0, 256);
   const cv::Mat region = big(cv::Rect(3, 4, 20, 10));
   write_png(region, (dir / "region.png").string());
-  EXPECT_EQ(cv::norm(cv::imread((dir / "region.png").string(), cv::IMREAD_UNCHANGED), region, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(cv::imread((dir / "region.png").string(), cv::IMREAD_UNCHANGED), region,
+                     cv::NORM_INF),
+            0.0);
 }
 
 TEST(PngWriter, ErrorsNameThePath) {
@@ -111,7 +113,8 @@ TEST(PngWriter, ErrorsNameThePath) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
   }
-  EXPECT_THROW(write_png(cv::Mat(4, 4, CV_32FC1, cv::Scalar::all(0)), missing), ConfigError) << "float images";
+  EXPECT_THROW(write_png(cv::Mat(4, 4, CV_32FC1, cv::Scalar::all(0)), missing), ConfigError)
+      << "float images";
 }
 
 TEST(FlightRunFolder, ReadsColumnsByNameAndSkipsACutLastLine) {

@@ -42,7 +42,8 @@ RunResult run_with(const std::string& outcome, int exit_code) {
 }
 
 TEST(FlightSummary, ACompletedRunIsATimeoutAndFails) {
-  const FlightSummary f = summarize_flight(run_with("completed", 0), one_tree_scene(), straight(2.0, 11), 2.0, 0.1);
+  const FlightSummary f =
+      summarize_flight(run_with("completed", 0), one_tree_scene(), straight(2.0, 11), 2.0, 0.1);
   EXPECT_EQ(f.outcome, "timeout");
   EXPECT_EQ(f.exit_code, 1);
 }
@@ -50,7 +51,8 @@ TEST(FlightSummary, ACompletedRunIsATimeoutAndFails) {
 TEST(FlightSummary, WithoutReportsUsesTheTrajectoryAndTheScene) {
   // Flying along y = 0 past a trunk of radius 0.3 at y = 1: the body (0.1) passes
   // 1 - 0.3 - 0.1 = 0.6 m from it; the ground is 1.5 - 0.1 = 1.4 m below.
-  const FlightSummary f = summarize_flight(run_with("reached", 0), one_tree_scene(), straight(2.0, 101), 2.0, 0.1);
+  const FlightSummary f =
+      summarize_flight(run_with("reached", 0), one_tree_scene(), straight(2.0, 101), 2.0, 0.1);
   EXPECT_EQ(f.outcome, "reached");
   EXPECT_EQ(f.exit_code, 0);
   EXPECT_NEAR(f.min_clearance_m, 0.6, 1e-9);
@@ -89,8 +91,10 @@ TEST(FlightSummary, PrefersTheMonitorAndLoggerReports) {
 }
 
 TEST(FlightSummary, TheFlightSectionIsAddedToValidJson) {
-  const FlightSummary f = summarize_flight(run_with("reached", 0), one_tree_scene(), straight(2.0, 11), 2.0, 0.1);
-  const std::string text = add_flight_section("{\n  \"schedule\": \"forest\",\n  \"clock\": \"sim\"\n}\n", f);
+  const FlightSummary f =
+      summarize_flight(run_with("reached", 0), one_tree_scene(), straight(2.0, 11), 2.0, 0.1);
+  const std::string text =
+      add_flight_section("{\n  \"schedule\": \"forest\",\n  \"clock\": \"sim\"\n}\n", f);
   const YAML::Node root = YAML::Load(text);  // JSON is YAML
   EXPECT_EQ(root["schedule"].as<std::string>(), "forest");
   EXPECT_EQ(root["flight"]["outcome"].as<std::string>(), "reached");

@@ -80,8 +80,7 @@ TEST(FifoChannel, LatestIsTheNewestVisibleValueEvenAfterPoppingIt) {
   ASSERT_NE(w.in.latest(), nullptr);
   EXPECT_EQ(w.in.latest()->sequence, 2);
   Sample s;
-  while (w.in.pop(s)) {
-  }
+  while (w.in.pop(s)) {}
   ASSERT_NE(w.in.latest(), nullptr);
   EXPECT_EQ(w.in.latest()->sequence, 2);
   w.channel->latch();  // nothing new
@@ -151,9 +150,10 @@ TEST(Channel, DifferentMessageTypesAreAConfigErrorNamingBothEnds) {
     connect_ports(out, in, ChannelKind::kLatest, 1, "camera.depth", "mpc.state");
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(),
-                 "cannot connect camera.depth (kestrel.test.Sample) -> mpc.state (kestrel.test.Other): "
-                 "the message types differ");
+    EXPECT_STREQ(
+        e.what(),
+        "cannot connect camera.depth (kestrel.test.Sample) -> mpc.state (kestrel.test.Other): "
+        "the message types differ");
   }
 }
 
@@ -165,7 +165,8 @@ TEST(Channel, WrongDirectionsAndCapacitiesAreConfigErrors) {
     connect_ports(out, in, ChannelKind::kFifo, 6, "a.out", "b.in");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("fifo capacity must be a power of two (got 6)"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("fifo capacity must be a power of two (got 6)"),
+              std::string::npos);
   }
 }
 

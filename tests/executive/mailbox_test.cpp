@@ -73,7 +73,8 @@ TEST(Mailbox, TwoThreadsNeverTearAndNeverGoBack) {
       ++refreshes;
       const Wide& w = *box.front();
       for (auto word : w.words) torn = torn || word != w.words[0];
-      went_back = went_back || box.front_generation() <= last_generation || w.words[0] <= last_value;
+      went_back =
+          went_back || box.front_generation() <= last_generation || w.words[0] <= last_value;
       last_generation = box.front_generation();
       last_value = w.words[0];
       // The value written as the n-th write is n: generation and content agree.

@@ -63,9 +63,9 @@ TEST(Pool, MostRecentlyReleasedSlotComesBackFirst) {
   EXPECT_FALSE(pool.acquire());  // all four held again
   // A slot counts as released when its LAST handle goes, not its first.
   Handle<int> copy = held[1].handle;
-  held[1].handle.reset();  // slot 1 still held by `copy`
-  held[3].handle.reset();  // slot 3 free now
-  copy.reset();            // slot 1 free now: the most recent
+  held[1].handle.reset();                             // slot 1 still held by `copy`
+  held[3].handle.reset();                             // slot 3 free now
+  copy.reset();                                       // slot 1 free now: the most recent
   EXPECT_EQ(pool.acquire().handle.slot_index(), 1u);  // (and released again at once)
   // Acquired and dropped in a loop (a producer whose reader is done each time): always the
   // same slot, never the older free slot 3.

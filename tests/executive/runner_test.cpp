@@ -46,16 +46,21 @@ TEST(Runner, WritesTheRunFolder) {
   EXPECT_EQ(read_file(o.out_dir + "/schedule.yaml"), kSchedule);
   const std::string csv = read_file(o.out_dir + "/timing.csv");
   EXPECT_EQ(csv.rfind("task,plugin,rate_hz,period_ns,", 0), 0u);
-  EXPECT_NE(csv.find("\nsrc,counter_source,100.000000,10000000,10000000,0,20,20,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\nsink,checksum_sink,50.000000,20000000,20000000,1,10,10,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nsrc,counter_source,100.000000,10000000,10000000,0,20,20,"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("\nsink,checksum_sink,50.000000,20000000,20000000,1,10,10,"),
+            std::string::npos)
+      << csv;
   const std::string timing = read_file(o.out_dir + "/timing.json");
   EXPECT_NE(timing.find("\"task\": \"sink\""), std::string::npos);
   const std::string summary = read_file(o.out_dir + "/summary.json");
   for (const char* needle :
-       {"\"kestrel_version\": \"", "\"outcome\": {", "\"name\": \"completed\"", "\"exit_code\": 0", "\"clock\": \"sim\"",
-        "\"workers\": 2", "\"sim_time_s\": 0.20000000000000001", "\"wall_time_s\": ", "\"deadline_misses\": 0",
-        "\"plugins\": {", "\"hash\": \"", "\"items\": 18", "\"shared_params\": {", "\"seed\": 3",
-        "\"mode\": \"random\"", "\"committed\": 20", "\"dropped\": 0"})
+       {"\"kestrel_version\": \"", "\"outcome\": {", "\"name\": \"completed\"", "\"exit_code\": 0",
+        "\"clock\": \"sim\"", "\"workers\": 2", "\"sim_time_s\": 0.20000000000000001",
+        "\"wall_time_s\": ", "\"deadline_misses\": 0", "\"plugins\": {", "\"hash\": \"",
+        "\"items\": 18", "\"shared_params\": {", "\"seed\": 3", "\"mode\": \"random\"",
+        "\"committed\": 20", "\"dropped\": 0"})
     EXPECT_NE(summary.find(needle), std::string::npos) << needle << "\n" << summary;
 }
 
@@ -65,7 +70,8 @@ TEST(Runner, OverridesChangeClockWorkersDurationAndParameters) {
   o.print_table = false;
   o.overrides.duration_s = 0.1;
   o.overrides.workers = 1;
-  o.overrides.sets = {"sink.stop_after_jobs=3", "sink.stop_outcome=collision", "sink.stop_exit_code=1"};
+  o.overrides.sets = {"sink.stop_after_jobs=3", "sink.stop_outcome=collision",
+                      "sink.stop_exit_code=1"};
   o.overrides.shared = {"seed=9"};
   const Schedule original = parse_schedule(kSchedule, "small.yaml");
   const RunResult r = run_schedule(original, o);
@@ -74,7 +80,8 @@ TEST(Runner, OverridesChangeClockWorkersDurationAndParameters) {
   EXPECT_EQ(r.sim_time_ns, 60'000'000);  // job 2 of the 50 Hz sink: deadline 60 ms
   EXPECT_EQ(r.schedule.workers, 1);
   EXPECT_EQ(r.schedule.shared_params.get_int("seed"), 9);
-  EXPECT_FALSE(original.tasks[1].params.has("stop_after_jobs"));  // the caller's schedule is untouched
+  EXPECT_FALSE(
+      original.tasks[1].params.has("stop_after_jobs"));  // the caller's schedule is untouched
 }
 
 TEST(Runner, SeedChangesTheRandomTrafficAndTheSameSeedRepeatsIt) {
@@ -116,10 +123,13 @@ TEST(RunnerErrors, MessagesNameWhatAndWhere) {
   EXPECT_NE(run_error("duration_s: 1\ntasks: [{name: a, plugin: nope, rate_hz: 1}]\n")
                 .find("r.yaml:2: tasks[0].plugin: unknown plugin 'nope' (known: "),
             std::string::npos);
-  EXPECT_EQ(run_error(kSchedule, with_sets({"snk.x=1"})), "--set snk.x=1: no task 'snk' (tasks: src, sink)");
-  EXPECT_EQ(run_error(kSchedule, with_sets({"sinkx"})), "--set: expected task.key=value (got 'sinkx')");
+  EXPECT_EQ(run_error(kSchedule, with_sets({"snk.x=1"})),
+            "--set snk.x=1: no task 'snk' (tasks: src, sink)");
+  EXPECT_EQ(run_error(kSchedule, with_sets({"sinkx"})),
+            "--set: expected task.key=value (got 'sinkx')");
   EXPECT_EQ(run_error(kSchedule, with_sets({"sink.reed=pop"})),
-            "task 'sink' (plugin checksum_sink): r.yaml: sink.reed: unknown parameter (not in the plugin's defaults)");
+            "task 'sink' (plugin checksum_sink): r.yaml: sink.reed: unknown parameter (not in the "
+            "plugin's defaults)");
   EXPECT_EQ(run_error(kSchedule, zero_workers), "--workers: must be >= 1 (got 0)");
   EXPECT_EQ(run_error(kSchedule, bad_shared), "--shared: expected key=value (got '=3')");
   const std::string type_mismatch = R"(duration_s: 1
@@ -130,14 +140,17 @@ channels:
   - {from: src.out, to: other.out}
 )";
   EXPECT_EQ(run_error(type_mismatch),
-            "r.yaml:6: channels[0]: to: task 'other' (plugin counter_source) has no input port 'out' (inputs: none)");
-  EXPECT_NE(run_error("duration_s: 1\nmodules: [/nonexistent/m.so]\ntasks: [{name: a, plugin: relay, rate_hz: 1}]\n")
+            "r.yaml:6: channels[0]: to: task 'other' (plugin counter_source) has no input port "
+            "'out' (inputs: none)");
+  EXPECT_NE(run_error("duration_s: 1\nmodules: [/nonexistent/m.so]\ntasks: [{name: a, plugin: "
+                      "relay, rate_hz: 1}]\n")
                 .find("r.yaml: modules[0]: /nonexistent/m.so: cannot load plugin module: "),
             std::string::npos);
 }
 
 TEST(PluginModule, ALoadableModuleIsLoadedByPathAndRuns) {
-  const std::string text = std::string("duration_s: 0.1\nmodules: [") + KESTREL_TEST_MODULE_PATH + R"(]
+  const std::string text =
+      std::string("duration_s: 0.1\nmodules: [") + KESTREL_TEST_MODULE_PATH + R"(]
 tasks:
   - {name: mod, plugin: module_source, rate_hz: 100}
   - {name: sink, plugin: checksum_sink, rate_hz: 100, offset_ms: 5}

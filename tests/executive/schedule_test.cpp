@@ -66,7 +66,8 @@ TEST(Schedule, AGoodFileBecomesTasksAndChannels) {
 }
 
 TEST(Schedule, TheNameDefaultsToTheFileName) {
-  const Schedule s = parse_schedule("duration_s: 1\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n", "dir/my_run.yaml");
+  const Schedule s = parse_schedule("duration_s: 1\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n",
+                                    "dir/my_run.yaml");
   EXPECT_EQ(s.name, "my_run");
   EXPECT_EQ(s.clock, ClockKind::kSim);
   EXPECT_EQ(s.workers, 1);
@@ -83,14 +84,17 @@ TEST(ScheduleErrors, EachKindOfErrorSaysFileLineKeyAndValue) {
   EXPECT_EQ(error_of(with_task("  - {name: b, plugin: p, rate_hz: fast}")),
             "bad.yaml:4: tasks[1].rate_hz: must be a number (got 'fast')");
   EXPECT_EQ(error_of(with_task("  - {name: b, plugin: p, rate: 10}")),
-            "bad.yaml:4: tasks[1].rate: unknown key (known: name, plugin, rate_hz, period_ms, period_ns, offset_ms, "
+            "bad.yaml:4: tasks[1].rate: unknown key (known: name, plugin, rate_hz, period_ms, "
+            "period_ns, offset_ms, "
             "offset_ns, deadline_ms, deadline_ns, priority, worker, params)");
   EXPECT_EQ(error_of(with_task("  - {name: b, plugin: p}")),
             "bad.yaml:4: tasks[1]: needs rate_hz, period_ms or period_ns");
   EXPECT_EQ(error_of(with_task("  - {name: b, plugin: p, rate_hz: 10, period_ms: 100}")),
-            "bad.yaml:4: tasks[1]: give only one of rate_hz, period_ms or period_ns (got rate_hz and period_ms)");
-  EXPECT_EQ(error_of(with_task("  - {name: b, plugin: p, rate_hz: 30, deadline_ms: 40}")),
-            "bad.yaml:4: tasks[1].deadline_ms: must be > 0 and <= the period (33.3333 ms) (got 40)");
+            "bad.yaml:4: tasks[1]: give only one of rate_hz, period_ms or period_ns (got rate_hz "
+            "and period_ms)");
+  EXPECT_EQ(
+      error_of(with_task("  - {name: b, plugin: p, rate_hz: 30, deadline_ms: 40}")),
+      "bad.yaml:4: tasks[1].deadline_ms: must be > 0 and <= the period (33.3333 ms) (got 40)");
   EXPECT_EQ(error_of(with_task("  - {name: b, plugin: p, rate_hz: 30, deadline_ms: 0}")),
             "bad.yaml:4: tasks[1].deadline_ms: must be > 0 and <= the period (33.3333 ms) (got 0)");
   EXPECT_EQ(error_of(with_task("  - {name: b, plugin: p, rate_hz: 30, offset_ms: -1}")),
@@ -103,15 +107,17 @@ TEST(ScheduleErrors, EachKindOfErrorSaysFileLineKeyAndValue) {
             "bad.yaml:4: tasks[1].name: 'a' is already the name of tasks[0] (line 3)");
   EXPECT_EQ(error_of(with_task("  - {name: b.c, plugin: p, rate_hz: 1}")),
             "bad.yaml:4: tasks[1].name: must be non-empty without '.' or spaces (got 'b.c')");
-  EXPECT_EQ(error_of(with_task("  - {name: b, rate_hz: 1}")), "bad.yaml:4: tasks[1]: missing 'plugin'");
+  EXPECT_EQ(error_of(with_task("  - {name: b, rate_hz: 1}")),
+            "bad.yaml:4: tasks[1]: missing 'plugin'");
   EXPECT_EQ(error_of(with_task("  - {name: b, plugin: p, rate_hz: 1, params: [1, 2]}")),
             "bad.yaml:4: tasks[1].params: must be a map (got a list)");
 }
 
 TEST(ScheduleErrors, TopLevelKeys) {
-  EXPECT_EQ(error_of("duration_s: 1\ncolck: sim\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
-            "bad.yaml:2: colck: unknown key (known: name, clock, duration_s, workers, realtime, modules, "
-            "shared_params, tasks, channels)");
+  EXPECT_EQ(
+      error_of("duration_s: 1\ncolck: sim\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
+      "bad.yaml:2: colck: unknown key (known: name, clock, duration_s, workers, realtime, modules, "
+      "shared_params, tasks, channels)");
   EXPECT_EQ(error_of("duration_s: 1\nclock: fast\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
             "bad.yaml:2: clock: must be sim or real (got 'fast')");
   EXPECT_EQ(error_of("duration_s: -2\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
@@ -121,17 +127,24 @@ TEST(ScheduleErrors, TopLevelKeys) {
   EXPECT_EQ(error_of("duration_s: 1\nworkers: 0\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
             "bad.yaml:2: workers: must be in [1, 256] (got 0)");
   EXPECT_EQ(error_of("duration_s: 1\n"), "bad.yaml: tasks: missing (a list of tasks)");
-  EXPECT_EQ(error_of("duration_s: 1\ntasks: []\n"), "bad.yaml:2: tasks: must be a non-empty list of tasks (got a list)");
-  EXPECT_EQ(error_of("duration_s: 1\nrealtime: {fifo_priority: 99}\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
+  EXPECT_EQ(error_of("duration_s: 1\ntasks: []\n"),
+            "bad.yaml:2: tasks: must be a non-empty list of tasks (got a list)");
+  EXPECT_EQ(error_of("duration_s: 1\nrealtime: {fifo_priority: 99}\ntasks: [{name: a, plugin: p, "
+                     "rate_hz: 1}]\n"),
             "bad.yaml:2: realtime.fifo_priority: must be in [0, 98] (0 = off) (got 99)");
-  EXPECT_EQ(error_of("duration_s: 1\nrealtime: {mlockall: maybe}\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
+  EXPECT_EQ(error_of("duration_s: 1\nrealtime: {mlockall: maybe}\ntasks: [{name: a, plugin: p, "
+                     "rate_hz: 1}]\n"),
             "bad.yaml:2: realtime.mlockall: must be true or false (got 'maybe')");
-  EXPECT_EQ(error_of("duration_s: 1\nrealtime: {cpus: [1]}\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
-            "bad.yaml:2: realtime.cpus: unknown key (known: fifo_priority, mlockall, cpu_affinity, dispatcher_cpu)");
-  EXPECT_EQ(error_of("duration_s: 1\nshared_params: 3\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
-            "bad.yaml:2: shared_params: must be a map (got 3)");
+  EXPECT_EQ(
+      error_of("duration_s: 1\nrealtime: {cpus: [1]}\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
+      "bad.yaml:2: realtime.cpus: unknown key (known: fifo_priority, mlockall, cpu_affinity, "
+      "dispatcher_cpu)");
+  EXPECT_EQ(
+      error_of("duration_s: 1\nshared_params: 3\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
+      "bad.yaml:2: shared_params: must be a map (got 3)");
   EXPECT_EQ(error_of("- 1\n- 2\n"),
-            "bad.yaml: a schedule must be a YAML map with the keys name, clock, duration_s, workers, realtime, "
+            "bad.yaml: a schedule must be a YAML map with the keys name, clock, duration_s, "
+            "workers, realtime, "
             "modules, shared_params, tasks, channels");
 }
 
@@ -141,13 +154,15 @@ TEST(ScheduleErrors, BadYamlSaysWhere) {
 }
 
 std::string with_channel(const std::string& channel_line) {
-  return "duration_s: 1\ntasks:\n  - {name: a, plugin: p, rate_hz: 10}\n  - {name: b, plugin: p, rate_hz: 10}\n"
+  return "duration_s: 1\ntasks:\n  - {name: a, plugin: p, rate_hz: 10}\n  - {name: b, plugin: p, "
+         "rate_hz: 10}\n"
          "channels:\n  - {from: a.out, to: b.in}\n" +
          channel_line + "\n";
 }
 
 TEST(ScheduleErrors, Channels) {
-  EXPECT_EQ(error_of(with_channel("  - {from: a, to: b.x}")), "bad.yaml:7: channels[1].from: must be task.port (got 'a')");
+  EXPECT_EQ(error_of(with_channel("  - {from: a, to: b.x}")),
+            "bad.yaml:7: channels[1].from: must be task.port (got 'a')");
   EXPECT_EQ(error_of(with_channel("  - {from: c.out, to: b.x}")),
             "bad.yaml:7: channels[1].from: no task 'c' (tasks: a, b)");
   EXPECT_EQ(error_of(with_channel("  - {from: a.out, to: b.x, kind: queue}")),
@@ -157,7 +172,8 @@ TEST(ScheduleErrors, Channels) {
   EXPECT_EQ(error_of(with_channel("  - {from: a.out, to: b.x, kind: latest, capacity: 4}")),
             "bad.yaml:7: channels[1].capacity: only fifo channels have a capacity");
   EXPECT_EQ(error_of(with_channel("  - {from: a.out, to: b.in}")),
-            "bad.yaml:7: channels[1].to: input b.in already has a channel (channels[0], line 6); an input takes exactly one");
+            "bad.yaml:7: channels[1].to: input b.in already has a channel (channels[0], line 6); "
+            "an input takes exactly one");
   EXPECT_EQ(error_of(with_channel("  - {from: a.out, too: b.x}")),
             "bad.yaml:7: channels[1].too: unknown key (known: from, to, kind, capacity)");
   EXPECT_EQ(error_of(with_channel("  - {from: a.out}")), "bad.yaml:7: channels[1]: missing 'to'");

@@ -12,7 +12,6 @@ namespace {
 using namespace testing_support;
 constexpr Nanoseconds kMs = 1'000'000;
 
-
 SchedulerOptions sim(Nanoseconds duration_ns, int workers = 1) {
   SchedulerOptions o;
   o.clock = ClockKind::kSim;
@@ -53,7 +52,8 @@ TEST(SchedulerLet, AShortDeadlineAndAnOffsetPassAValueWithinOneFrame) {
   std::vector<TaskSetup> tasks;
   tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 10 * kMs, 0, 3 * kMs));
   tasks.push_back(task("probe", std::move(probe), 10 * kMs, 3 * kMs));
-  Scheduler s(sim(100 * kMs), std::move(tasks), {{"src.out", "probe.fifo", ChannelKind::kFifo, 16, ""}});
+  Scheduler s(sim(100 * kMs), std::move(tasks),
+              {{"src.out", "probe.fifo", ChannelKind::kFifo, 16, ""}});
   s.run();
   ASSERT_EQ(p->seen.size(), 10u);
   for (std::size_t k = 0; k < 10; ++k) {
@@ -69,19 +69,22 @@ TEST(SchedulerLet, AFastConsumerSamplesTheLatestOfASlowProducer) {
   std::vector<TaskSetup> tasks;
   tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 10 * kMs));
   tasks.push_back(task("probe", std::move(probe), 1 * kMs));
-  Scheduler s(sim(50 * kMs, 2), std::move(tasks), {{"src.out", "probe.latest", ChannelKind::kLatest, 1, ""}});
+  Scheduler s(sim(50 * kMs, 2), std::move(tasks),
+              {{"src.out", "probe.latest", ChannelKind::kLatest, 1, ""}});
   s.run();
   ASSERT_EQ(p->seen.size(), 50u);
-  for (std::size_t t = 0; t < 50; ++t) EXPECT_EQ(p->seen[t].latest, static_cast<std::int64_t>(t / 10) - 1) << t;
+  for (std::size_t t = 0; t < 50; ++t)
+    EXPECT_EQ(p->seen[t].latest, static_cast<std::int64_t>(t / 10) - 1) << t;
 }
 
 TEST(SchedulerLet, AFifoCarriesEveryValueOfAFastProducerToASlowConsumerInOrder) {
   auto probe = std::make_unique<Probe>();
   Probe* p = probe.get();
   std::vector<TaskSetup> tasks;
-  tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 2 * kMs));   // 500 Hz
-  tasks.push_back(task("probe", std::move(probe), 33'333'333));                 // 30 Hz
-  Scheduler s(sim(kNanosecondsPerSecond), std::move(tasks), {{"src.out", "probe.fifo", ChannelKind::kFifo, 32, ""}});
+  tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 2 * kMs));  // 500 Hz
+  tasks.push_back(task("probe", std::move(probe), 33'333'333));               // 30 Hz
+  Scheduler s(sim(kNanosecondsPerSecond), std::move(tasks),
+              {{"src.out", "probe.fifo", ChannelKind::kFifo, 32, ""}});
   const SchedulerResult r = s.run();
   std::int64_t next = 0;
   for (const auto& seen : p->seen) {
@@ -107,7 +110,8 @@ TEST(SchedulerTime, ThirtyHertzOverAMillionReleasesLandsExactlyOnOffsetPlusKPeri
   const SchedulerResult r = s.run();
   ASSERT_EQ(p->releases.size(), static_cast<std::size_t>(kReleases));
   std::int64_t wrong = 0;
-  for (std::int64_t k = 0; k < kReleases; ++k) wrong += p->releases[static_cast<std::size_t>(k)] != kOffset + k * kPeriod;
+  for (std::int64_t k = 0; k < kReleases; ++k)
+    wrong += p->releases[static_cast<std::size_t>(k)] != kOffset + k * kPeriod;
   EXPECT_EQ(wrong, 0);
   EXPECT_EQ(p->releases.back(), 33'333'300'901'234LL);  // 1'234'567 + 999'999 * 33'333'333
   EXPECT_EQ(r.tasks[0].jobs, kReleases);
@@ -115,8 +119,11 @@ TEST(SchedulerTime, ThirtyHertzOverAMillionReleasesLandsExactlyOnOffsetPlusKPeri
 
 class Stopper final : public Plugin {
  public:
-  explicit Stopper(std::int64_t at_job, const char* name, int code) : at_job_(at_job), name_(name), code_(code) {}
-  void configure(PluginContext& ctx) override { out_ = &ctx.output<testing_support::Sample>("out"); }
+  explicit Stopper(std::int64_t at_job, const char* name, int code)
+      : at_job_(at_job), name_(name), code_(code) {}
+  void configure(PluginContext& ctx) override {
+    out_ = &ctx.output<testing_support::Sample>("out");
+  }
   void step(const StepContext& ctx) override {
     testing_support::Sample s;
     s.sequence = ctx.job_index;
@@ -193,7 +200,8 @@ TEST(SchedulerErrors, AnExceptionInConfigureIsAConfigErrorNamingTheTask) {
     Scheduler s(sim(kNanosecondsPerSecond), std::move(tasks), {});
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "task 'loader' (plugin scene_loader): configure failed: no such file: scene.yaml");
+    EXPECT_STREQ(e.what(),
+                 "task 'loader' (plugin scene_loader): configure failed: no such file: scene.yaml");
   }
 }
 
@@ -224,9 +232,11 @@ TEST(SchedulerErrors, WiringErrorsNameTheChannelAndThePorts) {
     return "no error";
   };
   EXPECT_EQ(message({"src.outt", "probe.fifo", ChannelKind::kFifo, 16, "f.yaml:9: channels[0]"}),
-            "f.yaml:9: channels[0]: from: task 'src' (plugin test) has no output port 'outt' (outputs: out)");
+            "f.yaml:9: channels[0]: from: task 'src' (plugin test) has no output port 'outt' "
+            "(outputs: out)");
   EXPECT_EQ(message({"src.out", "probe.out", ChannelKind::kFifo, 16, "f.yaml:9: channels[0]"}),
-            "f.yaml:9: channels[0]: to: task 'probe' (plugin test) has no input port 'out' (inputs: fifo, latest)");
+            "f.yaml:9: channels[0]: to: task 'probe' (plugin test) has no input port 'out' "
+            "(inputs: fifo, latest)");
   EXPECT_EQ(message({"srcc.out", "probe.fifo", ChannelKind::kFifo, 16, "f.yaml:9: channels[0]"}),
             "f.yaml:9: channels[0]: from: no task 'srcc' (tasks: src, probe)");
 }

@@ -38,7 +38,8 @@ class Probe final : public Plugin {
     std::vector<std::int64_t> popped;
     std::int64_t latest = -1;
   };
-  explicit Probe(std::size_t reserve_jobs = 0, bool record_inputs = true) : record_inputs_(record_inputs) {
+  explicit Probe(std::size_t reserve_jobs = 0, bool record_inputs = true)
+      : record_inputs_(record_inputs) {
     releases.reserve(reserve_jobs);
   }
   void configure(PluginContext& ctx) override {

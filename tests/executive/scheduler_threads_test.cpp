@@ -49,7 +49,8 @@ Traffic run_traffic(ClockKind clock, int workers) {
   const RunResult r = run_schedule(s, o);
   Traffic t;
   for (const char* sink : {"frame_sink", "relay_sink", "sampler", "slow_sampler"})
-    t.hashes.push_back(std::string(sink) + "=" + *r.report_field(sink, "hash") + "/" + *r.report_field(sink, "items"));
+    t.hashes.push_back(std::string(sink) + "=" + *r.report_field(sink, "hash") + "/" +
+                       *r.report_field(sink, "items"));
   t.misses = r.deadline_misses;
   t.skipped = r.skipped_releases;
   t.overflows = r.overflows;
@@ -76,7 +77,8 @@ TEST(Determinism, LockstepSimOnTwoWorkersAndRealClockOnTwoWorkersGiveIdenticalTr
       return;
     }
   }
-  GTEST_SKIP() << "the real-clock run missed deadlines 3 times (machine too loaded); sim results agreed";
+  GTEST_SKIP()
+      << "the real-clock run missed deadlines 3 times (machine too loaded); sim results agreed";
 }
 
 TEST(Determinism, RepeatedParallelSimRunsAgree) {
@@ -118,11 +120,13 @@ TEST(DeadlineMiss, ASlowJobIsCountedLoggedAndItsOverlappingReleasesSkipped) {
   EXPECT_GE(slow.max_lateness_ns, 10'000'000);  // finished >= 15 ms after its deadline
   bool job2_logged = false;
   for (const auto& m : slow.misses)
-    job2_logged = job2_logged || (m.job_index == 2 && m.release_ns == 20'000'000 && m.deadline_ns == 30'000'000);
+    job2_logged = job2_logged ||
+                  (m.job_index == 2 && m.release_ns == 20'000'000 && m.deadline_ns == 30'000'000);
   EXPECT_TRUE(job2_logged);
   bool warned = false;
   for (const auto& line : diagnostics.lines())
-    warned = warned || line.find("deadline miss: task 'slow' job 2 (release 0.020000 s)") != std::string::npos;
+    warned = warned || line.find("deadline miss: task 'slow' job 2 (release 0.020000 s)") !=
+                           std::string::npos;
   EXPECT_TRUE(warned);
   // Published late, not lost: the sink got every value except the last job's (committed
   // at the end of the run, 300 ms, after the sink's last release at 290 ms).

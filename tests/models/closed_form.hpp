@@ -13,7 +13,8 @@
 
 namespace kestrel::models::testing {
 
-inline State closed_form_step(const State& x, const Input& u, double t, const PointMassParams& prm) {
+inline State closed_form_step(const State& x, const Input& u, double t,
+                              const PointMassParams& prm) {
   State out = x;
   for (int i = 0; i < 3; ++i) {
     const double tau = 1.0 / prm.tau_inv_a_per_s(i);
@@ -24,15 +25,16 @@ inline State closed_form_step(const State& x, const Input& u, double t, const Po
     const double one_minus = -std::expm1(-t / tau);  // 1 - e^{-t/tau}, exact for small t
     out(kAx + i) = target + (a0 - target) * decay;
     out(kVx + i) = v0 + (target - g) * t + (a0 - target) * tau * one_minus;
-    out(kPx + i) = p0 + v0 * t + 0.5 * (target - g) * t * t + (a0 - target) * tau * (t - tau * one_minus);
+    out(kPx + i) =
+        p0 + v0 * t + 0.5 * (target - g) * t * t + (a0 - target) * tau * (t - tau * one_minus);
   }
   const double target_yaw = prm.gain_yaw * u(kYawCmd);
   out(kYaw) = target_yaw + (x(kYaw) - target_yaw) * std::exp(-t * prm.tau_inv_yaw_per_s);
   return out;
 }
 
-inline std::vector<State> closed_form_trajectory(const State& x0, const std::vector<Input>& inputs, double dt,
-                                                 const PointMassParams& prm) {
+inline std::vector<State> closed_form_trajectory(const State& x0, const std::vector<Input>& inputs,
+                                                 double dt, const PointMassParams& prm) {
   std::vector<State> out{x0};
   State x = x0;
   for (const Input& u : inputs) {

@@ -43,10 +43,11 @@ km::Scene posts_around(const Eigen::AlignedBox3d& box) {
   scene.ground_z_m = box.min().z() - 1.0;
   const Vector3d lo = box.min() - Vector3d(2.5, 2.5, 0), hi = box.max() + Vector3d(2.5, 2.5, 0);
   const Vector3d mid = box.center();
-  for (const Vector3d& c : {Vector3d(lo.x(), lo.y(), mid.z()), Vector3d(hi.x(), lo.y(), mid.z()),
-                            Vector3d(lo.x(), hi.y(), mid.z()), Vector3d(hi.x(), hi.y(), mid.z()),
-                            Vector3d(mid.x(), lo.y(), mid.z()), Vector3d(mid.x(), hi.y(), mid.z()),
-                            Vector3d(lo.x(), mid.y(), mid.z()), Vector3d(hi.x(), mid.y(), mid.z())}) {
+  for (const Vector3d& c :
+       {Vector3d(lo.x(), lo.y(), mid.z()), Vector3d(hi.x(), lo.y(), mid.z()),
+        Vector3d(lo.x(), hi.y(), mid.z()), Vector3d(hi.x(), hi.y(), mid.z()),
+        Vector3d(mid.x(), lo.y(), mid.z()), Vector3d(mid.x(), hi.y(), mid.z()),
+        Vector3d(lo.x(), mid.y(), mid.z()), Vector3d(hi.x(), mid.y(), mid.z())}) {
     km::Cylinder post;
     post.center = c;
     post.radius_m = 0.5;
@@ -70,7 +71,8 @@ void expect_clean_and_exact(const std::string& path) {
     for (int b = 0; b < world.body_count(); ++b)
       brute = std::min(brute, world.swept_distance(b, f.p[k - 1], f.p[k], 0.1).distance_m);
   EXPECT_NEAR(r.minimum.distance_m, brute, 1e-12);
-  EXPECT_LT(r.fcl_queries, static_cast<std::int64_t>(f.p.size()) * world.body_count() / 4);  // skipping skips
+  EXPECT_LT(r.fcl_queries,
+            static_cast<std::int64_t>(f.p.size()) * world.body_count() / 4);  // skipping skips
 }
 
 const std::string kData = KESTREL_DATA_DIR;
@@ -83,8 +85,12 @@ TEST(RealFlights, UzhFpvIndoorForward3IsClean) {
 TEST(RealFlights, UzhFpvOutdoorForward5IsClean) {
   expect_clean_and_exact(kData + "/traj_uzh_fpv/outdoor_forward_5_snapdragon_with_gt.txt");
 }
-TEST(RealFlights, EurocV102CsvIsClean) { expect_clean_and_exact(kData + "/traj_euroc/V102_groundtruth.csv"); }
-TEST(RealFlights, EurocMh04IsClean) { expect_clean_and_exact(kData + "/traj_euroc/MH_04_stamped_groundtruth.txt"); }
+TEST(RealFlights, EurocV102CsvIsClean) {
+  expect_clean_and_exact(kData + "/traj_euroc/V102_groundtruth.csv");
+}
+TEST(RealFlights, EurocMh04IsClean) {
+  expect_clean_and_exact(kData + "/traj_euroc/MH_04_stamped_groundtruth.txt");
+}
 
 TEST(RealFlights, SphereOnTheEurocPathIsHitWhenTheVehicleGetsThere) {
   const std::string path = kData + "/traj_euroc/V102_groundtruth.csv";

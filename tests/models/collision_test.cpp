@@ -7,10 +7,10 @@
 #include <limits>
 #include <random>
 
+#include "executive/base/error.hpp"
 #include "models/collision/clearance_sweep.hpp"
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
-#include "executive/base/error.hpp"
 
 namespace km = kestrel::models;
 using Eigen::Vector3d;
@@ -69,7 +69,8 @@ km::TriangleMesh cube_mesh(Vector3d c, double size) {
   km::TriangleMesh m;
   m.path = "cube.obj";
   for (int i = 0; i < 8; ++i)
-    m.vertices.push_back(c + size * Vector3d((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5));
+    m.vertices.push_back(
+        c + size * Vector3d((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5));
   const int t[12][3] = {{0, 1, 3}, {0, 3, 2}, {4, 6, 7}, {4, 7, 5}, {0, 4, 5}, {0, 5, 1},
                         {2, 3, 7}, {2, 7, 6}, {0, 2, 6}, {0, 6, 4}, {1, 5, 7}, {1, 7, 3}};
   for (const auto& tri : t) m.triangles.emplace_back(tri[0], tri[1], tri[2]);
@@ -206,7 +207,8 @@ TEST(CollisionVerify, TunnellingThroughThinWallBetweenSamplesIsCaught) {
   km::CollisionWorld world(scene_of({wall}));
   EXPECT_GT(world.swept_distance(0, {-1, 0, 1}, {-1, 0, 1}, kR).distance_m, 0.8);
   EXPECT_GT(world.swept_distance(0, {1, 0, 1}, {1, 0, 1}, kR).distance_m, 0.8);
-  const auto r = km::verify_path(world, {0, 100'000'000}, {Vector3d(-1, 0, 1), Vector3d(1, 0, 1)}, kR);
+  const auto r =
+      km::verify_path(world, {0, 100'000'000}, {Vector3d(-1, 0, 1), Vector3d(1, 0, 1)}, kR);
   ASSERT_EQ(r.contacts.size(), 1u);
   EXPECT_NEAR(r.contacts[0].begin.position_m.x(), -0.01 - kR, 1e-6);
   EXPECT_NEAR(r.contacts[0].begin.t_rel_s, 0.05 * (1 - 0.11), 1e-8);
@@ -273,7 +275,8 @@ TEST(CollisionWorld, RejectsBadGeometryNamingTheObstacle) {
     km::CollisionWorld world(bad);
     FAIL() << "expected ConfigError";
   } catch (const kestrel::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("obstacle 0 (line 12): 'radius_m' must be > 0 (got -1)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("obstacle 0 (line 12): 'radius_m' must be > 0 (got -1)"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -289,12 +292,16 @@ km::Scene random_scene(std::mt19937& rng, int n) {
   for (int i = 0; i < n; ++i) {
     const Vector3d c(xy(rng), xy(rng), z(rng));
     switch (i % 4) {
-      case 0: s.obstacles.push_back(obstacle(cylinder(c, radius(rng), 4.0, Vector3d(unit(rng), unit(rng), 2.0)))); break;
+      case 0:
+        s.obstacles.push_back(
+            obstacle(cylinder(c, radius(rng), 4.0, Vector3d(unit(rng), unit(rng), 2.0))));
+        break;
       case 1: {
         km::Box b;
         b.center = c;
         b.size_m = Vector3d(radius(rng), radius(rng), radius(rng)) * 2;
-        b.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(unit(rng) * M_PI, Vector3d(unit(rng), unit(rng), 1).normalized()));
+        b.orientation = Eigen::Quaterniond(
+            Eigen::AngleAxisd(unit(rng) * M_PI, Vector3d(unit(rng), unit(rng), 1).normalized()));
         s.obstacles.push_back(obstacle(b));
         break;
       }

@@ -34,7 +34,8 @@ TEST(CvodeReference, MatchesClosedFormWithDragOff) {
   const PointMassParams prm = params_with_drag(false);
   const State x0 = hover_state(prm, 5.0);
   std::printf("seed %llu\n", static_cast<unsigned long long>(kSeed));
-  for (const auto& inputs : {step_input_sequence(1.0, kDt, prm.gravity_mps2), random_input_sequence(10.0, kDt, kSeed)}) {
+  for (const auto& inputs :
+       {step_input_sequence(1.0, kDt, prm.gravity_mps2), random_input_sequence(10.0, kDt, kSeed)}) {
     const auto exact = testing::closed_form_trajectory(x0, inputs, kDt, prm);
     const auto cvode = cvode_point_mass_trajectory(x0, inputs, kDt, prm);
     const StateGroupErrors e = max_group_errors(cvode, exact);
@@ -50,7 +51,8 @@ TEST(CvodeReference, Rk4MatchesClosedFormWithDragOffWithinTheBounds) {
   const State x0 = hover_state(prm, 5.0);
   const auto inputs = random_input_sequence(10.0, kDt, kSeed);
   const auto exact = testing::closed_form_trajectory(x0, inputs, kDt, prm);
-  const StateGroupErrors e = max_group_errors(rk4_point_mass_trajectory(x0, inputs, kDt, 1, prm), exact);
+  const StateGroupErrors e =
+      max_group_errors(rk4_point_mass_trajectory(x0, inputs, kDt, 1, prm), exact);
   EXPECT_TRUE(e.within(model_check_bounds(false).random_10s));
 }
 
@@ -67,26 +69,31 @@ TEST_P(Rk4VsCvode, BelowStatedBoundsOverHorizonAndRandomSequence) {
   const ModelCheckBounds bounds = model_check_bounds(c.drag);
   const double h = kDt / c.substeps;
   const State x0 = hover_state(prm, 5.0);
-  std::printf("seed %llu, drag %s, substeps %d\n", static_cast<unsigned long long>(kSeed), c.drag ? "on" : "off",
-              c.substeps);
+  std::printf("seed %llu, drag %s, substeps %d\n", static_cast<unsigned long long>(kSeed),
+              c.drag ? "on" : "off", c.substeps);
 
   const auto steps = step_input_sequence(1.0, kDt, prm.gravity_mps2);
-  const StateGroupErrors e1 = max_group_errors(rk4_point_mass_trajectory(x0, steps, kDt, c.substeps, prm),
-                                               cvode_point_mass_trajectory(x0, steps, kDt, prm));
+  const StateGroupErrors e1 =
+      max_group_errors(rk4_point_mass_trajectory(x0, steps, kDt, c.substeps, prm),
+                       cvode_point_mass_trajectory(x0, steps, kDt, prm));
   EXPECT_TRUE(e1.within(scale_bound(bounds.horizon_1s, h, bounds.floor)))
-      << "1 s: " << e1.position_m << " " << e1.velocity_mps << " " << e1.acceleration_mps2 << " " << e1.yaw_rad;
+      << "1 s: " << e1.position_m << " " << e1.velocity_mps << " " << e1.acceleration_mps2 << " "
+      << e1.yaw_rad;
 
   const auto random = random_input_sequence(10.0, kDt, kSeed);
-  const StateGroupErrors e10 = max_group_errors(rk4_point_mass_trajectory(x0, random, kDt, c.substeps, prm),
-                                                cvode_point_mass_trajectory(x0, random, kDt, prm));
+  const StateGroupErrors e10 =
+      max_group_errors(rk4_point_mass_trajectory(x0, random, kDt, c.substeps, prm),
+                       cvode_point_mass_trajectory(x0, random, kDt, prm));
   EXPECT_TRUE(e10.within(scale_bound(bounds.random_10s, h, bounds.floor)))
-      << "10 s: " << e10.position_m << " " << e10.velocity_mps << " " << e10.acceleration_mps2 << " " << e10.yaw_rad;
+      << "10 s: " << e10.position_m << " " << e10.velocity_mps << " " << e10.acceleration_mps2
+      << " " << e10.yaw_rad;
   // The errors are RK4's, not noise: they are well above CVODE's own error.
   EXPECT_GT(e1.largest(), 100 * bounds.floor);
 }
 
 INSTANTIATE_TEST_SUITE_P(DragAndSubsteps, Rk4VsCvode,
-                         ::testing::Values(Case{false, 1}, Case{false, 4}, Case{true, 1}, Case{true, 4}),
+                         ::testing::Values(Case{false, 1}, Case{false, 4}, Case{true, 1},
+                                           Case{true, 4}),
                          [](const auto& info) {
                            return std::string(info.param.drag ? "DragOn" : "DragOff") + "_" +
                                   std::to_string(info.param.substeps) + "substeps";
@@ -98,7 +105,8 @@ TEST(Rk4VsCvode, ObservedOrderIsAboutFour) {
     const auto inputs = step_input_sequence(1.0, kDt, prm.gravity_mps2);
     const OrderFit fit = observed_order(hover_state(prm, 5.0), inputs, kDt, prm);
     ASSERT_EQ(fit.errors.size(), 4u);
-    for (std::size_t i = 0; i < fit.errors.size(); ++i) std::printf("h %.5f err %.3e\n", fit.step_sizes_s[i], fit.errors[i]);
+    for (std::size_t i = 0; i < fit.errors.size(); ++i)
+      std::printf("h %.5f err %.3e\n", fit.step_sizes_s[i], fit.errors[i]);
     EXPECT_GE(fit.slope, 3.5) << (drag ? "drag on" : "drag off");
     EXPECT_LE(fit.slope, 4.5) << (drag ? "drag on" : "drag off");
   }

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <random>
 #include <stdexcept>
-#include <memory>
 #include <vector>
 
 namespace kestrel::models {
@@ -57,7 +57,8 @@ TEST(ObstacleMap, NearestPointsEqualBruteForceOnRandomClouds) {
         const int found = map.nearest_obstacles(q, m, points, distances);
         ASSERT_EQ(found, std::min<int>(m, n));
         for (int i = 0; i < found; ++i) {
-          EXPECT_NEAR(distances[i], expected[static_cast<std::size_t>(i)], 1e-5) << "m " << m << " i " << i;
+          EXPECT_NEAR(distances[i], expected[static_cast<std::size_t>(i)], 1e-5)
+              << "m " << m << " i " << i;
           EXPECT_NEAR((points[i] - q).norm(), distances[i], 1e-5);
         }
       }
@@ -87,13 +88,15 @@ TEST(ObstacleMap, EqualDistancesAreOrderedByCoordinatesWhateverTheTreeLayout) {
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> cell(-10, 10);
   std::vector<Vector3d> queries;
-  for (int i = 0; i < 150; ++i) queries.emplace_back(0.25 * cell(rng), 0.25 * cell(rng), 0.25 * cell(rng));
+  for (int i = 0; i < 150; ++i)
+    queries.emplace_back(0.25 * cell(rng), 0.25 * cell(rng), 0.25 * cell(rng));
   int ties_resolved = 0;
   for (int order = 0; order < 4; ++order) {
     SCOPED_TRACE("order " + std::to_string(order));
     std::vector<Vector3d> cloud = lattice;
     if (order == 1) std::reverse(cloud.begin(), cloud.end());
-    if (order >= 2) std::shuffle(cloud.begin(), cloud.end(), std::mt19937(static_cast<unsigned>(order)));
+    if (order >= 2)
+      std::shuffle(cloud.begin(), cloud.end(), std::mt19937(static_cast<unsigned>(order)));
     ObstacleMap map;
     map.build_from_points(cloud, cloud);
     for (const auto& q : queries) {
@@ -110,8 +113,11 @@ TEST(ObstacleMap, EqualDistancesAreOrderedByCoordinatesWhateverTheTreeLayout) {
         double distances[ObstacleMap::kMaxNearest];
         ASSERT_EQ(map.nearest_obstacles(q, m, points, distances), m);
         for (int i = 0; i < m; ++i)
-          ASSERT_EQ(points[i].cast<float>(), expected[static_cast<std::size_t>(i)]) << "q " << q.transpose() << " m " << m << " i " << i;
-        if (squared(qf, expected[static_cast<std::size_t>(m)]) == squared(qf, expected[static_cast<std::size_t>(m - 1)])) ++ties_resolved;
+          ASSERT_EQ(points[i].cast<float>(), expected[static_cast<std::size_t>(i)])
+              << "q " << q.transpose() << " m " << m << " i " << i;
+        if (squared(qf, expected[static_cast<std::size_t>(m)]) ==
+            squared(qf, expected[static_cast<std::size_t>(m - 1)]))
+          ++ties_resolved;
       }
       Vector3d edge;
       ASSERT_TRUE(map.nearest_edge(q, &edge));
@@ -141,7 +147,8 @@ TEST(ObstacleMap, CountIsClampedAndBlindIsKept) {
   EXPECT_TRUE(map.blind());
   Vector3d points[ObstacleMap::kMaxNearest];
   double distances[ObstacleMap::kMaxNearest];
-  EXPECT_EQ(map.nearest_obstacles(Vector3d::Zero(), 1000, points, distances), ObstacleMap::kMaxNearest);
+  EXPECT_EQ(map.nearest_obstacles(Vector3d::Zero(), 1000, points, distances),
+            ObstacleMap::kMaxNearest);
   EXPECT_EQ(map.nearest_obstacles(Vector3d::Zero(), -1, points, distances), 0);
   for (int i = 1; i < ObstacleMap::kMaxNearest; ++i) EXPECT_LE(distances[i - 1], distances[i]);
 }
@@ -203,7 +210,8 @@ TEST(KeyframeBounds, NeverAboveAPointsDistanceAndCloseToTheBoxAndShell) {
     for (int i = 0; i < n; ++i)
       kf.cloud.push_back(centre + spread * Vector3f(unit(rng), unit(rng), unit(rng)));
     Eigen::Isometry3d camera = Eigen::Isometry3d::Identity();
-    camera.translation() = (centre + (spread + 2.0f) * Vector3f(unit(rng), unit(rng), unit(rng))).cast<double>();
+    camera.translation() =
+        (centre + (spread + 2.0f) * Vector3f(unit(rng), unit(rng), unit(rng))).cast<double>();
     kf.fov = FieldOfView::from_camera(camera, 32, 32, 32, 24, 64, 48, 0.1, 20.0);
     float nearest_sq = std::numeric_limits<float>::infinity();  // as the builder computes it
     for (const auto& p : kf.cloud.points())
@@ -215,14 +223,17 @@ TEST(KeyframeBounds, NeverAboveAPointsDistanceAndCloseToTheBoxAndShell) {
   int culling_shell = 0, culling_box = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     // A third of the queries near some camera centre, where the range shell is the bound.
-    const Vector3f q = trial % 3 == 0
-                           ? keyframes[static_cast<std::size_t>(trial / 3) % kKeyframes].fov.world_from_camera().translation().cast<float>() +
-                                 0.5f * Vector3f(unit(rng), unit(rng), unit(rng))
-                           : Vector3f(12 * unit(rng), 12 * unit(rng), 4 * unit(rng));
+    const Vector3f q = trial % 3 == 0 ? keyframes[static_cast<std::size_t>(trial / 3) % kKeyframes]
+                                                .fov.world_from_camera()
+                                                .translation()
+                                                .cast<float>() +
+                                            0.5f * Vector3f(unit(rng), unit(rng), unit(rng))
+                                      : Vector3f(12 * unit(rng), 12 * unit(rng), 4 * unit(rng));
     float out[3 * KeyframeBounds::kBlock];
     for (std::size_t block = 0; block < 3; ++block)
       bounds.lower_bounds_sq(q, block, out + block * KeyframeBounds::kBlock);
-    for (int k = kKeyframes; k < 3 * KeyframeBounds::kBlock; ++k) ASSERT_EQ(out[k], std::numeric_limits<float>::infinity());
+    for (int k = kKeyframes; k < 3 * KeyframeBounds::kBlock; ++k)
+      ASSERT_EQ(out[k], std::numeric_limits<float>::infinity());
     for (int k = 0; k < kKeyframes; ++k) {
       SCOPED_TRACE("keyframe " + std::to_string(k) + ", q " + std::to_string(q.x()) + " " +
                    std::to_string(q.y()) + " " + std::to_string(q.z()));
@@ -239,7 +250,8 @@ TEST(KeyframeBounds, NeverAboveAPointsDistanceAndCloseToTheBoxAndShell) {
       }
       ASSERT_LE(out[k], nearest_sq);
       const double box = std::sqrt(static_cast<double>(kf.cloud.box_distance_sq(q)));
-      const double shell = kf.min_range_m - (q.cast<double>() - kf.fov.world_from_camera().translation()).norm();
+      const double shell =
+          kf.min_range_m - (q.cast<double>() - kf.fov.world_from_camera().translation()).norm();
       const double exact = std::max(box, std::max(shell, 0.0));
       ASSERT_GE(std::sqrt(static_cast<double>(out[k])), exact - 1e-3 * (1.0 + exact));
       culling_box += box > 0.5 && box >= shell;
@@ -286,8 +298,10 @@ TEST(FrameCoverage, AnswersAsTheTreeOnCrowdedAndOutOfViewClouds) {
     std::uniform_real_distribution<float> depth(0.5f, 8.0f), lateral(-6.0f, 6.0f);
     Keyframe frame;
     frame.cloud.reserve(4000);
-    for (int i = 0; i < 3000; ++i) frame.cloud.push_back(Vector3f(depth(rng), lateral(rng), lateral(rng)));
-    for (int i = 0; i < 200; ++i) frame.cloud.push_back(Vector3f(-depth(rng), lateral(rng), lateral(rng)));  // behind
+    for (int i = 0; i < 3000; ++i)
+      frame.cloud.push_back(Vector3f(depth(rng), lateral(rng), lateral(rng)));
+    for (int i = 0; i < 200; ++i)
+      frame.cloud.push_back(Vector3f(-depth(rng), lateral(rng), lateral(rng)));  // behind
     frame.cloud.build();
     frame.fov = forward_view(Vector3d::Zero());
     FrameCoverage coverage;
@@ -313,7 +327,7 @@ TEST(ObstacleMapBuilder, SameViewMakesNoNewKeyframeAndChangeDoes) {
   const Frame a = wall(5.0, -1, 1);
   auto m1 = builder.build(a.cloud(Vector3d::Zero()));
   ASSERT_TRUE(m1);
-  EXPECT_EQ(builder.keyframe_count(), 1u);  // the first frame is a keyframe
+  EXPECT_EQ(builder.keyframe_count(), 1u);                 // the first frame is a keyframe
   auto m2 = builder.build(a.cloud(Vector3d(0.01, 0, 0)));  // the same points again
   EXPECT_EQ(builder.keyframe_count(), 1u);
   EXPECT_EQ(builder.stats().keyframes_created, 1);
@@ -357,7 +371,8 @@ TEST(ObstacleMapBuilder, QueriesSearchKeyframesOutsideTheViewAndEqualBruteForce)
     union_points = current_points;
     for (std::size_t i = 0; i < map->keyframe_count(); ++i)
       if (&map->keyframe(i) != &current)
-        for (const auto& p : map->keyframe(i).cloud.points()) union_points.push_back(p.cast<double>());
+        for (const auto& p : map->keyframe(i).cloud.points())
+          union_points.push_back(p.cast<double>());
     EXPECT_EQ(map->obstacle_point_count(), union_points.size());
 
     std::uniform_real_distribution<double> u(-3, 14);
@@ -409,7 +424,8 @@ TEST(ObstacleMapBuilder, PrunedKeyframesSharingATreeAnswerAsBruteForce) {
     union_points = current_points;
     for (std::size_t i = 0; i < map->keyframe_count(); ++i)
       if (&map->keyframe(i) != &current)
-        for (const auto& p : map->keyframe(i).cloud.points()) union_points.push_back(p.cast<double>());
+        for (const auto& p : map->keyframe(i).cloud.points())
+          union_points.push_back(p.cast<double>());
     EXPECT_EQ(map->obstacle_point_count(), union_points.size());
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> ux(-2, 8), uy(-3, 8), uz(-1, 3);
@@ -427,9 +443,9 @@ TEST(ObstacleMapBuilder, PrunedKeyframesSharingATreeAnswerAsBruteForce) {
       for (int j = 0; j < 3; ++j) {
         EXPECT_NEAR(d[j], all_d[static_cast<std::size_t>(j)], 1e-5);
         // The point returned is one the map still holds (not a removed one).
-        const bool held = std::any_of(union_points.begin(), union_points.end(), [&](const Vector3d& p) {
-          return (p - points[j]).norm() < 1e-6;
-        });
+        const bool held =
+            std::any_of(union_points.begin(), union_points.end(),
+                        [&](const Vector3d& p) { return (p - points[j]).norm() < 1e-6; });
         EXPECT_TRUE(held) << points[j].transpose();
       }
     }
@@ -475,7 +491,8 @@ TEST(ObstacleMapBuilder, LeafSizeChangesNoAnswer) {
       ASSERT_EQ(maps[b]->current_frame().cloud.leaf_size(), leaf_sizes[b]);
       ASSERT_EQ(maps[b]->edges().leaf_size(), leaf_sizes[b]);
     }
-    ASSERT_GT(maps[1]->current_frame().cloud.index_memory_bytes(), 4 * maps[3]->current_frame().cloud.index_memory_bytes());
+    ASSERT_GT(maps[1]->current_frame().cloud.index_memory_bytes(),
+              4 * maps[3]->current_frame().cloud.index_memory_bytes());
     for (int i = 0; i < 200; ++i) {
       const Vector3d q = position + Vector3d(u(rng) + 3.0, u(rng), u(rng) * 0.5 + 1.0);
       Vector3d expected_points[3], points[3];
@@ -485,13 +502,15 @@ TEST(ObstacleMapBuilder, LeafSizeChangesNoAnswer) {
       Vector3d expected_edge, edge;
       ASSERT_TRUE(maps[0]->nearest_edge(q, &expected_edge));
       for (std::size_t b = 1; b < maps.size(); ++b) {
-        SCOPED_TRACE("leaf size " + std::to_string(leaf_sizes[b]) + ", frame " + std::to_string(frame));
+        SCOPED_TRACE("leaf size " + std::to_string(leaf_sizes[b]) + ", frame " +
+                     std::to_string(frame));
         ASSERT_EQ(maps[b]->nearest_obstacles(q, 3, points, distances), n);
         for (int k = 0; k < n; ++k) {
           ASSERT_EQ(points[k], expected_points[k]);
           ASSERT_EQ(distances[k], expected_distances[k]);
         }
-        ASSERT_EQ(maps[b]->nearest_distance_within(q, 1.0), maps[0]->nearest_distance_within(q, 1.0));
+        ASSERT_EQ(maps[b]->nearest_distance_within(q, 1.0),
+                  maps[0]->nearest_distance_within(q, 1.0));
         ASSERT_TRUE(maps[b]->nearest_edge(q, &edge));
         ASSERT_EQ(edge, expected_edge);
       }
@@ -517,7 +536,8 @@ TEST(ObstacleMapBuilder, DisabledKeyframesGiveSingleFrameMaps) {
 TEST(ObstacleMapBuilder, ExhaustedPoolsSkipFramesWithoutCrashing) {
   ObstacleMapBuilder builder(KeyframePolicy{}, 4096, 64, 2);
   std::vector<Handle<ObstacleMap>> held;
-  for (int k = 0; k < 4; ++k) held.push_back(builder.build(wall(5.0 + k, -1, 1).cloud(Vector3d::Zero())));
+  for (int k = 0; k < 4; ++k)
+    held.push_back(builder.build(wall(5.0 + k, -1, 1).cloud(Vector3d::Zero())));
   EXPECT_TRUE(held[0]);
   EXPECT_TRUE(held[1]);
   EXPECT_FALSE(held[2]);  // both map slots still held by readers
@@ -538,7 +558,16 @@ TEST(ObstacleMapBuilder, TooManyPointsAreDroppedAndCounted) {
 // keyframes sharing a tree (so its own tree-selection rule and culls must match), over
 // limits from far below to far above the typical distance, including the distance itself.
 TEST(ObstacleMap, DistanceWithinALimitEqualsNearestDistanceBelowIt) {
-  const double limits[] = {0.01, 0.1, 0.25, 0.5, 0.8, 0.85, 1.5, 3.0, 8.0, 50.0,
+  const double limits[] = {0.01,
+                           0.1,
+                           0.25,
+                           0.5,
+                           0.8,
+                           0.85,
+                           1.5,
+                           3.0,
+                           8.0,
+                           50.0,
                            std::numeric_limits<double>::infinity()};
   const double inf = std::numeric_limits<double>::infinity();
   int below = 0, above = 0;
@@ -576,7 +605,8 @@ TEST(ObstacleMap, DistanceWithinALimitEqualsNearestDistanceBelowIt) {
       const Vector3d position(k * 1.0, 0, 0);
       Frame f;
       std::uniform_real_distribution<double> ahead(3, 8), side(-1.5, 1.5);
-      for (int i = 0; i < 300; ++i) f.obstacles.emplace_back(position.x() + ahead(rng), side(rng), side(rng));
+      for (int i = 0; i < 300; ++i)
+        f.obstacles.emplace_back(position.x() + ahead(rng), side(rng), side(rng));
       map = builder.build(f.cloud(position));
       ASSERT_TRUE(map);
     }

@@ -41,8 +41,8 @@ void expect_jacobians_match_finite_differences(bool drag) {
   const PointMassParams prm = params_with_drag(drag);
   ASSERT_EQ(prm.drag_enabled(), drag);
   std::mt19937_64 rng(kSeed + (drag ? 1 : 0));
-  std::printf("jacobian test seed %llu (drag %s)\n", static_cast<unsigned long long>(kSeed + (drag ? 1 : 0)),
-              drag ? "on" : "off");
+  std::printf("jacobian test seed %llu (drag %s)\n",
+              static_cast<unsigned long long>(kSeed + (drag ? 1 : 0)), drag ? "on" : "off");
   for (int trial = 0; trial < 20; ++trial) {
     const State x = random_state(rng, prm.gravity_mps2);
     const Input u = random_input(rng);
@@ -57,26 +57,36 @@ void expect_jacobians_match_finite_differences(bool drag) {
         State xp = x, xm = x;
         xp(j) += eps;
         xm(j) -= eps;
-        const State fd = (rk4_step(xp, u, 0.033, substeps, prm) - rk4_step(xm, u, 0.033, substeps, prm)) / (2 * eps);
+        const State fd =
+            (rk4_step(xp, u, 0.033, substeps, prm) - rk4_step(xm, u, 0.033, substeps, prm)) /
+            (2 * eps);
         for (int i = 0; i < kStateDim; ++i)
           ASSERT_NEAR(jx(i, j), fd(i), 1e-6 * (1.0 + std::abs(fd(i))))
-              << "d x+[" << i << "] / d x[" << j << "], trial " << trial << ", substeps " << substeps;
+              << "d x+[" << i << "] / d x[" << j << "], trial " << trial << ", substeps "
+              << substeps;
       }
       for (int j = 0; j < kInputDim; ++j) {
         Input up = u, um = u;
         up(j) += eps;
         um(j) -= eps;
-        const State fd = (rk4_step(x, up, 0.033, substeps, prm) - rk4_step(x, um, 0.033, substeps, prm)) / (2 * eps);
+        const State fd =
+            (rk4_step(x, up, 0.033, substeps, prm) - rk4_step(x, um, 0.033, substeps, prm)) /
+            (2 * eps);
         for (int i = 0; i < kStateDim; ++i)
           ASSERT_NEAR(ju(i, j), fd(i), 1e-6 * (1.0 + std::abs(fd(i))))
-              << "d x+[" << i << "] / d u[" << j << "], trial " << trial << ", substeps " << substeps;
+              << "d x+[" << i << "] / d u[" << j << "], trial " << trial << ", substeps "
+              << substeps;
       }
     }
   }
 }
 
-TEST(PointMassJacobian, MatchesCentralFiniteDifferencesDragOff) { expect_jacobians_match_finite_differences(false); }
-TEST(PointMassJacobian, MatchesCentralFiniteDifferencesDragOn) { expect_jacobians_match_finite_differences(true); }
+TEST(PointMassJacobian, MatchesCentralFiniteDifferencesDragOff) {
+  expect_jacobians_match_finite_differences(false);
+}
+TEST(PointMassJacobian, MatchesCentralFiniteDifferencesDragOn) {
+  expect_jacobians_match_finite_differences(true);
+}
 
 TEST(PointMassJacobian, DragChangesTheVelocityJacobian) {
   // Guards the test above against a drag term that is silently zero.

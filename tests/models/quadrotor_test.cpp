@@ -60,8 +60,10 @@ TEST(QuadrotorPlant, MatchesCvodeWithCommandsHeld) {
     QuadrotorParams prm = load_quadrotor_params();
     prm.latency_s = latency;
     const std::vector<QuadrotorCommand> commands = {
-        cmd(0, 0, 9.81, 0),    cmd(3, -2, 12, 0.5),  cmd(-6, 4, 7, -1.0), cmd(25, 0, 9.81, 2.0),  // tilt-limited
-        cmd(0, 0, 40, 2.5),    cmd(1, 1, -3, -2.8),  cmd(-8, -6, 15, 3.1), cmd(0, 0, 9.81, 0.0)};
+        cmd(0, 0, 9.81, 0),   cmd(3, -2, 12, 0.5),
+        cmd(-6, 4, 7, -1.0),  cmd(25, 0, 9.81, 2.0),  // tilt-limited
+        cmd(0, 0, 40, 2.5),   cmd(1, 1, -3, -2.8),
+        cmd(-8, -6, 15, 3.1), cmd(0, 0, 9.81, 0.0)};
     const Nanoseconds hold_ns = 100 * kMs;
     QuadrotorPlant plant(prm);
     plant.reset(0, Eigen::Vector3d(1, 2, 3), 0.0);
@@ -86,7 +88,8 @@ TEST(QuadrotorPlant, MatchesCvodeWithCommandsHeld) {
     // Reference: piecewise constant target, switching at k * hold + latency.
     const double latency_exact = to_seconds(from_seconds(latency));
     std::vector<double> switches;
-    for (std::size_t k = 0; k < commands.size(); ++k) switches.push_back(to_seconds(k * hold_ns) + latency_exact);
+    for (std::size_t k = 0; k < commands.size(); ++k)
+      switches.push_back(to_seconds(k * hold_ns) + latency_exact);
     std::size_t next_switch = 0;
     const Nanoseconds end_ns = static_cast<Nanoseconds>(commands.size()) * hold_ns + 50 * kMs;
     Nanoseconds t_plant = 0;
@@ -111,8 +114,9 @@ TEST(QuadrotorPlant, MatchesCvodeWithCommandsHeld) {
       compare(t);
       t_plant = t;
     }
-    std::printf("latency %.3f s: max error p %.2e m, v %.2e m/s, q %.2e, T %.2e m/s^2 over %.2f s\n", latency, worst_p,
-                worst_v, worst_q, worst_t, to_seconds(t_plant));
+    std::printf(
+        "latency %.3f s: max error p %.2e m, v %.2e m/s, q %.2e, T %.2e m/s^2 over %.2f s\n",
+        latency, worst_p, worst_v, worst_q, worst_t, to_seconds(t_plant));
     EXPECT_LT(worst_p, 1e-6);
     EXPECT_LT(worst_v, 1e-6);
     EXPECT_LT(worst_q, 1e-6);
@@ -231,7 +235,8 @@ TEST(QuadrotorPlant, RingCoalescesFastCommandsAndStaysBounded) {
     plant.command(t, cmd(1, 0, 9.81, 0));
     plant.advance_to(t);
   }
-  EXPECT_LE(plant.latency_ring_capacity(), static_cast<std::size_t>(prm.latency_s / prm.substep_s) + 3);
+  EXPECT_LE(plant.latency_ring_capacity(),
+            static_cast<std::size_t>(prm.latency_s / prm.substep_s) + 3);
   EXPECT_DOUBLE_EQ(plant.command_in_effect().accel_mps2.x(), 1.0);
 }
 

@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 const fs::path kForestDir = fs::path(KESTREL_DATA_DIR) / "env_forest";
 
-#define REQUIRE_DATA(p)                                                     \
+#define REQUIRE_DATA(p) \
   if (!fs::exists(p)) GTEST_SKIP() << "real data not found: " << (p).string()
 
 TEST(UrdfImport, TreeZeroHasThirteenCylindersPlacedByItsJoints) {
@@ -34,7 +34,10 @@ TEST(UrdfImport, TreeZeroHasThirteenCylindersPlacedByItsJoints) {
   // branch_1 sits at joint_0_1's origin (its collision origin is the identity) with its
   // axis = Rz(-0.959) Ry(1.3044) Rx(1.0307) z.
   const auto& b1 = std::get<Cylinder>(parts[1].shape);
-  EXPECT_NEAR((b1.center - Eigen::Vector3d(-2.5432021764851758, -2.8340914590452395, 5.298900423929498)).norm(), 0, 1e-12);
+  EXPECT_NEAR(
+      (b1.center - Eigen::Vector3d(-2.5432021764851758, -2.8340914590452395, 5.298900423929498))
+          .norm(),
+      0, 1e-12);
   const Eigen::Vector3d axis = (Eigen::AngleAxisd(-0.9590427431967431, Eigen::Vector3d::UnitZ()) *
                                 Eigen::AngleAxisd(1.3044249575014595, Eigen::Vector3d::UnitY()) *
                                 Eigen::AngleAxisd(1.0307131364332076, Eigen::Vector3d::UnitX())) *
@@ -71,7 +74,8 @@ TEST(UrdfImport, AllHundredTreesParse) {
   const fs::path dir = kForestDir / "aerial_gym_trees";
   REQUIRE_DATA(dir);
   std::size_t cylinders = 0;
-  for (int i = 0; i < 100; ++i) cylinders += read_urdf((dir / ("tree_" + std::to_string(i) + ".urdf")).string()).size();
+  for (int i = 0; i < 100; ++i)
+    cylinders += read_urdf((dir / ("tree_" + std::to_string(i) + ".urdf")).string()).size();
   EXPECT_EQ(cylinders, 1300u);
 }
 
@@ -95,13 +99,15 @@ TEST(SdfImport, Px4ForestHasThirtyTreeStandIns) {
   EXPECT_NEAR(extent.min().y(), -9.6, 0.05);
   EXPECT_NEAR(extent.max().y(), 33.4, 0.05);
   // "Pine Tree_11" at pose 10.0031 4.69601 is an Oak Tree by its URI.
-  EXPECT_NE(s.obstacles[0].name.find("Pine Tree_11 (Oak Tree stand-in)"), std::string::npos) << s.obstacles[0].name;
+  EXPECT_NE(s.obstacles[0].name.find("Pine Tree_11 (Oak Tree stand-in)"), std::string::npos)
+      << s.obstacles[0].name;
   EXPECT_NEAR(std::get<Cylinder>(s.obstacles[0].shape).center.x(), 10.0031, 1e-12);
   EXPECT_GT((s.goal - s.start).norm(), 40.0);
 }
 
 TEST(UrdfImport, MalformedFilesNameFileAndLine) {
-  const fs::path dir = fs::temp_directory_path() / ("kestrel_import_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("kestrel_import_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   auto expect_error = [&](const std::string& text, const std::string& expected) {
     const fs::path f = dir / "bad.urdf";
@@ -113,11 +119,15 @@ TEST(UrdfImport, MalformedFilesNameFileAndLine) {
       EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
     }
   };
-  expect_error("<robot><link name=\"a\"><collision>\n<geometry><cylinder radius=\"-1\" length=\"2\"/></geometry>"
-               "</collision></link></robot>",
-               "bad.urdf:1: <cylinder> 'radius' must be > 0 (got -1)");
-  expect_error("<robot>\n<link name=\"a\">\n<collision><geometry><mesh filename=\"x.dae\"/></geometry></collision></link></robot>",
-               "bad.urdf:3: link 'a': <mesh> collisions are not supported");
+  expect_error(
+      "<robot><link name=\"a\"><collision>\n<geometry><cylinder radius=\"-1\" "
+      "length=\"2\"/></geometry>"
+      "</collision></link></robot>",
+      "bad.urdf:1: <cylinder> 'radius' must be > 0 (got -1)");
+  expect_error(
+      "<robot>\n<link name=\"a\">\n<collision><geometry><mesh "
+      "filename=\"x.dae\"/></geometry></collision></link></robot>",
+      "bad.urdf:3: link 'a': <mesh> collisions are not supported");
   expect_error("<robot>\n<link name=\"a\">\n</robot>", "bad.urdf:3: XML: </robot> closes <link>");
   fs::remove_all(dir);
 }

@@ -36,15 +36,18 @@ TEST_P(EveryKind, StartAndGoalKeepTheirClearZone) {
     const Scene s = generate_scene(o);
     ASSERT_FALSE(s.obstacles.empty()) << GetParam() << " seed " << seed;
     for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
-      EXPECT_GE(distance_to_shape(s.obstacles[i].shape, s.start), 2.5 - 1e-3) << "seed " << seed << " obstacle " << i;
-      EXPECT_GE(distance_to_shape(s.obstacles[i].shape, s.goal), 2.5 - 1e-3) << "seed " << seed << " obstacle " << i;
+      EXPECT_GE(distance_to_shape(s.obstacles[i].shape, s.start), 2.5 - 1e-3)
+          << "seed " << seed << " obstacle " << i;
+      EXPECT_GE(distance_to_shape(s.obstacles[i].shape, s.goal), 2.5 - 1e-3)
+          << "seed " << seed << " obstacle " << i;
     }
     EXPECT_TRUE(s.bounds.contains(s.start));
     EXPECT_TRUE(s.bounds.contains(s.goal));
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Kinds, EveryKind, ::testing::Values("forest", "blocks", "rings", "pillars", "corridor"));
+INSTANTIATE_TEST_SUITE_P(Kinds, EveryKind,
+                         ::testing::Values("forest", "blocks", "rings", "pillars", "corridor"));
 
 TEST(Forest, DefaultCourseIsTheEvaluationCourse) {
   const Scene s = generate_scene(options("forest", 1));
@@ -103,13 +106,15 @@ TEST(Forest, BranchesAreCapsulesOnTheirTrunk) {
       const std::string tree = ob.name.substr(0, ob.name.find('/'));
       bool found = false;
       for (const auto& t : with.obstacles)
-        if (t.name == tree) found = std::abs(distance_to_shape(t.shape, c->a) + std::get<Cylinder>(t.shape).radius_m) < 1e-3;
+        if (t.name == tree)
+          found = std::abs(distance_to_shape(t.shape, c->a) +
+                           std::get<Cylinder>(t.shape).radius_m) < 1e-3;
       EXPECT_TRUE(found) << ob.name;
     } else {
       ++trunks;
     }
   }
-  EXPECT_GT(capsules, trunks);  // Poisson(3) per tree
+  EXPECT_GT(capsules, trunks);                                            // Poisson(3) per tree
   EXPECT_EQ(static_cast<std::size_t>(trunks), without.obstacles.size());  // same trees either way
 }
 
@@ -121,7 +126,8 @@ TEST(Procedural, BadOptionsAreRejectedWithTheValue) {
     generate_scene(o);
     FAIL();
   } catch (const kestrel::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("--radius-max must be >= --radius-min (got 0.2 < 0.5)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("--radius-max must be >= --radius-min (got 0.2 < 0.5)"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_THROW(generate_scene(options("volcano", 1)), kestrel::ConfigError);
@@ -136,7 +142,8 @@ TEST(Corridor, GoalLiesOnTheArc) {
   const Eigen::Vector2d centre(0, 30);
   EXPECT_NEAR((s.start.head<2>() - centre).norm(), 30, 1e-3);
   EXPECT_NEAR((s.goal.head<2>() - centre).norm(), 30, 1e-3);
-  const double angle = std::acos((s.start.head<2>() - centre).normalized().dot((s.goal.head<2>() - centre).normalized()));
+  const double angle = std::acos(
+      (s.start.head<2>() - centre).normalized().dot((s.goal.head<2>() - centre).normalized()));
   EXPECT_NEAR(angle * 30, 60, 1e-2);
   // The scene states its arc for the goal task, and the file keeps it.
   ASSERT_TRUE(s.goal_arc.has_value());

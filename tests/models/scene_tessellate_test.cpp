@@ -12,7 +12,8 @@ namespace {
 using namespace kestrel::models;
 
 // Random points on every triangle: distance_to_shape in [-eps, bound + eps].
-void expect_circumscribed(const Shape& shape, const TessellationOptions& o, double expected_bound = -1) {
+void expect_circumscribed(const Shape& shape, const TessellationOptions& o,
+                          double expected_bound = -1) {
   Triangles t;
   const double bound = tessellate(shape, o, &t);
   EXPECT_EQ(bound, tessellation_error_bound(shape, o));

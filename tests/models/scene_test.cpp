@@ -14,7 +14,8 @@ using namespace kestrel::models;
 namespace fs = std::filesystem;
 
 fs::path temp_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("kestrel_scene_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("kestrel_scene_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir;
 }
@@ -123,7 +124,9 @@ TEST_F(SceneFileTest, SaveRoundTripsExactly) {
     std::uniform_real_distribution<double> u(-5, 25);
     for (int k = 0; k < 50; ++k) {
       const Eigen::Vector3d p(u(gen), u(gen) * 0.3, u(gen) * 0.2);
-      EXPECT_EQ(distance_to_shape(a.obstacles[i].shape, p), distance_to_shape(b.obstacles[i].shape, p)) << i;
+      EXPECT_EQ(distance_to_shape(a.obstacles[i].shape, p),
+                distance_to_shape(b.obstacles[i].shape, p))
+          << i;
     }
   }
   // Saving the reloaded scene again gives the same bytes.
@@ -167,47 +170,59 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"start: [0, 0\n", "bad.yaml:"},  // bad YAML
         ErrorCase{"- 1\n", "bad.yaml:1: a scene file must be a YAML map"},
         ErrorCase{"goal: [5, 0, 1]\n", "bad.yaml:1: 'start' is missing"},
-        ErrorCase{"start: [0, 0]\ngoal: [1, 0, 1]\n", "bad.yaml:1: 'start' must be a list of 3 numbers (got [0, 0])"},
-        ErrorCase{"start: [0, 0, x]\ngoal: [1, 0, 1]\n", "'start' must be a list of 3 numbers (got [0, 0, x])"},
+        ErrorCase{"start: [0, 0]\ngoal: [1, 0, 1]\n",
+                  "bad.yaml:1: 'start' must be a list of 3 numbers (got [0, 0])"},
+        ErrorCase{"start: [0, 0, x]\ngoal: [1, 0, 1]\n",
+                  "'start' must be a list of 3 numbers (got [0, 0, x])"},
         ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nstart_yaw_rad: north\n",
                   "bad.yaml:3: 'start_yaw_rad' must be a number (got north)"},
-        ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nstrat: 1\n", "bad.yaml:3: unknown key 'strat'"},
+        ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nstrat: 1\n",
+                  "bad.yaml:3: unknown key 'strat'"},
         ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nground_plane: maybe\n",
                   "bad.yaml:3: 'ground_plane' must be true or false (got maybe)"},
         ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nbounds: {min: [0, 0, 0], max: [1, -1, 1]}\n",
-                  "bad.yaml:3: 'bounds' needs min < max on every axis (got {min: [0, 0, 0], max: [1, -1, 1]})"},
-        ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nobstacles: 3\n", "bad.yaml:3: 'obstacles' must be a list (got 3)"},
+                  "bad.yaml:3: 'bounds' needs min < max on every axis (got {min: [0, 0, 0], max: "
+                  "[1, -1, 1]})"},
+        ErrorCase{"start: [0, 0, 1]\ngoal: [1, 0, 1]\nobstacles: 3\n",
+                  "bad.yaml:3: 'obstacles' must be a list (got 3)"},
         ErrorCase{"start: [0, 0, 1]\ngoal: [10, 10, 1]\ngoal_arc: {center_m: [0, 10], turn: up}\n",
                   "bad.yaml:3: 'turn' must be left or right (got up)"},
         ErrorCase{"start: [0, 0, 1]\ngoal: [10, 10, 1]\ngoal_arc: {center_m: [0, 10, 0]}\n",
                   "bad.yaml:3: 'center_m' must be a list of 2 numbers (got [0, 10, 0])"},
         ErrorCase{"start: [0, 0, 1]\ngoal: [12, 10, 1]\ngoal_arc: {center_m: [0, 10]}\n",
-                  "'center_m' must be as far from the goal as from the start (start 10 m, goal 12 m: not one circle)"},
+                  "'center_m' must be as far from the goal as from the start (start 10 m, goal 12 "
+                  "m: not one circle)"},
         ErrorCase{kHead + "  - {type: cylinder, center: [1, 0, 1], radius: 0.3, height: 2}\n"
-                           "  - {type: cylinder, center: [2, 0, 1], radius: -1, height: 2}\n",
+                          "  - {type: cylinder, center: [2, 0, 1], radius: -1, height: 2}\n",
                   "bad.yaml:5: obstacle 1 (cylinder): 'radius' must be > 0 (got -1)"},
         ErrorCase{kHead + "  - {type: cylinder, center: [1, 0, 1], height: 2}\n",
                   "bad.yaml:4: obstacle 0 (cylinder): 'radius' is missing"},
-        ErrorCase{kHead + "  - {type: cylinder, center: [1, 0, 1], radius: 1, height: 2, axis: [0, 0, 0]}\n",
-                  "obstacle 0 (cylinder): 'axis' must not be the zero vector (got [0, 0, 0])"},
+        ErrorCase{
+            kHead +
+                "  - {type: cylinder, center: [1, 0, 1], radius: 1, height: 2, axis: [0, 0, 0]}\n",
+            "obstacle 0 (cylinder): 'axis' must not be the zero vector (got [0, 0, 0])"},
         ErrorCase{kHead + "  - {type: cylinder, centre: [1, 0, 1], radius: 1, height: 2}\n",
                   "bad.yaml:4: obstacle 0 (cylinder): unknown key 'centre'"},
         ErrorCase{kHead + "  - {type: cone, center: [1, 0, 1]}\n",
-                  "bad.yaml:4: obstacle 0: 'type' must be one of cylinder, box, sphere, capsule, mesh (got cone)"},
+                  "bad.yaml:4: obstacle 0: 'type' must be one of cylinder, box, sphere, capsule, "
+                  "mesh (got cone)"},
         ErrorCase{kHead + "  - {center: [1, 0, 1]}\n", "bad.yaml:4: obstacle 0: 'type' is missing"},
         ErrorCase{kHead + "  - 7\n", "bad.yaml:4: obstacle 0: must be a map with a 'type' (got 7)"},
         ErrorCase{kHead + "  - {type: box, center: [1, 0, 1], size: [1, 0, 1]}\n",
                   "obstacle 0 (box): 'size' must hold numbers > 0 (got [1, 0, 1])"},
-        ErrorCase{kHead + "  - {type: box, center: [1, 0, 1], size: [1, 1, 1], yaw_rad: 1, quaternion_wxyz: [1, 0, 0, 0]}\n",
+        ErrorCase{kHead + "  - {type: box, center: [1, 0, 1], size: [1, 1, 1], yaw_rad: 1, "
+                          "quaternion_wxyz: [1, 0, 0, 0]}\n",
                   "obstacle 0 (box): 'quaternion_wxyz' conflicts with 'yaw_rad'"},
-        ErrorCase{kHead + "  - {type: box, center: [1, 0, 1], size: [1, 1, 1], quaternion_wxyz: [0, 0, 0, 0]}\n",
+        ErrorCase{kHead + "  - {type: box, center: [1, 0, 1], size: [1, 1, 1], quaternion_wxyz: "
+                          "[0, 0, 0, 0]}\n",
                   "obstacle 0 (box): 'quaternion_wxyz' must not be zero (got [0, 0, 0, 0])"},
         ErrorCase{kHead + "  - {type: sphere, center: [1, 0, 1], radius: .nan}\n",
                   "obstacle 0 (sphere): 'radius' must be finite (got .nan)"},
         ErrorCase{kHead + "  - {type: capsule, a: [1, 0, 1], b: [1, 0], radius: 0.1}\n",
                   "obstacle 0 (capsule): 'b' must be a list of 3 numbers (got [1, 0])"},
         ErrorCase{kHead + "  - {type: mesh, path: nowhere.obj}\n",
-                  "bad.yaml:4: obstacle 0 (mesh): 'path' cannot be read: nowhere.obj: no such file (got nowhere.obj)"},
+                  "bad.yaml:4: obstacle 0 (mesh): 'path' cannot be read: nowhere.obj: no such file "
+                  "(got nowhere.obj)"},
         ErrorCase{kHead + "  - {type: mesh, path: a.obj, scale: -2}\n",
                   "obstacle 0 (mesh): 'scale' must be > 0 (got -2)"}));
 
@@ -230,11 +245,11 @@ TEST(SceneDistance, CylinderSignedDistance) {
   c.center = {1, 2, 3};
   c.radius_m = 0.5;
   c.height_m = 2;
-  EXPECT_NEAR(distance_to_shape(c, {3, 2, 3}), 1.5, 1e-12);         // beside
-  EXPECT_NEAR(distance_to_shape(c, {1, 2, 6}), 2.0, 1e-12);         // above
-  EXPECT_NEAR(distance_to_shape(c, {1 + 3.5, 2, 8}), 5.0, 1e-12);   // off the rim: (3, 4)
-  EXPECT_NEAR(distance_to_shape(c, {1, 2, 3}), -0.5, 1e-12);        // inside, nearest the side
-  EXPECT_NEAR(distance_to_shape(c, {1, 2, 3.9}), -0.1, 1e-12);      // inside, nearest the cap
+  EXPECT_NEAR(distance_to_shape(c, {3, 2, 3}), 1.5, 1e-12);        // beside
+  EXPECT_NEAR(distance_to_shape(c, {1, 2, 6}), 2.0, 1e-12);        // above
+  EXPECT_NEAR(distance_to_shape(c, {1 + 3.5, 2, 8}), 5.0, 1e-12);  // off the rim: (3, 4)
+  EXPECT_NEAR(distance_to_shape(c, {1, 2, 3}), -0.5, 1e-12);       // inside, nearest the side
+  EXPECT_NEAR(distance_to_shape(c, {1, 2, 3.9}), -0.1, 1e-12);     // inside, nearest the cap
   Cylinder tilted = c;
   tilted.axis = Eigen::Vector3d(1, 0, 0);
   EXPECT_NEAR(distance_to_shape(tilted, {1, 2, 5}), 1.5, 1e-12);
@@ -302,10 +317,12 @@ TEST(SceneBounds, BoxesContainSurfaceSamples) {
   const Eigen::Vector3d u = c.axis.unitOrthogonal(), v = c.axis.cross(u);
   for (int i = 0; i < 3600; ++i) {
     const double th = 2 * M_PI * i / 3600;
-    for (double h : {-1.5, 1.5}) seen_c.extend(c.center + h * c.axis + c.radius_m * (std::cos(th) * u + std::sin(th) * v));
+    for (double h : {-1.5, 1.5})
+      seen_c.extend(c.center + h * c.axis + c.radius_m * (std::cos(th) * u + std::sin(th) * v));
   }
   for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d corner((i & 1 ? 0.5 : -0.5) * 1, (i & 2 ? 0.5 : -0.5) * 2, (i & 4 ? 0.5 : -0.5) * 3);
+    const Eigen::Vector3d corner((i & 1 ? 0.5 : -0.5) * 1, (i & 2 ? 0.5 : -0.5) * 2,
+                                 (i & 4 ? 0.5 : -0.5) * 3);
     seen_b.extend(b.center + b.orientation * corner);
   }
   EXPECT_TRUE(cb.contains(seen_c));

@@ -58,7 +58,8 @@ TEST(TrajectoryKestrel, TheLoggersFullHeaderParses) {
 }
 
 TEST(TrajectoryKestrel, MissingPositionColumnIsAnError) {
-  EXPECT_NE(error_of("t_s,px,py\n0,1,2\n").find("t.txt:1: header has no 'pz' column"), std::string::npos);
+  EXPECT_NE(error_of("t_s,px,py\n0,1,2\n").find("t.txt:1: header has no 'pz' column"),
+            std::string::npos);
 }
 
 TEST(TrajectoryTum, CommentsTabsAndExtraColumns) {
@@ -77,13 +78,15 @@ TEST(TrajectoryTum, CommentsTabsAndExtraColumns) {
   EXPECT_NEAR(t.samples[2].orientation.z(), std::sqrt(0.5), 1e-15);
   EXPECT_FALSE(t.has_velocity);
   ASSERT_EQ(t.notes.size(), 1u);
-  EXPECT_NE(t.notes[0].find("2 rows have up to 2 columns after qw (first at line 5); ignored"), std::string::npos)
+  EXPECT_NE(t.notes[0].find("2 rows have up to 2 columns after qw (first at line 5); ignored"),
+            std::string::npos)
       << t.notes[0];
 }
 
 TEST(TrajectoryEuroc, NanosecondsAndQuaternionWFirst) {
   const std::string text =
-      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z []\n"
+      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
+      "q_RS_z []\n"
       "1403715524907143168,0.5,2.0,0.9,0.0,1.0,0.0,0.0\n"
       "1403715524912143104,0.6,2.0,0.9,1.0,0.0,0.0,0.0\n";
   const auto t = km::parse_trajectory(text, "gt.csv");
@@ -104,27 +107,35 @@ TEST(TrajectoryErrors, MalformedRowNamesItsLine) {
   EXPECT_EQ(error_of("t_s,px,py,pz\n0,0,0,0\n0.1,0,0\n"),
             "t.txt:3: expected 4 comma-separated values as in the header (line 1), got 3");
   EXPECT_EQ(error_of("1000,0,0,0,1,0,0,0\n2000,0,0,0,1,0,0\n"),
-            "t.txt:2: expected at least 8 comma-separated values 'timestamp_ns, px, py, pz, qw, qx, qy, qz', got 7");
+            "t.txt:2: expected at least 8 comma-separated values 'timestamp_ns, px, py, pz, qw, "
+            "qx, qy, qz', got 7");
 }
 
 TEST(TrajectoryErrors, NanAndInfinityAreRejected) {
-  EXPECT_EQ(error_of("0 0 0 0 0 0 0 1\n1 nan 0 0 0 0 0 1\n"), "t.txt:2: column 2 (tx): must be a finite number (got 'nan')");
-  EXPECT_EQ(error_of("t_s,px,py,pz\n0,0,0,inf\n"), "t.txt:2: column pz: must be a finite number (got 'inf')");
-  EXPECT_EQ(error_of("t_s,px,py,pz\nnan,0,0,0\n"), "t.txt:2: column t_s: time must be finite and below 9e9 s (got 'nan')");
+  EXPECT_EQ(error_of("0 0 0 0 0 0 0 1\n1 nan 0 0 0 0 0 1\n"),
+            "t.txt:2: column 2 (tx): must be a finite number (got 'nan')");
+  EXPECT_EQ(error_of("t_s,px,py,pz\n0,0,0,inf\n"),
+            "t.txt:2: column pz: must be a finite number (got 'inf')");
+  EXPECT_EQ(error_of("t_s,px,py,pz\nnan,0,0,0\n"),
+            "t.txt:2: column t_s: time must be finite and below 9e9 s (got 'nan')");
 }
 
 TEST(TrajectoryErrors, TimeMustIncrease) {
   EXPECT_EQ(error_of("0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n"),
             "t.txt:3: time 1 s does not increase (line 2 has 1 s)");
-  EXPECT_NE(error_of("t_s,px,py,pz\n0.5,0,0,0\n# c\n0.4,0,0,0\n").find("t.txt:4: time 0.4 s does not increase (line 2"),
+  EXPECT_NE(error_of("t_s,px,py,pz\n0.5,0,0,0\n# c\n0.4,0,0,0\n")
+                .find("t.txt:4: time 0.4 s does not increase (line 2"),
             std::string::npos);
-  EXPECT_NE(error_of("2000,0,0,0,1,0,0,0\n1000,0,0,0,1,0,0,0\n").find("t.txt:2: time"), std::string::npos);
+  EXPECT_NE(error_of("2000,0,0,0,1,0,0,0\n1000,0,0,0,1,0,0,0\n").find("t.txt:2: time"),
+            std::string::npos);
 }
 
 TEST(TrajectoryErrors, ZeroQuaternionAndEmptyAndUnknownFormat) {
-  EXPECT_NE(error_of("0 0 0 0 0 0 0 0\n").find("t.txt:1: quaternion has zero norm"), std::string::npos);
+  EXPECT_NE(error_of("0 0 0 0 0 0 0 0\n").find("t.txt:1: quaternion has zero norm"),
+            std::string::npos);
   EXPECT_EQ(error_of("# only a comment\n"), "t.txt: no trajectory rows (empty or only comments)");
-  EXPECT_NE(error_of("hello world\n").find("t.txt:1: cannot tell the trajectory format"), std::string::npos);
+  EXPECT_NE(error_of("hello world\n").find("t.txt:1: cannot tell the trajectory format"),
+            std::string::npos);
   EXPECT_THROW(km::trajectory_format_from_name("csv"), kestrel::ConfigError);
   EXPECT_EQ(km::trajectory_format_from_name("euroc"), TrajectoryFormat::kEuroc);
 }
@@ -140,8 +151,9 @@ TEST(TrajectoryErrors, MissingFileNamesThePath) {
 
 TEST(TrajectoryDetect, ForcedFormatOverridesDetection) {
   // Comma-free numeric rows forced as kestrel: the header check fires.
-  EXPECT_NE(error_of("0 0 0 0 0 0 0 1\n", TrajectoryFormat::kKestrel).find("header has no 't_s' column"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("0 0 0 0 0 0 0 1\n", TrajectoryFormat::kKestrel).find("header has no 't_s' column"),
+      std::string::npos);
 }
 
 // ---- the real published flights -----------------------------------------------------------

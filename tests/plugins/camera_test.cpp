@@ -8,10 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <iostream>
-#include <memory>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <memory>
 #include <numeric>
 #include <random>
 
@@ -43,7 +43,9 @@ Scene empty_scene() {
 void add(Scene& s, models::Shape shape) { s.obstacles.push_back({std::move(shape), 0, ""}); }
 
 // Camera at the body pose with the default mount (camera z = body x, x = -body y, y = -body z).
-Eigen::Matrix3d camera_rotation(const Eigen::Quaterniond& body) { return body.toRotationMatrix() * Mount{}.R_body_camera; }
+Eigen::Matrix3d camera_rotation(const Eigen::Quaterniond& body) {
+  return body.toRotationMatrix() * Mount{}.R_body_camera;
+}
 
 Eigen::Vector3d pixel_direction(const Intrinsics& k, const Eigen::Matrix3d& R, int u, int v) {
   return R * Eigen::Vector3d((u - k.cx_px) / k.fx_px, (v - k.cy_px) / k.fy_px, 1.0);
@@ -99,7 +101,8 @@ TEST(DepthRenderer, MatchesAnalyticIntersectionsWithinTheTessellationBound) {
   Box bx;
   bx.center = {9, -1.5, 1.5};
   bx.size_m = {1, 1.5, 2};
-  bx.orientation = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX());
+  bx.orientation = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX());
   Cylinder cy;
   cy.center = {4, -0.5, 1.0};
   cy.radius_m = 0.3;
@@ -115,7 +118,8 @@ TEST(DepthRenderer, MatchesAnalyticIntersectionsWithinTheTessellationBound) {
   k.cx_px = 80;
   k.cy_px = 60;
   const Eigen::Vector3d o(0, 0, 1.5);
-  const Eigen::Matrix3d R = camera_rotation(Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ())));
+  const Eigen::Matrix3d R =
+      camera_rotation(Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ())));
   std::vector<float> depth(160 * 120);
   std::vector<std::uint32_t> ids(160 * 120);
   r.render(k, o, R, depth.data(), ids.data());
@@ -125,7 +129,8 @@ TEST(DepthRenderer, MatchesAnalyticIntersectionsWithinTheTessellationBound) {
   for (int v = 0; v < k.height_px; ++v) {
     for (int u = 0; u < k.width_px; ++u) {
       const Eigen::Vector3d d = pixel_direction(k, R, u, v);
-      const double truth = std::min({ray_sphere(o, d, sp), ray_box(o, d, bx), ray_cylinder(o, d, cy)});
+      const double truth =
+          std::min({ray_sphere(o, d, sp), ray_box(o, d, bx), ray_cylinder(o, d, cy)});
       const float z = depth[v * k.width_px + u];
       if (std::isfinite(truth)) {
         // Circumscribed triangles contain the true shapes: a true hit is always rendered,
@@ -143,7 +148,8 @@ TEST(DepthRenderer, MatchesAnalyticIntersectionsWithinTheTessellationBound) {
       const double dist = models::distance_to_shape(s.obstacles[id].shape, p);
       worst_dist = std::max(worst_dist, std::abs(dist));
       EXPECT_GE(dist, -1e-4) << "hit inside obstacle " << id;
-      EXPECT_LE(dist, r.error_bound_m() + 1e-4) << "hit farther than the bound from obstacle " << id;
+      EXPECT_LE(dist, r.error_bound_m() + 1e-4)
+          << "hit farther than the bound from obstacle " << id;
     }
   }
   EXPECT_GT(matched, 1000);
@@ -169,11 +175,13 @@ TEST(DepthRenderer, HitPointsLieOnTheObstaclesByFcl) {
     std::shared_ptr<fcl::CollisionGeometryd> g;
     if (const auto* c = std::get_if<Cylinder>(&ob.shape)) {
       g = std::make_shared<fcl::Cylinderd>(c->radius_m, c->height_m);
-      tf.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), c->axis).toRotationMatrix();
+      tf.linear() =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), c->axis).toRotationMatrix();
       tf.translation() = c->center;
     } else if (const auto* cap = std::get_if<models::Capsule>(&ob.shape)) {
       g = std::make_shared<fcl::Capsuled>(cap->radius_m, (cap->b - cap->a).norm());
-      tf.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), cap->b - cap->a).toRotationMatrix();
+      tf.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), cap->b - cap->a)
+                        .toRotationMatrix();
       tf.translation() = 0.5 * (cap->a + cap->b);
     } else {
       FAIL() << "unexpected shape";
@@ -202,7 +210,8 @@ TEST(DepthRenderer, HitPointsLieOnTheObstaclesByFcl) {
       fcl::distance(&probe, objects[id].get(), request, result);
       // On or just outside the obstacle: FCL's distance (sphere surface to obstacle) is
       // within the bound; float vertices add ~1e-5 m at 50 m.
-      EXPECT_LE(result.min_distance, r.error_bound_m() + 1e-4) << "pixel " << u << "," << v << " obstacle " << id;
+      EXPECT_LE(result.min_distance, r.error_bound_m() + 1e-4)
+          << "pixel " << u << "," << v << " obstacle " << id;
       ++checked;
     }
   }
@@ -236,19 +245,23 @@ TEST(DepthRenderer, EveryRayLoopBuildGivesTheSameBytes) {
     wider.push_back(renderer_up_to(loop));
     EXPECT_EQ(wider.back()->ray_loop(), loop);
   }
-  EXPECT_EQ(DepthRenderer(s, {}).ray_loop(), wider.empty() ? RayLoop::kBaseline : wider.back()->ray_loop());
+  EXPECT_EQ(DepthRenderer(s, {}).ray_loop(),
+            wider.empty() ? RayLoop::kBaseline : wider.back()->ray_loop());
   struct Pose {
     Eigen::Vector3d p;
     Eigen::Quaterniond q;
   };
-  const auto about = [](double angle, const Eigen::Vector3d& axis) { return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis)); };
+  const auto about = [](double angle, const Eigen::Vector3d& axis) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis));
+  };
   const std::vector<Pose> poses = {
       {s.start, Eigen::Quaterniond::Identity()},
       {s.start + Eigen::Vector3d(7.3, 0.4, 0.2), about(0.3, Eigen::Vector3d::UnitZ())},
-      {{12, -3, 2.5}, about(-0.4, Eigen::Vector3d::UnitY())},                       // pitched down
-      {{20, 2, 1.0}, about(0.5, Eigen::Vector3d::UnitX()) * about(1.2, Eigen::Vector3d::UnitZ())},  // rolled
-      {{25, 0, 14.0}, about(0.9, Eigen::Vector3d::UnitY())},                        // above the canopy, looking down
-      {{30, 1, 0.05}, Eigen::Quaterniond::Identity()},                              // at the ground
+      {{12, -3, 2.5}, about(-0.4, Eigen::Vector3d::UnitY())},  // pitched down
+      {{20, 2, 1.0},
+       about(0.5, Eigen::Vector3d::UnitX()) * about(1.2, Eigen::Vector3d::UnitZ())},  // rolled
+      {{25, 0, 14.0}, about(0.9, Eigen::Vector3d::UnitY())},  // above the canopy, looking down
+      {{30, 1, 0.05}, Eigen::Quaterniond::Identity()},        // at the ground
   };
   for (const int width : {640, 202}) {
     Intrinsics k;
@@ -257,27 +270,36 @@ TEST(DepthRenderer, EveryRayLoopBuildGivesTheSameBytes) {
     k.fx_px = k.fy_px = width / 2.0;
     k.cx_px = width / 2.0;
     k.cy_px = width * 3 / 8.0;
-    const std::size_t n = static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px);
+    const std::size_t n =
+        static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px);
     for (std::size_t i = 0; i < poses.size(); ++i) {
       const Eigen::Matrix3d R = camera_rotation(poses[i].q);
       std::vector<float> reference(n), fast(n), fast_base(n), with_ids(n);
       std::vector<std::uint32_t> ids(n), ids_base(n);
       baseline->render(k, poses[i].p, R, reference.data(), ids_base.data());
       baseline->render(k, poses[i].p, R, fast_base.data());
-      const auto same = [&](const std::vector<float>& a) { return std::memcmp(a.data(), reference.data(), n * sizeof(float)) == 0; };
+      const auto same = [&](const std::vector<float>& a) {
+        return std::memcmp(a.data(), reference.data(), n * sizeof(float)) == 0;
+      };
       EXPECT_TRUE(same(fast_base)) << "baseline loop, depth only, width " << width << " pose " << i;
       for (const auto& w : wider) {
         w->render(k, poses[i].p, R, with_ids.data(), ids.data());
         w->render(k, poses[i].p, R, fast.data());
-        EXPECT_TRUE(same(with_ids)) << to_string(w->ray_loop()) << " loop with ids, width " << width << " pose " << i;
-        EXPECT_TRUE(same(fast)) << to_string(w->ray_loop()) << " loop, depth only, width " << width << " pose " << i;
+        EXPECT_TRUE(same(with_ids))
+            << to_string(w->ray_loop()) << " loop with ids, width " << width << " pose " << i;
+        EXPECT_TRUE(same(fast)) << to_string(w->ray_loop()) << " loop, depth only, width " << width
+                                << " pose " << i;
         EXPECT_EQ(ids, ids_base) << to_string(w->ray_loop()) << " width " << width << " pose " << i;
       }
       // The poses see obstacles, ground and sky (the comparison is not of empty images).
-      const auto count = [&](auto pred) { return std::count_if(reference.begin(), reference.end(), pred); };
+      const auto count = [&](auto pred) {
+        return std::count_if(reference.begin(), reference.end(), pred);
+      };
       if (i < 4) {
         EXPECT_GT(count([](float z) { return std::isinf(z); }), 0) << "pose " << i;
-        EXPECT_GT(count([](float z) { return std::isfinite(z) && z > 0; }), static_cast<long>(n / 10)) << "pose " << i;
+        EXPECT_GT(count([](float z) { return std::isfinite(z) && z > 0; }),
+                  static_cast<long>(n / 10))
+            << "pose " << i;
       }
     }
   }
@@ -335,24 +357,29 @@ class CameraPluginTest : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("kestrel_camera_test_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     // A wall 5 m ahead (+x), a box 4 m to the left (+y), a sphere 3 m above.
-    std::ofstream(dir_ / "scene.yaml") << "start: [0, 0, 1.5]\ngoal: [10, 0, 1.5]\nground_plane: false\n"
-                                          "obstacles:\n"
-                                          "  - {type: box, center: [5.5, 0, 1.5], size: [1, 20, 20]}\n"
-                                          "  - {type: box, center: [0, 4.5, 1.5], size: [2, 1, 2]}\n"
-                                          "  - {type: sphere, center: [0, 0, 4.5], radius: 0.5}\n";
+    std::ofstream(dir_ / "scene.yaml")
+        << "start: [0, 0, 1.5]\ngoal: [10, 0, 1.5]\nground_plane: false\n"
+           "obstacles:\n"
+           "  - {type: box, center: [5.5, 0, 1.5], size: [1, 20, 20]}\n"
+           "  - {type: box, center: [0, 4.5, 1.5], size: [2, 1, 2]}\n"
+           "  - {type: sphere, center: [0, 0, 4.5], radius: 0.5}\n";
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  std::unique_ptr<CameraPlugin> make(const std::string& params_yaml, const std::string& extra_shared = "") {
+  std::unique_ptr<CameraPlugin> make(const std::string& params_yaml,
+                                     const std::string& extra_shared = "") {
     auto plugin = std::make_unique<CameraPlugin>();
-    const Params shared = Params::from_text("scene_file: " + (dir_ / "scene.yaml").string() + "\nseed: 5\n" + extra_shared,
-                                            "shared");
-    ctx_ = std::make_unique<PluginContext>("camera", Params::from_text(params_yaml, "test"), 33'333'333, "", shared);
+    const Params shared = Params::from_text(
+        "scene_file: " + (dir_ / "scene.yaml").string() + "\nseed: 5\n" + extra_shared, "shared");
+    ctx_ = std::make_unique<PluginContext>("camera", Params::from_text(params_yaml, "test"),
+                                           33'333'333, "", shared);
     plugin->configure(*ctx_);
     ctx_->find_input<msg::VehicleState>("state")->bind(&state_);
     return plugin;
   }
-  const std::vector<msg::DepthFrame>& staged() { return ctx_->find_output<msg::DepthFrame>("depth")->staged(); }
+  const std::vector<msg::DepthFrame>& staged() {
+    return ctx_->find_output<msg::DepthFrame>("depth")->staged();
+  }
 
   fs::path dir_;
   std::unique_ptr<PluginContext> ctx_;
@@ -419,7 +446,8 @@ TEST_F(CameraPluginTest, MountingOffsetMovesTheOpticalCentre) {
 }
 
 TEST_F(CameraPluginTest, LowerResolutionIsAParameter) {
-  auto cam = make("{width_px: 320, height_px: 240, fx_px: 160, fy_px: 160, cx_px: 160, cy_px: 120}");
+  auto cam =
+      make("{width_px: 320, height_px: 240, fx_px: 160, fy_px: 160, cx_px: 160, cy_px: 120}");
   msg::VehicleState s;
   s.position_m = {0, 0, 1.5};
   state_.push(s);
@@ -484,7 +512,9 @@ TEST_F(CameraPluginTest, SharedNoiseStereoSelectsStereoAndTheSeedReproduces) {
 }
 
 // --- noise statistics ----------------------------------------------------------------
-std::vector<float> flat_image(float z, int w = 640, int h = 480) { return std::vector<float>(w * h, z); }
+std::vector<float> flat_image(float z, int w = 640, int h = 480) {
+  return std::vector<float>(w * h, z);
+}
 
 TEST(DepthNoise, StereoDepthErrorGrowsWithZSquared) {
   NoiseOptions o;
@@ -507,7 +537,8 @@ TEST(DepthNoise, StereoDepthErrorGrowsWithZSquared) {
     const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
     // Delta method: sd_z = z^2 / (f b) * sd_d, sd_d^2 = sigma^2 + q^2 / 12 (quantisation q).
     const double q = 1.0 / o.stereo.subpixel_levels;
-    const double sd_d = std::sqrt(o.stereo.disparity_sigma_px * o.stereo.disparity_sigma_px + q * q / 12);
+    const double sd_d =
+        std::sqrt(o.stereo.disparity_sigma_px * o.stereo.disparity_sigma_px + q * q / 12);
     const double expected = z * z / fb * sd_d;
     EXPECT_NEAR(sd, expected, 0.1 * expected) << "z = " << z;
     EXPECT_NEAR(mean, z, 0.02 * z) << "z = " << z;
@@ -551,7 +582,8 @@ TEST(DepthNoise, DropoutsHaveTheirRate) {
   const double n = img.size();
   const double missing = static_cast<double>(std::count(img.begin(), img.end(), 0.0f));
   EXPECT_NEAR(missing / n, 0.05, 4 * std::sqrt(0.05 * 0.95 / n));
-  EXPECT_EQ(std::count(img.begin(), img.end(), 4.0f), static_cast<long>(n - missing));  // others untouched
+  EXPECT_EQ(std::count(img.begin(), img.end(), 4.0f),
+            static_cast<long>(n - missing));  // others untouched
 }
 
 TEST(DepthNoise, NoneLeavesTheImage) {

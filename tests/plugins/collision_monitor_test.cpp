@@ -52,7 +52,8 @@ std::string write_scene(const std::string& name, std::vector<km::Shape> shapes) 
   scene.goal = {20, 0, 1};
   scene.ground_plane = true;
   for (auto& s : shapes) scene.obstacles.push_back(obstacle(s));
-  const std::string path = (std::filesystem::temp_directory_path() / ("kestrel_monitor_" + name + ".yaml")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("kestrel_monitor_" + name + ".yaml")).string();
   km::save_scene(scene, path);
   return path;
 }
@@ -66,8 +67,9 @@ struct Harness {
 
   explicit Harness(const std::string& scene_path, const std::string& params = "{}")
       : ctx("collision_monitor", kestrel::Params::from_text(params, "test params"), 2'000'000, "",
-            kestrel::Params::from_text("scene_file: " + scene_path + "\nspeed_mps: 7.0\nvehicle_radius_m: 0.1\nseed: 3\n",
-                                       "test shared_params")) {
+            kestrel::Params::from_text(
+                "scene_file: " + scene_path + "\nspeed_mps: 7.0\nvehicle_radius_m: 0.1\nseed: 3\n",
+                "test shared_params")) {
     monitor.configure(ctx);
     ctx.find_input<VehicleState>("state")->bind(&feed);
   }

@@ -137,7 +137,8 @@ TEST(DynamicsPlugin, HoversAtTheStartBeforeAnyCommandAndOnAHoverCommand) {
   h.send(0, 0, msg::kGravity_mps2, 0.4);
   h.run_for(5000 * kMs);
   double worst_altitude = 0;
-  for (const auto& s : h.truths) worst_altitude = std::max(worst_altitude, std::abs(s.position_m.z() - 4.0));
+  for (const auto& s : h.truths)
+    worst_altitude = std::max(worst_altitude, std::abs(s.position_m.z() - 4.0));
   EXPECT_LT(worst_altitude, 1e-9);
   EXPECT_LT(h.truths.back().velocity_mps.norm(), 1e-9);
   // true_state every job, stamped with the job's deadline.
@@ -150,7 +151,8 @@ TEST(DynamicsPlugin, HoversAtTheStartBeforeAnyCommandAndOnAHoverCommand) {
 // show the plant's.
 TEST(DynamicsPlugin, StepResponseShowsThePlantsLagAndLatency) {
   const double latency_s = 0.03, tau_attitude_s = 0.08, tau_thrust_s = 0.04;
-  const std::string params = "plant: {latency_s: 0.03, tau_attitude_s: 0.08, tau_thrust_s: 0.04, drag_per_s: [0, 0, 0]}";
+  const std::string params =
+      "plant: {latency_s: 0.03, tau_attitude_s: 0.08, tau_thrust_s: 0.04, drag_per_s: [0, 0, 0]}";
   {
     // Horizontal: a_x follows the tilt, i.e. the attitude lag.
     Harness h(params);
@@ -167,8 +169,9 @@ TEST(DynamicsPlugin, StepResponseShowsThePlantsLagAndLatency) {
       if (std::isnan(t_first_move) && std::abs(y.back()) > 1e-9) t_first_move = t.back();
     }
     const LagFit fit = fit_first_order(t, y, 2.0);
-    std::printf("horizontal step: delay %.4f s (given %.3f), tau %.4f s (given %.3f; MPC model %.3f)\n",
-                fit.start_s - t_cmd, latency_s, fit.tau_s, tau_attitude_s, 1 / 6.10);
+    std::printf(
+        "horizontal step: delay %.4f s (given %.3f), tau %.4f s (given %.3f; MPC model %.3f)\n",
+        fit.start_s - t_cmd, latency_s, fit.tau_s, tau_attitude_s, 1 / 6.10);
     EXPECT_NEAR(fit.start_s - t_cmd, latency_s, 0.002);
     EXPECT_NEAR(fit.tau_s, tau_attitude_s, 0.05 * tau_attitude_s);
     EXPECT_GT(std::abs(fit.tau_s - 1 / 6.10), 0.05);
@@ -191,8 +194,9 @@ TEST(DynamicsPlugin, StepResponseShowsThePlantsLagAndLatency) {
       y.push_back(h.truths[i].thrust_accel_mps2.z() - msg::kGravity_mps2);
     }
     const LagFit fit = fit_first_order(t, y, 12.0 - msg::kGravity_mps2);
-    std::printf("vertical step: delay %.4f s (given %.3f), tau %.4f s (given %.3f; MPC model %.3f)\n",
-                fit.start_s - t_cmd, latency_s, fit.tau_s, tau_thrust_s, 1 / 15.8);
+    std::printf(
+        "vertical step: delay %.4f s (given %.3f), tau %.4f s (given %.3f; MPC model %.3f)\n",
+        fit.start_s - t_cmd, latency_s, fit.tau_s, tau_thrust_s, 1 / 15.8);
     EXPECT_NEAR(fit.start_s - t_cmd, latency_s, 0.001);
     EXPECT_NEAR(fit.tau_s, tau_thrust_s, 0.02 * tau_thrust_s);
   }
@@ -212,7 +216,8 @@ TEST(DynamicsPlugin, NonFiniteCommandIsRejectedAndTheLastGoodOneHeld) {
   EXPECT_EQ(h.diagnostics.rejected, 3);
   EXPECT_EQ(h.dynamics->plant().command_in_effect().accel_mps2, Eigen::Vector3d(1.0, 0.0, 10.0));
   for (const auto& s : h.truths) {
-    ASSERT_TRUE(s.position_m.allFinite() && s.velocity_mps.allFinite() && s.thrust_accel_mps2.allFinite());
+    ASSERT_TRUE(s.position_m.allFinite() && s.velocity_mps.allFinite() &&
+                s.thrust_accel_mps2.allFinite());
     ASSERT_TRUE(s.orientation.coeffs().allFinite());
   }
   Report report;
@@ -252,15 +257,17 @@ TEST(DynamicsPlugin, EstimateNoiseHasItsSigmaAndRate) {
   for (const auto& e : h.estimates) {
     while (h.truths[j].t_ns != e.t_ns) ++j;  // the truth of the same instant
     for (int i = 0; i < 3; ++i) dp.push_back(e.position_m(i) - h.truths[j].position_m(i));
-    EXPECT_EQ(e.velocity_mps, h.truths[j].velocity_mps);  // velocity sigma 0 (paper: positions only)
+    EXPECT_EQ(e.velocity_mps,
+              h.truths[j].velocity_mps);  // velocity sigma 0 (paper: positions only)
   }
   for (double d : dp) mean += d;
   mean /= dp.size();
   double var = 0;
   for (double d : dp) var += (d - mean) * (d - mean);
   const double sigma = std::sqrt(var / (dp.size() - 1));
-  std::printf("estimate position noise: n %zu, mean %.5f m, sigma %.5f m (configured 0.05)\n", dp.size(), mean, sigma);
-  EXPECT_NEAR(sigma, 0.05, 0.05 * 0.05);              // standard error of sigma ~0.6 % at n = 12000
+  std::printf("estimate position noise: n %zu, mean %.5f m, sigma %.5f m (configured 0.05)\n",
+              dp.size(), mean, sigma);
+  EXPECT_NEAR(sigma, 0.05, 0.05 * 0.05);  // standard error of sigma ~0.6 % at n = 12000
   EXPECT_NEAR(mean, 0.0, 4 * 0.05 / std::sqrt(dp.size()));
 }
 
@@ -271,7 +278,8 @@ TEST(DynamicsPlugin, NoNoiseByDefault) {
   for (const auto& e : h.estimates) {
     bool matched = false;
     for (const auto& s : h.truths)
-      if (s.t_ns == e.t_ns) matched = s.position_m == e.position_m && s.velocity_mps == e.velocity_mps;
+      if (s.t_ns == e.t_ns)
+        matched = s.position_m == e.position_m && s.velocity_mps == e.velocity_mps;
     EXPECT_TRUE(matched);
   }
 }
@@ -296,7 +304,8 @@ TEST(DynamicsPlugin, SameSeedSameStates) {
     ASSERT_EQ(a.truths[i].velocity_mps, b.truths[i].velocity_mps) << i;
     ASSERT_EQ(a.truths[i].orientation.coeffs(), b.truths[i].orientation.coeffs()) << i;
   }
-  for (std::size_t i = 0; i < a.estimates.size(); ++i) ASSERT_EQ(a.estimates[i].position_m, b.estimates[i].position_m);
+  for (std::size_t i = 0; i < a.estimates.size(); ++i)
+    ASSERT_EQ(a.estimates[i].position_m, b.estimates[i].position_m);
   EXPECT_NE(a.estimates.back().position_m, c.estimates.back().position_m);  // the seed matters
   EXPECT_NE(a.truths.back().position_m, c.truths.back().position_m);        // gusts too
 }

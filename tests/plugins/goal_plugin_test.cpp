@@ -21,7 +21,8 @@ using kestrel::msg::VehicleState;
 namespace {
 
 std::string write_scene(const km::Scene& scene, const std::string& name) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("kestrel_goal_" + name + ".yaml")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("kestrel_goal_" + name + ".yaml")).string();
   km::save_scene(scene, path);
   return path;
 }
@@ -65,7 +66,8 @@ TEST(GoalArc, PathRunsFromStartToGoalOnTheCircle) {
   Harness h(write_scene(s, "path"));
   const auto& path = h.plugin.path();
   EXPECT_NEAR(path.radius_m(), 30.0, 1e-9);
-  EXPECT_NEAR(path.length_m(), 60.0, 1e-2);  // the generator's goal at arc length 60 m (rounded to 0.1 mm)
+  EXPECT_NEAR(path.length_m(), 60.0,
+              1e-2);  // the generator's goal at arc length 60 m (rounded to 0.1 mm)
   EXPECT_LT((path.point(0) - s.start).norm(), 1e-9);
   EXPECT_LT((path.point(path.length_m()) - s.goal).norm(), 1e-3);
   for (double sm = 0; sm <= 60; sm += 7.5) {
@@ -88,11 +90,13 @@ TEST(GoalArc, MovesAtTheVehiclesRateLeadAheadAndStopsAtTheGoal) {
   for (int k = 1; k <= 300; ++k) {
     const double s_vehicle = std::min(60.0, v * dt * k);
     VehicleState st;
-    st.position_m = Vector3d(30 * std::sin(s_vehicle / 30), 30 - 30 * std::cos(s_vehicle / 30), 1.5);
+    st.position_m =
+        Vector3d(30 * std::sin(s_vehicle / 30), 30 - 30 * std::cos(s_vehicle / 30), 1.5);
     h.state.push(st);
     const Goal g = h.step(k);
     const double s_goal = arc_m(g.position_m);
-    EXPECT_NEAR((g.position_m.head<2>() - Vector2d(0, 30)).norm(), 30.0, 1e-9) << "off the arc at step " << k;
+    EXPECT_NEAR((g.position_m.head<2>() - Vector2d(0, 30)).norm(), 30.0, 1e-9)
+        << "off the arc at step " << k;
     EXPECT_FALSE(g.forward_task);
     EXPECT_EQ(g.desired_speed_mps, 0.0);  // the MPC keeps its own speed
     EXPECT_NEAR(h.plugin.vehicle_arc_m(), s_vehicle, 1e-6);
@@ -108,7 +112,8 @@ TEST(GoalArc, MovesAtTheVehiclesRateLeadAheadAndStopsAtTheGoal) {
     EXPECT_GE(s_goal, s_vehicle);  // ahead
     previous_goal_arc = s_goal;
   }
-  EXPECT_EQ(at_end, 300 - 214);  // the goal reaches the end when the vehicle is lead_m short of it (7 m/s: step 215)
+  EXPECT_EQ(at_end, 300 - 214);  // the goal reaches the end when the vehicle is lead_m short of it
+                                 // (7 m/s: step 215)
 }
 
 TEST(GoalArc, ClockwiseArcAndNeverMovesBack) {
@@ -149,7 +154,8 @@ TEST(GoalArc, UnwrapsPastHalfATurn) {
     h.state.push(st);
     const Goal g = h.step(deg);
     EXPECT_NEAR(h.plugin.vehicle_arc_m(), 20 * deg * M_PI / 180, 1e-6) << deg << " deg";
-    EXPECT_LT((g.position_m - h.plugin.path().point(20 * deg * M_PI / 180 + 1)).norm(), 1e-6) << deg << " deg";
+    EXPECT_LT((g.position_m - h.plugin.path().point(20 * deg * M_PI / 180 + 1)).norm(), 1e-6)
+        << deg << " deg";
   }
 }
 

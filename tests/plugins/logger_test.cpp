@@ -29,7 +29,8 @@ std::vector<std::string> read_lines(const fs::path& path) {
 std::vector<double> split_numbers(const std::string& line) {
   std::vector<double> out;
   std::stringstream s(line);
-  for (std::string cell; std::getline(s, cell, ',');) out.push_back(cell.empty() ? NAN : std::atof(cell.c_str()));
+  for (std::string cell; std::getline(s, cell, ',');)
+    out.push_back(cell.empty() ? NAN : std::atof(cell.c_str()));
   return out;
 }
 
@@ -55,7 +56,8 @@ struct Rig {
   Feed<msg::MpcStatus> status;
   Feed<msg::PredictedHorizon> horizon;
 
-  explicit Rig(const std::string& name, const std::string& params_yaml = "{}", bool write_files = true)
+  explicit Rig(const std::string& name, const std::string& params_yaml = "{}",
+               bool write_files = true)
       : dir(fs::path(::testing::TempDir()) / ("kestrel_logger_" + name)),
         ctx("logger", Params::from_text(params_yaml, "test.yaml", "logger"), 20'000'000,
             write_files ? dir.string() : std::string()) {
@@ -94,7 +96,7 @@ TEST(Logger, WritesEveryTrueStateWithTheDocumentedHeader) {
   EXPECT_NEAR(last[0], (n - 1) * 0.002, 1e-9);
   EXPECT_NEAR(last[1], 4.0 * (n - 1) * 0.002, 1e-6);
   EXPECT_DOUBLE_EQ(last[2], 1.0);
-  EXPECT_DOUBLE_EQ(last[4], 1.0);   // identity quaternion, w first
+  EXPECT_DOUBLE_EQ(last[4], 1.0);    // identity quaternion, w first
   EXPECT_DOUBLE_EQ(last[13], 9.81);  // hover specific thrust
 }
 
@@ -200,7 +202,8 @@ TEST(Logger, WritesEveryNthHorizonOneRowPerStep) {
     h.steps = 4;
     h.position_m.fill(Eigen::Vector3d::Zero());
     h.velocity_mps.fill(Eigen::Vector3d::Zero());
-    for (int i = 0; i <= h.steps; ++i) h.position_m[static_cast<std::size_t>(i)] = Eigen::Vector3d(k, i, 1);
+    for (int i = 0; i <= h.steps; ++i)
+      h.position_m[static_cast<std::size_t>(i)] = Eigen::Vector3d(k, i, 1);
     rig.horizon.push(h);
     rig.logger.step(testing::step_at(h.t_ns));
   }
@@ -229,7 +232,8 @@ TEST(Logger, CountsRecordsItHadToDrop) {
 }
 
 TEST(Logger, RejectsBadParametersNamingTheKey) {
-  PluginContext ctx("logger", Params::from_text("{horizon_every_n: 0}", "flight.yaml", "logger"), 20'000'000);
+  PluginContext ctx("logger", Params::from_text("{horizon_every_n: 0}", "flight.yaml", "logger"),
+                    20'000'000);
   Logger logger;
   try {
     logger.configure(ctx);

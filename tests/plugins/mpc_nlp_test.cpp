@@ -5,8 +5,8 @@
 #include <random>
 #include <tuple>
 
-#include "models/point_mass/point_mass.hpp"
 #include <IpIpoptApplication.hpp>
+#include "models/point_mass/point_mass.hpp"
 
 #include "plugins/mpc/condensed_nlp.hpp"
 #include "plugins/mpc/multiple_shooting_nlp.hpp"
@@ -82,7 +82,8 @@ class MpcNlpDerivatives : public ::testing::TestWithParam<std::tuple<int, int>> 
 
 TEST_P(MpcNlpDerivatives, GradientJacobianHessianMatchCentralDifferences) {
   const int seed = std::get<0>(GetParam());
-  SCOPED_TRACE("seed " + std::to_string(seed) + ", block " + std::to_string(std::get<1>(GetParam())));
+  SCOPED_TRACE("seed " + std::to_string(seed) + ", block " +
+               std::to_string(std::get<1>(GetParam())));
   MpcSettings settings = test::default_settings();
   settings.exact_xy_bound = true;  // include the disc constraints in the check
   settings.input_block_steps = std::get<1>(GetParam());
@@ -154,13 +155,15 @@ TEST_P(MpcNlpDerivatives, GradientJacobianHessianMatchCentralDifferences) {
     um[i] -= h;
     nlp.constraints(up.data(), cp.data());
     nlp.constraints(um.data(), cm.data());
-    for (int j = 0; j < m; ++j) jerr = std::max(jerr, std::abs((cp[j] - cm[j]) / (2 * h) - jac(j, i)));
+    for (int j = 0; j < m; ++j)
+      jerr = std::max(jerr, std::abs((cp[j] - cm[j]) / (2 * h) - jac(j, i)));
   }
   EXPECT_LT(jerr, 1e-6);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, MpcNlpDerivatives,
-                         ::testing::Combine(::testing::Values(1, 2, 3, 4, 5), ::testing::Values(1, 3)));
+                         ::testing::Combine(::testing::Values(1, 2, 3, 4, 5),
+                                            ::testing::Values(1, 3)));
 
 // The yaw commands solved in closed form are the minimiser of the yaw cost (zero gradient
 // by central differences, and any perturbation raises the cost), with no 2 pi jump when
@@ -171,8 +174,8 @@ TEST(MpcNlp, YawCommandsMinimiseTheYawCostAcrossTheWrap) {
   std::vector<double> u;
   random_problem(nlp, rng, u);
   MpcProblem& pr = nlp.problem();
-  pr.x0(models::kYaw) = 3.1;                                      // just below +pi
-  pr.yaw_ref_rad = 3.1 + models::wrap_angle(-3.1 - 3.1);          // -3.1 unwrapped: 3.183
+  pr.x0(models::kYaw) = 3.1;                              // just below +pi
+  pr.yaw_ref_rad = 3.1 + models::wrap_angle(-3.1 - 3.1);  // -3.1 unwrapped: 3.183
   nlp.problem_changed(true);
   std::vector<double> w = nlp.yaw_commands();
   const double f0 = nlp.yaw_cost(w.data());
@@ -206,9 +209,11 @@ TEST(MpcNlp, SparseHessianTripletsMatchDenseLowerTriangle) {
   ASSERT_TRUE(nlp.get_nlp_info(n, m, nnz_jac, nnz_h, style));
   std::vector<Ipopt::Index> rows(nnz_h), cols(nnz_h);
   std::vector<double> vals(nnz_h);
-  ASSERT_TRUE(nlp.eval_h(n, u.data(), true, 1.0, m, nullptr, true, nnz_h, rows.data(), cols.data(), nullptr));
+  ASSERT_TRUE(nlp.eval_h(n, u.data(), true, 1.0, m, nullptr, true, nnz_h, rows.data(), cols.data(),
+                         nullptr));
   std::vector<double> lambda(m, 0.5);
-  ASSERT_TRUE(nlp.eval_h(n, u.data(), true, 1.0, m, lambda.data(), true, nnz_h, nullptr, nullptr, vals.data()));
+  ASSERT_TRUE(nlp.eval_h(n, u.data(), true, 1.0, m, lambda.data(), true, nnz_h, nullptr, nullptr,
+                         vals.data()));
   Eigen::MatrixXd dense;
   nlp.hessian_dense(u.data(), 1.0, lambda.data(), dense);
   Eigen::MatrixXd from_triplets = Eigen::MatrixXd::Zero(n, n);
@@ -217,7 +222,8 @@ TEST(MpcNlp, SparseHessianTripletsMatchDenseLowerTriangle) {
     from_triplets(rows[i], cols[i]) = vals[i];
   }
   Eigen::MatrixXd lower = dense.triangularView<Eigen::Lower>();
-  EXPECT_LT((lower - from_triplets).cwiseAbs().maxCoeff(), 1e-12 * (1 + dense.cwiseAbs().maxCoeff()));
+  EXPECT_LT((lower - from_triplets).cwiseAbs().maxCoeff(),
+            1e-12 * (1 + dense.cwiseAbs().maxCoeff()));
 }
 
 // The multiple-shooting form (kept for the measured comparison): the same objective at
@@ -235,7 +241,8 @@ TEST(MpcNlp, MultipleShootingFormIsTheSameProblemWithExactDerivatives) {
   ms.from_inputs(u.data(), w.data());
   ms.constraints(w.data(), g.data());
   for (double d : g) EXPECT_NEAR(d, 0.0, 1e-9);
-  EXPECT_NEAR(ms.objective(w.data()), nlp.objective(u.data()), 1e-9 * std::abs(nlp.objective(u.data())));
+  EXPECT_NEAR(ms.objective(w.data()), nlp.objective(u.data()),
+              1e-9 * std::abs(nlp.objective(u.data())));
 
   std::normal_distribution<double> noise(0, 0.05);
   for (int i = 3 * nlp.horizon(); i < nv; ++i) w[i] += noise(rng);  // off the dynamics

@@ -1,8 +1,8 @@
 // The planner (solver core) in closed loop with its own model on synthetic obstacle point
 // lists: free flight, a pillar, a wall with a too-narrow gap, warm vs cold starts, yaw
 // wrapping and the fallbacks. Iteration counts are deterministic and asserted; times never.
-#include <IpUtils.hpp>
 #include <gtest/gtest.h>
+#include <IpUtils.hpp>
 
 #include <cstdio>
 #include <limits>
@@ -25,11 +25,11 @@ State hover_at(const Eigen::Vector3d& p, double yaw = 0) {
 }
 
 struct Flight {
-  std::vector<State> states;       // actual states, one per control step
-  std::vector<PlanResult> plans;   // every step's plan
+  std::vector<State> states;      // actual states, one per control step
+  std::vector<PlanResult> plans;  // every step's plan
   int iterations = 0;
   int fallbacks = 0;
-  double min_clearance_m = 1e9;    // of the actual positions to the obstacle points
+  double min_clearance_m = 1e9;  // of the actual positions to the obstacle points
 };
 
 // Closed loop: plan, apply the first input over one MPC step with the model's RK4.
@@ -45,7 +45,8 @@ Flight fly(MpcPlanner& planner, State x, const Eigen::Vector3d& goal, double spe
     f.iterations += r.iterations;
     if (r.fallback != msg::MpcFallback::kNone) ++f.fallbacks;
     x = models::rk4_step(x, r.command, s.dt_s, s.rk4_substeps, s.model);
-    f.min_clearance_m = std::min(f.min_clearance_m, source.nearest_distance(x.segment<3>(models::kPx)));
+    f.min_clearance_m =
+        std::min(f.min_clearance_m, source.nearest_distance(x.segment<3>(models::kPx)));
   }
   f.states.push_back(x);
   return f;
@@ -121,7 +122,8 @@ TEST(MpcPlanner, GapNarrowerThanVehiclePlusMarginsIsNotFlownThrough) {
   EXPECT_GE(f.min_clearance_m, s.collision_distance_m());
   for (const State& x : f.states)
     if (std::abs(x(models::kPy)) < 1.0) {
-      EXPECT_LT(x(models::kPx), 3.0 - s.collision_distance_m()) << "through the slot at y " << x(models::kPy);
+      EXPECT_LT(x(models::kPx), 3.0 - s.collision_distance_m())
+          << "through the slot at y " << x(models::kPy);
     }
   for (const auto& p : f.plans) {
     if (p.fallback != msg::MpcFallback::kNone) continue;
@@ -269,7 +271,8 @@ TEST(MpcPlanner, DragFeedforwardMatchesTheModelsDragTerm) {
   const models::Input u = models::Input(0, 0, 9.81, 0);
   const State d_drag = models::point_mass_derivative(x, u, with_drag);
   const State d_free = models::point_mass_derivative(x, u, s.model);
-  const Eigen::Vector3d model_drag = d_free.segment<3>(models::kVx) - d_drag.segment<3>(models::kVx);
+  const Eigen::Vector3d model_drag =
+      d_free.segment<3>(models::kVx) - d_drag.segment<3>(models::kVx);
   EXPECT_LT((planner.drag_feedforward(x) - model_drag).norm(), 1e-10)
       << planner.drag_feedforward(x).transpose() << " vs " << model_drag.transpose();
 }
@@ -296,8 +299,8 @@ TEST(MpcPlanner, DragFeedforwardReachesTheDesiredSpeed) {
     }
     settled[compensate] = x(models::kVx);
   }
-  std::printf("settled speed at %.0f m/s: %.2f m/s without, %.2f m/s with drag feed-forward\n", speed,
-              settled[0], settled[1]);
+  std::printf("settled speed at %.0f m/s: %.2f m/s without, %.2f m/s with drag feed-forward\n",
+              speed, settled[0], settled[1]);
   EXPECT_NEAR(settled[1], speed, 0.05 * speed);
   EXPECT_LT(settled[0], 0.9 * speed);
 }
@@ -312,7 +315,9 @@ TEST(MpcPlanner, DetourPicksTheFreeSideAndKeepsIt) {
   s.detour_switch_penalty_rad = 0.2;
   s.detour_clearance_m = 0.6;
   const Eigen::Vector3d p0(0, 0, 1), dir(1, 0, 0);
-  const auto trunk = [](double y) { return PointListSource(test::cylinder_points(4, y, 0.3, 0, 3, 16, 24), {}); };
+  const auto trunk = [](double y) {
+    return PointListSource(test::cylinder_points(4, y, 0.3, 0, 3, 16, 24), {});
+  };
   // Geometry for reference: the distance of the trunk's surface to the ray at `angle`.
   const auto ray_miss = [](double angle, double y) {
     const Eigen::Vector2d d(std::cos(angle), std::sin(angle)), c(4, y);
@@ -369,7 +374,9 @@ class BoundedOnlySource final : public ObstacleSource {
   bool nearest_edge(const Eigen::Vector3d& p, Eigen::Vector3d* edge_point) const override {
     return exact_.nearest_edge(p, edge_point);
   }
-  double nearest_distance(const Eigen::Vector3d& p) const override { return exact_.nearest_distance(p); }
+  double nearest_distance(const Eigen::Vector3d& p) const override {
+    return exact_.nearest_distance(p);
+  }
   double nearest_distance_within(const Eigen::Vector3d& p, double limit_m) const override {
     ++calls;
     const double d = exact_.nearest_distance(p);
@@ -387,8 +394,9 @@ class BoundedOnlySource final : public ObstacleSource {
 // check(step, ra, rb) asserts whatever else the two must share. Stops at the first
 // failure. Returns a's final state.
 template <typename Check>
-State fly_side_by_side(MpcPlanner& a, const ObstacleSource& sa, MpcPlanner& b, const ObstacleSource& sb,
-                       const Eigen::Vector3d& goal, int steps, const MpcSettings& s, Check check) {
+State fly_side_by_side(MpcPlanner& a, const ObstacleSource& sa, MpcPlanner& b,
+                       const ObstacleSource& sb, const Eigen::Vector3d& goal, int steps,
+                       const MpcSettings& s, Check check) {
   State xa = hover_at({0, 0, 1}), xb = xa;
   for (int i = 0; i < steps; ++i) {
     PlanResult ra, rb;
@@ -417,7 +425,8 @@ TEST(MpcPlanner, BoundedDistanceQueriesFlyTheSameFlight) {
     const State xa = fly_side_by_side(a, exact, b, bounded, {12, 0, 1}, 150, s,
                                       [&](int i, const PlanResult& ra, const PlanResult& rb) {
                                         ASSERT_EQ(ra.clearance_m, rb.clearance_m) << "step " << i;
-                                        ASSERT_EQ(a.detour_offset_rad(), b.detour_offset_rad()) << "step " << i;
+                                        ASSERT_EQ(a.detour_offset_rad(), b.detour_offset_rad())
+                                            << "step " << i;
                                         if (a.detour_offset_rad() != 0) ++detour_steps;
                                       });
     if (HasFailure()) return;
@@ -438,8 +447,9 @@ TEST(MpcPlanner, NoCpuTimersFlyTheSameFlight) {
   const PointListSource src = pillar_source();
   MpcPlanner a(fast), b(plain);
   int iterations = 0;
-  const State xa = fly_side_by_side(a, src, b, src, {8, 0, 1}, 120, fast,
-                                    [&](int, const PlanResult& ra, const PlanResult&) { iterations += ra.iterations; });
+  const State xa = fly_side_by_side(
+      a, src, b, src, {8, 0, 1}, 120, fast,
+      [&](int, const PlanResult& ra, const PlanResult&) { iterations += ra.iterations; });
   if (HasFailure()) return;
   EXPECT_GT(iterations, 120);
   EXPECT_GT(xa(models::kPx), 5.0);  // past the pillar

@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include "executive/plugin.hpp"
 #include "executive/base/pool.hpp"
+#include "executive/plugin.hpp"
 #include "executive/testing.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "plugins/messages/messages.hpp"
@@ -32,7 +32,8 @@ class CountingDiagnostics final : public Diagnostics {
 
 struct Harness {
   explicit Harness(const std::string& params_yaml = "", const std::string& shared_yaml = "")
-      : ctx("mpc", params_yaml.empty() ? Params() : Params::from_text(params_yaml, "test"), 33'333'333, "",
+      : ctx("mpc", params_yaml.empty() ? Params() : Params::from_text(params_yaml, "test"),
+            33'333'333, "",
             shared_yaml.empty() ? Params() : Params::from_text(shared_yaml, "shared")),
         maps(4) {
     plugin = PluginRegistry::instance().create("mpc");
@@ -44,8 +45,8 @@ struct Harness {
     status = ctx.find_output<msg::MpcStatus>("status");
   }
   void bind_goal() { ctx.find_input<msg::Goal>("goal")->bind(&goal); }
-  void push_snapshot(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector3d>& edges,
-                     bool blind = false) {
+  void push_snapshot(const std::vector<Eigen::Vector3d>& pts,
+                     const std::vector<Eigen::Vector3d>& edges, bool blind = false) {
     auto slot = maps.acquire();
     ASSERT_TRUE(slot);
     slot.value->build_from_points(pts, edges, blind);
@@ -88,7 +89,8 @@ msg::VehicleState moving_state() {
 Eigen::Vector3d expected_brake(const msg::VehicleState& s) {
   const mpc::MpcSettings shipped = mpc::load_mpc_settings(mpc::mpc_default_params());
   const Eigen::Vector3d g(0, 0, 9.81);
-  return -shipped.brake_kp_per_s * s.velocity_mps - shipped.brake_kd * (s.thrust_accel_mps2 - g) + g;
+  return -shipped.brake_kp_per_s * s.velocity_mps - shipped.brake_kd * (s.thrust_accel_mps2 - g) +
+         g;
 }
 
 TEST(MpcPlugin, IsRegisteredWithItsPorts) {
@@ -141,7 +143,7 @@ TEST(MpcPlugin, FallbackWarningsAreRateLimited) {
   h.state.push(moving_state());
   h.push_snapshot({}, {}, true);
   for (int k = 0; k < 45; ++k) h.step(k);  // 1.5 s of blind frames at 30 Hz
-  EXPECT_EQ(h.diagnostics.count, 2);      // at 0 s and after warning_interval_s = 1 s
+  EXPECT_EQ(h.diagnostics.count, 2);       // at 0 s and after warning_interval_s = 1 s
   EXPECT_NE(h.diagnostics.last.find("blind"), std::string::npos);
 }
 

@@ -22,7 +22,9 @@ namespace {
 using Eigen::Vector3d;
 using synthetic::Scene;
 
-PerceptionConfig default_config() { return PerceptionConfig::from_params(PerceptionConfig::default_params()); }
+PerceptionConfig default_config() {
+  return PerceptionConfig::from_params(PerceptionConfig::default_params());
+}
 
 struct Rendered {
   PerceptionConfig config;
@@ -59,9 +61,13 @@ TEST(PerceptionConfig, DefaultsAreThePapersValues) {
 TEST(PerceptionConfig, DilationKernelFollowsEquationOne) {
   PerceptionConfig c = default_config();
   c.dilation_kernel_max_px = 999;
-  struct Case { double ds, v; int r; };
+  struct Case {
+    double ds, v;
+    int r;
+  };
   // r = 2 floor(0.5 * ds / (v * 0.033) * 32) + 1
-  for (const Case k : {Case{0.2, 12, 17}, Case{0.2, 10, 19}, Case{0.15, 10, 15}, Case{0.2, 2, 97}, Case{0.15, 12, 13}}) {
+  for (const Case k : {Case{0.2, 12, 17}, Case{0.2, 10, 19}, Case{0.15, 10, 15}, Case{0.2, 2, 97},
+                       Case{0.15, 12, 13}}) {
     c.safe_distance_m = k.ds;
     c.speed_mps = k.v;
     EXPECT_EQ(c.dilation_kernel_px(), k.r) << "d_s " << k.ds << " v " << k.v;
@@ -87,7 +93,8 @@ TEST(PerceptionConfig, BadParametersAreClearErrors) {
   };
   expect_error("depth_max_m: 0.05", "depth_max_m");
   expect_error("downsample_width_px: 1000", "downsample_width_px");
-  expect_error("camera: {rotation_body_from_camera: [1, 0, 0, 0, 1, 0, 0, 0, 2]}", "rotation_body_from_camera");
+  expect_error("camera: {rotation_body_from_camera: [1, 0, 0, 0, 1, 0, 0, 0, 2]}",
+               "rotation_body_from_camera");
   expect_error("camera: {fx_px: -1}", "fx_px");
   expect_error("keyframe_th_count: 0", "keyframe_th_count");
   expect_error("map_pool_size: 1", "map_pool_size");
@@ -107,7 +114,7 @@ TEST(DepthProcessor, WallPointsLieOnTheWall) {
   for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
     worst = std::max(worst, scene.surface_distance(processor.obstacle_points()[i].cast<double>()));
   std::printf("wall: worst point-to-surface distance %.2e m\n", worst);
-  EXPECT_LT(worst, 1e-5 * 5.0 * 4);  // float rounding only: points are exact surface samples
+  EXPECT_LT(worst, 1e-5 * 5.0 * 4);       // float rounding only: points are exact surface samples
   EXPECT_EQ(processor.edge_count(), 0u);  // a plain wall has no depth step
 }
 
@@ -127,7 +134,8 @@ TEST(DepthProcessor, ThinPolesOneToFivePixelsWideSurvive) {
       int on_pole = 0;
       for (std::size_t i = 0; i < processor.obstacle_count(); ++i) {
         const Vector3d p = processor.obstacle_points()[i].cast<double>();
-        if (std::abs(std::hypot(p.x() - depth, p.y() - lateral) - scene.poles[0].radius) < 1e-3) ++on_pole;
+        if (std::abs(std::hypot(p.x() - depth, p.y() - lateral) - scene.poles[0].radius) < 1e-3)
+          ++on_pole;
       }
       // The pole spans every cell row of its cell column(s): 48 cells at least.
       EXPECT_GE(on_pole, 48) << "pole " << width_px << " px at " << depth << " m";
@@ -152,7 +160,8 @@ TEST(DepthProcessor, BoxAndWallPointsLieOnTheirSurfacesAndCoverEveryPixel) {
     for (int cx = 0; cx < 64; ++cx) {
       float nearest = std::numeric_limits<float>::infinity();
       for (int v = ys[cy]; v < ys[cy + 1]; ++v)
-        for (int u = xs[cx]; u < xs[cx + 1]; ++u) nearest = std::min(nearest, r.depth[static_cast<std::size_t>(v * 640 + u)]);
+        for (int u = xs[cx]; u < xs[cx + 1]; ++u)
+          nearest = std::min(nearest, r.depth[static_cast<std::size_t>(v * 640 + u)]);
       ASSERT_FLOAT_EQ(processor.downsampled_depth().at<float>(cy, cx), nearest) << cx << "," << cy;
       const Eigen::Vector2i kept = processor.kept_pixel(cx, cy);
       ASSERT_FLOAT_EQ(r.depth[static_cast<std::size_t>(kept.y() * 640 + kept.x())], nearest);
@@ -162,7 +171,7 @@ TEST(DepthProcessor, BoxAndWallPointsLieOnTheirSurfacesAndCoverEveryPixel) {
 TEST(DepthProcessor, EdgePointsLieOutsideTheDilatedPoleAndNearItsBorder) {
   const PerceptionConfig c = default_config();
   const int h = (c.dilation_kernel_px() - 1) / 2;  // cells the pole grows by on each side
-  const double cell = 10.0;                          // full-resolution pixels per cell
+  const double cell = 10.0;                        // full-resolution pixels per cell
   for (const double depth : {3.0, 6.0}) {
     Scene scene;
     const double radius = 0.1;
@@ -202,7 +211,8 @@ TEST(DepthProcessor, U16WithScaleGivesTheSamePointsAsF32) {
   const PerceptionConfig c = default_config();
   const auto world_from_camera = synthetic::camera_at(c, Vector3d::Zero());
   auto depth = synthetic::render(scene, c, world_from_camera);
-  for (auto& d : depth) d = static_cast<float>(std::round(d * 5000.0) / 5000.0);  // TUM quantisation
+  for (auto& d : depth)
+    d = static_cast<float>(std::round(d * 5000.0) / 5000.0);  // TUM quantisation
   DepthProcessor a(c), b(c);
   a.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), kLevel);
   b.process(synthetic::to_u16_image(depth, 640, 480, 1.0 / 5000.0), Vector3d::Zero(), kLevel);
@@ -217,16 +227,19 @@ TEST(DepthProcessor, InvalidPixelsAreIgnored) {
   scene.planes.push_back({Vector3d::UnitX(), 5.0});
   auto depth = synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero()));
   // Poison one pixel per cell with each kind of invalid value: none of them may be kept.
-  const float poison[] = {0.0f, std::nanf(""), -1.0f, 0.05f, 25.0f, std::numeric_limits<float>::infinity()};
+  const float poison[] = {0.0f,  std::nanf(""), -1.0f,
+                          0.05f, 25.0f,         std::numeric_limits<float>::infinity()};
   for (int v = 0; v < 480; v += 10)
-    for (int u = 0; u < 640; u += 10) depth[static_cast<std::size_t>(v * 640 + u)] = poison[(u / 10 + v / 10) % 6];
+    for (int u = 0; u < 640; u += 10)
+      depth[static_cast<std::size_t>(v * 640 + u)] = poison[(u / 10 + v / 10) % 6];
   DepthProcessor processor(c);
   processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), kLevel);
   ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
   for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
     EXPECT_NEAR(processor.obstacle_points()[i].x(), 5.0, 1e-4);
   // u16: 0 and 65535 are invalid too.
-  auto image = synthetic::to_u16_image(synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero())), 640, 480, 0.001);
+  auto image = synthetic::to_u16_image(
+      synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero())), 640, 480, 0.001);
   for (std::size_t i = 0; i < 640 * 480; i += 7) image.u16()[i] = (i % 2) ? 0 : 65535;
   processor.process(image, Vector3d::Zero(), kLevel);
   ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
@@ -255,7 +268,8 @@ std::vector<BruteCell> brute_force_downsample(const PerceptionConfig& c, Classif
     for (int cx = 0; cx < c.ds_width_px; ++cx) {
       BruteCell& cell = cells[static_cast<std::size_t>(cy * c.ds_width_px + cx)];
       for (int u = cx * c.width_px / c.ds_width_px; u < (cx + 1) * c.width_px / c.ds_width_px; ++u)
-        for (int v = cy * c.height_px / c.ds_height_px; v < (cy + 1) * c.height_px / c.ds_height_px; ++v) {
+        for (int v = cy * c.height_px / c.ds_height_px; v < (cy + 1) * c.height_px / c.ds_height_px;
+             ++v) {
           double depth_m = 0;
           const PixelKind kind = classify(u, v, &depth_m);
           if (kind == PixelKind::kFar) cell.far = true;
@@ -272,10 +286,13 @@ std::vector<BruteCell> brute_force_downsample(const PerceptionConfig& c, Classif
 void expect_downsample_equals(const DepthProcessor& processor, const std::vector<BruteCell>& cells,
                               const char* what) {
   const PerceptionConfig& c = processor.config();
-  const int x0 = static_cast<int>(std::floor(c.ds_width_px * 0.5 * (1.0 - c.blind_center_fraction)));
+  const int x0 =
+      static_cast<int>(std::floor(c.ds_width_px * 0.5 * (1.0 - c.blind_center_fraction)));
   const int x1 = static_cast<int>(std::ceil(c.ds_width_px * 0.5 * (1.0 + c.blind_center_fraction)));
-  const int y0 = static_cast<int>(std::floor(c.ds_height_px * 0.5 * (1.0 - c.blind_center_fraction)));
-  const int y1 = static_cast<int>(std::ceil(c.ds_height_px * 0.5 * (1.0 + c.blind_center_fraction)));
+  const int y0 =
+      static_cast<int>(std::floor(c.ds_height_px * 0.5 * (1.0 - c.blind_center_fraction)));
+  const int y1 =
+      static_cast<int>(std::ceil(c.ds_height_px * 0.5 * (1.0 + c.blind_center_fraction)));
   int unseen = 0, mismatches = 0;
   for (int cy = 0; cy < c.ds_height_px; ++cy)
     for (int cx = 0; cx < c.ds_width_px; ++cx) {
@@ -283,11 +300,12 @@ void expect_downsample_equals(const DepthProcessor& processor, const std::vector
       const Eigen::Vector2i got = processor.kept_pixel(cx, cy);
       const float depth = processor.downsampled_depth().at<float>(cy, cx);
       const bool ok = got == Eigen::Vector2i(want.u, want.v) &&
-                      (want.u < 0 ? depth == processor.far_value_m() : depth == static_cast<float>(want.depth_m));
+                      (want.u < 0 ? depth == processor.far_value_m()
+                                  : depth == static_cast<float>(want.depth_m));
       if (!ok && ++mismatches <= 5)
-        ADD_FAILURE() << what << ": cell (" << cx << ", " << cy << ") kept (" << got.x() << ", " << got.y()
-                      << ") depth " << depth << ", brute force (" << want.u << ", " << want.v << ") depth "
-                      << want.depth_m;
+        ADD_FAILURE() << what << ": cell (" << cx << ", " << cy << ") kept (" << got.x() << ", "
+                      << got.y() << ") depth " << depth << ", brute force (" << want.u << ", "
+                      << want.v << ") depth " << want.depth_m;
       if (cx >= x0 && cx < x1 && cy >= y0 && cy < y1 && want.u < 0 && !want.far) ++unseen;
     }
   EXPECT_EQ(mismatches, 0) << what;
@@ -309,8 +327,9 @@ TEST(DepthProcessor, DownsampleEqualsABruteForceScanOfEveryCell) {
     // every "nothing seen" kind: 0, -0, negatives, too near, denormals, NaN of both signs.
     const PerceptionConfig c = default_config();
     const float levels[] = {0.1f, 0.5f, 0.5000001f, 3.25f, 20.0f};
-    const float unseen[] = {0.0f, -0.0f, -2.0f, 0.0999999f, 1e-40f, std::nanf(""), -std::nanf(""),
-                            -std::numeric_limits<float>::infinity()};
+    const float unseen[] = {
+        0.0f,   -0.0f,         -2.0f,          0.0999999f,
+        1e-40f, std::nanf(""), -std::nanf(""), -std::numeric_limits<float>::infinity()};
     const float far[] = {20.000002f, 1e30f, std::numeric_limits<float>::infinity()};
     std::vector<float> depth(static_cast<std::size_t>(c.width_px * c.height_px));
     for (std::size_t i = 0; i < depth.size(); ++i) {
@@ -319,19 +338,30 @@ TEST(DepthProcessor, DownsampleEqualsABruteForceScanOfEveryCell) {
       // nothing seen only, nothing seen and far, and all kinds (few valid in later trials).
       const int mix = cell_mix(c, i, trial);
       const int valid_percent = mix < 2 ? 0 : (trial == 0 ? 60 : 2);
-      if (r < valid_percent) depth[i] = levels[rng() % 5];
-      else if (mix > 0 && r < valid_percent + (100 - valid_percent) / 2) depth[i] = far[rng() % 3];
-      else depth[i] = unseen[rng() % 8];
+      if (r < valid_percent)
+        depth[i] = levels[rng() % 5];
+      else if (mix > 0 && r < valid_percent + (100 - valid_percent) / 2)
+        depth[i] = far[rng() % 3];
+      else
+        depth[i] = unseen[rng() % 8];
     }
     DepthProcessor processor(c);
-    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, c.width_px, c.height_px), Vector3d::Zero(), kLevel),
+    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, c.width_px, c.height_px),
+                                Vector3d::Zero(), kLevel),
               FrameError::kNone);
     const auto lo = static_cast<float>(c.depth_min_m), hi = static_cast<float>(c.depth_max_m);
-    expect_downsample_equals(processor, brute_force_downsample(c, [&](int u, int v, double* metres) {
-      const float d = depth[static_cast<std::size_t>(v * c.width_px + u)];
-      *metres = d;
-      return d >= lo && d <= hi ? PixelKind::kValid : (d > hi ? PixelKind::kFar : PixelKind::kUnseen);
-    }), "f32");
+    expect_downsample_equals(
+        processor,
+        brute_force_downsample(c,
+                               [&](int u, int v, double* metres) {
+                                 const float d =
+                                     depth[static_cast<std::size_t>(v * c.width_px + u)];
+                                 *metres = d;
+                                 return d >= lo && d <= hi
+                                            ? PixelKind::kValid
+                                            : (d > hi ? PixelKind::kFar : PixelKind::kUnseen);
+                               }),
+        "f32");
   }
   struct U16Case {
     const char* what;
@@ -348,31 +378,47 @@ TEST(DepthProcessor, DownsampleEqualsABruteForceScanOfEveryCell) {
       // The documented valid raw range: [ceil(min / scale), floor(max / scale)], never 0 or 65535.
       const double raw_lo = std::max(1.0, std::ceil(c.depth_min_m / k.scale_m));
       const double raw_hi = std::min(65534.0, std::floor(c.depth_max_m / k.scale_m));
-      const std::uint16_t special[] = {0, 1, 65535, 65534, 65533, static_cast<std::uint16_t>(std::min(raw_lo, 65535.0)),
+      const std::uint16_t special[] = {0,
+                                       1,
+                                       65535,
+                                       65534,
+                                       65533,
+                                       static_cast<std::uint16_t>(std::min(raw_lo, 65535.0)),
                                        static_cast<std::uint16_t>(std::max(raw_lo - 1, 0.0)),
                                        static_cast<std::uint16_t>(std::min(raw_hi, 65535.0)),
                                        static_cast<std::uint16_t>(std::min(raw_hi + 1, 65535.0))};
       // Nothing seen: 0, 65535 and below the range (raw_lo - 1 may be 0 or, with no valid
       // value, a value beyond); anything: every special value, ties, any raw value.
-      const std::uint16_t unseen[] = {0, 65535, static_cast<std::uint16_t>(raw_lo > raw_hi ? 0 : std::max(raw_lo - 1, 0.0))};
-      msg::DepthImage image = synthetic::to_u16_image(std::vector<float>(640 * 480, 0.0f), 640, 480, k.scale_m);
+      const std::uint16_t unseen[] = {
+          0, 65535, static_cast<std::uint16_t>(raw_lo > raw_hi ? 0 : std::max(raw_lo - 1, 0.0))};
+      msg::DepthImage image =
+          synthetic::to_u16_image(std::vector<float>(640 * 480, 0.0f), 640, 480, k.scale_m);
       for (std::size_t i = 0; i < 640 * 480; ++i) {
         const int r = static_cast<int>(rng() % 100);
         std::uint16_t& raw = image.u16()[i];
-        if (cell_mix(c, i, trial) == 0) raw = unseen[rng() % 3];
-        else if (r < (trial == 0 ? 50 : 3)) raw = static_cast<std::uint16_t>(100 + 37 * (rng() % 6));  // ties
-        else if (r < 70) raw = special[rng() % 9];
-        else raw = static_cast<std::uint16_t>(rng() % 65536);
+        if (cell_mix(c, i, trial) == 0)
+          raw = unseen[rng() % 3];
+        else if (r < (trial == 0 ? 50 : 3))
+          raw = static_cast<std::uint16_t>(100 + 37 * (rng() % 6));  // ties
+        else if (r < 70)
+          raw = special[rng() % 9];
+        else
+          raw = static_cast<std::uint16_t>(rng() % 65536);
       }
       DepthProcessor processor(c);
       ASSERT_EQ(processor.process(image, Vector3d::Zero(), kLevel), FrameError::kNone);
-      expect_downsample_equals(processor, brute_force_downsample(c, [&](int u, int v, double* metres) {
-        const std::uint16_t raw = image.u16()[static_cast<std::size_t>(v * 640 + u)];
-        *metres = raw * k.scale_m;
-        if (raw == 0 || raw == 65535) return PixelKind::kUnseen;
-        if (raw >= raw_lo && raw <= raw_hi) return PixelKind::kValid;
-        return raw > raw_hi ? PixelKind::kFar : PixelKind::kUnseen;
-      }), k.what);
+      expect_downsample_equals(
+          processor,
+          brute_force_downsample(c,
+                                 [&](int u, int v, double* metres) {
+                                   const std::uint16_t raw =
+                                       image.u16()[static_cast<std::size_t>(v * 640 + u)];
+                                   *metres = raw * k.scale_m;
+                                   if (raw == 0 || raw == 65535) return PixelKind::kUnseen;
+                                   if (raw >= raw_lo && raw <= raw_hi) return PixelKind::kValid;
+                                   return raw > raw_hi ? PixelKind::kFar : PixelKind::kUnseen;
+                                 }),
+          k.what);
     }
   }
 }
@@ -382,9 +428,12 @@ TEST(DepthProcessor, BlindWhenTheCentreSeesNothingButNotWhenItSeesFarSpace) {
   DepthProcessor processor(c);
   const std::size_t n = 640 * 480;
   // All zero (covered lens / no return), all NaN, all too close: blind, no points.
-  std::vector<float> zeros(n, 0.0f), nans(n, std::nanf("")), close(n, 0.05f), sky(n, std::numeric_limits<float>::infinity());
+  std::vector<float> zeros(n, 0.0f), nans(n, std::nanf("")), close(n, 0.05f),
+      sky(n, std::numeric_limits<float>::infinity());
   for (const auto* depth : {&zeros, &nans, &close}) {
-    EXPECT_EQ(processor.process(synthetic::to_f32_image(*depth, 640, 480), Vector3d::Zero(), kLevel), FrameError::kNone);
+    EXPECT_EQ(
+        processor.process(synthetic::to_f32_image(*depth, 640, 480), Vector3d::Zero(), kLevel),
+        FrameError::kNone);
     EXPECT_TRUE(processor.blind());
     EXPECT_EQ(processor.obstacle_count(), 0u);
   }
@@ -429,7 +478,8 @@ TEST(DepthProcessor, BadFramesAreReportedAndBlind) {
   EXPECT_EQ(processor.process(truncated, Vector3d::Zero(), kLevel), FrameError::kShortBuffer);
   EXPECT_EQ(processor.process(msg::DepthImage{}, Vector3d::Zero(), kLevel), FrameError::kWrongSize);
   EXPECT_EQ(processor.process(good, Vector3d(std::nan(""), 0, 0), kLevel), FrameError::kBadPose);
-  EXPECT_EQ(processor.process(good, Vector3d::Zero(), Eigen::Quaterniond(0, 0, 0, 0)), FrameError::kBadPose);
+  EXPECT_EQ(processor.process(good, Vector3d::Zero(), Eigen::Quaterniond(0, 0, 0, 0)),
+            FrameError::kBadPose);
   EXPECT_TRUE(processor.blind());
   EXPECT_EQ(processor.frame_cloud().obstacle_count, 0u);
   // And it recovers on the next good frame.
@@ -449,9 +499,11 @@ TEST(DepthProcessor, PoseAndExtrinsicsPlaceThePointsInTheWorld) {
   world_from_body.translation() = Vector3d(1, 2, 3);
   const auto depth = synthetic::render(scene, c, world_from_body * c.body_from_camera);
   DepthProcessor processor(c);
-  ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d(1, 2, 3), yaw), FrameError::kNone);
+  ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d(1, 2, 3), yaw),
+            FrameError::kNone);
   ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
-  for (std::size_t i = 0; i < processor.obstacle_count(); ++i) EXPECT_NEAR(processor.obstacle_points()[i].y(), 7.0, 1e-4);
+  for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
+    EXPECT_NEAR(processor.obstacle_points()[i].y(), 7.0, 1e-4);
   EXPECT_TRUE(processor.field_of_view().contains(Vector3d(1, 6, 3)));
   EXPECT_FALSE(processor.field_of_view().contains(Vector3d(1, -1, 3)));
 }
@@ -474,16 +526,18 @@ TEST(MinFilter, EqualsOpenCvErode) {
     for (const int k : {1, 3, 5, 7, 9, 15, 17, 33, 99}) {
       cv::Mat src(size, CV_32F), ours(size, CV_32F), theirs;
       for (int y = 0; y < size.height; ++y)
-        for (int x = 0; x < size.width; ++x) src.at<float>(y, x) = coin(rng) < 0.2f ? 180.0f : depth(rng);
+        for (int x = 0; x < size.width; ++x)
+          src.at<float>(y, x) = coin(rng) < 0.2f ? 180.0f : depth(rng);
       SquareMinFilter filter(size.width, size.height, k);
       filter.apply(src, k, ours);
-      cv::erode(src, theirs, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)), cv::Point(-1, -1), 1,
-                cv::BORDER_REPLICATE);
+      cv::erode(src, theirs, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)),
+                cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
       EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << size << " k " << k;
       // One filter sized for the largest image and kernel serves every smaller one.
       cv::Mat shared_out(size, CV_32F);
       shared.apply(src, k, shared_out);
-      EXPECT_EQ(cv::countNonZero(shared_out != theirs), 0) << size << " k " << k << " (shared filter)";
+      EXPECT_EQ(cv::countNonZero(shared_out != theirs), 0)
+          << size << " k " << k << " (shared filter)";
     }
   }
   // Larger than configured: an error, never a write past the buffers.
@@ -507,11 +561,14 @@ cv::Mat test_image(int kind, cv::Size size, std::mt19937& rng) {
     for (int x = 0; x < size.width; ++x) {
       int v = 0;
       switch (kind) {
-        case 0: v = byte(rng); break;                                             // noise
+        case 0: v = byte(rng); break;                                                      // noise
         case 1: v = levels[((x / block) * 7 + (y / block) * 3 + (rng() % 2)) % 8]; break;  // blocks
-        case 2: v = (x * 3 + y * 5 + static_cast<int>(rng() % 3)) % 256; break;   // ramps
-        case 3: v = coin(rng) == 0 ? byte(rng) : base_level; break;               // sparse spikes
-        default: v = ((x - size.width / 2) * (x - size.width / 2) + (y - size.height / 2) * (y - size.height / 2)) % 256;
+        case 2: v = (x * 3 + y * 5 + static_cast<int>(rng() % 3)) % 256; break;            // ramps
+        case 3: v = coin(rng) == 0 ? byte(rng) : base_level; break;  // sparse spikes
+        default:
+          v = ((x - size.width / 2) * (x - size.width / 2) +
+               (y - size.height / 2) * (y - size.height / 2)) %
+              256;
       }
       img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(v);
     }
@@ -520,11 +577,11 @@ cv::Mat test_image(int kind, cv::Size size, std::mt19937& rng) {
 
 TEST(Canny8u, EqualsOpenCvCannyOnSyntheticImages) {
   std::mt19937 rng(11);
-  const std::pair<double, double> thresholds[] = {{10, 30}, {30, 10}, {0, 0}, {10.5, 30.9}, {1, 2},
-                                                  {50, 150}, {100, 100}, {0, 2040}};
+  const std::pair<double, double> thresholds[] = {{10, 30}, {30, 10},  {0, 0},     {10.5, 30.9},
+                                                  {1, 2},   {50, 150}, {100, 100}, {0, 2040}};
   long images = 0, edge_pixels = 0;
-  for (const cv::Size size : {cv::Size(64, 48), cv::Size(1, 1), cv::Size(2, 3), cv::Size(7, 5), cv::Size(33, 2),
-                              cv::Size(1, 17), cv::Size(640, 480)}) {
+  for (const cv::Size size : {cv::Size(64, 48), cv::Size(1, 1), cv::Size(2, 3), cv::Size(7, 5),
+                              cv::Size(33, 2), cv::Size(1, 17), cv::Size(640, 480)}) {
     Canny8u canny(size.width, size.height);
     for (int kind = 0; kind < 5; ++kind)
       for (int repeat = 0; repeat < (size.area() > 10000 ? 1 : 20); ++repeat) {
@@ -534,7 +591,8 @@ TEST(Canny8u, EqualsOpenCvCannyOnSyntheticImages) {
           canny.run(src, low, high, ours);
           cv::Canny(src, theirs, low, high, 3, false);
           ASSERT_EQ(cv::countNonZero(ours != theirs), 0)
-              << size << " kind " << kind << " repeat " << repeat << " thresholds " << low << ", " << high;
+              << size << " kind " << kind << " repeat " << repeat << " thresholds " << low << ", "
+              << high;
           ++images;
           edge_pixels += cv::countNonZero(theirs);
         }
@@ -581,14 +639,16 @@ TEST(ObstacleMapQueries, ManyKeyframesEqualBruteForce) {
     Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
     world_from_body.linear() = q.toRotationMatrix();
     const auto depth = synthetic::render(scene, c, world_from_body * c.body_from_camera);
-    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), q), FrameError::kNone);
+    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), q),
+              FrameError::kNone);
     map = builder.build(processor.frame_cloud());
     ASSERT_TRUE(map);
   }
   ASSERT_GE(map->keyframe_count(), 30u);
   const auto& current = map->current_frame();
   std::vector<Vector3d> current_points, all_points;
-  for (const auto& p : current.cloud.points()) current_points.push_back(p.cast<float>().cast<double>());
+  for (const auto& p : current.cloud.points())
+    current_points.push_back(p.cast<float>().cast<double>());
   all_points = current_points;
   for (std::size_t i = 0; i < map->keyframe_count(); ++i)
     if (&map->keyframe(i) != &current)
@@ -611,7 +671,8 @@ TEST(ObstacleMapQueries, ManyKeyframesEqualBruteForce) {
     const bool all = margin < 0 || current_d[2] > margin;
     keyframes_searched += all;
     if (all) third_nearest(all_points, q, expected);
-    for (int j = 0; j < 3; ++j) EXPECT_NEAR(got[j], all ? expected[j] : current_d[j], 1e-5) << q.transpose();
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(got[j], all ? expected[j] : current_d[j], 1e-5) << q.transpose();
   }
   EXPECT_GT(keyframes_searched, 100);
 }

@@ -28,19 +28,18 @@ class RecordingDiagnostics final : public Diagnostics {
 
 struct Harness {
   explicit Harness(const std::string& params_yaml = "{}", const std::string& shared_yaml = "{}")
-      : ctx("perception", Params::from_text(params_yaml, "schedule.yaml", "perception"), 33'333'333, "",
-            Params::from_text(shared_yaml, "schedule.yaml")),
+      : ctx("perception", Params::from_text(params_yaml, "schedule.yaml", "perception"), 33'333'333,
+            "", Params::from_text(shared_yaml, "schedule.yaml")),
         images(4, [](msg::DepthImage& image) { image.bytes.reserve(640 * 480 * 4); }) {
     plugin = PluginRegistry::instance().create("perception");
     plugin->configure(ctx);
     ctx.find_input<msg::DepthFrame>("depth")->bind(&depth);
   }
   // Publishes a frame of `depth_m` (f32) captured at `t_ns` by a level body at `position`.
-  void push(const std::vector<float>& depth_m, Nanoseconds t_ns, const Vector3d& position = Vector3d::Zero(),
-            int width = 640, int height = 480) {
+  void push(const std::vector<float>& depth_m, Nanoseconds t_ns,
+            const Vector3d& position = Vector3d::Zero(), int width = 640, int height = 480) {
     msg::DepthFrame older;  // the plugin reads latest(): drop the hand feed's backlog
-    while (depth.pop(older)) {
-    }
+    while (depth.pop(older)) {}
     auto slot = images.acquire();
     ASSERT_TRUE(slot);
     *slot.value = synthetic::to_f32_image(depth_m, width, height);

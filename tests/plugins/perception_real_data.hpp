@@ -36,7 +36,8 @@ struct Dataset {
   std::vector<RealFrame> frames;
 };
 
-inline Eigen::Isometry3d tum_pose(double tx, double ty, double tz, double qx, double qy, double qz, double qw) {
+inline Eigen::Isometry3d tum_pose(double tx, double ty, double tz, double qx, double qy, double qz,
+                                  double qw) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
   t.translation() = Vector3d(tx, ty, tz);
@@ -52,7 +53,8 @@ inline Dataset load_fr1_rpy(const fs::path& dir) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream s(line);
     double t, tx, ty, tz, qx, qy, qz, qw;
-    if (s >> t >> tx >> ty >> tz >> qx >> qy >> qz >> qw) truth.emplace_back(t, tum_pose(tx, ty, tz, qx, qy, qz, qw));
+    if (s >> t >> tx >> ty >> tz >> qx >> qy >> qz >> qw)
+      truth.emplace_back(t, tum_pose(tx, ty, tz, qx, qy, qz, qw));
   }
   std::ifstream list(dir / "depth.txt");
   for (std::string line; std::getline(list, line);) {
@@ -61,9 +63,10 @@ inline Dataset load_fr1_rpy(const fs::path& dir) {
     double t;
     std::string file;
     if (!(s >> t >> file) || truth.empty()) continue;
-    const auto nearest = std::min_element(truth.begin(), truth.end(), [t](const auto& a, const auto& b) {
-      return std::abs(a.first - t) < std::abs(b.first - t);
-    });
+    const auto nearest =
+        std::min_element(truth.begin(), truth.end(), [t](const auto& a, const auto& b) {
+          return std::abs(a.first - t) < std::abs(b.first - t);
+        });
     d.frames.push_back({(dir / file).string(), nearest->second});
   }
   return d;
@@ -108,10 +111,12 @@ inline Dataset load_7scenes(const fs::path& dir) {
 inline std::vector<Dataset> load_all() {
   const fs::path root(KESTREL_DATA_DIR);
   std::vector<Dataset> all;
-  if (fs::exists(root / "tum_fr1_rpy_48" / "depth.txt")) all.push_back(load_fr1_rpy(root / "tum_fr1_rpy_48"));
+  if (fs::exists(root / "tum_fr1_rpy_48" / "depth.txt"))
+    all.push_back(load_fr1_rpy(root / "tum_fr1_rpy_48"));
   if (fs::exists(root / "tum_fr3_cabinet_kf58" / "truth_cam_poses.txt"))
     all.push_back(load_fr3_cabinet(root / "tum_fr3_cabinet_kf58"));
-  if (fs::exists(root / "7scenes_tsdf_fusion_40")) all.push_back(load_7scenes(root / "7scenes_tsdf_fusion_40"));
+  if (fs::exists(root / "7scenes_tsdf_fusion_40"))
+    all.push_back(load_7scenes(root / "7scenes_tsdf_fusion_40"));
   return all;
 }
 
@@ -136,14 +141,14 @@ inline msg::DepthImage read_png(const std::string& path, double scale_m) {
   image.scale_m = scale_m;
   image.bytes.resize(static_cast<std::size_t>(png.cols * png.rows) * 2);
   for (int v = 0; v < png.rows; ++v)
-    std::memcpy(image.bytes.data() + static_cast<std::size_t>(v * png.cols) * 2, png.ptr<std::uint16_t>(v),
-                static_cast<std::size_t>(png.cols) * 2);
+    std::memcpy(image.bytes.data() + static_cast<std::size_t>(v * png.cols) * 2,
+                png.ptr<std::uint16_t>(v), static_cast<std::size_t>(png.cols) * 2);
   return image;
 }
 
 // The body pose for a camera pose under the default extrinsics (camera looks along body x).
-inline void body_pose(const PerceptionConfig& c, const Eigen::Isometry3d& world_from_camera, Vector3d* position,
-               Eigen::Quaterniond* orientation) {
+inline void body_pose(const PerceptionConfig& c, const Eigen::Isometry3d& world_from_camera,
+                      Vector3d* position, Eigen::Quaterniond* orientation) {
   const Eigen::Isometry3d world_from_body = world_from_camera * c.body_from_camera.inverse();
   *position = world_from_body.translation();
   *orientation = Eigen::Quaterniond(world_from_body.linear());

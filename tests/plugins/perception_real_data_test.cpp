@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "models/obstacle_map/obstacle_map.hpp"
-#include "plugins/perception/depth_processor.hpp"
 #include "perception_real_data.hpp"
+#include "plugins/perception/depth_processor.hpp"
 
 namespace kestrel::perception {
 namespace {
@@ -49,7 +49,8 @@ TEST(PerceptionRealData, NearestDistancesAgreeWithFullResolutionBruteForce) {
       ASSERT_EQ(processor.process(image, position, orientation), FrameError::kNone);
       models::ObstacleMap map;
       std::vector<Vector3d> down;
-      for (std::size_t i = 0; i < processor.obstacle_count(); ++i) down.push_back(processor.obstacle_points()[i].cast<double>());
+      for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
+        down.push_back(processor.obstacle_points()[i].cast<double>());
       map.build_from_points(down, {});
 
       // The full-resolution cloud (every valid pixel), and each pixel's cell.
@@ -60,11 +61,13 @@ TEST(PerceptionRealData, NearestDistancesAgreeWithFullResolutionBruteForce) {
         for (int u = 0; u < 640; ++u) {
           const double z = image.u16()[v * 640 + u] * d.scale_m;
           if (image.u16()[v * 640 + u] == 65535 || z < c.depth_min_m || z > c.depth_max_m) continue;
-          full.push_back(wc * Vector3d((u - c.cx_px) / c.fx_px * z, (v - c.cy_px) / c.fy_px * z, z));
+          full.push_back(wc *
+                         Vector3d((u - c.cx_px) / c.fx_px * z, (v - c.cy_px) / c.fy_px * z, z));
           full_cell.push_back((v * c.ds_height_px / 480) * c.ds_width_px + u * c.ds_width_px / 640);
         }
       // Kept point of each cell, for the per-query bound.
-      std::vector<Vector3d> kept(static_cast<std::size_t>(c.ds_width_px * c.ds_height_px), Vector3d::Constant(NAN));
+      std::vector<Vector3d> kept(static_cast<std::size_t>(c.ds_width_px * c.ds_height_px),
+                                 Vector3d::Constant(NAN));
       for (int cy = 0; cy < c.ds_height_px; ++cy)
         for (int cx = 0; cx < c.ds_width_px; ++cx) {
           const Eigen::Vector2i px = processor.kept_pixel(cx, cy);
@@ -104,8 +107,10 @@ TEST(PerceptionRealData, NearestDistancesAgreeWithFullResolutionBruteForce) {
             worst_footprint_ratio = std::max(worst_footprint_ratio, (got - best) / footprint);
           }
     }
-    std::printf("%s: %d queries, %.1f%% within one cell footprint, worst excess %.3f m (%.2f footprints)\n",
-                d.name.c_str(), queries, 100.0 * within_footprint / queries, worst_excess, worst_footprint_ratio);
+    std::printf(
+        "%s: %d queries, %.1f%% within one cell footprint, worst excess %.3f m (%.2f footprints)\n",
+        d.name.c_str(), queries, 100.0 * within_footprint / queries, worst_excess,
+        worst_footprint_ratio);
     EXPECT_GE(within_footprint, queries * 95 / 100) << d.name;
   }
 }
@@ -123,7 +128,8 @@ TEST(PerceptionRealData, KeyframesOverSequencesAreSane) {
       Vector3d position;
       Eigen::Quaterniond orientation;
       body_pose(c, frame.world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(read_png(frame.path, d.scale_m), position, orientation), FrameError::kNone);
+      ASSERT_EQ(processor.process(read_png(frame.path, d.scale_m), position, orientation),
+                FrameError::kNone);
       map = builder.build(processor.frame_cloud());
       ASSERT_TRUE(map) << d.name;
       if (!first) {
@@ -136,11 +142,14 @@ TEST(PerceptionRealData, KeyframesOverSequencesAreSane) {
       ASSERT_LE(map->obstacle_point_count(), 64u * 48u * (map->keyframe_count() + 1));
     }
     const auto& s = builder.stats();
-    std::printf("%s: %zu frames -> %lld keyframes created, %zu live, %lld pruned (%lld points), "
-                "%lld dropped behind, %lld emptied\n",
-                d.name.c_str(), d.frames.size(), static_cast<long long>(s.keyframes_created), map->keyframe_count(),
-                static_cast<long long>(s.keyframes_pruned), static_cast<long long>(s.keyframe_points_pruned),
-                static_cast<long long>(s.keyframes_dropped_behind), static_cast<long long>(s.keyframes_dropped_empty));
+    std::printf(
+        "%s: %zu frames -> %lld keyframes created, %zu live, %lld pruned (%lld points), "
+        "%lld dropped behind, %lld emptied\n",
+        d.name.c_str(), d.frames.size(), static_cast<long long>(s.keyframes_created),
+        map->keyframe_count(), static_cast<long long>(s.keyframes_pruned),
+        static_cast<long long>(s.keyframe_points_pruned),
+        static_cast<long long>(s.keyframes_dropped_behind),
+        static_cast<long long>(s.keyframes_dropped_empty));
     // The camera moves and turns: more than one keyframe, but not one per frame for the
     // 30 Hz sequences (consecutive frames overlap); pruning removed points.
     EXPECT_GT(s.keyframes_created, 1) << d.name;
@@ -151,7 +160,6 @@ TEST(PerceptionRealData, KeyframesOverSequencesAreSane) {
     EXPECT_EQ(s.keyframe_pool_exhausted, 0);
   }
 }
-
 
 // The keyframe coverage test through the frame's image (FrameCoverage) answers exactly as
 // the KD-tree search it replaces: for every point of the previous frame (and the same
@@ -176,16 +184,19 @@ TEST(PerceptionRealData, ProjectionCoverageEqualsTreeSearch) {
       Vector3d position;
       Eigen::Quaterniond orientation;
       body_pose(c, f.world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation), FrameError::kNone);
+      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation),
+                FrameError::kNone);
       const models::FrameCloud cloud = processor.frame_cloud();
       frame.cloud.clear();
-      for (std::size_t i = 0; i < cloud.obstacle_count; ++i) frame.cloud.push_back(cloud.obstacle_points[i]);
+      for (std::size_t i = 0; i < cloud.obstacle_count; ++i)
+        frame.cloud.push_back(cloud.obstacle_points[i]);
       frame.cloud.build();
       frame.fov = cloud.fov;
       coverage.build(frame);
       for (const auto& p : previous) {
         for (int k = 0; k < 2; ++k) {
-          const Eigen::Vector3f q = k == 0 ? p : Eigen::Vector3f(p + Eigen::Vector3f(shift(rng), shift(rng), shift(rng)));
+          const Eigen::Vector3f q =
+              k == 0 ? p : Eigen::Vector3f(p + Eigen::Vector3f(shift(rng), shift(rng), shift(rng)));
           const bool by_tree = frame.cloud.any_within(q, 0.1f);
           ASSERT_EQ(coverage.any_within(q, 0.1f), by_tree) << d.name << " point " << q.transpose();
           ++asked;
@@ -195,8 +206,8 @@ TEST(PerceptionRealData, ProjectionCoverageEqualsTreeSearch) {
       fallbacks += static_cast<long>(coverage.tree_fallbacks());
       previous.assign(cloud.obstacle_points, cloud.obstacle_points + cloud.obstacle_count);
     }
-    std::printf("%s: %ld coverage questions, %ld covered, %ld answered by the tree fallback\n", d.name.c_str(),
-                asked, covered, fallbacks);
+    std::printf("%s: %ld coverage questions, %ld covered, %ld answered by the tree fallback\n",
+                d.name.c_str(), asked, covered, fallbacks);
     EXPECT_GT(covered, 0) << d.name;
     EXPECT_LT(covered, asked) << d.name;
   }
@@ -215,14 +226,17 @@ TEST(PerceptionRealData, CannyEqualsOpenCvCannyOnEveryFrame) {
       Vector3d position;
       Eigen::Quaterniond orientation;
       body_pose(c, f.world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation), FrameError::kNone) << f.path;
+      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation),
+                FrameError::kNone)
+          << f.path;
       cv::Mat theirs;
       cv::Canny(processor.dilated_8bit(), theirs, c.canny_low, c.canny_high);
       ASSERT_EQ(cv::countNonZero(processor.canny_edges() != theirs), 0) << f.path;
       ++frames;
       edge_pixels += cv::countNonZero(theirs);
     }
-    std::printf("%s: %ld frames, Canny identical, %ld edge pixels\n", d.name.c_str(), frames, edge_pixels);
+    std::printf("%s: %ld frames, Canny identical, %ld edge pixels\n", d.name.c_str(), frames,
+                edge_pixels);
     EXPECT_GT(frames, 0) << d.name;
     EXPECT_GT(edge_pixels, 0) << d.name;
   }
@@ -245,13 +259,15 @@ TEST(PerceptionRealData, KeyframesSameWithProjectionOrTreeCoverage) {
       Vector3d position;
       Eigen::Quaterniond orientation;
       body_pose(c, f.world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation), FrameError::kNone);
+      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation),
+                FrameError::kNone);
       const auto a = tree_builder.build(processor.frame_cloud());
       const auto b = projection_builder.build(processor.frame_cloud());
       ASSERT_TRUE(a && b);
       ASSERT_EQ(a->keyframe_count(), b->keyframe_count()) << d.name;
       for (std::size_t i = 0; i < a->keyframe_count(); ++i)
-        ASSERT_EQ(a->keyframe(i).cloud.points(), b->keyframe(i).cloud.points()) << d.name << " keyframe " << i;
+        ASSERT_EQ(a->keyframe(i).cloud.points(), b->keyframe(i).cloud.points())
+            << d.name << " keyframe " << i;
     }
     const auto& s = tree_builder.stats();
     const auto& t = projection_builder.stats();

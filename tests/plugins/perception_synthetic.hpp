@@ -73,7 +73,8 @@ struct Scene {
   double surface_distance(const Eigen::Vector3d& p) const {
     double best = std::numeric_limits<double>::infinity();
     for (const auto& pl : planes) best = std::min(best, std::abs(pl.normal.dot(p) - pl.offset));
-    for (const auto& c : poles) best = std::min(best, std::abs(std::hypot(p.x() - c.x, p.y() - c.y) - c.radius));
+    for (const auto& c : poles)
+      best = std::min(best, std::abs(std::hypot(p.x() - c.x, p.y() - c.y) - c.radius));
     for (const auto& bx : boxes) {
       const Eigen::Vector3d q = p.cwiseMax(bx.lo).cwiseMin(bx.hi);
       double d = (p - q).norm();
@@ -90,11 +91,13 @@ struct Scene {
 // Renders the depth (metres along the optical axis) of every pixel; +inf where nothing is hit.
 inline std::vector<float> render(const Scene& scene, const PerceptionConfig& c,
                                  const Eigen::Isometry3d& world_from_camera) {
-  std::vector<float> depth(static_cast<std::size_t>(c.width_px) * static_cast<std::size_t>(c.height_px));
+  std::vector<float> depth(static_cast<std::size_t>(c.width_px) *
+                           static_cast<std::size_t>(c.height_px));
   const Eigen::Vector3d o = world_from_camera.translation();
   for (int v = 0; v < c.height_px; ++v)
     for (int u = 0; u < c.width_px; ++u) {
-      const Eigen::Vector3d ray_camera((u - c.cx_px) / c.fx_px, (v - c.cy_px) / c.fy_px, 1.0);  // z = 1
+      const Eigen::Vector3d ray_camera((u - c.cx_px) / c.fx_px, (v - c.cy_px) / c.fy_px,
+                                       1.0);  // z = 1
       const double t = scene.hit(o, world_from_camera.linear() * ray_camera);
       depth[static_cast<std::size_t>(v * c.width_px + u)] = static_cast<float>(t);
     }
@@ -112,7 +115,8 @@ inline msg::DepthImage to_f32_image(const std::vector<float>& depth, int width, 
 }
 
 // u16 with `scale_m` metres per unit; +inf and out-of-range become 0 (no return).
-inline msg::DepthImage to_u16_image(const std::vector<float>& depth, int width, int height, double scale_m) {
+inline msg::DepthImage to_u16_image(const std::vector<float>& depth, int width, int height,
+                                    double scale_m) {
   msg::DepthImage image;
   image.width = width;
   image.height = height;
@@ -142,7 +146,8 @@ inline Scene forest(unsigned seed) {
     state = state * 1664525u + 1013904223u;
     return lo + (hi - lo) * (state >> 8) / double(1u << 24);
   };
-  for (int i = 0; i < 40; ++i) s.poles.push_back({uniform(1.5, 21.5), uniform(-25, 25), uniform(0.15, 0.3)});
+  for (int i = 0; i < 40; ++i)
+    s.poles.push_back({uniform(1.5, 21.5), uniform(-25, 25), uniform(0.15, 0.3)});
   s.planes.push_back({Eigen::Vector3d(0, 0, 1), -1.5});  // ground 1.5 m below the camera
   return s;
 }
