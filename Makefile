@@ -12,7 +12,9 @@ BUILD_TSAN ?= build-tsan
 JOBS       ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps build test test-tsan demo bench format clean
+NODE_DIR := tests/node
+
+.PHONY: all deps node-deps build test test-tsan demo bench format clean
 
 all: build
 
@@ -25,7 +27,17 @@ deps:
 	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
 	fi
 
-build: deps
+# The npm packages the tests compare against (node-mavlink, @foxglove/ulog, @mcap/core),
+# pinned by tests/node/package-lock.json; npm ci runs again only when the lock file changes.
+node-deps:
+	@command -v npm >/dev/null 2>&1 || { SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends nodejs npm; }
+	@if [ ! -f $(NODE_DIR)/node_modules/.package-lock.json ] || [ $(NODE_DIR)/package-lock.json -nt $(NODE_DIR)/node_modules/.package-lock.json ]; then \
+	  echo "kestrel: installing the test's npm packages (npm ci in $(NODE_DIR))"; \
+	  cd $(NODE_DIR) && npm ci --no-audit --no-fund --loglevel=error; \
+	fi
+
+build: deps node-deps
 	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j $(JOBS)
 
