@@ -1,6 +1,5 @@
 # The executive's example: a 500 Hz and a 30 Hz source feeding sinks over fifo and latest
-# channels, 2 s of simulated time (lockstep, reproducible). `make demo` runs it until the
-# flight pipeline exists. Try: kestrel run executive/examples/counter_30hz_500hz.yaml --clock real --workers 2
+# channels, 2 s of simulated time (lockstep, reproducible), with the test plugins. Try: kestrel run executive/examples/counter_30hz_500hz.yaml --clock real --workers 2
 name: counter_30hz_500hz
 clock: sim
 duration_s: 2.0

@@ -7,8 +7,7 @@
 # simulated render's p99 is ~3 ms, ~3.3 ms with stereo noise), perception builds the
 # KD-trees from that frame (offset 4 ms, deadline 4 ms), the MPC plans from them (offset
 # 8 ms, deadline 25 ms), so frame -> command takes one 33 ms frame like the paper's real
-# system. (Until 13 Dec the camera had 3 ms and perception 3 + 5 ms: the same instants
-# for every input read and output published from perception on, so the same flights.) The plant runs at 500 Hz and samples the newest command.
+# system. The plant runs at 500 Hz and samples the newest command.
 name: forest
 clock: sim          # lockstep simulated time: faster than real time and bit-reproducible
 workers: 1
@@ -54,9 +53,9 @@ tasks:
     priority: 1
     params: {}
   # The logger runs at the plant's rate (the wiring table says 50 Hz): at 50 Hz the last
-  # plant states before the monitor's stop (up to 18 ms, the contact among them) were
-  # still in the channel when the run ended, so `kestrel verify` missed the contact the
-  # monitor saw. Its step is a few microseconds.
+  # plant states before the monitor's stop (up to 18 ms, the contact among them) would
+  # still be in the channel when the run ends, and `kestrel verify` would miss the contact
+  # the monitor saw. Its step is a few microseconds.
   - name: logger
     plugin: logger
     rate_hz: 500

@@ -9,15 +9,15 @@ rk4_substeps: 1              # RK4 sub-steps per MPC step
 # The yaw response the MPC plans with (first-order, 1/s). The point-mass model's own value
 # (models/params/point_mass.yaml, 6.0, "not in the paper") is slower than a flight
 # controller's attitude loop; planning with a slower yaw than the vehicle has makes the
-# yaw command lead too much and the closed loop oscillate (seen in a simulated forest
-# flight: the yaw spun and the camera lost the trees ahead). 16.7 = 1 / 0.06 s, the
+# yaw command lead too much and the closed loop oscillate (in a simulated forest flight
+# the yaw spins and the camera loses the trees ahead). 16.7 = 1 / 0.06 s, the
 # attitude lag of models/quadrotor.
 yaw_tau_inv_per_s: 16.7
 # The sent yaw command leads the vehicle's yaw by at most this (rad). The plan's first yaw
 # command leads by ~2.3x the heading error (the attitude lag is fast); beyond pi the wrapped
 # command makes the vehicle's attitude loop, which turns the shortest way, turn the OTHER
-# way (seen: a 140 deg detour side switch spun the vehicle to fly backwards, camera to the
-# rear, into a trunk). Not in the paper (its headings change slowly).
+# way (a 140 deg detour side switch spins the vehicle to fly backwards, camera to the
+# rear). Not in the paper (its headings change slowly).
 yaw_command_max_lead_rad: 1.5
 input_block_steps: 1         # move blocking: this many consecutive stages share one a_cmd (1 = paper: every stage free)
 
@@ -57,14 +57,14 @@ accel_xy_max_mps2: 10.0      # |a_xy| <= 10 (reference)
 accel_z_min_mps2: 5.0
 accel_z_max_mps2: 15.0
 # false: the box |a_x|, |a_y| <= max in the NLP and the sent command clamped to the disc;
-# true: also the disc a_x^2 + a_y^2 <= max^2 as N inequality constraints (measured ~2x the
+# true: also the disc a_x^2 + a_y^2 <= max^2 as N inequality constraints (~2x the
 # iterations and time, docs/mpc.md).
 exact_xy_bound: false
 
 # ---- fallback brake: a = -kp v - kd (a - g e_z) + g e_z, clamped to the bounds ----------
 # The reference's kp = 0.3 1/s decelerates 0.3 v (a 15 m stopping distance from 4.5 m/s):
-# the vehicle drifted into the trunk it was braking for (docs/results.md). 2.5 1/s asks for
-# the 10 m/s^2 bound above 4 m/s: from 12 m/s it stops in ~7 m, inside the 20 m depth range.
+# the vehicle drifts into the trunk it brakes for (docs/mpc.md). 2.5 1/s asks for the
+# 10 m/s^2 bound above 4 m/s: from 12 m/s it stops in ~10 m, inside the 20 m depth range.
 brake_kp_per_s: 2.5          # reference: 0.3
 brake_kd: 0.3                # reference: 0.3
 
@@ -78,9 +78,9 @@ brake_kd: 0.3                # reference: 0.3
 detour_enabled: true
 detour_lookahead_s: 1.0           # corridor length = max(detour_min_lookahead_m, speed * this) (s)
 detour_min_lookahead_m: 5.0       # (m)
-# corridor half-width: min distance to obstacle points (m). 0.6 passed every gt/noisy cell at
-# 3..12 m/s but let the vehicle into a 1.3 m gap at 2 m/s where the repulsion (r_q 1.0)
-# held it (hover until timeout, seed 1002); 0.8 passes all of 2..12 (docs/mpc.md).
+# corridor half-width: min distance to obstacle points (m). 0.6 passes every gt/noisy cell
+# at 3..12 m/s but lets the vehicle into a 1.3 m gap at 2 m/s where the repulsion (r_q 1.0)
+# holds it until the timeout; 0.8 passes all of 2..12 (docs/mpc.md).
 detour_clearance_m: 0.8
 detour_step_rad: 0.0873           # candidate heading spacing (rad; 5 deg)
 detour_max_rad: 1.22              # largest deviation from the goal heading (rad; 70 deg)
@@ -89,7 +89,7 @@ detour_sample_m: 0.2              # spacing of the corridor test points along a 
 
 # ---- rotor drag feed-forward (not in the paper's MPC; docs/mpc.md "Drag feed-forward") ---
 # The condensed NLP needs the drag-free (affine) model; the plant has rotor drag
-# R D R^T v, so the vehicle settled at ~0.7 x the desired speed. The command sent is the
+# R D R^T v, so without this the vehicle settles at ~0.7 x the desired speed. The command sent is the
 # plan's first input plus this drag estimate (body-frame D, 1/s, the plant's values in
 # models/params/quadrotor.yaml), and the measured thrust minus it is what the plan starts
 # from, so the model the plan uses sees a drag-free vehicle. [0, 0, 0] = off.
@@ -99,7 +99,7 @@ warning_interval_s: 1.0      # rate limit of the fallback warning (also limited 
 # ---- Ipopt ---------------------------------------------------------------------------
 ipopt:
   max_iter: 10               # paper: 10
-  tol: 1.0e-4                # Ipopt scaled NLP error; 1e-6 took 29 % more iterations for the same flight (docs/mpc.md)
+  tol: 1.0e-4                # Ipopt scaled NLP error; 1e-6 takes 29 % more iterations for the same flight (docs/mpc.md)
   acceptable_tol: 1.0e-3
   mu_strategy: monotone      # monotone | adaptive
   mu_init: 1.0e-3            # barrier start when warm-started (cold starts use 0.1)
@@ -118,8 +118,8 @@ ipopt:
   # With reoptimize: Ipopt's warm_start_same_structure on the re-solves, so MUMPS keeps its
   # analysis from the first solve instead of redoing it per solve (docs/mpc.md). NOT the
   # same answers: MUMPS' analysis also uses the matrix values (its MC64 scaling/permutation),
-  # so re-using the first one changes rounding; 56 of the 300 protocol flights differed in
-  # their last digits (same outcomes) for ~1 % less flight CPU. Off: flights as recorded.
+  # so re-using the first one changes rounding; 56 of the 300 protocol flights differ in
+  # their last digits (same outcomes) for ~1 % less flight CPU. Off: flights as in docs/results.md.
   same_structure: false
   # Ipopt 3.11 times every phase with getrusage() system calls (~12 % of the solve time in
   # bench_mpc) and has no option to stop it; false makes its CpuTime()/SysTime() read 0
