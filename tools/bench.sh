@@ -7,7 +7,7 @@ for b in "$BUILD"/bench/bench_*; do
   echo "== $b"
   "$b" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 done
-# The timing-budget report of the default flight (issue 7 section 2): each task's real
+# The timing-budget report of the default flight (docs/flight.md): each task's real
 # work on a short recorded flight against its deadline. Exit 1 when a p99 is over budget.
 if [ -x "$BUILD/kestrel" ] && [ -f executive/examples/forest.yaml ]; then
   echo "== kestrel budget executive/examples/forest.yaml"
