@@ -1,4 +1,4 @@
-// Executive benchmarks (docs/executive.md, "Measured"):
+// Executive benchmarks (docs/executive.md, "Figures"):
 //   ring/*     push+pop across two threads: SpscRing (spinning, or yielding when full/empty)
 //              vs std::mutex + std::deque
 //   ring_one_thread/*  the same operations on one thread (their cost without contention)

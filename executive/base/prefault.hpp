@@ -2,8 +2,8 @@
 // Start-up helper for the real-time rule "no page fault in step()": memory reserved in
 // configure() is written there once, so its pages exist before the first step. This backs
 // the whole pages of [data, data + size) in one system call first, so that the writing
-// takes no fault per 4 KiB page (in this dev machine's VM ~2x cheaper than faulting page
-// by page; docs/flight.md, "Start-up"). Best effort: on a kernel without
+// takes no fault per 4 KiB page (cheaper than faulting page by page; docs/flight.md,
+// "Start-up", has the figure). Best effort: on a kernel without
 // MADV_POPULATE_WRITE (< 5.14) the caller's writes fault the pages in as before.
 // Call it on memory you are about to write anyway; it does not replace the writing.
 #include <sys/mman.h>

@@ -341,7 +341,7 @@ bool FrameCoverage::answer(const Eigen::Vector3f& p, float radius, const Window&
   const float radius_sq = radius * radius;
   if (w.kind == Window::kBins) {
     // p's own bin first, then rows outward from p's own (points on p's ray are the likeliest
-    // hits: its own bin answers 87 % of the questions on TUM fr1_rpy, 33 % in the forest).
+    // hits: its own bin answers most of the questions on real frames).
     const auto own = static_cast<std::size_t>(w.centre_row) * kGridWidth +
                      static_cast<std::size_t>(w.centre_column);
     const float dx = p.x() - bin_x_[own], dy = p.y() - bin_y_[own], dz = p.z() - bin_z_[own];
@@ -508,8 +508,8 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current,
   //    keyframe's points farther than th_dist from every current point (stop at th_count).
   const Keyframe& last = *keyframes_.back().keyframe;
   const float th = static_cast<float>(policy_.th_dist_m);
-  // One coverage answer per point, kept for the pruning below (the count no longer stops
-  // at th_count: pruning, which follows whenever it is reached, needs every answer anyway).
+  // One coverage answer per point, kept for the pruning below (the count does not stop at
+  // th_count: pruning, which follows whenever it is reached, needs every answer anyway).
   if (policy_.coverage_by_projection) coverage_.build(now);
   const auto& last_points = last.cloud.points();
   covered_.resize(last_points.size());  // reserved to max_points: no allocation
@@ -536,8 +536,8 @@ void ObstacleMapBuilder::update_keyframes(const Handle<Keyframe>& current,
     if (!covered_[i]) copy.cloud.push_back(last_points[i]);
   const std::size_t removed = last_points.size() - copy.cloud.size();
   // The pruned version keeps searching the last keyframe's tree and skips the removed
-  // points (a tree build costs ~25-40 us a frame, a third of the keyframe step; the
-  // skipped points cost the queries little: docs/perception.md). Only a last keyframe
+  // points (a tree build is a large share of the keyframe step; the skipped points cost
+  // the queries little: docs/perception.md). Only a last keyframe
   // that itself borrows a tree (rare: the last keyframe is normally the previous current
   // frame, never pruned yet) gets a tree of its own, so masks never stack.
   copy.shares_tree = !last.shares_tree;

@@ -21,7 +21,7 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 // answer is the m smallest by (distance, x, y, z) whatever the trees' layout: their leaf
 // size, the order their points came in, a pruned keyframe searching its predecessor's tree
 // with a removed mask or a tree of its own. Mirror-symmetric obstacles put points at
-// exactly equal distances, and which of them a search met first used to decide the answer.
+// exactly equal distances, and which of them a search met first must not decide the answer.
 // For that, nanoflann is told a worst distance one float step above the real one: it only
 // offers points strictly nearer than worstDist() and skips cells farther than it, so
 // points AT the worst distance are offered too and addPoint() decides.
