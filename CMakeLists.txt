@@ -1,4 +1,5 @@
-cmake_minimum_required(VERSION 3.25)
+# 3.22 (what Ubuntu 22.04 ships): nothing newer is used.
+cmake_minimum_required(VERSION 3.22)
 project(kestrel VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -8,6 +9,13 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
+
+# BUILD_TESTING (ON by default) builds the tests and needs GoogleTest; OFF builds the
+# program and the libraries only. CTEST_TARGETS_ADDED keeps CTest's dashboard targets
+# (Experimental, Nightly, ...) out of the build.
+set_property(GLOBAL PROPERTY CTEST_TARGETS_ADDED 1)
+include(CTest)
+include(GNUInstallDirs)
 
 option(KESTREL_BENCHMARKS "Build the Google Benchmark suites in bench/" OFF)
 option(KESTREL_TSAN_ONLY "Configure only the concurrency tests (used for the ThreadSanitizer build)" OFF)
@@ -27,7 +35,9 @@ find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
-find_package(GTest REQUIRED)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+endif()
 
 if(NOT KESTREL_TSAN_ONLY)
   find_package(CLI11 QUIET)
@@ -66,17 +76,22 @@ endif()
 set(KESTREL_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(KESTREL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "Real test data (read at run time, never copied)")
 
+# Installed headers keep their paths below include/kestrel/: #include "executive/plugin.hpp".
+set(KESTREL_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/kestrel)
 include(cmake/kestrel.cmake)
-
-enable_testing()
 
 add_subdirectory(executive)
 if(NOT KESTREL_TSAN_ONLY)
   add_subdirectory(models)
   add_subdirectory(plugins)
   add_subdirectory(executive/cli)
+  install(TARGETS kestrel EXPORT kestrelTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   if(KESTREL_BENCHMARKS)
     add_subdirectory(bench)
   endif()
 endif()
-add_subdirectory(tests)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+
+include(cmake/package.cmake)

@@ -1,12 +1,30 @@
 # Helpers shared by every folder's CMakeLists.txt.
 
-# kestrel_library(name SOURCES ... DEPS ...): a static library of ours.
+# kestrel_library(name SOURCES ... DEPS ...): a static library of ours. Its include root is
+# the source tree; an installed copy's is include/kestrel (kestrel_install_library).
 function(kestrel_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC ${KESTREL_ROOT})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${KESTREL_ROOT}>)
   target_compile_options(${name} PRIVATE ${KESTREL_WARNINGS})
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+# kestrel_install_library(target EXPORT_NAME name HEADERS ...): installs a library of ours
+# into the `kestrel` CMake package as kestrel::<name>, each header at its path under the
+# source root below include/kestrel/ (so #include "executive/plugin.hpp" reads the same in
+# and out of the tree).
+function(kestrel_install_library target)
+  cmake_parse_arguments(ARG "" "EXPORT_NAME" "HEADERS" ${ARGN})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${ARG_EXPORT_NAME})
+  install(TARGETS ${target} EXPORT kestrelTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${KESTREL_INSTALL_INCLUDEDIR})
+  foreach(header ${ARG_HEADERS})
+    get_filename_component(dir ${header} DIRECTORY)
+    file(RELATIVE_PATH dir ${KESTREL_ROOT} ${dir})
+    install(FILES ${header} DESTINATION ${KESTREL_INSTALL_INCLUDEDIR}/${dir})
+  endforeach()
 endfunction()
 
 # kestrel_plugin(name SOURCES ... DEPS ...): a built-in plugin as an OBJECT library, so

@@ -1,3 +1,8 @@
 # The base layer: error, time, params, pool, prefault, json, random. Depends on nothing of
 # ours (yaml-cpp, Eigen only); executive/, models/ and plugins/ all build on it.
 kestrel_library(kestrel_base SOURCES params.cpp DEPS yaml-cpp Eigen3::Eigen)
+# Its users (plugin modules built against the installed package too) compile as C++20.
+target_compile_features(kestrel_base PUBLIC cxx_std_20)
+
+file(GLOB KESTREL_BASE_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+kestrel_install_library(kestrel_base EXPORT_NAME base HEADERS ${KESTREL_BASE_HEADERS})
