@@ -1,15 +1,23 @@
 #!/bin/sh
-# The installed package works from outside the tree: installs BUILD_DIR into a temporary
+# The installed package works from outside the tree: installs BUILD_DIR into a scratch
 # prefix, moves that prefix (the package must be relocatable), builds the example plugin
 # modules against it with find_package(kestrel CONFIG REQUIRED), runs their schedule with
-# the INSTALLED kestrel and checks what the modules report. Removes its temporary folder.
-# Usage: install_test.sh BUILD_DIR EXAMPLE_DIR CXX_COMPILER [COMPILER_LAUNCHER]
+# the INSTALLED kestrel and checks what the modules report. SCRATCH_DIR is created afresh
+# and removed at the end, pass or fail; its fixed path keeps the example's compile lines the
+# same from run to run, so a compiler launcher (ccache) can reuse them.
+# Usage: install_test.sh BUILD_DIR EXAMPLE_DIR SCRATCH_DIR CXX_COMPILER [COMPILER_LAUNCHER]
 set -u
 build=$(cd "$1" && pwd) || exit 1
 example=$(cd "$2" && pwd) || exit 1
-cxx=$3
-launcher=${4:-}
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/kestrel-package.XXXXXX") || exit 1
+tmp=$3
+cxx=$4
+launcher=${5:-}
+case $tmp in
+  */package_test.tmp) ;;
+  *) echo "install_test.sh: SCRATCH_DIR must end in /package_test.tmp (got '$tmp')"; exit 2 ;;
+esac
+rm -rf "$tmp"
+mkdir -p "$tmp" || exit 1
 trap 'rm -rf "$tmp"' EXIT
 trap 'exit 1' INT TERM
 
@@ -44,15 +52,19 @@ fi
 launcher_flag=
 [ -n "$launcher" ] && launcher_flag="-DCMAKE_CXX_COMPILER_LAUNCHER=$launcher"
 run "configure the example" cmake -S "$example" -B "$tmp/example" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_CXX_FLAGS="-Wall -Wextra -Werror" \
-  $launcher_flag
-grep -q "^kestrel_DIR:PATH=$prefix/" "$tmp/example/CMakeCache.txt" ||
-  fail "find_package(kestrel) did not find the installed package: $(grep kestrel_DIR "$tmp/example/CMakeCache.txt")"
+  -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_CXX_COMPILER="$cxx" \
+  -DCMAKE_CXX_FLAGS="-Wall -Wextra -Werror" $launcher_flag
+found=$(grep "^kestrel_DIR:" "$tmp/example/CMakeCache.txt")
+case $found in
+  "kestrel_DIR:PATH=$prefix/"*) ;;
+  *) fail "find_package(kestrel) did not find the installed package (got '$found')" ;;
+esac
 run "build the example" cmake --build "$tmp/example" -j 2
 
 cd "$tmp/example" || exit 1
 run "kestrel run ticks.yaml" "$prefix/bin/kestrel" run "$example/ticks.yaml" --out "$tmp/run"
-grep -qF "kestrel: ticks: completed (exit 0)" "$tmp/log" || { cat "$tmp/log"; fail "run did not complete"; }
+grep -qF "kestrel: ticks: completed (exit 0)" "$tmp/log" ||
+  { cat "$tmp/log"; fail "the run did not complete"; }
 summary=$tmp/run/summary.json
 [ -s "$summary" ] || fail "no summary.json"
 # What ticks.yaml says the modules must report (its comment derives the numbers).
@@ -64,4 +76,5 @@ expect source published 100
 expect sum jobs 10
 expect sum items 90
 expect sum sum 12015
-echo "package: installed, example built with find_package(kestrel), modules run by the installed kestrel"
+echo "package: installed and moved; example built with find_package(kestrel);" \
+  "its modules run by the installed kestrel"
