@@ -1,35 +1,33 @@
 #pragma once
-// A minimal JSON text builder for the run folder files (summary.json, timing.json).
-// Not for the real-time path.
+// JSON, written and read, for the run folder and result files (summary.json, timing.json,
+// results.json, budget.json, `kestrel verify --json`). One library underneath:
+// nlohmann::json (Debian nlohmann-json3-dev) escapes every string we write and parses
+// every file we read back. On top of it, a small writer that keeps our layout: objects in
+// insertion order, two-space indent, numbers with 17 significant digits (they read back to
+// the same double) and non-finite numbers as null.
+// Not for the real-time path (allocates).
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "executive/base/error.hpp"
+
 namespace kestrel::json {
 
+// A parsed document; objects keep the order of the file.
+using Value = nlohmann::ordered_json;
+
+// ---- writing --------------------------------------------------------------------------
+
+// The JSON string literal of s: quotes, backslashes and control characters escaped.
+// Bytes that are not UTF-8 become U+FFFD (JSON text is UTF-8).
 inline std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x",
-                        static_cast<unsigned>(static_cast<unsigned char>(c)));
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
+  return Value(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 inline std::string number(double v) {
@@ -80,6 +78,39 @@ inline std::string array(const std::vector<std::string>& encoded_values) {
   for (std::size_t i = 0; i < encoded_values.size(); ++i)
     out += (i ? ", " : "") + encoded_values[i];
   return out + "]";
+}
+
+// ---- reading --------------------------------------------------------------------------
+
+// Parses JSON text. Throws ConfigError "SOURCE:LINE: what is wrong" on a syntax error.
+inline Value parse(const std::string& text, const std::string& source) {
+  try {
+    return Value::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // e.byte counts the characters read, the offending one last (a token's end may be the
+    // newline after it, which is not yet the next line).
+    std::size_t line = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) line += text[i] == '\n';
+    throw ConfigError(source + ":" + std::to_string(line) + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+// Reads and parses a JSON file; ConfigError when it cannot be read or is not valid JSON.
+inline Value load_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ConfigError(path + ": cannot read");
+  std::ostringstream text;
+  text << f.rdbuf();
+  return parse(text.str(), path);
+}
+
+// The number at `key` of an object; `fallback` when the key is absent, null (how a
+// non-finite number is written) or not a number.
+inline double number_or(const Value& object, const char* key, double fallback) {
+  if (!object.is_object()) return fallback;
+  const auto it = object.find(key);
+  if (it == object.end() || !it->is_number()) return fallback;
+  return it->get<double>();
 }
 
 }  // namespace kestrel::json

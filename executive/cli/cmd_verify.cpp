@@ -52,8 +52,6 @@ std::string obstacle_label(const km::CollisionWorld& world, const km::Scene& sce
   return s + ")";
 }
 
-std::string json_string(const std::string& s) { return json::quote(s); }
-
 std::string json_number(double v, const char* format = "%.9g") {
   if (!std::isfinite(v)) return "null";
   char buf[64];
@@ -77,11 +75,11 @@ std::string json_obstacle(const km::CollisionWorld& world, const km::Scene& scen
   const int index = world.body_scene_index(body);
   std::string s = "{\"index\": " +
                   (index == km::kGroundSceneIndex ? std::string("null") : std::to_string(index)) +
-                  ", \"kind\": " + json_string(world.body_kind(body));
+                  ", \"kind\": " + json::quote(world.body_kind(body));
   if (index != km::kGroundSceneIndex) {
     s += ", \"line\": " + std::to_string(world.body_source_line(body));
     if (!scene.obstacles[index].name.empty())
-      s += ", \"name\": " + json_string(scene.obstacles[index].name);
+      s += ", \"name\": " + json::quote(scene.obstacles[index].name);
   }
   return s + "}";
 }
@@ -90,16 +88,16 @@ void print_json(const VerifyOptions& o, const std::string& trajectory_path,
                 const std::string& scene_path, const km::Trajectory& t, const km::Scene& scene,
                 const km::CollisionWorld& world, const km::PathVerification& r) {
   std::string s = "{\n";
-  s += "  \"result\": " + json_string(r.clean() ? "clean" : "contact") + ",\n";
+  s += "  \"result\": " + json::quote(r.clean() ? "clean" : "contact") + ",\n";
   s += "  \"exit_code\": " + std::to_string(r.clean() ? 0 : 1) + ",\n";
-  s += "  \"trajectory\": {\"path\": " + json_string(trajectory_path) +
-       ", \"format\": " + json_string(km::trajectory_format_name(t.format)) +
+  s += "  \"trajectory\": {\"path\": " + json::quote(trajectory_path) +
+       ", \"format\": " + json::quote(km::trajectory_format_name(t.format)) +
        ", \"samples\": " + std::to_string(r.samples) +
        ", \"duration_s\": " + json_number(r.duration_s) +
        ", \"path_length_m\": " + json_number(r.path_length_m) + ", \"notes\": [";
-  for (std::size_t i = 0; i < t.notes.size(); ++i) s += (i ? ", " : "") + json_string(t.notes[i]);
+  for (std::size_t i = 0; i < t.notes.size(); ++i) s += (i ? ", " : "") + json::quote(t.notes[i]);
   s += "]},\n";
-  s += "  \"scene\": {\"path\": " + json_string(scene_path) +
+  s += "  \"scene\": {\"path\": " + json::quote(scene_path) +
        ", \"obstacles\": " + std::to_string(world.obstacle_count()) +
        ", \"ground_plane\": " + (world.has_ground() ? "true" : "false") + "},\n";
   s += "  \"radius_m\": " + json_number(o.radius_m) + ",\n";
