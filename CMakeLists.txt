@@ -43,7 +43,7 @@ if(NOT KESTREL_TSAN_ONLY)
   # libopencv-dev); those packages ship no CMake config, so we import them by hand.
   # kestrel_opencv (core, imgproc) is what the program and the plugins link.
   # libopencv_imgcodecs loads ~150 shared libraries (GDAL, GDCM, ...), ~0.2 s at every
-  # process start, so the program writes its PNGs itself (executive/cli/png_writer.cpp,
+  # process start, so the program writes its PNGs itself (executive/flight/png_writer.cpp,
   # zlib) and only tests and benchmarks that read image files link
   # kestrel_opencv_imgcodecs (cv::imread).
   find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
@@ -74,6 +74,7 @@ add_subdirectory(executive)
 if(NOT KESTREL_TSAN_ONLY)
   add_subdirectory(models)
   add_subdirectory(plugins)
+  add_subdirectory(executive/flight)
   add_subdirectory(executive/cli)
   if(KESTREL_BENCHMARKS)
     add_subdirectory(bench)

@@ -6,7 +6,9 @@
 #   executive/ core  includes only executive/ (never models/ or plugins/)
 #   models/          includes only models/ and executive/base/
 #   plugins/<x>/     never includes plugins/<y>/ (plugins/messages/ aside)
-#   executive/cli/   never includes a plugin header (plugins/messages/ aside)
+#   executive/cli/, executive/flight/ (the composition root: the program and its flight
+#                    tools) include executive/ and models/, never a plugin header
+#                    (plugins/messages/ aside)
 root=${1:-$(dirname "$0")/..}
 cd "$root" || exit 2
 status=0
@@ -21,7 +23,7 @@ for entry in $(includes executive/base); do
   inc=${entry##*:}
   case $inc in executive/base/*) ;; executive/*|models/*|plugins/*) fail "${entry%:*}" "base includes $inc" ;; esac
 done
-for entry in $(includes executive | grep -v '^executive/base/' | grep -v '^executive/cli/'); do
+for entry in $(includes executive | grep -v '^executive/base/' | grep -v '^executive/cli/' | grep -v '^executive/flight/'); do
   inc=${entry##*:}
   case $inc in models/*|plugins/*) fail "${entry%:*}" "executive core includes $inc" ;; esac
 done
@@ -38,9 +40,9 @@ for entry in $(includes plugins); do
     plugins/*) fail "${entry%:*}" "plugin '$own' includes another plugin's $inc" ;;
   esac
 done
-for entry in $(includes executive/cli); do
+for entry in $(includes executive/cli executive/flight); do
   inc=${entry##*:}
-  case $inc in plugins/messages/*) ;; plugins/*) fail "${entry%:*}" "the program includes plugin header $inc" ;; esac
+  case $inc in plugins/messages/*) ;; plugins/*) fail "${entry%:*}" "the composition root includes plugin header $inc" ;; esac
 done
 [ $status = 0 ] && echo "layering: every include follows the rules"
 exit $status

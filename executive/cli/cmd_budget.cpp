@@ -1,6 +1,6 @@
 // `kestrel budget SCHEDULE`: per-task execution time (median, p99, max) against each
 // task's budget (its deadline), measured on a short recorded flight; see
-// executive/cli/flight_budget.hpp for the method. Also the whole perception + MPC cycle.
+// executive/flight/budget.hpp for the method. Also the whole perception + MPC cycle.
 //
 //   kestrel budget executive/examples/forest.yaml [--forest-seed N | --scene FILE]
 //                  [--speed V] [--duration S] [--set task.key=value] [--json] [--out DIR]
@@ -12,15 +12,12 @@
 #include "executive/base/error.hpp"
 #include "executive/cli/commands.hpp"
 
-#ifdef KESTREL_HAS_FLIGHT_HELPERS
-#include "executive/cli/flight_budget.hpp"
-#endif
+#include "executive/flight/budget.hpp"
 
 namespace kestrel::cli {
 
 Command add_budget_command(CLI::App& app) {
-#ifdef KESTREL_HAS_FLIGHT_HELPERS
-  auto o = std::make_shared<BudgetOptions>();
+  auto o = std::make_shared<flight::BudgetOptions>();
   auto as_json = std::make_shared<bool>(false);
   CLI::App* budget = app.add_subcommand("budget",
                                         "Timing budget: each task's p99 execution time vs its "
@@ -38,7 +35,7 @@ Command add_budget_command(CLI::App& app) {
   budget->add_option("--out", o->out, "Run folder (also gets budget.json and budget.txt)")
       ->capture_default_str();
   return [o, as_json] {
-    const BudgetReport report = run_budget(*o);
+    const flight::BudgetReport report = flight::run_budget(*o);
     if (*as_json) {
       std::printf("%s", report.json().c_str());
     } else {
@@ -51,13 +48,6 @@ Command add_budget_command(CLI::App& app) {
     }
     return report.all_within() ? 0 : 1;
   };
-#else
-  app.add_subcommand("budget", "(built without models/scene)");
-  return [] {
-    std::fprintf(stderr, "kestrel budget: built without models/scene\n");
-    return 2;
-  };
-#endif
 }
 
 }  // namespace kestrel::cli

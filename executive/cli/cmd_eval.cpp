@@ -19,12 +19,14 @@
 #include "executive/base/error.hpp"
 #include "executive/cli/commands.hpp"
 
-#ifdef KESTREL_HAS_FLIGHT_HELPERS
-#include "executive/cli/eval_sweep.hpp"
-#endif
+#include "executive/flight/eval_sweep.hpp"
 
 namespace kestrel::cli {
 namespace {
+
+using flight::ablation_by_name;
+using flight::default_flight_schedule;
+using flight::EvalOptions;
 
 struct EvalArgs {
   std::string scene_kind = "forest";
@@ -52,7 +54,6 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
-#ifdef KESTREL_HAS_FLIGHT_HELPERS
 EvalOptions to_options(const EvalArgs& a) {
   EvalOptions o;
   o.scene_kind = a.scene_kind;
@@ -83,7 +84,6 @@ EvalOptions to_options(const EvalArgs& a) {
   o.progress_bar = isatty(STDERR_FILENO) != 0;
   return o;
 }
-#endif
 
 }  // namespace
 
@@ -120,15 +120,14 @@ Command add_eval_command(CLI::App& app) {
   merge->add_option("dirs", args->merge_dirs, "sweep folders of the shards")->required();
   merge->add_option("--out", args->merge_out, "joined sweep folder")->capture_default_str();
   return [args, merge]() -> int {
-#ifdef KESTREL_HAS_FLIGHT_HELPERS
     if (merge->parsed()) {
-      const auto results = merge_sweeps(args->merge_dirs, args->merge_out);
+      const auto results = flight::merge_sweeps(args->merge_dirs, args->merge_out);
       std::printf("kestrel eval merge: %zu trials -> %s/results.md\n", results.size(),
                   args->merge_out.c_str());
       return 0;
     }
     const EvalOptions options = to_options(*args);
-    const auto results = run_sweep(options);
+    const auto results = flight::run_sweep(options);
     int ok = 0, errors = 0;
     for (const auto& r : results) {
       ok += r.success();
@@ -144,11 +143,6 @@ Command add_eval_command(CLI::App& app) {
       return 2;
     }
     return 0;
-#else
-    (void)merge;
-    std::fprintf(stderr, "kestrel eval: built without models/scene\n");
-    return 2;
-#endif
   };
 }
 

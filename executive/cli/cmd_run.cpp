@@ -1,7 +1,8 @@
 // kestrel run SCHEDULE.yaml: runs a schedule (executive/runner.hpp) and writes its run
 // folder. Exit code: the outcome's (0 when the run completed its duration; a plugin that
 // ends the run chooses, e.g. 1 for a collision), 2 for a bad schedule or option.
-// Flight-specific options live in their own files as RunExtensions (run_extensions.hpp).
+// A flight (a scene or --forest-seed) is prepared and finished by the flight tools
+// (executive/flight/run_setup.hpp).
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -9,7 +10,7 @@
 #include <vector>
 
 #include "executive/cli/commands.hpp"
-#include "executive/cli/run_extensions.hpp"
+#include "executive/flight/run_setup.hpp"
 #include "executive/runner.hpp"
 
 namespace kestrel::cli {
@@ -29,6 +30,7 @@ struct RunCommandOptions {
   std::string noise;
   std::optional<std::int64_t> seed;
   bool quiet = false;
+  flight::FlightRunOptions flight;
 };
 
 std::string to_text(double v) {
@@ -59,15 +61,10 @@ RunOptions make_run_options(const RunCommandOptions& o) {
 int run_command(const RunCommandOptions& o) {
   Schedule schedule = load_schedule(o.schedule_path);
   RunOptions options = make_run_options(o);
-  for (auto& extension : run_extensions())
-    if (extension.before_run) extension.before_run(schedule, options);
+  const std::optional<flight::FlightRun> flight =
+      flight::prepare_flight(o.flight, schedule, options);
   const RunResult result = run_schedule(schedule, options);
-  int exit_code = result.exit_code;
-  for (auto& extension : run_extensions()) {
-    if (!extension.after_run) continue;
-    if (const std::optional<int> code = extension.after_run(result)) exit_code = *code;
-  }
-  return exit_code;
+  return flight ? flight::finish_flight(*flight, result) : result.exit_code;
 }
 
 }  // namespace
@@ -99,8 +96,11 @@ Command add_run_command(CLI::App& app) {
       ->check(CLI::IsMember({"none", "stereo"}));
   run->add_option("--seed", o->seed, "Random seed (alias of --shared seed=N)");
   run->add_flag("--quiet,-q", o->quiet, "Do not print the timing table and the outcome line");
-  for (auto& extension : run_extensions())
-    if (extension.add_options) extension.add_options(*run);
+  run->add_option("--forest-seed", o->flight.forest_seed,
+                  "Fly a fresh procedural forest (paper density 1/25 per m^2) from this seed; "
+                  "it is written "
+                  "to the run folder as scene.yaml");
+  run->add_flag("--no-pictures", o->flight.no_pictures, "Do not draw topdown.png and side.png");
   return [o] { return run_command(*o); };
 }
 

@@ -1,9 +1,9 @@
 // The budget table's numbers: nearest-rank median / p99 / max and the verdict.
 #include <gtest/gtest.h>
 
-#include "executive/cli/flight_budget.hpp"
+#include "executive/flight/budget.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
 
 TEST(BudgetSummary, NearestRankPercentilesOfJobTimes) {
@@ -29,4 +29,4 @@ TEST(BudgetSummary, ReportFailsWhenAnyRowIsOver) {
 }
 
 }  // namespace
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

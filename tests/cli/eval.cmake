@@ -7,7 +7,7 @@ foreach(p camera perception mpc dynamics collision_monitor logger)
     set(KESTREL_FLIGHT_PLUGINS_BUILT FALSE)
   endif()
 endforeach()
-if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
+if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT)
   add_test(NAME cli_eval_determinism COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/eval_determinism.sh
            ${CMAKE_BINARY_DIR}/kestrel ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_eval)
   set_tests_properties(cli_eval_determinism PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "eval determinism: OK")
@@ -18,3 +18,5 @@ if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
   add_test(NAME cli_eval_exit_2_bad_shard COMMAND ${CMAKE_COMMAND} -DPROGRAM=${CMAKE_BINARY_DIR}/kestrel
     "-DARGS=eval;--shard;3/2;--out;${CMAKE_BINARY_DIR}/test_eval_bad" -DEXPECT=2 "-DEXPECT_OUTPUT=--shard" -P ${expect_exit})
 endif()
+# The sweep's result files read back (results.json through merge_sweeps, summary.json).
+kestrel_test(eval_results_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/eval_results_test.cpp DEPS kestrel_flight)

@@ -7,27 +7,27 @@ foreach(p camera perception mpc dynamics collision_monitor logger)
   endif()
 endforeach()
 # The flight helpers of the `kestrel` program: run-folder readers and pictures.
-if(TARGET kestrel_eval)
+if(TARGET kestrel_flight)
   kestrel_test(flight_pictures_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_pictures_test.cpp
-               DEPS kestrel_eval kestrel_opencv_imgcodecs)
+               DEPS kestrel_flight kestrel_opencv_imgcodecs)
 endif()
-if(TARGET kestrel_eval)
-  kestrel_test(flight_summary_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_summary_test.cpp DEPS kestrel_eval)
+if(TARGET kestrel_flight)
+  kestrel_test(flight_summary_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_summary_test.cpp DEPS kestrel_flight)
 endif()
 # The whole flight (needs every flight plugin in the program, camera included).
-if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
+if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT)
   add_test(NAME cli_flight_run COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/flight_run.sh ${CMAKE_BINARY_DIR}/kestrel
            ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_flight)
   set_tests_properties(cli_flight_run PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "flight test: OK")
 endif()
 # The corridor with its moving goal (plugins/goal added by `kestrel run` for a goal_arc scene).
-if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT AND TARGET kestrel_goal_plugin)
+if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT AND TARGET kestrel_goal_plugin)
   add_test(NAME cli_corridor_flight COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/corridor_flight.sh ${CMAKE_BINARY_DIR}/kestrel
            ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_corridor_flight)
   set_tests_properties(cli_corridor_flight PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "corridor test: OK")
 endif()
 # The program must not load libopencv_imgcodecs (~115 more shared libraries at every
-# start; it writes PNGs with executive/cli/png_writer.hpp, docs/build.md).
+# start; it writes PNGs with executive/flight/png_writer.hpp, docs/build.md).
 if(TARGET kestrel)
   add_test(NAME cli_kestrel_without_imgcodecs
            COMMAND sh -c "ldd \"$1\" | grep imgcodecs && exit 1; echo 'no imgcodecs: OK'" sh $<TARGET_FILE:kestrel>)

@@ -1,7 +1,7 @@
 // The pictures of a flight show what happened where: obstacles, the path coloured by
 // speed, horizons, start/goal and the contact; the run-folder readers survive a cut line;
 // our PNG writer's files read back (through OpenCV's libpng reader) pixel for pixel.
-#include "executive/cli/flight_pictures.hpp"
+#include "executive/flight/pictures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,9 +11,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "executive/base/error.hpp"
-#include "executive/cli/png_writer.hpp"
+#include "executive/flight/png_writer.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
 
 namespace fs = std::filesystem;
@@ -151,4 +151,4 @@ TEST(FlightRunFolder, ReadsColumnsByNameAndSkipsACutLastLine) {
 }
 
 }  // namespace
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

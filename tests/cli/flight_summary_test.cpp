@@ -1,11 +1,12 @@
 // The flight section of summary.json: outcomes, clearances and statistics from the
 // plugins' reports, with the trajectory and the scene as the fallback source.
-#include "executive/cli/flight_summary.hpp"
+#include "executive/flight/summary.hpp"
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
-namespace kestrel::cli {
+#include "executive/base/json.hpp"
+
+namespace kestrel::flight {
 namespace {
 
 models::Scene one_tree_scene() {
@@ -95,11 +96,11 @@ TEST(FlightSummary, TheFlightSectionIsAddedToValidJson) {
       summarize_flight(run_with("reached", 0), one_tree_scene(), straight(2.0, 11), 2.0, 0.1);
   const std::string text =
       add_flight_section("{\n  \"schedule\": \"forest\",\n  \"clock\": \"sim\"\n}\n", f);
-  const YAML::Node root = YAML::Load(text);  // JSON is YAML
-  EXPECT_EQ(root["schedule"].as<std::string>(), "forest");
-  EXPECT_EQ(root["flight"]["outcome"].as<std::string>(), "reached");
-  EXPECT_EQ(root["flight"]["exit_code"].as<int>(), 0);
+  const json::Value root = json::parse(text, "summary.json");  // throws when not valid JSON
+  EXPECT_EQ(root["schedule"].get<std::string>(), "forest");
+  EXPECT_EQ(root["flight"]["outcome"].get<std::string>(), "reached");
+  EXPECT_EQ(root["flight"]["exit_code"].get<int>(), 0);
 }
 
 }  // namespace
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

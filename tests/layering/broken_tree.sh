@@ -18,8 +18,11 @@ expect_fail "core includes models" executive/a.cpp models/scene/scene.hpp
 expect_fail "core includes plugins" executive/a.hpp plugins/messages/messages.hpp
 expect_fail "base includes core" executive/base/a.hpp executive/plugin.hpp
 expect_fail "program includes plugin" executive/cli/a.cpp plugins/mpc/mpc_planner.hpp
-rm -rf "$tmp/t" && mkdir -p "$tmp/t/models/a" "$tmp/t/plugins/mpc" "$tmp/t/executive/cli"
+expect_fail "flight tools include plugin" executive/flight/a.hpp plugins/mpc/mpc_planner.hpp
+rm -rf "$tmp/t" && mkdir -p "$tmp/t/models/a" "$tmp/t/plugins/mpc" "$tmp/t/executive/cli" "$tmp/t/executive/flight"
 printf '#include "executive/base/params.hpp"\n#include "models/b/b.hpp"\n' > "$tmp/t/models/a/a.cpp"
 printf '#include "plugins/messages/messages.hpp"\n#include "plugins/mpc/x.hpp"\n#include "executive/plugin.hpp"\n#include "models/a/a.hpp"\n' > "$tmp/t/plugins/mpc/a.cpp"
 printf '#include "executive/runner.hpp"\n#include "models/a/a.hpp"\n' > "$tmp/t/executive/cli/a.cpp"
+# The flight tools are not the executive core: they may include models/ and plugins/messages/.
+printf '#include "executive/runner.hpp"\n#include "models/a/a.hpp"\n#include "plugins/messages/messages.hpp"\n' > "$tmp/t/executive/flight/a.cpp"
 "$check" "$tmp/t" || { echo "FAIL: a tree following the rules was refused"; exit 1; }

@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 
 // Writes an 8-bit image as a PNG file: CV_8UC1 (grey), CV_8UC3 (OpenCV's BGR order,
 // stored as RGB) or CV_8UC4 (BGRA, stored as RGBA). Pixels round-trip exactly through
@@ -16,4 +16,4 @@ namespace kestrel::cli {
 // the file cannot be written.
 void write_png(const cv::Mat& image, const std::string& path);
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

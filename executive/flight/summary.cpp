@@ -1,4 +1,4 @@
-#include "executive/cli/flight_summary.hpp"
+#include "executive/flight/summary.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "executive/base/json.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
 
 // A numeric report field, when the plugin reported it.
@@ -164,4 +164,4 @@ std::string add_flight_section(const std::string& summary_json, const FlightSumm
   return head + (empty_object ? "\n" : ",\n") + "  \"flight\": " + flight.json() + "\n}\n";
 }
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

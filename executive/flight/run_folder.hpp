@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 
 struct TrajectorySample {
   double t_s = 0.0;
@@ -25,4 +25,4 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path);
 // horizons.csv (t_s, k, px, py, pz, ...): rows grouped into one path per t_s.
 std::vector<HorizonPath> read_horizons_csv(const std::string& path);
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "executive/cli/flight_run_folder.hpp"
+#include "executive/flight/run_folder.hpp"
 #include "executive/runner.hpp"
 #include "models/scene/scene.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 
 struct FlightSummary {
   std::string outcome;  // reached | collision | timeout | the run's own outcome name
@@ -53,4 +53,4 @@ FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
 // summary.json text with `"flight": {...}` added as the last field of the root object.
 std::string add_flight_section(const std::string& summary_json, const FlightSummary& flight);
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

@@ -1,4 +1,4 @@
-#include "executive/cli/eval_plots.hpp"
+#include "executive/flight/eval_plots.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "executive/base/error.hpp"
-#include "executive/cli/png_writer.hpp"
+#include "executive/flight/png_writer.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
 
 const cv::Scalar kText(30, 30, 30);
@@ -140,4 +140,4 @@ void draw_speed_plot(const std::vector<std::string>& ablations, const std::vecto
   write_png(a.image, path);
 }
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

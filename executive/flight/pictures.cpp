@@ -1,4 +1,4 @@
-#include "executive/cli/flight_pictures.hpp"
+#include "executive/flight/pictures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "executive/base/error.hpp"
-#include "executive/cli/png_writer.hpp"
+#include "executive/flight/png_writer.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
 
 using Vec2 = Eigen::Vector2d;
@@ -319,4 +319,4 @@ FlightPicturePaths draw_flight_pictures(const models::Scene& scene,
   return paths;
 }
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

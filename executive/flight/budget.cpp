@@ -1,4 +1,4 @@
-#include "executive/cli/flight_budget.hpp"
+#include "executive/flight/budget.hpp"
 
 #include <time.h>
 
@@ -14,7 +14,7 @@
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
 
 Nanoseconds clock_ns(clockid_t clock) {
@@ -224,4 +224,4 @@ BudgetReport run_budget(const BudgetOptions& o) {
   return report;
 }
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

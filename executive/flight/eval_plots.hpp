@@ -5,13 +5,13 @@
 #include <string>
 #include <vector>
 
-#include "executive/cli/eval_sweep.hpp"
+#include "executive/flight/eval_sweep.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 
 void draw_success_plot(const std::vector<std::string>& ablations, const std::vector<double>& speeds,
                        const std::vector<TrialResult>& results, const std::string& path);
 void draw_speed_plot(const std::vector<std::string>& ablations, const std::vector<double>& speeds,
                      const std::vector<TrialResult>& results, const std::string& path);
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

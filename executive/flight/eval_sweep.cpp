@@ -1,9 +1,8 @@
-#include "executive/cli/eval_sweep.hpp"
+#include "executive/flight/eval_sweep.hpp"
 
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,11 +15,12 @@
 #include <sstream>
 
 #include "executive/base/error.hpp"
-#include "executive/cli/eval_plots.hpp"
+#include "executive/base/json.hpp"
+#include "executive/flight/eval_plots.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace fs = std::filesystem;
 
 namespace {
@@ -33,15 +33,6 @@ std::string num(double v, const char* format = "%.9g") {
 }
 
 std::string speed_label(double v) { return num(v, "%g"); }
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
 
 std::string join(const std::vector<std::string>& items, const std::string& sep) {
   std::string out;
@@ -147,24 +138,20 @@ TrialResult read_trial_summary(const std::string& summary_path) {
   r.outcome = "error";
   r.exit_code = 2;
   if (!fs::exists(summary_path)) return r;
-  YAML::Node root;
+  json::Value root;
   try {
-    root = YAML::LoadFile(summary_path);
-  } catch (const YAML::Exception&) {
-    return r;
+    root = json::load_file(summary_path);
+  } catch (const ConfigError&) {
+    return r;  // a flight killed while writing it: counted as an error
   }
-  const YAML::Node f = root["flight"];
-  if (!f || !f.IsMap()) return r;
+  const auto section = root.find("flight");
+  if (section == root.end() || !section->is_object()) return r;
+  const json::Value& f = *section;
   const auto get = [&](const char* key, double fallback) {
-    const YAML::Node n = f[key];
-    if (!n || n.IsNull()) return fallback;
-    try {
-      return n.as<double>();
-    } catch (const YAML::Exception&) {
-      return fallback;
-    }
+    return json::number_or(f, key, fallback);
   };
-  r.outcome = f["outcome"] ? f["outcome"].as<std::string>() : "error";
+  const auto outcome = f.find("outcome");
+  r.outcome = outcome != f.end() && outcome->is_string() ? outcome->get<std::string>() : "error";
   r.exit_code = static_cast<int>(get("exit_code", 2));
   r.time_s = get("time_s", NAN);
   r.distance_m = get("distance_m", NAN);
@@ -322,16 +309,16 @@ namespace {
 
 std::string trial_json(const TrialResult& r) {
   std::ostringstream s;
-  s << "{\"ablation\": " << json_string(r.ablation) << ", \"speed_mps\": " << num(r.speed_mps)
+  s << "{\"ablation\": " << json::quote(r.ablation) << ", \"speed_mps\": " << num(r.speed_mps)
     << ", \"trial\": " << r.trial << ", \"scene_seed\": " << r.scene_seed
-    << ", \"outcome\": " << json_string(r.outcome) << ", \"exit_code\": " << r.exit_code
+    << ", \"outcome\": " << json::quote(r.outcome) << ", \"exit_code\": " << r.exit_code
     << ", \"time_s\": " << num(r.time_s) << ", \"distance_m\": " << num(r.distance_m)
     << ", \"forward_speed_mean_mps\": " << num(r.forward_speed_mean_mps)
     << ", \"forward_speed_std_mps\": " << num(r.forward_speed_std_mps)
     << ", \"max_speed_mps\": " << num(r.max_speed_mps)
     << ", \"min_clearance_m\": " << num(r.min_clearance_m)
     << ", \"goal_distance_m\": " << num(r.goal_distance_m) << ", \"fallbacks\": " << r.fallbacks
-    << ", \"run_dir\": " << json_string(r.run_dir) << "}";
+    << ", \"run_dir\": " << json::quote(r.run_dir) << "}";
   return s.str();
 }
 
@@ -366,20 +353,20 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
   fs::create_directories(out);
   std::vector<std::string> speed_strings, ablation_strings;
   for (double v : o.speeds_mps) speed_strings.push_back(num(v));
-  for (const auto& a : o.ablations) ablation_strings.push_back(json_string(a));
+  for (const auto& a : o.ablations) ablation_strings.push_back(json::quote(a));
   const std::string density = o.density_per_m2 > 0 ? num(o.density_per_m2) : std::string("null");
   const std::string length = o.length_m > 0 ? num(o.length_m) : std::string("null");
 
   // results.json: the sweep's options and every trial (no wall-clock values).
   {
     std::ostringstream s;
-    s << "{\n  \"sweep\": {\"scene_kind\": " << json_string(o.scene_kind)
+    s << "{\n  \"sweep\": {\"scene_kind\": " << json::quote(o.scene_kind)
       << ", \"density_per_m2\": " << density << ", \"length_m\": " << length
       << ", \"speeds_mps\": [" << join(speed_strings, ", ") << "], \"trials\": " << o.trials
       << ", \"ablations\": [" << join(ablation_strings, ", ") << "], \"seed\": " << o.seed
       << ", \"shard\": \"" << o.shard_index << "/" << o.shard_count << "\"";
     std::vector<std::string> sets;
-    for (const auto& x : o.sets) sets.push_back(json_string(x));
+    for (const auto& x : o.sets) sets.push_back(json::quote(x));
     if (!sets.empty()) s << ", \"sets\": [" << join(sets, ", ") << "]";
     s << "},\n  \"trials\": [\n";
     for (std::size_t i = 0; i < results.size(); ++i)
@@ -483,57 +470,61 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
   for (const auto& dir : dirs) {
     const fs::path path = fs::path(dir) / "results.json";
     if (!fs::exists(path)) throw ConfigError(path.string() + ": not found (not a sweep folder?)");
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(path.string());
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
-    const YAML::Node sweep = root["sweep"];
-    if (!sweep || !root["trials"])
+    const json::Value root = json::load_file(path.string());
+    const auto sweep = root.find("sweep");
+    const auto trials = root.find("trials");
+    if (sweep == root.end() || trials == root.end() || !sweep->is_object() || !trials->is_array())
       throw ConfigError(path.string() + ": no 'sweep' or 'trials' (not a results.json?)");
-    // Shards of one sweep agree on everything but the shard.
-    YAML::Node key = YAML::Clone(sweep);
-    key.remove("shard");
-    YAML::Emitter e;
-    e << YAML::Flow << key;
-    if (sweep_key.empty()) {
-      sweep_key = e.c_str();
-      merged.scene_kind = sweep["scene_kind"].as<std::string>();
-      merged.density_per_m2 =
-          sweep["density_per_m2"].IsNull() ? -1 : sweep["density_per_m2"].as<double>();
-      merged.length_m =
-          !sweep["length_m"] || sweep["length_m"].IsNull() ? -1 : sweep["length_m"].as<double>();
-      merged.speeds_mps = sweep["speeds_mps"].as<std::vector<double>>();
-      merged.trials = sweep["trials"].as<int>();
-      merged.ablations = sweep["ablations"].as<std::vector<std::string>>();
-      merged.seed = sweep["seed"].as<std::uint64_t>();
-      if (sweep["sets"]) merged.sets = sweep["sets"].as<std::vector<std::string>>();
-    } else if (sweep_key != e.c_str()) {
-      throw ConfigError(path.string() + ": a different sweep (" + e.c_str() + " vs " + sweep_key +
-                        ")");
+    try {
+      // Shards of one sweep agree on everything but the shard.
+      json::Value key = *sweep;
+      key.erase("shard");
+      if (sweep_key.empty()) {
+        sweep_key = key.dump();
+        const auto optional_number = [&](const char* k) {
+          return sweep->contains(k) && !(*sweep)[k].is_null() ? (*sweep)[k].get<double>() : -1.0;
+        };
+        merged.scene_kind = sweep->at("scene_kind").get<std::string>();
+        merged.density_per_m2 = optional_number("density_per_m2");
+        merged.length_m = optional_number("length_m");
+        merged.speeds_mps = sweep->at("speeds_mps").get<std::vector<double>>();
+        merged.trials = sweep->at("trials").get<int>();
+        merged.ablations = sweep->at("ablations").get<std::vector<std::string>>();
+        merged.seed = sweep->at("seed").get<std::uint64_t>();
+        if (sweep->contains("sets"))
+          merged.sets = sweep->at("sets").get<std::vector<std::string>>();
+      } else if (sweep_key != key.dump()) {
+        throw ConfigError(path.string() + ": a different sweep (" + key.dump() + " vs " +
+                          sweep_key + ")");
+      }
+    } catch (const json::Value::exception& e) {
+      throw ConfigError(path.string() + ": sweep: " + e.what());
     }
-    for (const auto& t : root["trials"]) {
+    for (const auto& t : *trials) {
       TrialResult r;
-      r.ablation = t["ablation"].as<std::string>();
-      r.speed_mps = t["speed_mps"].as<double>();
-      r.trial = t["trial"].as<int>();
-      r.scene_seed = t["scene_seed"].as<std::uint64_t>();
-      r.outcome = t["outcome"].as<std::string>();
-      r.exit_code = t["exit_code"].as<int>();
-      const auto d = [&](const char* k) { return t[k].IsNull() ? NAN : t[k].as<double>(); };
-      r.time_s = d("time_s");
-      r.distance_m = d("distance_m");
-      r.forward_speed_mean_mps = d("forward_speed_mean_mps");
-      r.forward_speed_std_mps = d("forward_speed_std_mps");
-      r.max_speed_mps = d("max_speed_mps");
-      r.min_clearance_m = d("min_clearance_m");
-      r.goal_distance_m = d("goal_distance_m");
-      r.fallbacks = t["fallbacks"].as<std::int64_t>();
-      r.run_dir = fs::absolute(fs::path(dir) / t["run_dir"].as<std::string>())
-                      .lexically_normal()
-                      .lexically_relative(fs::absolute(out).lexically_normal())
-                      .string();
+      try {
+        r.ablation = t.at("ablation").get<std::string>();
+        r.speed_mps = t.at("speed_mps").get<double>();
+        r.trial = t.at("trial").get<int>();
+        r.scene_seed = t.at("scene_seed").get<std::uint64_t>();
+        r.outcome = t.at("outcome").get<std::string>();
+        r.exit_code = t.at("exit_code").get<int>();
+        const auto d = [&](const char* k) { return json::number_or(t, k, NAN); };
+        r.time_s = d("time_s");
+        r.distance_m = d("distance_m");
+        r.forward_speed_mean_mps = d("forward_speed_mean_mps");
+        r.forward_speed_std_mps = d("forward_speed_std_mps");
+        r.max_speed_mps = d("max_speed_mps");
+        r.min_clearance_m = d("min_clearance_m");
+        r.goal_distance_m = d("goal_distance_m");
+        r.fallbacks = t.at("fallbacks").get<std::int64_t>();
+        r.run_dir = fs::absolute(fs::path(dir) / t.at("run_dir").get<std::string>())
+                        .lexically_normal()
+                        .lexically_relative(fs::absolute(out).lexically_normal())
+                        .string();
+      } catch (const json::Value::exception& e) {
+        throw ConfigError(path.string() + ": trials: " + e.what());
+      }
       if (!seen.insert({r.ablation, r.speed_mps, r.trial}).second)
         throw ConfigError(path.string() + ": trial " + r.ablation + " " + speed_label(r.speed_mps) +
                           " m/s #" + std::to_string(r.trial) + " is also in another shard");
@@ -545,4 +536,4 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
   return results;
 }
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

@@ -1,4 +1,4 @@
-#include "executive/cli/flight_run_folder.hpp"
+#include "executive/flight/run_folder.hpp"
 
 #include <cstdlib>
 #include <fstream>
@@ -7,7 +7,7 @@
 
 #include "executive/base/error.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
 
 struct Csv {
@@ -100,4 +100,4 @@ std::vector<HorizonPath> read_horizons_csv(const std::string& path) {
   return out;
 }
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

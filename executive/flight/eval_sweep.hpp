@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 
 // The shipped flight schedule (executive/examples/forest.yaml): in the current directory
 // (a checkout) or else in the source tree this binary was built from.
@@ -105,4 +105,4 @@ TrialResult read_trial_summary(const std::string& summary_path);
 // The result files (results.md/.csv/.json, timing.csv, success.png, speed.png).
 void write_sweep_results(const EvalOptions& options, const std::vector<TrialResult>& results);
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

@@ -1,24 +1,5 @@
-// The flight options of `kestrel run` (a RunExtension, see run_extensions.hpp):
-//
-//   kestrel run executive/examples/forest.yaml [--scene FILE | --forest-seed N]
-//       [--speed V] [--noise none|stereo] [--out DIR] [--no-pictures]
-//
-// Before the run: --forest-seed generates the default forest (models/scene's procedural
-// generator, the paper's density) into the run folder as scene.yaml and flies it; with
-// --scene the scene is checked (exit 2 on a bad file) and copied there. Unless --duration
-// is given, the run length becomes 1 s more than the collision monitor's default derived
-// timeout (3 x course length / speed + 10 s), so the monitor ends a stuck flight as a
-// timeout rather than it hovering for the schedule's whole duration.
-// A scene with a goal_arc (the corridor) gets a `goal` task (plugins/goal) when the
-// schedule has none: 30 Hz, fed the state estimate, its goal wired to the MPC's `goal`
-// input, so the goal moves along the arc ahead of the vehicle (the scene's goal stays the
-// reached criterion). --set goal.lead_m=... tunes it.
-// After the run: summary.json gains its `flight` section, topdown.png and side.png are
-// drawn, and a short summary is printed. Exit: 0 reached, 1 collision or timeout,
-// 2 bad input. A run without a scene (not a flight) is left alone.
-//
-// This file is compiled into the program itself (not the kestrel_eval library) so its
-// static registrar is always linked.
+#include "executive/flight/run_setup.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,31 +7,14 @@
 #include <optional>
 #include <string>
 
-#include "executive/cli/flight_pictures.hpp"
-#include "executive/cli/flight_run_folder.hpp"
-#include "executive/cli/flight_summary.hpp"
-#include "executive/cli/run_extensions.hpp"
+#include "executive/flight/pictures.hpp"
+#include "executive/flight/run_folder.hpp"
+#include "executive/flight/summary.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
-
-struct FlightState {
-  std::optional<std::uint64_t> forest_seed;
-  bool no_pictures = false;
-  // Resolved in before_run.
-  bool is_flight = false;
-  std::string scene_file;   // what the plugins read
-  std::string scene_label;  // for titles
-  double speed_mps = 0;
-  double vehicle_radius_m = 0.1;
-  models::Scene scene;
-};
-FlightState& state() {
-  static FlightState s;
-  return s;
-}
 
 // The value a shared key will have: the last command-line alias/--shared wins over the
 // schedule's shared_params.
@@ -67,7 +31,7 @@ const TaskSpec* task_of_plugin(const Schedule& s, const std::string& plugin) {
   return nullptr;
 }
 
-// Adds the goal task of a goal_arc scene (see the header comment). Its deadline is 2 ms so
+// Adds the goal task of a goal_arc scene (see run_setup.hpp). Its deadline is 2 ms so
 // its goal (released at its deadline, LET) is there when the MPC of the same frame starts.
 void add_goal_task(Schedule& schedule) {
   if (task_of_plugin(schedule, "goal") != nullptr) return;  // the schedule wires its own
@@ -102,24 +66,27 @@ void add_goal_task(Schedule& schedule) {
   schedule.channels.push_back(std::move(goal));
 }
 
-void before_flight(Schedule& schedule, RunOptions& options) {
-  FlightState& f = state();
+}  // namespace
+
+std::optional<FlightRun> prepare_flight(const FlightRunOptions& flight_options, Schedule& schedule,
+                                        RunOptions& options) {
   std::string scene_file = shared_value(schedule, options, "scene_file");
-  if (f.forest_seed && !scene_file.empty())
+  if (flight_options.forest_seed && !scene_file.empty())
     throw ConfigError("kestrel run: give --scene FILE or --forest-seed N, not both");
-  if (!f.forest_seed && scene_file.empty()) return;  // not a flight
-  f.is_flight = true;
+  if (!flight_options.forest_seed && scene_file.empty()) return std::nullopt;  // not a flight
+  FlightRun f;
+  f.pictures = !flight_options.no_pictures;
   if (options.out_dir.empty()) options.out_dir = "runs/" + schedule.name;
   const std::string copy = options.out_dir + "/scene.yaml";
   std::filesystem::create_directories(options.out_dir);
-  if (f.forest_seed) {
+  if (flight_options.forest_seed) {
     models::ProceduralOptions po;
     po.kind = "forest";
-    po.seed = *f.forest_seed;
+    po.seed = *flight_options.forest_seed;
     f.scene = models::generate_scene(po);
     models::save_scene(f.scene, copy);
     f.scene_file = copy;
-    f.scene_label = "forest seed " + std::to_string(*f.forest_seed);
+    f.scene_label = "forest seed " + std::to_string(*flight_options.forest_seed);
     options.overrides.shared.push_back("scene_file=" + copy);
   } else {
     f.scene = models::load_scene(scene_file);  // ConfigError (exit 2) on a bad scene
@@ -139,11 +106,11 @@ void before_flight(Schedule& schedule, RunOptions& options) {
     const double course_m = (f.scene.goal - f.scene.start).norm();
     options.overrides.duration_s = 3.0 * course_m / f.speed_mps + 10.0 + 1.0;
   }
+  return f;
 }
 
-std::optional<int> after_flight(const RunResult& run) {
-  FlightState& f = state();
-  if (!f.is_flight || run.run_dir.empty()) return std::nullopt;
+int finish_flight(const FlightRun& f, const RunResult& run) {
+  if (run.run_dir.empty()) return run.exit_code;  // no run folder to add to
   const std::string dir = run.run_dir;
   std::vector<TrajectorySample> trajectory;
   std::vector<HorizonPath> horizons;
@@ -159,7 +126,7 @@ std::optional<int> after_flight(const RunResult& run) {
   std::snprintf(title, sizeof title, "%s, %.3g m/s: %s after %.1f s", f.scene_label.c_str(),
                 f.speed_mps, summary.outcome.c_str(), summary.time_s);
   std::string pictures;
-  if (!f.no_pictures) {
+  if (f.pictures) {
     FlightPictureMarks marks;
     marks.title = title;
     marks.contact_m = summary.contact_m;
@@ -182,18 +149,4 @@ std::optional<int> after_flight(const RunResult& run) {
   return summary.exit_code;
 }
 
-const RunExtensionRegistrar flight_extension{{
-    "flight",
-    [](CLI::App& run) {
-      run.add_option("--forest-seed", state().forest_seed,
-                     "Fly a fresh procedural forest (paper density 1/25 per m^2) from this seed; "
-                     "it is written "
-                     "to the run folder as scene.yaml");
-      run.add_flag("--no-pictures", state().no_pictures, "Do not draw topdown.png and side.png");
-    },
-    before_flight,
-    after_flight,
-}};
-
-}  // namespace
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

@@ -1,4 +1,4 @@
-#include "executive/cli/png_writer.hpp"
+#include "executive/flight/png_writer.hpp"
 
 #include <zlib.h>
 
@@ -10,7 +10,7 @@
 
 #include "executive/base/error.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 namespace {
 
 void put_u32_be(std::vector<unsigned char>& out, std::uint32_t v) {
@@ -94,4 +94,4 @@ void write_png(const cv::Mat& image, const std::string& path) {
     throw ConfigError(path + ": cannot write picture: write failed");
 }
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

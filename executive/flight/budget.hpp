@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 
 struct BudgetOptions {
   std::string schedule;
@@ -60,4 +60,4 @@ BudgetRow summarize_samples(const std::string& name, double rate_hz, double budg
                             std::vector<double> samples_ms,
                             std::vector<double> cpu_samples_ms = {});
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

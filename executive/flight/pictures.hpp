@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "executive/cli/flight_run_folder.hpp"
+#include "executive/flight/run_folder.hpp"
 #include "models/scene/scene.hpp"
 
-namespace kestrel::cli {
+namespace kestrel::flight {
 
 struct FlightPictureMarks {
   std::string title;                         // e.g. "forest seed 1: reached, 9.8 s"
@@ -33,4 +33,4 @@ FlightPicturePaths draw_flight_pictures(const models::Scene& scene,
                                         const FlightPictureMarks& marks,
                                         const std::string& out_dir);
 
-}  // namespace kestrel::cli
+}  // namespace kestrel::flight

@@ -1,0 +1,124 @@
+// `kestrel eval`'s result files read back: results.json of a sweep, merged by
+// merge_sweeps, gives back every trial and option (a --set value with quotes and control
+// characters included), and a flight's summary.json is read into its trial result.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "executive/base/json.hpp"
+#include "executive/flight/eval_sweep.hpp"
+
+namespace kestrel::flight {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::path(KESTREL_BINARY_DIR) / "test_eval_results" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+const std::string kNastySet = "mpc.note=\"say \\\"hi\\\"\"\n\ttab\x01\x1f end";
+
+TrialResult trial(const std::string& ablation, double v, int t, const std::string& outcome) {
+  TrialResult r;
+  r.ablation = ablation;
+  r.speed_mps = v;
+  r.trial = t;
+  r.scene_seed = 1000 + static_cast<std::uint64_t>(t);
+  r.outcome = outcome;
+  r.exit_code = outcome == "reached" ? 0 : 1;
+  r.time_s = 9.25 + t;
+  r.distance_m = 50.125;
+  r.forward_speed_mean_mps = 4.5;
+  r.forward_speed_std_mps = 0.25;
+  r.max_speed_mps = 6.0;
+  r.min_clearance_m = outcome == "reached" ? 0.375 : NAN;  // NaN is written as null
+  r.goal_distance_m = 1.5;
+  r.fallbacks = 3;
+  r.run_dir = "runs/" + ablation + "/v5/trial_" + std::to_string(t);
+  return r;
+}
+
+TEST(EvalResults, MergedResultsJsonGivesBackTrialsAndOptions) {
+  EvalOptions o;
+  o.speeds_mps = {5};
+  o.trials = 2;
+  o.ablations = {"gt", "noisy"};
+  o.sets = {kNastySet};
+  o.out = fresh_dir("sweep").string();
+  const std::vector<TrialResult> written{
+      trial("gt", 5, 0, "reached"), trial("gt", 5, 1, "collision"), trial("noisy", 5, 0, "reached"),
+      trial("noisy", 5, 1, "timeout")};
+  write_sweep_results(o, written);
+  // The file itself is valid JSON holding the string exactly.
+  const json::Value root = json::load_file(o.out + "/results.json");
+  ASSERT_EQ(root["sweep"]["sets"].size(), 1u);
+  EXPECT_EQ(root["sweep"]["sets"][0].get<std::string>(), kNastySet);
+  EXPECT_TRUE(root["trials"][1]["min_clearance_m"].is_null());
+
+  const std::string merged_dir = fresh_dir("merged").string();
+  const std::vector<TrialResult> read = merge_sweeps({o.out}, merged_dir);
+  ASSERT_EQ(read.size(), written.size());
+  for (std::size_t i = 0; i < read.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(read[i].ablation, written[i].ablation);
+    EXPECT_EQ(read[i].speed_mps, written[i].speed_mps);
+    EXPECT_EQ(read[i].trial, written[i].trial);
+    EXPECT_EQ(read[i].scene_seed, written[i].scene_seed);
+    EXPECT_EQ(read[i].outcome, written[i].outcome);
+    EXPECT_EQ(read[i].exit_code, written[i].exit_code);
+    EXPECT_EQ(read[i].time_s, written[i].time_s);
+    EXPECT_EQ(read[i].fallbacks, written[i].fallbacks);
+    EXPECT_EQ(std::isnan(read[i].min_clearance_m), std::isnan(written[i].min_clearance_m));
+    EXPECT_EQ(read[i].run_dir, "../sweep/" + written[i].run_dir);
+  }
+  const json::Value merged = json::load_file(merged_dir + "/results.json");
+  EXPECT_EQ(merged["sweep"]["sets"][0].get<std::string>(), kNastySet);
+  EXPECT_EQ(merged["sweep"]["ablations"].get<std::vector<std::string>>(), o.ablations);
+}
+
+TEST(EvalResults, MergeRefusesAFolderWithoutValidJson) {
+  const fs::path dir = fresh_dir("broken");
+  std::ofstream(dir / "results.json") << "{\"sweep\": {\"trials\": 1,\n  \"seed\": }\n";
+  try {
+    merge_sweeps({dir.string()}, fresh_dir("broken_out").string());
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("results.json:2: not valid JSON"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(EvalResults, TrialSummaryIsReadFromTheFlightSection) {
+  const fs::path dir = fresh_dir("summary");
+  json::Object flight;
+  flight.str("outcome", "collision")
+      .integer("exit_code", 1)
+      .num("time_s", 3.5)
+      .num("min_clearance_m", -0.02)
+      .num("goal_distance_m", std::nan(""))
+      .integer("fallback_count", 7);
+  json::Object root;
+  root.str("schedule", "forest").raw("flight", flight.text());
+  std::ofstream(dir / "summary.json") << root.text() << "\n";
+  const TrialResult r = read_trial_summary((dir / "summary.json").string());
+  EXPECT_EQ(r.outcome, "collision");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.time_s, 3.5);
+  EXPECT_EQ(r.min_clearance_m, -0.02);
+  EXPECT_TRUE(std::isnan(r.goal_distance_m));
+  EXPECT_TRUE(std::isnan(r.distance_m));  // absent
+  EXPECT_EQ(r.fallbacks, 7);
+  // A summary cut short (a killed flight) counts as an error, not a crash.
+  std::ofstream(dir / "cut.json") << "{\"flight\": {\"outcome\": \"reac";
+  EXPECT_EQ(read_trial_summary((dir / "cut.json").string()).outcome, "error");
+  EXPECT_EQ(read_trial_summary((dir / "missing.json").string()).outcome, "error");
+}
+
+}  // namespace
+}  // namespace kestrel::flight
