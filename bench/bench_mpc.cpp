@@ -18,11 +18,11 @@
 #include <random>
 #include <vector>
 
+#include "bench/multiple_shooting_nlp.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "models/point_mass/point_mass.hpp"
 #include "plugins/mpc/map_source.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
-#include "plugins/mpc/multiple_shooting_nlp.hpp"
 
 namespace {
 

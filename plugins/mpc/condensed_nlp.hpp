@@ -73,8 +73,6 @@ struct NlpIterate {
   bool has_duals = false;
 };
 
-class MultipleShootingMpcNlp;
-
 class CondensedMpcNlp final : public Ipopt::TNLP {
  public:
   // Throws ConfigError when the model is not affine (drag on) or N is out of range.
@@ -120,6 +118,31 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   // Smallest distance of the predicted positions (k = 1..N) to their stage's points.
   double min_stage_clearance(const models::State* states) const;
 
+  // ---- the model and the cost terms, per stage ----------------------------------------
+  // (bench/multiple_shooting_nlp.hpp builds the multiple-shooting form of this NLP on them.)
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  struct CollisionTerm {  // value, gradient and Hessian in (p, v) of one stage
+    double value = 0;
+    Vec6 grad = Vec6::Zero();
+    Mat6 hess = Mat6::Zero();
+    bool active = false;
+  };
+  const MpcSettings& settings() const { return settings_; }
+  const MpcProblem& problem() const { return problem_; }
+  // The affine model x_{k+1} = A x_k + B u_k + c.
+  const models::StateJacobian& model_a() const { return a_; }
+  const models::InputJacobian& model_b() const { return b_; }
+  const models::State& model_c() const { return c_; }
+  // Adds stage k's collision terms at state x; hess only when want_hess.
+  void collision_stage(int k, const models::State& x, bool want_hess, CollisionTerm& out) const;
+  // The waypoint weight matrix W (10 x 10) in world axes for heading psi.
+  Eigen::Matrix<double, 10, 10> waypoint_weight(double heading_rad) const;
+  Eigen::Matrix<double, 10, 10> goal_weight() const;
+  models::State waypoint_state(int k) const;  // stage k's waypoint target
+  models::State goal_state() const;           // the terminal target
+  Eigen::Vector4d hover_input() const;        // the input the smoothness term pulls toward
+
   // ---- Ipopt::TNLP --------------------------------------------------------------------
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
                     Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override;
@@ -147,29 +170,12 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
                          Ipopt::IpoptCalculatedQuantities* ip_cq) override;
 
  private:
-  friend class MultipleShootingMpcNlp;  // shares the stage costs, model and yaw solution
   using Mat = Eigen::MatrixXd;
-  using Mat6 = Eigen::Matrix<double, 6, 6>;
-  using Vec6 = Eigen::Matrix<double, 6, 1>;
-  struct CollisionTerm {  // value, gradient and Hessian in (p, v) of one stage
-    double value = 0;
-    Vec6 grad = Vec6::Zero();
-    Mat6 hess = Mat6::Zero();
-    bool active = false;
-  };
 
   void rebuild_track_hessian();
   void solve_yaw();
   void expand(const double* u, double* stage) const;  // blocks -> stages
   void predict_stages(const double* u_stage, models::State* states) const;
-  // Adds stage k's collision terms at state x; hess only when want_hess.
-  void collision_stage(int k, const models::State& x, bool want_hess, CollisionTerm& out) const;
-  // The waypoint weight matrix W (10 x 10) in world axes for heading psi.
-  Eigen::Matrix<double, 10, 10> waypoint_weight(double heading_rad) const;
-  Eigen::Matrix<double, 10, 10> goal_weight() const;
-  models::State waypoint_state(int k) const;
-  models::State goal_state() const;
-  Eigen::Vector4d hover_input() const;
   void ensure_states(const double* u) const;  // fills states_ (cached by pointer + values)
 
   MpcSettings settings_;

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -22,8 +23,19 @@
 // max_cpu_time test (default 1e6 s; not set here), never a step of the algorithm. With
 // ipopt.cpu_timers false (the default) they return 0; true: getrusage as the library does.
 // Process-wide (one switch for every planner in the process; the last constructed sets it).
+// Interposition works only as long as libipopt is a shared library whose calls go through
+// its PLT: every call is counted (ipopt_interposed_timer_calls()), the MPC plugin reports
+// the count in summary.json and a ctest checks it is > 0 in a flight of the `kestrel`
+// program as linked (tests/cli/ipopt_timers.cmake).
 namespace {
 std::atomic<bool> ipopt_cpu_timers{true};
+// A plain load + store, not an atomic increment (no locked instruction on Ipopt's hot
+// path): concurrent planners may lose a count, never make it 0.
+std::atomic<std::uint64_t> ipopt_timer_calls{0};
+void count_timer_call() {
+  ipopt_timer_calls.store(ipopt_timer_calls.load(std::memory_order_relaxed) + 1,
+                          std::memory_order_relaxed);
+}
 
 double rusage_seconds(bool system) {
   rusage usage{};
@@ -35,14 +47,20 @@ double rusage_seconds(bool system) {
 
 namespace Ipopt {
 Number CpuTime() {
+  count_timer_call();
   return ipopt_cpu_timers.load(std::memory_order_relaxed) ? rusage_seconds(false) : 0.0;
 }
 Number SysTime() {
+  count_timer_call();
   return ipopt_cpu_timers.load(std::memory_order_relaxed) ? rusage_seconds(true) : 0.0;
 }
 }  // namespace Ipopt
 
 namespace kestrel::mpc {
+
+std::uint64_t ipopt_interposed_timer_calls() {
+  return ipopt_timer_calls.load(std::memory_order_relaxed);
+}
 
 using models::State;
 

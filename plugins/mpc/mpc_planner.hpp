@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "models/point_mass/point_mass.hpp"
@@ -149,5 +150,11 @@ class MpcPlanner {
   std::array<double, kMaxNearest> dist_scratch_{};
   StageObstacles scratch_{};
 };
+
+// How many times Ipopt called our Ipopt::CpuTime / Ipopt::SysTime in this process (they
+// replace libipopt's by symbol interposition, mpc_planner.cpp; ipopt.cpu_timers). 0 after a
+// solve means the interposition no longer takes effect: the library times itself with
+// getrusage and ipopt.cpu_timers false saves nothing.
+std::uint64_t ipopt_interposed_timer_calls();
 
 }  // namespace kestrel::mpc

@@ -161,6 +161,9 @@ class MpcPlugin final : public Plugin {
   void report(Report& r) const override {
     r.add("mpc_steps", steps_);
     r.add("mpc_iterations_total", total_iterations_);
+    // > 0: Ipopt's timers are ours (tests/cli/ipopt_timers.cmake checks it in the program).
+    r.add("ipopt_interposed_timer_calls",
+          static_cast<std::int64_t>(ipopt_interposed_timer_calls()));
     for (int f = 1; f < kFallbackKinds; ++f)
       r.add(std::string("mpc_fallback_") + msg::to_string(static_cast<msg::MpcFallback>(f)),
             fallback_count_[f]);

@@ -1,6 +1,9 @@
 # MPC: NLP derivatives, planner scenarios (solver core), plugin via hand-fed ports.
 if(TARGET kestrel_mpc)
-  kestrel_test(mpc_nlp_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_nlp_test.cpp DEPS kestrel_mpc)
+  # bench/multiple_shooting_nlp.cpp: the reference form of the NLP (test and bench only,
+  # not part of the flight library kestrel_mpc).
+  kestrel_test(mpc_nlp_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_nlp_test.cpp
+               ${KESTREL_ROOT}/bench/multiple_shooting_nlp.cpp DEPS kestrel_mpc)
   if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/mpc_planner_test.cpp)
     kestrel_test(mpc_planner_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_planner_test.cpp DEPS kestrel_mpc)
   endif()

@@ -8,8 +8,8 @@
 #include <IpIpoptApplication.hpp>
 #include "models/point_mass/point_mass.hpp"
 
+#include "bench/multiple_shooting_nlp.hpp"
 #include "plugins/mpc/condensed_nlp.hpp"
-#include "plugins/mpc/multiple_shooting_nlp.hpp"
 #include "tests/plugins/mpc_test_util.hpp"
 
 namespace kestrel::mpc {

@@ -473,5 +473,16 @@ TEST(MpcPlanner, IpoptCpuTimersSwitch) {
   MpcPlanner back(s);  // leave the process default for the tests after this one
 }
 
+// Ipopt itself calls our timer functions during a solve (the interposition takes effect in
+// this binary; tests/cli/ipopt_timers.cmake checks the `kestrel` program as linked).
+TEST(MpcPlanner, IpoptCallsTheInterposedTimers) {
+  MpcPlanner planner(test::default_settings());
+  const std::uint64_t before = ipopt_interposed_timer_calls();
+  PlanResult r;
+  planner.plan(hover_at({0, 0, 1}), {10, 0, 1}, 2.0, PointListSource(), r);
+  EXPECT_GT(r.iterations, 0);
+  EXPECT_GT(ipopt_interposed_timer_calls(), before);
+}
+
 }  // namespace
 }  // namespace kestrel::mpc

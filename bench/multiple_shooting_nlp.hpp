@@ -1,12 +1,14 @@
 #pragma once
 // The same NLP as CondensedMpcNlp in multiple-shooting form, for the measured comparison
-// in docs/mpc.md (bench_mpc): the states are variables and x_{k+1} = A x_k + B u_k + c are
-// equality constraints (the paper's formulation, what CasADi builds for the reference).
-// Variables: for each stage k = 0..N-1 the a_cmd u_k (3), then for k = 1..N the states
-// without yaw, s_k = [p, v, a] (9); yaw is solved in closed form exactly as in the
-// condensed NLP (shared). Cost terms, weights and obstacle points come from the condensed
-// NLP it is built on (call that one's problem_changed() first). The Jacobian is constant;
-// the Hessian is block diagonal (9 x 9 per stage, 3 x 3 diagonal per input).
+// in docs/mpc.md (bench_mpc) and the test that both forms are one problem
+// (tests/plugins/mpc_nlp_test.cpp); never part of the flight library kestrel_mpc. The
+// states are variables and x_{k+1} = A x_k + B u_k + c are equality constraints (the
+// paper's formulation, what CasADi builds for the reference). Variables: for each stage
+// k = 0..N-1 the a_cmd u_k (3), then for k = 1..N the states without yaw, s_k = [p, v, a]
+// (9); yaw is solved in closed form exactly as in the condensed NLP (shared). Model, cost
+// terms, weights and obstacle points come from the condensed NLP it is built on (its
+// public per-stage terms; call its problem_changed() first). The Jacobian is constant; the
+// Hessian is block diagonal (9 x 9 per stage, 3 x 3 diagonal per input).
 #include <IpTNLP.hpp>
 
 #include <vector>

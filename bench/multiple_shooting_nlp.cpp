@@ -1,4 +1,4 @@
-#include "plugins/mpc/multiple_shooting_nlp.hpp"
+#include "bench/multiple_shooting_nlp.hpp"
 
 #include <algorithm>
 
@@ -17,16 +17,16 @@ MultipleShootingMpcNlp::MultipleShootingMpcNlp(const CondensedMpcNlp& base)
       jac_vals_.push_back(1.0);
       if (k >= 1)
         for (int s = 0; s < 9; ++s)
-          if (base_.a_(kRows[r], kRows[s]) != 0.0) {
+          if (base_.model_a()(kRows[r], kRows[s]) != 0.0) {
             jac_rows_.push_back(c);
             jac_cols_.push_back(s_index(s, k));
-            jac_vals_.push_back(-base_.a_(kRows[r], kRows[s]));
+            jac_vals_.push_back(-base_.model_a()(kRows[r], kRows[s]));
           }
       for (int a = 0; a < 3; ++a)
-        if (base_.b_(kRows[r], a) != 0.0) {
+        if (base_.model_b()(kRows[r], a) != 0.0) {
           jac_rows_.push_back(c);
           jac_cols_.push_back(u_index(a, k));
-          jac_vals_.push_back(-base_.b_(kRows[r], a));
+          jac_vals_.push_back(-base_.model_b()(kRows[r], a));
         }
     }
   start_.assign(num_variables(), 0.0);
@@ -37,16 +37,16 @@ MultipleShootingMpcNlp::MultipleShootingMpcNlp(const CondensedMpcNlp& base)
 }
 
 void MultipleShootingMpcNlp::refresh() const {
-  const auto& a = base_.a_;
-  yaw_[0] = base_.problem_.x0(models::kYaw);
+  const auto& a = base_.model_a();
+  yaw_[0] = base_.problem().x0(models::kYaw);
   for (int k = 0; k < n_; ++k)
     yaw_[k + 1] = a(models::kYaw, models::kYaw) * yaw_[k] +
-                  base_.b_(models::kYaw, models::kYawCmd) * base_.yaw_u_[k] +
-                  base_.c_(models::kYaw);
+                  base_.model_b()(models::kYaw, models::kYawCmd) * base_.yaw_commands()[k] +
+                  base_.model_c()(models::kYaw);
 }
 
 State MultipleShootingMpcNlp::full_state(const double* w, int k) const {
-  if (k == 0) return base_.problem_.x0;
+  if (k == 0) return base_.problem().x0;
   State x;
   for (int r = 0; r < 9; ++r) x(kRows[r]) = w[s_index(r, k)];
   x(models::kYaw) = yaw_[k];
@@ -64,7 +64,7 @@ void MultipleShootingMpcNlp::from_inputs(const double* u, double* w) const {
 }
 
 double MultipleShootingMpcNlp::objective(const double* w) const {
-  const auto W = base_.waypoint_weight(base_.problem_.heading_rad);
+  const auto W = base_.waypoint_weight(base_.problem().heading_rad);
   const auto Wg = base_.goal_weight();
   CondensedMpcNlp::CollisionTerm col;
   double f = 0;
@@ -82,14 +82,14 @@ double MultipleShootingMpcNlp::objective(const double* w) const {
   const Eigen::Vector4d hover = base_.hover_input();
   for (int j = 0; j < n_; ++j)
     for (int a = 0; a < 4; ++a) {
-      const double du = (a < 3 ? w[u_index(a, j)] : base_.yaw_u_[j]) - hover(a);
-      f += base_.settings_.input_weight(a) * du * du;
+      const double du = (a < 3 ? w[u_index(a, j)] : base_.yaw_commands()[j]) - hover(a);
+      f += base_.settings().input_weight(a) * du * du;
     }
   return f;
 }
 
 void MultipleShootingMpcNlp::gradient(const double* w, double* grad) const {
-  const auto W = base_.waypoint_weight(base_.problem_.heading_rad);
+  const auto W = base_.waypoint_weight(base_.problem().heading_rad);
   const auto Wg = base_.goal_weight();
   CondensedMpcNlp::CollisionTerm col;
   for (int k = 1; k <= n_; ++k) {
@@ -106,14 +106,15 @@ void MultipleShootingMpcNlp::gradient(const double* w, double* grad) const {
   const Eigen::Vector4d hover = base_.hover_input();
   for (int j = 0; j < n_; ++j)
     for (int a = 0; a < 3; ++a)
-      grad[u_index(a, j)] = 2.0 * base_.settings_.input_weight(a) * (w[u_index(a, j)] - hover(a));
+      grad[u_index(a, j)] = 2.0 * base_.settings().input_weight(a) * (w[u_index(a, j)] - hover(a));
 }
 
 void MultipleShootingMpcNlp::constraints(const double* w, double* g) const {
   for (int k = 0; k < n_; ++k) {
     const State x = full_state(w, k);
-    const models::Input u(w[u_index(0, k)], w[u_index(1, k)], w[u_index(2, k)], base_.yaw_u_[k]);
-    const State next = base_.a_ * x + base_.b_ * u + base_.c_;
+    const models::Input u(w[u_index(0, k)], w[u_index(1, k)], w[u_index(2, k)],
+                          base_.yaw_commands()[k]);
+    const State next = base_.model_a() * x + base_.model_b() * u + base_.model_c();
     for (int r = 0; r < 9; ++r) g[9 * k + r] = w[s_index(r, k + 1)] - next(kRows[r]);
   }
 }
@@ -144,7 +145,7 @@ void MultipleShootingMpcNlp::hessian_dense(const double* w, double obj_factor,
                                            Eigen::MatrixXd& hess) const {
   const int nv = num_variables();
   hess = Eigen::MatrixXd::Zero(nv, nv);
-  const Eigen::Matrix<double, 10, 10> W = base_.waypoint_weight(base_.problem_.heading_rad);
+  const Eigen::Matrix<double, 10, 10> W = base_.waypoint_weight(base_.problem().heading_rad);
   const Eigen::Matrix<double, 10, 10> Wg = base_.goal_weight();
   for (int k = 1; k <= n_; ++k) {
     const Eigen::Matrix<double, 10, 10> h = stage_hessian(w, k, W, Wg);
@@ -154,7 +155,7 @@ void MultipleShootingMpcNlp::hessian_dense(const double* w, double obj_factor,
   }
   for (int j = 0; j < n_; ++j)
     for (int a = 0; a < 3; ++a)
-      hess(u_index(a, j), u_index(a, j)) = obj_factor * 2.0 * base_.settings_.input_weight(a);
+      hess(u_index(a, j), u_index(a, j)) = obj_factor * 2.0 * base_.settings().input_weight(a);
 }
 
 // ---- Ipopt::TNLP ----------------------------------------------------------------------
@@ -172,7 +173,7 @@ bool MultipleShootingMpcNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipop
 bool MultipleShootingMpcNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u,
                                              Ipopt::Index m, Ipopt::Number* g_l,
                                              Ipopt::Number* g_u) {
-  const auto& s = base_.settings_;
+  const auto& s = base_.settings();
   std::fill(x_l, x_l + n, -1e19);
   std::fill(x_u, x_u + n, 1e19);
   for (int j = 0; j < n_; ++j) {
@@ -242,7 +243,7 @@ bool MultipleShootingMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool,
       for (int a = 0; a < 3; ++a, ++idx) iRow[idx] = jCol[idx] = u_index(a, j);
     return true;
   }
-  const Eigen::Matrix<double, 10, 10> W = base_.waypoint_weight(base_.problem_.heading_rad);
+  const Eigen::Matrix<double, 10, 10> W = base_.waypoint_weight(base_.problem().heading_rad);
   const Eigen::Matrix<double, 10, 10> Wg = base_.goal_weight();
   for (int k = 1; k <= n_; ++k) {
     const Eigen::Matrix<double, 10, 10> h = stage_hessian(x, k, W, Wg);
@@ -250,7 +251,7 @@ bool MultipleShootingMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool,
       for (int r = c; r < 9; ++r) values[idx++] = obj_factor * h(kRows[r], kRows[c]);
   }
   for (int j = 0; j < n_; ++j)
-    for (int a = 0; a < 3; ++a) values[idx++] = obj_factor * 2.0 * base_.settings_.input_weight(a);
+    for (int a = 0; a < 3; ++a) values[idx++] = obj_factor * 2.0 * base_.settings().input_weight(a);
   return true;
 }
 
