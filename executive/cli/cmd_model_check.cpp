@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "executive/base/json.hpp"
 #include "executive/cli/commands.hpp"
 #include "models/cvode_reference/cvode_reference.hpp"
 #include "models/point_mass/point_mass.hpp"
@@ -60,9 +61,10 @@ void print_json(const models::ModelCheckResult& r) {
               r.config.dt_s, r.config.substeps, r.config.drag ? "true" : "false");
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
     const auto& row = r.rows[i];
-    std::printf("    {\"scenario\": \"%s\", \"error\": %s, \"bound\": %s, \"pass\": %s}%s\n",
-                row.scenario.c_str(), groups(row.error).c_str(), groups(row.bound).c_str(),
-                row.pass ? "true" : "false", i + 1 < r.rows.size() ? "," : "");
+    std::printf("    {\"scenario\": %s, \"error\": %s, \"bound\": %s, \"pass\": %s}%s\n",
+                json::quote(row.scenario).c_str(), groups(row.error).c_str(),
+                groups(row.bound).c_str(), row.pass ? "true" : "false",
+                i + 1 < r.rows.size() ? "," : "");
   }
   std::printf("  ],\n  \"order\": {\"step_sizes_s\": [");
   for (std::size_t i = 0; i < r.order.step_sizes_s.size(); ++i)

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "executive/base/json.hpp"
+
 #ifdef KESTREL_LOGGER_HAS_SCENE
 #include "models/scene/scene.hpp"
 #endif
@@ -278,8 +280,8 @@ void Logger::report(Report& report) const {
   bool first = true;
   for (std::size_t i = 0; i < fallbacks_.size(); ++i) {
     if (fallbacks_[i] == 0 || i == static_cast<std::size_t>(msg::MpcFallback::kNone)) continue;
-    fb << (first ? "" : ", ") << "\"" << msg::to_string(static_cast<msg::MpcFallback>(i))
-       << "\": " << fallbacks_[i];
+    fb << (first ? "" : ", ") << json::quote(msg::to_string(static_cast<msg::MpcFallback>(i)))
+       << ": " << fallbacks_[i];
     first = false;
   }
   fb << "}";
