@@ -297,12 +297,12 @@ void BM_SchedulerOverheadPerJob(benchmark::State& state) {
     std::vector<kestrel::TaskSetup> setups;
     for (int i = 0; i < tasks; ++i) {
       kestrel::TaskSetup t;
-      t.name = "t" + std::to_string(i);
-      t.plugin_name = "empty";
+      t.spec.name = "t" + std::to_string(i);
+      t.spec.plugin = "empty";
       t.plugin = std::make_unique<EmptyPlugin>();
-      t.period_ns = kPeriod;
-      t.offset_ns = i * 1000;  // distinct instants, like a real schedule
-      t.worker = i;
+      t.spec.period_ns = kPeriod;
+      t.spec.offset_ns = i * 1000;  // distinct instants, like a real schedule
+      t.spec.worker = i;
       setups.push_back(std::move(t));
     }
     kestrel::SchedulerOptions o;

@@ -73,8 +73,13 @@ inline std::chrono::time_point<std::chrono::steady_clock, std::chrono::nanosecon
       std::chrono::nanoseconds(static_cast<long long>(ts.tv_sec) * 1000000000LL + ts.tv_nsec));
 }
 using Eigen::Vector3d;
+using perception::body_from_camera;
 using perception::DepthProcessor;
 using perception::PerceptionConfig;
+// The camera of the synthetic frames (the paper's, looking along body +x); the real
+// sequences carry their own intrinsics (FrameInput::camera) with the same mount.
+const msg::CameraIntrinsics kCamera = perception::synthetic::paper_camera();
+const msg::CameraMount kMount = perception::synthetic::forward_mount();
 
 PerceptionConfig default_config() {
   return PerceptionConfig::from_params(PerceptionConfig::default_params());
@@ -92,6 +97,7 @@ struct FrameInput {
   msg::DepthImage image;
   Vector3d position;
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  msg::CameraIntrinsics camera = perception::synthetic::paper_camera();  // the frame's camera
 };
 
 // 30 forest frames, the camera flying forward 0.2 m per frame (6 m/s at 30 Hz).
@@ -100,10 +106,11 @@ std::vector<FrameInput> forest_frames(const PerceptionConfig& c) {
   const auto scene = perception::synthetic::forest(1);
   for (int k = 0; k < 30; ++k) {
     const Vector3d position(0.2 * k, 0, 0);
-    const auto depth =
-        perception::synthetic::render(scene, c, perception::synthetic::camera_at(c, position));
+    const auto depth = perception::synthetic::render(
+        scene, kCamera, perception::synthetic::camera_at(kMount, position));
     frames.push_back(
-        {perception::synthetic::to_f32_image(depth, c.width_px, c.height_px), position});
+        {perception::synthetic::to_f32_image(depth, kCamera.width_px, kCamera.height_px),
+         position});
   }
   return frames;
 }
@@ -126,11 +133,12 @@ std::vector<FrameInput> real_frames(PerceptionConfig* c, const std::string& name
   for (const auto& f : dataset.frames) {
     FrameInput in;
     in.image = rd::read_png(f.path, dataset.scale_m);
+    in.camera = rd::camera_of(dataset);
     if (in.image.bytes.empty()) continue;
     if (at_identity) {
       in.position = Vector3d::Zero();
     } else {
-      rd::body_pose(*c, f.world_from_camera, &in.position, &in.orientation);
+      rd::body_pose(f.world_from_camera, &in.position, &in.orientation);
     }
     frames.push_back(std::move(in));
   }
@@ -180,7 +188,7 @@ void BM_FrameToTrees(benchmark::State& state) {
     g_counting = true;
     const long before = g_allocations.load();
     const auto t0 = thread_now();
-    processor.process(f.image, f.position, f.orientation);
+    processor.process(f.image, f.camera, kMount, f.position, f.orientation);
     auto map = builder.build(processor.frame_cloud());
     const auto t1 = thread_now();
     allocations += g_allocations.load() - before;
@@ -215,7 +223,7 @@ void BM_BuildOnly(benchmark::State& state) {
   std::size_t k = 0, index_bytes = 0;
   for (auto _ : state) {
     const FrameInput& f = frames[k++ % frames.size()];
-    processor.process(f.image, f.position, f.orientation);
+    processor.process(f.image, f.camera, kMount, f.position, f.orientation);
     const auto t0 = thread_now();
     auto map = builder.build(processor.frame_cloud());
     const auto t1 = thread_now();
@@ -237,7 +245,7 @@ void BM_ObstacleTreeBuild(benchmark::State& state) {
   DepthProcessor processor(c);
   std::vector<std::vector<Eigen::Vector3f>> clouds;
   for (const auto& f : frames) {
-    processor.process(f.image, f.position, f.orientation);
+    processor.process(f.image, f.camera, kMount, f.position, f.orientation);
     clouds.emplace_back(processor.obstacle_points(),
                         processor.obstacle_points() + processor.obstacle_count());
   }
@@ -272,7 +280,7 @@ void BM_ProcessOnly(benchmark::State& state) {
   for (auto _ : state) {
     const FrameInput& f = frames[k++ % frames.size()];
     const auto t0 = thread_now();
-    processor.process(f.image, f.position, f.orientation);
+    processor.process(f.image, f.camera, kMount, f.position, f.orientation);
     const auto t1 = thread_now();
     benchmark::DoNotOptimize(processor.obstacle_count());
     samples.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
@@ -296,9 +304,9 @@ void BM_Query30x3(benchmark::State& state) {
   std::vector<Vector3d> waypoints;
   if (state.range(0) == 0) {
     const auto depth = perception::synthetic::render(
-        scene, c, perception::synthetic::camera_at(c, Vector3d::Zero()));
-    processor.process(perception::synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(),
-                      Eigen::Quaterniond::Identity());
+        scene, kCamera, perception::synthetic::camera_at(kMount, Vector3d::Zero()));
+    processor.process(perception::synthetic::to_f32_image(depth, 640, 480), kCamera, kMount,
+                      Vector3d::Zero(), Eigen::Quaterniond::Identity());
     map = builder.build(processor.frame_cloud());
     for (int i = 0; i < 30; ++i) waypoints.emplace_back(0.2 * (i + 1), 0.02 * i, 0.0);
   } else {
@@ -310,8 +318,9 @@ void BM_Query30x3(benchmark::State& state) {
       Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
       world_from_body.linear() = q.toRotationMatrix();
       const auto depth =
-          perception::synthetic::render(scene, c, world_from_body * c.body_from_camera);
-      processor.process(perception::synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), q);
+          perception::synthetic::render(scene, kCamera, world_from_body * body_from_camera(kMount));
+      processor.process(perception::synthetic::to_f32_image(depth, 640, 480), kCamera, kMount,
+                        Vector3d::Zero(), q);
       map = builder.build(processor.frame_cloud());
     }
     for (int i = 0; i < 15; ++i) waypoints.emplace_back(0.2 * (i + 1), 0.0, 0.0);

@@ -100,9 +100,11 @@ class PluginContext {
   // The run folder (for plugins that write files); empty when the run writes none.
   const std::string& run_dir() const { return run_dir_; }
 
+  // An input port; a required one (the default) must be wired by the schedule, an
+  // optional one may be left without a channel (see Wiring in executive/ports.hpp).
   template <typename T>
-  InputPort<T>& input(const std::string& name) {
-    return add_port(std::make_unique<InputPort<T>>(name));
+  InputPort<T>& input(const std::string& name, Wiring wiring = Wiring::kRequired) {
+    return add_port(std::make_unique<InputPort<T>>(name, wiring));
   }
   template <typename T>
   OutputPort<T>& output(const std::string& name, std::size_t max_per_job = 1) {
@@ -186,7 +188,7 @@ struct PluginRegistrar {
       NAME, []() -> std::unique_ptr<::kestrel::Plugin> { return std::make_unique<TYPE>(); })
 
 // A loadable module has one C entry point returning this table.
-constexpr int kPluginAbiVersion = 1;
+constexpr int kPluginAbiVersion = 2;  // raised when a type a module compiles in changes
 struct PluginModuleInfo {
   int abi_version;
   const char* name;

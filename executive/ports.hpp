@@ -33,13 +33,23 @@ struct MessageName;
 
 enum class ChannelKind { kFifo, kLatest };
 
+// Whether an input port must be wired. The scheduler refuses (ConfigError naming
+// task.port) a schedule that leaves a required input without a channel; an optional one
+// (a goal that may come from a parameter instead, a logger's streams) reads nothing when
+// unwired. Output ports need no reader.
+enum class Wiring { kRequired, kOptional };
+
 class ChannelBase;  // executive/channel.hpp
 
 class PortBase {
  public:
   enum class Direction { kInput, kOutput };
-  PortBase(std::string name, std::string type_name, Direction direction)
-      : name_(std::move(name)), type_name_(std::move(type_name)), direction_(direction) {}
+  PortBase(std::string name, std::string type_name, Direction direction,
+           Wiring wiring = Wiring::kOptional)
+      : name_(std::move(name)),
+        type_name_(std::move(type_name)),
+        direction_(direction),
+        wiring_(wiring) {}
   virtual ~PortBase() = default;
   PortBase(const PortBase&) = delete;
   PortBase& operator=(const PortBase&) = delete;
@@ -47,6 +57,7 @@ class PortBase {
   const std::string& name() const { return name_; }
   const std::string& type_name() const { return type_name_; }
   Direction direction() const { return direction_; }
+  Wiring wiring() const { return wiring_; }
 
   // ---- executive side, type-erased (see executive/channel.hpp) ----
   // Output ports: a channel of this port's message type from this port to `input`, or
@@ -62,6 +73,7 @@ class PortBase {
   std::string name_;
   std::string type_name_;
   Direction direction_;
+  Wiring wiring_;
 };
 
 // What an input port reads from. The executive's channels implement it (and so does the
@@ -82,8 +94,8 @@ class ChannelReader {
 template <typename T>
 class InputPort final : public PortBase {
  public:
-  explicit InputPort(std::string name)
-      : PortBase(std::move(name), MessageName<T>::value, Direction::kInput) {}
+  explicit InputPort(std::string name, Wiring wiring = Wiring::kRequired)
+      : PortBase(std::move(name), MessageName<T>::value, Direction::kInput, wiring) {}
 
   bool pop(T& out) { return reader_ != nullptr && reader_->pop(out); }
   const T* latest() { return reader_ != nullptr ? reader_->latest() : nullptr; }

@@ -215,26 +215,14 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
 
   std::vector<TaskSetup> setups;
   for (const auto& spec : s.tasks) {
-    TaskSetup t;
-    t.name = spec.name;
-    t.plugin_name = spec.plugin;
+    TaskSetup t{spec, nullptr};
     try {
       t.plugin = registry.create(spec.plugin);
     } catch (const ConfigError& e) {
       throw ConfigError(spec.plugin_where + ": " + e.what());
     }
-    t.period_ns = spec.period_ns;
-    t.offset_ns = spec.offset_ns;
-    t.deadline_ns = spec.deadline_ns;
-    t.priority = spec.priority;
-    t.worker = spec.worker;
-    t.params = spec.params;
-    t.where = spec.where_text;
     setups.push_back(std::move(t));
   }
-  std::vector<ConnectionSetup> connections;
-  for (const auto& c : s.channels)
-    connections.push_back({c.from, c.to, c.kind, c.capacity, c.where_text});
 
   SchedulerOptions so;
   so.clock = s.clock;
@@ -245,7 +233,7 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
   so.run_dir = run_dir;
   so.diagnostics = options.diagnostics;
 
-  Scheduler scheduler(std::move(so), std::move(setups), std::move(connections));
+  Scheduler scheduler(std::move(so), std::move(setups), s.channels);
   SchedulerResult r = scheduler.run();
   result.reports = scheduler.reports();
   result.outcome = r.outcome;

@@ -32,30 +32,8 @@
 
 namespace kestrel {
 
-struct TaskSpec {
-  std::string name;
-  std::string plugin;
-  Nanoseconds period_ns = 0;
-  Nanoseconds offset_ns = 0;
-  Nanoseconds deadline_ns = 0;  // resolved: the period when not given
-  int priority = 0;
-  int worker = 0;
-  Params params;  // the task's `params:` (scope: the task name)
-  int line = 0;   // line of the task entry
-  int plugin_line = 0;
-  std::string where_text;    // "file:line: tasks[i]"
-  std::string plugin_where;  // "file:line: tasks[i].plugin"
-};
-
-struct ChannelSpec {
-  std::string from;  // "task.port"
-  std::string to;
-  ChannelKind kind = ChannelKind::kFifo;
-  std::size_t capacity = 64;  // fifo only; a power of two
-  int line = 0;
-  std::string where_text;  // "file:line: channels[i]"
-};
-
+// The tasks and channels are the scheduler's own set-up structs (TaskSpec, ChannelSpec in
+// executive/scheduler.hpp): what the file says is what the scheduler is given.
 struct Schedule {
   std::string name;
   std::string source;  // the file (or name given to parse_schedule)

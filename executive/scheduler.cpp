@@ -368,7 +368,7 @@ struct Scheduler::Impl {
 };
 
 Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
-                     std::vector<ConnectionSetup> connections)
+                     std::vector<ChannelSpec> connections)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.options = std::move(options);
@@ -383,39 +383,41 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
   }
 
   for (auto& setup : setups) {
-    const std::string where = setup.where.empty() ? "task '" + setup.name + "'" : setup.where;
-    if (setup.name.empty()) throw ConfigError(where + ": a task needs a name");
-    if (s.find_task(setup.name))
-      throw ConfigError(where + ": task name '" + setup.name + "' used twice");
-    if (!setup.plugin) throw ConfigError(where + ": task '" + setup.name + "' has no plugin");
-    if (setup.period_ns <= 0)
-      throw ConfigError(where + ": period must be > 0 ns (got " + std::to_string(setup.period_ns) +
+    const TaskSpec& spec = setup.spec;
+    const std::string where =
+        spec.where_text.empty() ? "task '" + spec.name + "'" : spec.where_text;
+    if (spec.name.empty()) throw ConfigError(where + ": a task needs a name");
+    if (s.find_task(spec.name))
+      throw ConfigError(where + ": task name '" + spec.name + "' used twice");
+    if (!setup.plugin) throw ConfigError(where + ": task '" + spec.name + "' has no plugin");
+    if (spec.period_ns <= 0)
+      throw ConfigError(where + ": period must be > 0 ns (got " + std::to_string(spec.period_ns) +
                         ")");
-    const Nanoseconds deadline = setup.deadline_ns == 0 ? setup.period_ns : setup.deadline_ns;
-    if (deadline <= 0 || deadline > setup.period_ns)
+    const Nanoseconds deadline = spec.deadline_ns == 0 ? spec.period_ns : spec.deadline_ns;
+    if (deadline <= 0 || deadline > spec.period_ns)
       throw ConfigError(where + ": deadline must be > 0 and <= the period " +
-                        std::to_string(setup.period_ns) + " ns (got " + std::to_string(deadline) +
+                        std::to_string(spec.period_ns) + " ns (got " + std::to_string(deadline) +
                         " ns)");
-    if (setup.offset_ns < 0) throw ConfigError(where + ": offset must be >= 0");
-    if (setup.worker < 0) throw ConfigError(where + ": worker must be >= 0");
+    if (spec.offset_ns < 0) throw ConfigError(where + ": offset must be >= 0");
+    if (spec.worker < 0) throw ConfigError(where + ": worker must be >= 0");
 
-    const Nanoseconds span = std::max<Nanoseconds>(0, s.options.duration_ns - setup.offset_ns);
-    const auto expected_jobs = static_cast<std::size_t>(span / setup.period_ns + 2);
+    const Nanoseconds span = std::max<Nanoseconds>(0, s.options.duration_ns - spec.offset_ns);
+    const auto expected_jobs = static_cast<std::size_t>(span / spec.period_ns + 2);
     auto task = std::make_unique<Task>(std::min(s.options.max_timing_samples, expected_jobs));
     task->index = s.tasks.size();
-    task->name = setup.name;
-    task->plugin_name = setup.plugin_name;
+    task->name = spec.name;
+    task->plugin_name = spec.plugin;
     task->where = where;
-    task->period = setup.period_ns;
-    task->offset = setup.offset_ns;
+    task->period = spec.period_ns;
+    task->offset = spec.offset_ns;
     task->deadline = deadline;
-    task->priority = setup.priority;
-    task->worker = setup.worker;
-    task->miss_topic = "deadline_miss." + setup.name;
-    task->context = std::make_unique<PluginContext>(setup.name, setup.params, setup.period_ns,
+    task->priority = spec.priority;
+    task->worker = spec.worker;
+    task->miss_topic = "deadline_miss." + spec.name;
+    task->context = std::make_unique<PluginContext>(spec.name, spec.params, spec.period_ns,
                                                     s.options.run_dir, s.options.shared_params);
     task->plugin = std::move(setup.plugin);
-    const std::string who = "task '" + setup.name + "' (plugin " + setup.plugin_name + ")";
+    const std::string who = "task '" + spec.name + "' (plugin " + spec.plugin + ")";
     try {
       task->plugin->configure(*task->context);
     } catch (const ConfigError& e) {
@@ -430,7 +432,8 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
 
   std::vector<const PortBase*> connected_inputs;
   for (const auto& c : connections) {
-    const std::string where = c.where.empty() ? "channel " + c.from + " -> " + c.to : c.where;
+    const std::string where =
+        c.where_text.empty() ? "channel " + c.from + " -> " + c.to : c.where_text;
     auto resolve = [&](const std::string& endpoint, const char* key, PortBase::Direction direction,
                        Task*& task) -> PortBase& {
       const auto [task_name, port_name] = split_endpoint(endpoint);
@@ -470,6 +473,17 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
     s.channel_info.push_back({c.from, c.to, from.type_name(), c.kind, channel->capacity(), 0, 0});
     s.channels.push_back(std::move(channel));
   }
+
+  // An input a plugin requires but no channel feeds would read nothing, silently.
+  for (const auto& t : s.tasks)
+    for (const auto& port : t->context->ports())
+      if (port->direction() == PortBase::Direction::kInput && port->wiring() == Wiring::kRequired &&
+          std::find(connected_inputs.begin(), connected_inputs.end(), port.get()) ==
+              connected_inputs.end())
+        throw ConfigError(t->where + ": " + t->name + "." + port->name() +
+                          ": input not connected (plugin " + t->plugin_name +
+                          " requires it): add a channel {from: TASK.OUTPUT, to: " + t->name + "." +
+                          port->name() + "}");
 
   for (auto& t : s.tasks) s.release_order.push_back(t.get());
   std::stable_sort(s.release_order.begin(), s.release_order.end(),

@@ -31,8 +31,10 @@
 //
 // Lifetime: the Scheduler owns the plugins and the channels; channels are destroyed
 // before plugins (a channel refers to its source port, which the plugin's context owns).
-// The constructor configures every plugin (exceptions become ConfigError naming the task)
-// and connects the channels; run() runs once, then calls every plugin's stop().
+// The constructor configures every plugin (exceptions become ConfigError naming the task),
+// connects the channels and checks that every required input port has one (a ConfigError
+// naming task.port otherwise; Wiring in executive/ports.hpp); run() runs once, then calls
+// every plugin's stop().
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -54,25 +56,36 @@ struct RealtimeOptions {
   int dispatcher_cpu = -1;       // CPU of the dispatcher; -1 = float
 };
 
-struct TaskSetup {
+// One task as the schedule file describes it (parse_schedule fills it; tests may too).
+struct TaskSpec {
   std::string name;
-  std::string plugin_name;  // for reports
-  std::unique_ptr<Plugin> plugin;
+  std::string plugin;  // the registered plugin's name
   Nanoseconds period_ns = 0;
   Nanoseconds offset_ns = 0;
   Nanoseconds deadline_ns = 0;  // relative to the release; 0 = the period
   int priority = 0;             // higher first among releases of one instant
   int worker = 0;
-  Params params;
-  std::string where;  // "file:line: tasks[i]" for errors
+  Params params;  // the task's `params:` (scope: the task name)
+  int line = 0;   // line of the task entry (0: not from a file)
+  int plugin_line = 0;
+  std::string where_text;    // "file:line: tasks[i]" for errors
+  std::string plugin_where;  // "file:line: tasks[i].plugin"
 };
 
-struct ConnectionSetup {
+// One channel as the schedule file describes it.
+struct ChannelSpec {
   std::string from;  // "task.port" (an output)
   std::string to;    // "task.port" (an input)
   ChannelKind kind = ChannelKind::kFifo;
-  std::size_t capacity = 16;  // fifo only; a power of two
-  std::string where;          // "file:line: channels[i]" for errors
+  std::size_t capacity = 64;  // fifo only; a power of two
+  int line = 0;               // line of the channel entry (0: not from a file)
+  std::string where_text;     // "file:line: channels[i]" for errors
+};
+
+// What the scheduler runs: a task's spec and the plugin made for it.
+struct TaskSetup {
+  TaskSpec spec;
+  std::unique_ptr<Plugin> plugin;
 };
 
 struct SchedulerOptions {
@@ -106,7 +119,7 @@ class Scheduler {
  public:
   // Configures the plugins and connects the channels. Throws ConfigError.
   Scheduler(SchedulerOptions options, std::vector<TaskSetup> tasks,
-            std::vector<ConnectionSetup> connections);
+            std::vector<ChannelSpec> channels);
   ~Scheduler();
   Scheduler(const Scheduler&) = delete;
   Scheduler& operator=(const Scheduler&) = delete;

@@ -10,8 +10,9 @@ fx_px: 320.0
 fy_px: 320.0
 cx_px: 320.0
 cy_px: 240.0
-# body <- camera, as in plugins/perception/perception.yaml (keep the two equal): the
-# columns are the camera axes in the body frame (FLU), written row-major:
+# Every depth frame carries these intrinsics and this mount (msg::DepthFrame): perception
+# reads them from the frame, so they are set here only.
+# body <- camera: the columns are the camera axes in the body frame (FLU), written row-major:
 # camera x = -body y, camera y = -body z, camera z (optical axis) = body x.
 rotation_body_from_camera: [0, 0, 1,
                             -1, 0, 0,

@@ -38,6 +38,9 @@ void CameraPlugin::configure(PluginContext& ctx) {
       std::abs(mount_.R_body_camera.determinant() - 1.0) > 1e-6)
     p.fail("rotation_body_from_camera", "must be a rotation (orthonormal, determinant +1)");
   mount_.t_body_camera_m = p.get_vec3("translation_body_from_camera_m");
+  frame_intrinsics_ = {intrinsics_.width_px, intrinsics_.height_px, intrinsics_.fx_px,
+                       intrinsics_.fy_px,    intrinsics_.cx_px,     intrinsics_.cy_px};
+  frame_mount_ = {mount_.R_body_camera, mount_.t_body_camera_m};
 
   RenderOptions ro;
   ro.render_ground = p.get_bool("render_ground");
@@ -108,6 +111,8 @@ void CameraPlugin::step(const StepContext& ctx) {
   frame.capture_ns = state->t_ns;
   frame.position_m = state->position_m;
   frame.orientation = state->orientation;
+  frame.intrinsics = frame_intrinsics_;
+  frame.mount = frame_mount_;
   frame.image = std::move(slot.handle);
   depth_out_->publish(frame);
   ++frames_;

@@ -2,7 +2,8 @@
 // The simulated depth camera (plugin "camera", 30 Hz in the default schedule).
 //
 // Ports:   input  `state`: msg::VehicleState (the TRUE state; latest)
-//          output `depth`: msg::DepthFrame (image handle + the body pose at capture)
+//          output `depth`: msg::DepthFrame (image handle, the body pose at capture, and
+//                  this camera's intrinsics and mount: the one source of them downstream)
 // Params:  plugins/camera/camera.yaml (compiled in); shared: scene_file, seed, noise.
 //
 // configure() loads the scene, tessellates it and builds Embree's BVH once, and
@@ -35,6 +36,8 @@ class CameraPlugin final : public Plugin {
   OutputPort<msg::DepthFrame>* depth_out_ = nullptr;
   Intrinsics intrinsics_;
   Mount mount_;
+  msg::CameraIntrinsics frame_intrinsics_;  // intrinsics_ and mount_ as every frame carries them
+  msg::CameraMount frame_mount_;
   std::unique_ptr<DepthRenderer> renderer_;
   std::unique_ptr<DepthNoise> noise_;
   std::unique_ptr<Pool<msg::DepthImage>> pool_;

@@ -109,10 +109,10 @@ void Logger::configure(PluginContext& ctx) {
     p.fail("forward_direction", "must not be zero (or start == goal in the scene)");
   forward_unit_.normalize();
 
-  true_state_ = &ctx.input<msg::VehicleState>("true_state");
-  command_ = &ctx.input<msg::AccelerationCommand>("command");
-  status_ = &ctx.input<msg::MpcStatus>("status");
-  horizon_ = &ctx.input<msg::PredictedHorizon>("horizon");
+  true_state_ = &ctx.input<msg::VehicleState>("true_state", Wiring::kOptional);
+  command_ = &ctx.input<msg::AccelerationCommand>("command", Wiring::kOptional);
+  status_ = &ctx.input<msg::MpcStatus>("status", Wiring::kOptional);
+  horizon_ = &ctx.input<msg::PredictedHorizon>("horizon", Wiring::kOptional);
 
   if (!ctx.run_dir().empty()) {
     trajectory_file_ = open_csv(ctx.run_dir(), "trajectory.csv", kTrajectoryHeader);

@@ -104,7 +104,8 @@ class Logger final : public Plugin {
   msg::PredictedHorizon writer_horizon_;  // scratch of the writer thread
   FlightStats stats_;
   std::vector<double> solve_ms_;  // reserved in configure()
-  std::array<std::int64_t, 16> fallbacks_{};
+  // Per MpcFallback reason; the last slot counts values outside the enum ("unknown").
+  std::array<std::int64_t, static_cast<std::size_t>(msg::MpcFallback::kCount) + 1> fallbacks_{};
   std::int64_t statuses_seen_ = 0;
 
   std::FILE* trajectory_file_ = nullptr;

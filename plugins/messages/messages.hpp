@@ -60,10 +60,33 @@ struct DepthImage {
   std::uint16_t* u16() { return reinterpret_cast<std::uint16_t*>(bytes.data()); }
 };
 
+// The pinhole intrinsics of a depth image, in its own (full-resolution) pixels. Camera
+// frame: x right, y down, z forward (the optical axis); pixel (u, v) — u the column, v the
+// row, both from 0 at the top left — looks along ((u - cx) / fx, (v - cy) / fy, 1). The
+// zeros below are no camera: whoever makes a frame sets them.
+struct CameraIntrinsics {
+  int width_px = 0;
+  int height_px = 0;
+  double fx_px = 0, fy_px = 0;
+  double cx_px = 0, cy_px = 0;
+};
+
+// Where the camera sits on the body: p_body = rotation_body_from_camera * p_camera +
+// translation_body_from_camera_m (the columns of the rotation are the camera axes in FLU).
+struct CameraMount {
+  Eigen::Matrix3d rotation_body_from_camera = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation_body_from_camera_m = Eigen::Vector3d::Zero();
+};
+
+// A depth image with everything needed to place its pixels in the world: the camera that
+// took it (intrinsics, mount) and the body pose at capture. The frame's maker (the
+// simulated camera, a driver) is the one source of these; readers take them from here.
 struct DepthFrame {
   Nanoseconds capture_ns = 0;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();             // body in world at capture
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body -> world at capture
+  CameraIntrinsics intrinsics;
+  CameraMount mount;
   Handle<DepthImage> image;
 };
 
@@ -98,6 +121,7 @@ enum class MpcFallback : std::uint8_t {
   kBadState = 4,        // NaN / inf in the state estimate
   kNoSnapshot = 5,      // no obstacle snapshot yet
   kNoState = 6,
+  kCount,  // the number of reasons above (array sizes, loops), not a reason
 };
 inline const char* to_string(MpcFallback f) {
   switch (f) {
@@ -108,6 +132,7 @@ inline const char* to_string(MpcFallback f) {
     case MpcFallback::kBadState: return "bad_state";
     case MpcFallback::kNoSnapshot: return "no_snapshot";
     case MpcFallback::kNoState: return "no_state";
+    case MpcFallback::kCount: break;
   }
   return "unknown";
 }

@@ -10,7 +10,7 @@ get_target_property(_ipopt_inc PkgConfig::IPOPT INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(kestrel_mpc SYSTEM PUBLIC ${_ipopt_inc})
 
 if(TARGET kestrel_obstacle_map)
-  kestrel_plugin(kestrel_mpc_plugin SOURCES mpc_plugin.cpp DEPS kestrel_mpc kestrel_obstacle_map)
+  kestrel_plugin(kestrel_mpc_plugin SOURCES mpc_plugin.cpp DEPS kestrel_mpc kestrel_obstacle_map kestrel_scene)
 else()
   message(STATUS "kestrel: kestrel_obstacle_map missing; the mpc plugin is not built")
 endif()

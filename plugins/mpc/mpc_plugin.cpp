@@ -9,8 +9,6 @@
 // scene file's top-level `goal:`; else the default goal_m.
 // step() allocates nothing of its own (Ipopt allocates inside each solve, see docs/mpc.md),
 // takes no locks and does no I/O (warnings go through the rate-limited Diagnostics).
-#include <yaml-cpp/yaml.h>
-
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -19,31 +17,13 @@
 #include "executive/base/error.hpp"
 #include "executive/plugin.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
+#include "models/scene/scene.hpp"
 #include "plugins/messages/messages.hpp"
 #include "plugins/mpc/map_source.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
 
 namespace kestrel::mpc {
 namespace {
-
-Eigen::Vector3d scene_goal(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError("mpc: scene file '" + path + "': " + e.what());
-  }
-  const YAML::Node g = root["goal"];
-  if (!g || !g.IsSequence() || g.size() != 3)
-    throw ConfigError("mpc: " + path +
-                      ": top-level 'goal' must be a list of 3 numbers (the MPC's goal)");
-  try {
-    return Eigen::Vector3d(g[0].as<double>(), g[1].as<double>(), g[2].as<double>());
-  } catch (const YAML::Exception&) {
-    throw ConfigError("mpc: " + path + ":" + std::to_string(g.Mark().line + 1) +
-                      ": 'goal' entries must be numbers");
-  }
-}
 
 bool finite_state(const msg::VehicleState& s) {
   return s.position_m.allFinite() && s.velocity_mps.allFinite() &&
@@ -59,7 +39,8 @@ const char* fallback_message(msg::MpcFallback f) {
     case msg::MpcFallback::kBadState: return "mpc: braking: state estimate has NaN/inf";
     case msg::MpcFallback::kNoSnapshot: return "mpc: braking: no obstacle snapshot yet";
     case msg::MpcFallback::kNoState: return "mpc: holding: no state estimate yet";
-    case msg::MpcFallback::kNone: break;
+    case msg::MpcFallback::kNone:
+    case msg::MpcFallback::kCount: break;
   }
   return "mpc: ok";
 }
@@ -72,11 +53,11 @@ class MpcPlugin final : public Plugin {
     settings_ = load_mpc_settings(params);
     goal_ = settings_.goal_m;
     const std::string scene = ctx.shared_params().get_string("scene_file", "");
-    if (!ctx.params().has("goal_m") && !scene.empty()) goal_ = scene_goal(scene);
+    if (!ctx.params().has("goal_m") && !scene.empty()) goal_ = models::load_scene(scene).goal;
     planner_ = std::make_unique<MpcPlanner>(settings_);
     state_in_ = &ctx.input<msg::VehicleState>("state");
     obstacles_in_ = &ctx.input<msg::ObstacleSnapshot>("obstacles");
-    goal_in_ = &ctx.input<msg::Goal>("goal");
+    goal_in_ = &ctx.input<msg::Goal>("goal", Wiring::kOptional);
     command_out_ = &ctx.output<msg::AccelerationCommand>("command");
     horizon_out_ = &ctx.output<msg::PredictedHorizon>("horizon");
     status_out_ = &ctx.output<msg::MpcStatus>("status");
@@ -161,13 +142,13 @@ class MpcPlugin final : public Plugin {
   void report(Report& r) const override {
     r.add("mpc_steps", steps_);
     r.add("mpc_iterations_total", total_iterations_);
-    for (int f = 1; f < kFallbackKinds; ++f)
+    for (int f = 1; f < kFallbackKinds; ++f)  // 0 is kNone
       r.add(std::string("mpc_fallback_") + msg::to_string(static_cast<msg::MpcFallback>(f)),
             fallback_count_[f]);
   }
 
  private:
-  static constexpr int kFallbackKinds = 7;
+  static constexpr int kFallbackKinds = static_cast<int>(msg::MpcFallback::kCount);
 
   static void to_model_state(const msg::VehicleState& s, models::State& x) {
     x.segment<3>(models::kPx) = s.position_m;

@@ -70,25 +70,30 @@ const char* to_string(FrameError error) {
   switch (error) {
     case FrameError::kNone: return "none";
     case FrameError::kNoImage: return "depth frame without an image";
+    case FrameError::kBadIntrinsics:
+      return "depth frame intrinsics are not finite, fx/fy not > 0, or the size is below the "
+             "downsampled grid or above max_image_width_px";
+    case FrameError::kBadMount:
+      return "depth frame camera mount is not finite or its rotation is not a rotation";
     case FrameError::kWrongSize:
-      return "depth image size differs from camera.width_px x camera.height_px";
+      return "depth image size differs from its frame's intrinsics (width_px x height_px)";
     case FrameError::kWrongEncoding: return "depth image encoding is neither u16 nor f32";
     case FrameError::kShortBuffer:
       return "depth image holds fewer bytes than width x height pixels";
     case FrameError::kBadScale: return "u16 depth image scale_m is not a finite number > 0";
     case FrameError::kBadPose:
       return "depth frame pose is not finite or its quaternion is not unit";
+    case FrameError::kCount: break;
   }
   return "unknown";
 }
 
 // ---- configuration ----------------------------------------------------------------------
 
-Eigen::Isometry3d PerceptionConfig::default_body_from_camera() {
+Eigen::Isometry3d body_from_camera(const msg::CameraMount& mount) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear().col(0) = Eigen::Vector3d(0, -1, 0);  // camera x = -body y
-  t.linear().col(1) = Eigen::Vector3d(0, 0, -1);  // camera y = -body z
-  t.linear().col(2) = Eigen::Vector3d(1, 0, 0);   // camera z = body x
+  t.linear() = mount.rotation_body_from_camera;
+  t.translation() = mount.translation_body_from_camera_m;
   return t;
 }
 
@@ -98,31 +103,14 @@ Params PerceptionConfig::default_params() {
 
 PerceptionConfig PerceptionConfig::from_params(const Params& p) {
   PerceptionConfig c;
-  c.width_px = get_int_at_least(p, "camera.width_px", 1);
-  c.height_px = get_int_at_least(p, "camera.height_px", 1);
-  c.fx_px = p.get_positive("camera.fx_px");
-  c.fy_px = p.get_positive("camera.fy_px");
-  c.cx_px = p.get_double("camera.cx_px");
-  c.cy_px = p.get_double("camera.cy_px");
-  const auto r = p.get_doubles("camera.rotation_body_from_camera");
-  if (r.size() != 9)
-    p.fail("camera.rotation_body_from_camera", "must be 9 numbers (a row-major 3x3 rotation)");
-  Eigen::Matrix3d rotation;
-  rotation << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
-  if (!(rotation.transpose() * rotation).isIdentity(1e-6) ||
-      std::abs(rotation.determinant() - 1.0) > 1e-6)
-    p.fail("camera.rotation_body_from_camera", "must be a rotation (orthonormal, determinant +1)");
-  c.body_from_camera = Eigen::Isometry3d::Identity();
-  c.body_from_camera.linear() = rotation;
-  c.body_from_camera.translation() = p.get_vec3("camera.translation_body_from_camera_m");
-
+  c.max_image_width_px = get_int_at_least(p, "max_image_width_px", 1);
   c.depth_min_m = p.get_positive("depth_min_m");
   c.depth_max_m = p.get_positive("depth_max_m");
   if (c.depth_max_m <= c.depth_min_m) p.fail("depth_max_m", "must be > depth_min_m");
   c.ds_width_px = get_int_at_least(p, "downsample_width_px", 1);
   c.ds_height_px = get_int_at_least(p, "downsample_height_px", 1);
-  if (c.ds_width_px > c.width_px) p.fail("downsample_width_px", "must be <= camera.width_px");
-  if (c.ds_height_px > c.height_px) p.fail("downsample_height_px", "must be <= camera.height_px");
+  if (c.ds_width_px > c.max_image_width_px)
+    p.fail("downsample_width_px", "must be <= max_image_width_px");
   c.safe_distance_m = p.get_positive("safe_distance_m");
   c.speed_mps = p.get_positive("speed_mps");
   c.mpc_dt_s = p.get_positive("mpc_dt_s");
@@ -141,13 +129,13 @@ PerceptionConfig PerceptionConfig::from_params(const Params& p) {
   return c;
 }
 
-int PerceptionConfig::dilation_kernel_unclamped_px() const {
-  const double half = 0.5 * safe_distance_m / (speed_mps * mpc_dt_s) * downsampled_focal_px();
+int PerceptionConfig::dilation_kernel_unclamped_px(const msg::CameraIntrinsics& camera) const {
+  const double half = 0.5 * safe_distance_m / (speed_mps * mpc_dt_s) * downsampled_focal_px(camera);
   return 2 * static_cast<int>(std::floor(std::min(half, 1e6))) + 1;
 }
 
-int PerceptionConfig::dilation_kernel_px() const {
-  int r = std::clamp(dilation_kernel_unclamped_px(), 1, dilation_kernel_max_px);
+int PerceptionConfig::dilation_kernel_px(const msg::CameraIntrinsics& camera) const {
+  int r = std::clamp(dilation_kernel_unclamped_px(camera), 1, dilation_kernel_max_px);
   if (r % 2 == 0) --r;  // keep it odd (centred) when the clamp is even
   return r;
 }
@@ -231,17 +219,12 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
     : config_(config),
       canny_detector_(config.ds_width_px, config.ds_height_px),
       min_filter_(config.ds_width_px, config.ds_height_px,
-                  std::max(config.dilation_kernel_px(), 3)) {
+                  std::max(config.dilation_kernel_max_px, 3)) {
   const int w = config_.ds_width_px, h = config_.ds_height_px;
-  kernel_px_ = config_.dilation_kernel_px();
   far_m_ = static_cast<float>(4.0 * config_.depth_max_m + 100.0);
-  cell_x_begin_.resize(static_cast<std::size_t>(w) + 1);
-  cell_y_begin_.resize(static_cast<std::size_t>(h) + 1);
-  for (int i = 0; i <= w; ++i)
-    cell_x_begin_[static_cast<std::size_t>(i)] = i * config_.width_px / w;
-  for (int j = 0; j <= h; ++j)
-    cell_y_begin_[static_cast<std::size_t>(j)] = j * config_.height_px / h;
-  const auto width = static_cast<std::size_t>(config_.width_px);
+  cell_x_begin_.assign(static_cast<std::size_t>(w) + 1, 0);
+  cell_y_begin_.assign(static_cast<std::size_t>(h) + 1, 0);
+  const auto width = static_cast<std::size_t>(config_.max_image_width_px);
   column_min_u16_.resize(width);
   column_min_u32_.resize(width);
   column_row_u16_.resize(width);
@@ -260,6 +243,35 @@ DepthProcessor::DepthProcessor(const PerceptionConfig& config)
   obstacle_points_.resize(cells);
   edge_points_.resize(cells);
   fail(FrameError::kNone);  // a valid empty (blind) result until the first frame
+}
+
+FrameError DepthProcessor::check_camera(const msg::CameraIntrinsics& camera,
+                                        const msg::CameraMount& mount) const {
+  const bool finite = std::isfinite(camera.fx_px) && std::isfinite(camera.fy_px) &&
+                      std::isfinite(camera.cx_px) && std::isfinite(camera.cy_px);
+  if (!finite || !(camera.fx_px > 0) || !(camera.fy_px > 0) ||
+      camera.width_px < config_.ds_width_px || camera.height_px < config_.ds_height_px ||
+      camera.width_px > config_.max_image_width_px)
+    return FrameError::kBadIntrinsics;
+  const Eigen::Matrix3d& r = mount.rotation_body_from_camera;
+  if (!r.allFinite() || !mount.translation_body_from_camera_m.allFinite() ||
+      !(r.transpose() * r).isIdentity(1e-6) || !(std::abs(r.determinant() - 1.0) <= 1e-6))
+    return FrameError::kBadMount;
+  return FrameError::kNone;
+}
+
+// The cells' pixel bounds for the frame's size (recomputed in place when it changes) and
+// the dilation kernel for its focal length.
+void DepthProcessor::use_camera(const msg::CameraIntrinsics& camera) {
+  if (camera.width_px != camera_.width_px || camera.height_px != camera_.height_px) {
+    const int w = config_.ds_width_px, h = config_.ds_height_px;
+    for (int i = 0; i <= w; ++i)
+      cell_x_begin_[static_cast<std::size_t>(i)] = i * camera.width_px / w;
+    for (int j = 0; j <= h; ++j)
+      cell_y_begin_[static_cast<std::size_t>(j)] = j * camera.height_px / h;
+  }
+  camera_ = camera;
+  kernel_px_ = config_.dilation_kernel_px(camera);
 }
 
 Eigen::Vector2i DepthProcessor::kept_pixel(int cell_x, int cell_y) const {
@@ -290,7 +302,7 @@ void DepthProcessor::fail(FrameError error) {
 template <typename Pixel, typename BandT>
 void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_per_unit) {
   using Key = typename BandT::Key;
-  const int width = config_.width_px;
+  const int width = camera_.width_px;
   const int w = config_.ds_width_px;
   Key *column_min, *column_row;
   if constexpr (sizeof(Key) == 2) {
@@ -306,7 +318,7 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
     std::fill(column_min, column_min + width, BandT::kUnset);
     for (int y = y_begin; y < y_end; ++y) {
       const Pixel* row = pixels + static_cast<std::ptrdiff_t>(y) * width;
-      if (y + kPrefetchRows < config_.height_px) {
+      if (y + kPrefetchRows < camera_.height_px) {
         const char* ahead =
             reinterpret_cast<const char*>(row + static_cast<std::ptrdiff_t>(kPrefetchRows) * width);
         for (std::size_t b = 0; b < width * sizeof(Pixel); b += 64) __builtin_prefetch(ahead + b);
@@ -357,9 +369,16 @@ void DepthProcessor::downsample(const Pixel* pixels, BandT band, double metres_p
 }
 
 FrameError DepthProcessor::process(const msg::DepthImage& image,
+                                   const msg::CameraIntrinsics& camera,
+                                   const msg::CameraMount& mount,
                                    const Eigen::Vector3d& body_position_m,
                                    const Eigen::Quaterniond& body_orientation) {
-  if (image.width != config_.width_px || image.height != config_.height_px) {
+  if (const FrameError camera_error = check_camera(camera, mount);
+      camera_error != FrameError::kNone) {
+    fail(camera_error);
+    return error_;
+  }
+  if (image.width != camera.width_px || image.height != camera.height_px) {
     fail(FrameError::kWrongSize);
     return error_;
   }
@@ -384,16 +403,17 @@ FrameError DepthProcessor::process(const msg::DepthImage& image,
     return error_;
   }
   error_ = FrameError::kNone;
+  use_camera(camera);
 
   Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
   world_from_body.linear() = body_orientation.normalized().toRotationMatrix();
   world_from_body.translation() = body_position_m;
-  world_from_camera_ = world_from_body * config_.body_from_camera;
+  world_from_camera_ = world_from_body * body_from_camera(mount);
   body_position_m_ = body_position_m;
   body_forward_ = world_from_body.linear().col(0);
   fov_ = models::FieldOfView::from_camera(
-      world_from_camera_, config_.fx_px, config_.fy_px, config_.cx_px, config_.cy_px,
-      config_.width_px, config_.height_px, config_.depth_min_m, config_.depth_max_m);
+      world_from_camera_, camera_.fx_px, camera_.fy_px, camera_.cx_px, camera_.cy_px,
+      camera_.width_px, camera_.height_px, config_.depth_min_m, config_.depth_max_m);
 
   double metres_per_unit = 1.0;
   if (is_u16) {
@@ -425,7 +445,7 @@ void DepthProcessor::back_project_cells(double metres_per_unit, bool is_u16) {
   const int w = config_.ds_width_px, h = config_.ds_height_px;
   const Eigen::Matrix3f rotation = world_from_camera_.linear().cast<float>();
   const Eigen::Vector3f translation = world_from_camera_.translation().cast<float>();
-  const double inv_fx = 1.0 / config_.fx_px, inv_fy = 1.0 / config_.fy_px;
+  const double inv_fx = 1.0 / camera_.fx_px, inv_fy = 1.0 / camera_.fy_px;
   const int x0 = static_cast<int>(std::floor(w * 0.5 * (1.0 - config_.blind_center_fraction)));
   const int x1 = static_cast<int>(std::ceil(w * 0.5 * (1.0 + config_.blind_center_fraction)));
   const int y0 = static_cast<int>(std::floor(h * 0.5 * (1.0 - config_.blind_center_fraction)));
@@ -450,8 +470,8 @@ void DepthProcessor::back_project_cells(double metres_per_unit, bool is_u16) {
       std::memcpy(&metres_f32, &key, sizeof metres_f32);
       const double z = is_u16 ? key * metres_per_unit : static_cast<double>(metres_f32);
       const int u = cell_u_[cell], v = cell_v_[cell];
-      const Eigen::Vector3f camera_point(static_cast<float>((u - config_.cx_px) * inv_fx * z),
-                                         static_cast<float>((v - config_.cy_px) * inv_fy * z),
+      const Eigen::Vector3f camera_point(static_cast<float>((u - camera_.cx_px) * inv_fx * z),
+                                         static_cast<float>((v - camera_.cy_px) * inv_fy * z),
                                          static_cast<float>(z));
       obstacle_points_[obstacle_count_++] = rotation * camera_point + translation;
     }
@@ -501,8 +521,8 @@ void DepthProcessor::find_edges() {
                               cell_x_begin_[static_cast<std::size_t>(x) + 1] - 1);
       const double z = near3_.at<float>(y, x);
       const Eigen::Vector3f camera_point(
-          static_cast<float>((u - config_.cx_px) / config_.fx_px * z),
-          static_cast<float>((v - config_.cy_px) / config_.fy_px * z), static_cast<float>(z));
+          static_cast<float>((u - camera_.cx_px) / camera_.fx_px * z),
+          static_cast<float>((v - camera_.cy_px) / camera_.fy_px * z), static_cast<float>(z));
       edge_points_[edge_count_++] = rotation * camera_point + translation;
     }
   }

@@ -22,8 +22,12 @@
 // full-resolution focal length). So the map never loses a cell that had any valid pixel,
 // and it errs towards nearer obstacles within a cell, never farther ones.
 //
+// The camera is the frame's own (msg::DepthFrame: intrinsics and mount, set by its maker),
+// checked on every frame; the cell bounds and the dilation kernel follow it.
+//
 // Real-time: everything is preallocated in the constructor (point buffers, cv::Mat
-// scratch images); process() does no I/O, no locking and no heap allocation. The
+// scratch images, rows up to max_image_width_px); process() does no I/O, no locking and
+// no heap allocation, whatever camera the frame names. The
 // dilation is our own min-filter (SquareMinFilter below) and the edge detector our own
 // Canny (canny.hpp: pixel for pixel cv::Canny's output, without its per-call scratch).
 #include <opencv2/core.hpp>
@@ -41,13 +45,11 @@
 
 namespace kestrel::perception {
 
-// Everything perception.yaml holds, in SI units (see that file for each key).
+// Everything perception.yaml holds, in SI units (see that file for each key). The camera
+// (intrinsics, mount) is not here: each frame carries its own (msg::DepthFrame).
 struct PerceptionConfig {
-  // Camera (full resolution).
-  int width_px = 640;
-  int height_px = 480;
-  double fx_px = 320, fy_px = 320, cx_px = 320, cy_px = 240;
-  Eigen::Isometry3d body_from_camera = default_body_from_camera();
+  // The widest depth image accepted (the per-row scratch is sized for it).
+  int max_image_width_px = 4096;
   double depth_min_m = 0.1;
   double depth_max_m = 20.0;
   // Downsampling.
@@ -70,23 +72,26 @@ struct PerceptionConfig {
   int kd_tree_leaf_size = static_cast<int>(models::PointCloudTree::kDefaultLeafSize);
   int map_pool_size = 6;
 
-  // Camera looking along body +x: camera z = body x, camera x = -body y, camera y = -body z.
-  static Eigen::Isometry3d default_body_from_camera();
   // Reads a full parameter map (the defaults overlaid by the task's params); throws
   // ConfigError naming file, line and key.
   static PerceptionConfig from_params(const Params& params);
   // The defaults compiled in from plugins/perception/perception.yaml.
   static Params default_params();
 
-  // Focal length in downsampled pixels (fx * ds_width / width).
-  double downsampled_focal_px() const { return fx_px * ds_width_px / width_px; }
-  // Eq. (1): r = 2 floor(0.5 d_s / (v_f dt) f_pix) + 1 with f_pix in downsampled pixels,
-  // clamped to [1, dilation_kernel_max_px] (eq. (1) alone exceeds the 64-px image below
-  // about 4 m/s with d_s = 0.2).
-  int dilation_kernel_px() const;
+  // A frame's focal length in downsampled pixels (fx * ds_width / width).
+  double downsampled_focal_px(const msg::CameraIntrinsics& camera) const {
+    return camera.fx_px * ds_width_px / camera.width_px;
+  }
+  // Eq. (1) for a frame's camera: r = 2 floor(0.5 d_s / (v_f dt) f_pix) + 1 with f_pix in
+  // downsampled pixels, clamped to [1, dilation_kernel_max_px] (eq. (1) alone exceeds the
+  // 64-px image below about 4 m/s with d_s = 0.2 and f = 320 px at 640 px).
+  int dilation_kernel_px(const msg::CameraIntrinsics& camera) const;
   // Paper's value before clamping (for logs and docs).
-  int dilation_kernel_unclamped_px() const;
+  int dilation_kernel_unclamped_px(const msg::CameraIntrinsics& camera) const;
 };
+
+// The body <- camera transform of a mount.
+Eigen::Isometry3d body_from_camera(const msg::CameraMount& mount);
 
 // Min-filter of a CV_32F image over a k x k square (k odd), edge pixels replicated: the
 // same result as cv::erode with a rectangular kernel and BORDER_REPLICATE (tests compare
@@ -110,11 +115,15 @@ class SquareMinFilter {
 enum class FrameError : std::uint8_t {
   kNone = 0,
   kNoImage,        // the frame's image handle is empty
-  kWrongSize,      // width/height differ from the configured camera
+  kBadIntrinsics,  // not finite, fx/fy <= 0, or a size below the downsampled grid or above
+                   // max_image_width_px
+  kBadMount,       // not finite, or the rotation is not one (orthonormal, determinant +1)
+  kWrongSize,      // the image's width/height differ from the frame's intrinsics
   kWrongEncoding,  // unknown encoding value
   kShortBuffer,    // fewer bytes than width * height * bytes per pixel
   kBadScale,       // u16 scale not finite and > 0
   kBadPose,        // NaN/inf position or orientation, or a non-unit quaternion
+  kCount,          // the number of values above (per-reason counters), not an error
 };
 const char* to_string(FrameError error);
 
@@ -122,9 +131,12 @@ class DepthProcessor {
  public:
   explicit DepthProcessor(const PerceptionConfig& config);
 
-  // Processes one frame captured at body pose (position, orientation: body -> world).
-  // On an error nothing is back-projected and the result is blind (never a crash).
-  FrameError process(const msg::DepthImage& image, const Eigen::Vector3d& body_position_m,
+  // Processes one frame taken by `camera` mounted as `mount`, captured at body pose
+  // (position, orientation: body -> world). The frame's camera is checked first (finite,
+  // fx, fy > 0, the image's size); on any error nothing is back-projected and the result
+  // is blind (never a crash).
+  FrameError process(const msg::DepthImage& image, const msg::CameraIntrinsics& camera,
+                     const msg::CameraMount& mount, const Eigen::Vector3d& body_position_m,
                      const Eigen::Quaterniond& body_orientation);
 
   // The last result, ready for ObstacleMapBuilder::build(); points valid until the next
@@ -132,6 +144,9 @@ class DepthProcessor {
   models::FrameCloud frame_cloud() const;
 
   const PerceptionConfig& config() const { return config_; }
+  // The last accepted frame's camera, and its dilation kernel (eq. (1), 0 before the first).
+  const msg::CameraIntrinsics& camera() const { return camera_; }
+  int kernel_px() const { return kernel_px_; }
   bool blind() const { return blind_; }
   FrameError error() const { return error_; }
   std::size_t obstacle_count() const { return obstacle_count_; }
@@ -153,7 +168,8 @@ class DepthProcessor {
   const cv::Mat& edge_mask() const { return edge_mask_; }
   // The full-resolution pixel a cell kept (-1, -1 when the cell has no valid depth).
   Eigen::Vector2i kept_pixel(int cell_x, int cell_y) const;
-  // First full-resolution column / row of each cell (size ds + 1: the last is the end).
+  // First full-resolution column / row of each cell (size ds + 1: the last is the end), for
+  // the last accepted frame's size.
   const std::vector<int>& cell_x_begin() const { return cell_x_begin_; }
   const std::vector<int>& cell_y_begin() const { return cell_y_begin_; }
 
@@ -167,10 +183,13 @@ class DepthProcessor {
   void back_project_cells(double metres_per_unit, bool is_u16);
   void find_edges();
   void fail(FrameError error);
+  FrameError check_camera(const msg::CameraIntrinsics& camera, const msg::CameraMount& mount) const;
+  void use_camera(const msg::CameraIntrinsics& camera);
 
   PerceptionConfig config_;
+  msg::CameraIntrinsics camera_;  // of the last accepted frame; cell bounds follow it
   Canny8u canny_detector_;
-  int kernel_px_ = 1;
+  int kernel_px_ = 0;
   float far_m_ = 0;
   std::vector<int> cell_x_begin_, cell_y_begin_;
   // Column-wise minimum over one band of rows (the vectorised first pass), in the keys of

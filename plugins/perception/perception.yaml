@@ -3,19 +3,9 @@
 # Every key may be overridden in a schedule's `params:` or with --set perception.key=value.
 # The schedule-wide shared_params `speed_mps` replaces speed_mps below when given.
 
-camera:
-  width_px: 640
-  height_px: 480
-  fx_px: 320.0
-  fy_px: 320.0
-  cx_px: 320.0
-  cy_px: 240.0
-  # body <- camera. Columns are the camera axes in the body frame (FLU), written row-major:
-  # camera x = -body y, camera y = -body z, camera z (optical axis) = body x.
-  rotation_body_from_camera: [0, 0, 1,
-                              -1, 0, 0,
-                              0, -1, 0]
-  translation_body_from_camera_m: [0.0, 0.0, 0.0]
+# The camera (intrinsics and mount) is not set here: each depth frame carries the one it
+# was taken with (plugins/camera/camera.yaml for the simulated camera).
+max_image_width_px: 4096  # widest depth image accepted (scratch rows sized for it); wider: skipped
 
 depth_min_m: 0.1          # nearer is invalid (too close for the sensor)
 depth_max_m: 20.0         # farther is free space seen, not an obstacle
@@ -24,7 +14,8 @@ downsample_width_px: 64   # paper: 64 x 48
 downsample_height_px: 48
 
 # Dilation kernel, eq. (1): r = 2 floor(0.5 d_s / (v_f dt) f_pix) + 1, f_pix in
-# downsampled pixels (fx_px * downsample_width_px / width_px = 32 by default).
+# downsampled pixels: the frame's fx_px * downsample_width_px / its width_px (32 for the
+# paper's camera, fx 320 at 640 px).
 safe_distance_m: 0.2      # d_s (paper 0.15, reference configuration 0.2)
 speed_mps: 5.0            # v_f when shared_params has no speed_mps
 mpc_dt_s: 0.033           # MPC step

@@ -30,8 +30,8 @@ TEST(SchedulerLet, OutputsBecomeVisibleAtTheDeadlineWhichDefaultsToTheNextReleas
     tasks.push_back(task("probe", std::move(probe), 10 * kMs, 0, 0, 0));
     tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 10 * kMs, 0, 0, 1));
     Scheduler s(sim(100 * kMs, workers), std::move(tasks),
-                {{"src.out", "probe.fifo", ChannelKind::kFifo, 16, ""},
-                 {"src.out", "probe.latest", ChannelKind::kLatest, 1, ""}});
+                {{"src.out", "probe.fifo", ChannelKind::kFifo, 16, 0, ""},
+                 {"src.out", "probe.latest", ChannelKind::kLatest, 1, 0, ""}});
     s.run();
     ASSERT_EQ(p->seen.size(), 10u);
     EXPECT_TRUE(p->seen[0].popped.empty());
@@ -53,7 +53,7 @@ TEST(SchedulerLet, AShortDeadlineAndAnOffsetPassAValueWithinOneFrame) {
   tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 10 * kMs, 0, 3 * kMs));
   tasks.push_back(task("probe", std::move(probe), 10 * kMs, 3 * kMs));
   Scheduler s(sim(100 * kMs), std::move(tasks),
-              {{"src.out", "probe.fifo", ChannelKind::kFifo, 16, ""}});
+              {{"src.out", "probe.fifo", ChannelKind::kFifo, 16, 0, ""}});
   s.run();
   ASSERT_EQ(p->seen.size(), 10u);
   for (std::size_t k = 0; k < 10; ++k) {
@@ -70,7 +70,7 @@ TEST(SchedulerLet, AFastConsumerSamplesTheLatestOfASlowProducer) {
   tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 10 * kMs));
   tasks.push_back(task("probe", std::move(probe), 1 * kMs));
   Scheduler s(sim(50 * kMs, 2), std::move(tasks),
-              {{"src.out", "probe.latest", ChannelKind::kLatest, 1, ""}});
+              {{"src.out", "probe.latest", ChannelKind::kLatest, 1, 0, ""}});
   s.run();
   ASSERT_EQ(p->seen.size(), 50u);
   for (std::size_t t = 0; t < 50; ++t)
@@ -84,7 +84,7 @@ TEST(SchedulerLet, AFifoCarriesEveryValueOfAFastProducerToASlowConsumerInOrder) 
   tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 2 * kMs));  // 500 Hz
   tasks.push_back(task("probe", std::move(probe), 33'333'333));               // 30 Hz
   Scheduler s(sim(kNanosecondsPerSecond), std::move(tasks),
-              {{"src.out", "probe.fifo", ChannelKind::kFifo, 32, ""}});
+              {{"src.out", "probe.fifo", ChannelKind::kFifo, 32, 0, ""}});
   const SchedulerResult r = s.run();
   std::int64_t next = 0;
   for (const auto& seen : p->seen) {
@@ -148,7 +148,7 @@ TEST(SchedulerStop, TakesEffectAtTheRequestingJobsDeadline) {
     tasks.push_back(task("stopper", std::make_unique<Stopper>(4, "reached", 0), 10 * kMs, 0, 0, 0));
     tasks.push_back(task("probe", std::move(probe), 1 * kMs, 0, 0, 1));
     Scheduler s(sim(kNanosecondsPerSecond, workers), std::move(tasks),
-                {{"stopper.out", "probe.fifo", ChannelKind::kFifo, 16, ""}});
+                {{"stopper.out", "probe.fifo", ChannelKind::kFifo, 16, 0, ""}});
     const SchedulerResult r = s.run();
     EXPECT_EQ(r.outcome.name, "reached");
     EXPECT_EQ(r.outcome.exit_code, 0);
@@ -195,7 +195,7 @@ class Thrower final : public Plugin {
 TEST(SchedulerErrors, AnExceptionInConfigureIsAConfigErrorNamingTheTask) {
   std::vector<TaskSetup> tasks;
   tasks.push_back(task("loader", std::make_unique<Thrower>(true), 10 * kMs));
-  tasks.back().plugin_name = "scene_loader";
+  tasks.back().spec.plugin = "scene_loader";
   try {
     Scheduler s(sim(kNanosecondsPerSecond), std::move(tasks), {});
     FAIL();
@@ -223,7 +223,7 @@ TEST(SchedulerErrors, WiringErrorsNameTheChannelAndThePorts) {
     tasks.push_back(task("probe", std::make_unique<Probe>(), 10 * kMs));
     return tasks;
   };
-  auto message = [&](ConnectionSetup c) -> std::string {
+  auto message = [&](ChannelSpec c) -> std::string {
     try {
       Scheduler s(sim(kNanosecondsPerSecond), make(), {c});
     } catch (const ConfigError& e) {
@@ -231,14 +231,48 @@ TEST(SchedulerErrors, WiringErrorsNameTheChannelAndThePorts) {
     }
     return "no error";
   };
-  EXPECT_EQ(message({"src.outt", "probe.fifo", ChannelKind::kFifo, 16, "f.yaml:9: channels[0]"}),
+  EXPECT_EQ(message({"src.outt", "probe.fifo", ChannelKind::kFifo, 16, 0, "f.yaml:9: channels[0]"}),
             "f.yaml:9: channels[0]: from: task 'src' (plugin test) has no output port 'outt' "
             "(outputs: out)");
-  EXPECT_EQ(message({"src.out", "probe.out", ChannelKind::kFifo, 16, "f.yaml:9: channels[0]"}),
+  EXPECT_EQ(message({"src.out", "probe.out", ChannelKind::kFifo, 16, 0, "f.yaml:9: channels[0]"}),
             "f.yaml:9: channels[0]: to: task 'probe' (plugin test) has no input port 'out' "
             "(inputs: fifo, latest)");
-  EXPECT_EQ(message({"srcc.out", "probe.fifo", ChannelKind::kFifo, 16, "f.yaml:9: channels[0]"}),
+  EXPECT_EQ(message({"srcc.out", "probe.fifo", ChannelKind::kFifo, 16, 0, "f.yaml:9: channels[0]"}),
             "f.yaml:9: channels[0]: from: no task 'srcc' (tasks: src, probe)");
+}
+
+// Reads one required and one optional input.
+class NeedsInput final : public Plugin {
+ public:
+  void configure(PluginContext& ctx) override {
+    ctx.input<Sample>("needed");
+    ctx.input<Sample>("extra", Wiring::kOptional);
+  }
+  void step(const StepContext&) override {}
+};
+
+TEST(SchedulerErrors, AnUnwiredRequiredInputIsAConfigErrorNamingTaskPortAndFile) {
+  auto run_with = [](std::vector<ChannelSpec> channels) -> std::string {
+    std::vector<TaskSetup> tasks;
+    tasks.push_back(task("src", std::make_unique<JobIndexSource>(), 10 * kMs));
+    tasks.push_back(task("sink", std::make_unique<NeedsInput>(), 10 * kMs));
+    tasks.back().spec.plugin = "needs_input";
+    tasks.back().spec.where_text = "f.yaml:7: tasks[1]";
+    try {
+      Scheduler s(sim(kNanosecondsPerSecond), std::move(tasks), std::move(channels));
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  // Nothing wired, or only the optional input: the required one is named.
+  const std::string unwired =
+      "f.yaml:7: tasks[1]: sink.needed: input not connected (plugin needs_input requires it): "
+      "add a channel {from: TASK.OUTPUT, to: sink.needed}";
+  EXPECT_EQ(run_with({}), unwired);
+  EXPECT_EQ(run_with({{"src.out", "sink.extra", ChannelKind::kLatest, 1, 0, ""}}), unwired);
+  // The required input wired and the optional one left alone: accepted.
+  EXPECT_EQ(run_with({{"src.out", "sink.needed", ChannelKind::kLatest, 1, 0, ""}}), "no error");
 }
 
 TEST(SchedulerErrors, DeadlinesMustBePositiveAndWithinThePeriod) {

@@ -43,8 +43,8 @@ class Probe final : public Plugin {
     releases.reserve(reserve_jobs);
   }
   void configure(PluginContext& ctx) override {
-    fifo_ = &ctx.input<Sample>("fifo");
-    latest_ = &ctx.input<Sample>("latest");
+    fifo_ = &ctx.input<Sample>("fifo", Wiring::kOptional);
+    latest_ = &ctx.input<Sample>("latest", Wiring::kOptional);
   }
   void step(const StepContext& ctx) override {
     releases.push_back(ctx.release_ns);
@@ -69,13 +69,13 @@ class Probe final : public Plugin {
 inline TaskSetup task(std::string name, std::unique_ptr<Plugin> plugin, Nanoseconds period_ns,
                       Nanoseconds offset_ns = 0, Nanoseconds deadline_ns = 0, int worker = 0) {
   TaskSetup t;
-  t.name = std::move(name);
-  t.plugin_name = "test";
+  t.spec.name = std::move(name);
+  t.spec.plugin = "test";
   t.plugin = std::move(plugin);
-  t.period_ns = period_ns;
-  t.offset_ns = offset_ns;
-  t.deadline_ns = deadline_ns;
-  t.worker = worker;
+  t.spec.period_ns = period_ns;
+  t.spec.offset_ns = offset_ns;
+  t.spec.deadline_ns = deadline_ns;
+  t.spec.worker = worker;
   return t;
 }
 

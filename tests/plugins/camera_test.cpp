@@ -443,6 +443,9 @@ TEST_F(CameraPluginTest, MountingOffsetMovesTheOpticalCentre) {
   ASSERT_EQ(staged().size(), 1u);
   EXPECT_NEAR(at(staged()[0], 320, 240), 4.5, 1e-5);
   EXPECT_EQ(staged()[0].position_m, s.position_m);  // the frame carries the BODY pose
+  // ... and the mount it was taken with (perception reads it from the frame).
+  EXPECT_EQ(staged()[0].mount.translation_body_from_camera_m, Eigen::Vector3d(0.5, 0, 0));
+  EXPECT_EQ(staged()[0].mount.rotation_body_from_camera, Mount{}.R_body_camera);
 }
 
 TEST_F(CameraPluginTest, LowerResolutionIsAParameter) {
@@ -455,6 +458,24 @@ TEST_F(CameraPluginTest, LowerResolutionIsAParameter) {
   ASSERT_EQ(staged().size(), 1u);
   EXPECT_EQ(staged()[0].image->width, 320);
   EXPECT_NEAR(at(staged()[0], 160, 120), 5.0, 1e-5);
+}
+
+// Every frame carries the intrinsics it was rendered with: the one source of them for
+// perception (`--set camera.fx_px=400` changes what perception uses).
+TEST_F(CameraPluginTest, FramesCarryTheirIntrinsics) {
+  auto cam = make("{fx_px: 400, fy_px: 410, cx_px: 300, cy_px: 250}");
+  msg::VehicleState s;
+  s.position_m = {0, 0, 1.5};
+  state_.push(s);
+  cam->step(kestrel::testing::step_at(0));
+  ASSERT_EQ(staged().size(), 1u);
+  const msg::CameraIntrinsics& k = staged()[0].intrinsics;
+  EXPECT_EQ(k.width_px, 640);
+  EXPECT_EQ(k.height_px, 480);
+  EXPECT_EQ(k.fx_px, 400.0);
+  EXPECT_EQ(k.fy_px, 410.0);
+  EXPECT_EQ(k.cx_px, 300.0);
+  EXPECT_EQ(k.cy_px, 250.0);
 }
 
 TEST_F(CameraPluginTest, ExhaustedPoolSkipsTheFrame) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -22,6 +23,10 @@ namespace {
 using Eigen::Vector3d;
 using synthetic::Scene;
 
+// The camera every frame below is taken with, unless a test says otherwise.
+const msg::CameraIntrinsics kCamera = synthetic::paper_camera();
+const msg::CameraMount kMount = synthetic::forward_mount();
+
 PerceptionConfig default_config() {
   return PerceptionConfig::from_params(PerceptionConfig::default_params());
 }
@@ -33,8 +38,9 @@ struct Rendered {
 };
 
 Rendered render_f32(const Scene& scene, const PerceptionConfig& c = default_config()) {
-  Rendered r{c, synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero())), {}};
-  r.image = synthetic::to_f32_image(r.depth, c.width_px, c.height_px);
+  Rendered r{
+      c, synthetic::render(scene, kCamera, synthetic::camera_at(kMount, Vector3d::Zero())), {}};
+  r.image = synthetic::to_f32_image(r.depth, kCamera.width_px, kCamera.height_px);
   return r;
 }
 
@@ -42,20 +48,13 @@ const Eigen::Quaterniond kLevel = Eigen::Quaterniond::Identity();
 
 TEST(PerceptionConfig, DefaultsAreThePapersValues) {
   const PerceptionConfig c = default_config();
-  EXPECT_EQ(c.width_px, 640);
-  EXPECT_EQ(c.height_px, 480);
-  EXPECT_EQ(c.fx_px, 320);
   EXPECT_EQ(c.ds_width_px, 64);
   EXPECT_EQ(c.ds_height_px, 48);
-  EXPECT_DOUBLE_EQ(c.downsampled_focal_px(), 32.0);
+  EXPECT_DOUBLE_EQ(c.downsampled_focal_px(kCamera), 32.0);  // the paper's camera
   EXPECT_DOUBLE_EQ(c.keyframes.th_dist_m, 0.1);
   EXPECT_EQ(c.keyframes.th_count, 10);
   EXPECT_EQ(c.keyframes.max_keyframes, 100);
   EXPECT_EQ(c.kd_tree_leaf_size, 48);
-  EXPECT_TRUE(c.body_from_camera.isApprox(PerceptionConfig::default_body_from_camera()));
-  // Camera z is body x; camera x is -body y; camera y is -body z.
-  EXPECT_TRUE((c.body_from_camera.linear() * Vector3d::UnitZ()).isApprox(Vector3d::UnitX()));
-  EXPECT_TRUE((c.body_from_camera.linear() * Vector3d::UnitX()).isApprox(-Vector3d::UnitY()));
 }
 
 TEST(PerceptionConfig, DilationKernelFollowsEquationOne) {
@@ -70,15 +69,15 @@ TEST(PerceptionConfig, DilationKernelFollowsEquationOne) {
                        Case{0.15, 12, 13}}) {
     c.safe_distance_m = k.ds;
     c.speed_mps = k.v;
-    EXPECT_EQ(c.dilation_kernel_px(), k.r) << "d_s " << k.ds << " v " << k.v;
+    EXPECT_EQ(c.dilation_kernel_px(kCamera), k.r) << "d_s " << k.ds << " v " << k.v;
   }
   c.dilation_kernel_max_px = 15;
   c.safe_distance_m = 0.2;
   c.speed_mps = 2;
-  EXPECT_EQ(c.dilation_kernel_unclamped_px(), 97);
-  EXPECT_EQ(c.dilation_kernel_px(), 15);
+  EXPECT_EQ(c.dilation_kernel_unclamped_px(kCamera), 97);
+  EXPECT_EQ(c.dilation_kernel_px(kCamera), 15);
   c.dilation_kernel_max_px = 10;  // even clamp -> the odd size below
-  EXPECT_EQ(c.dilation_kernel_px(), 9);
+  EXPECT_EQ(c.dilation_kernel_px(kCamera), 9);
 }
 
 TEST(PerceptionConfig, BadParametersAreClearErrors) {
@@ -92,10 +91,9 @@ TEST(PerceptionConfig, BadParametersAreClearErrors) {
     }
   };
   expect_error("depth_max_m: 0.05", "depth_max_m");
-  expect_error("downsample_width_px: 1000", "downsample_width_px");
-  expect_error("camera: {rotation_body_from_camera: [1, 0, 0, 0, 1, 0, 0, 0, 2]}",
-               "rotation_body_from_camera");
-  expect_error("camera: {fx_px: -1}", "fx_px");
+  expect_error("downsample_width_px: 5000", "downsample_width_px");
+  // The camera is the frame's: perception has no setting for it.
+  expect_error("camera: {fx_px: 400}", "camera");
   expect_error("keyframe_th_count: 0", "keyframe_th_count");
   expect_error("map_pool_size: 1", "map_pool_size");
   expect_error("kd_tree_leaf_size: 0", "kd_tree_leaf_size");
@@ -107,7 +105,8 @@ TEST(DepthProcessor, WallPointsLieOnTheWall) {
   scene.planes.push_back({Vector3d::UnitX(), 5.0});
   const Rendered r = render_f32(scene);
   DepthProcessor processor(r.config);
-  ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+  ASSERT_EQ(processor.process(r.image, kCamera, kMount, Vector3d::Zero(), kLevel),
+            FrameError::kNone);
   EXPECT_FALSE(processor.blind());
   ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
   double worst = 0;
@@ -124,13 +123,14 @@ TEST(DepthProcessor, ThinPolesOneToFivePixelsWideSurvive) {
     for (const double depth : {3.0, 8.0, 15.0}) {
       // A pole `width_px` pixels wide at `depth`, centred on column 203 (not a cell centre).
       const double u = 203;
-      const double lateral = -(u - c.cx_px) / c.fx_px * depth;  // body y of that column
+      const double lateral = -(u - kCamera.cx_px) / kCamera.fx_px * depth;  // body y of that column
       Scene scene;
-      scene.poles.push_back({depth, lateral, 0.5 * width_px * depth / c.fx_px * 0.95});
+      scene.poles.push_back({depth, lateral, 0.5 * width_px * depth / kCamera.fx_px * 0.95});
       scene.planes.push_back({Vector3d::UnitX(), 19.0});  // far wall behind
       const Rendered r = render_f32(scene, c);
       DepthProcessor processor(c);
-      ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+      ASSERT_EQ(processor.process(r.image, kCamera, kMount, Vector3d::Zero(), kLevel),
+                FrameError::kNone);
       int on_pole = 0;
       for (std::size_t i = 0; i < processor.obstacle_count(); ++i) {
         const Vector3d p = processor.obstacle_points()[i].cast<double>();
@@ -150,7 +150,8 @@ TEST(DepthProcessor, BoxAndWallPointsLieOnTheirSurfacesAndCoverEveryPixel) {
   scene.planes.push_back({Vector3d::UnitX(), 12.0});
   const Rendered r = render_f32(scene);
   DepthProcessor processor(r.config);
-  ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+  ASSERT_EQ(processor.process(r.image, kCamera, kMount, Vector3d::Zero(), kLevel),
+            FrameError::kNone);
   for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
     ASSERT_LT(scene.surface_distance(processor.obstacle_points()[i].cast<double>()), 1e-4);
   // Coverage bound: each valid pixel's cell kept a depth no farther than the pixel's.
@@ -170,8 +171,8 @@ TEST(DepthProcessor, BoxAndWallPointsLieOnTheirSurfacesAndCoverEveryPixel) {
 
 TEST(DepthProcessor, EdgePointsLieOutsideTheDilatedPoleAndNearItsBorder) {
   const PerceptionConfig c = default_config();
-  const int h = (c.dilation_kernel_px() - 1) / 2;  // cells the pole grows by on each side
-  const double cell = 10.0;                        // full-resolution pixels per cell
+  const int h = (c.dilation_kernel_px(kCamera) - 1) / 2;  // cells the pole grows by on each side
+  const double cell = 10.0;                               // full-resolution pixels per cell
   for (const double depth : {3.0, 6.0}) {
     Scene scene;
     const double radius = 0.1;
@@ -179,7 +180,8 @@ TEST(DepthProcessor, EdgePointsLieOutsideTheDilatedPoleAndNearItsBorder) {
     scene.planes.push_back({Vector3d::UnitX(), 18.0});
     const Rendered r = render_f32(scene, c);
     DepthProcessor processor(c);
-    ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+    ASSERT_EQ(processor.process(r.image, kCamera, kMount, Vector3d::Zero(), kLevel),
+              FrameError::kNone);
     ASSERT_GT(processor.edge_count(), 0u);
     int beside_pole = 0;
     for (std::size_t i = 0; i < processor.edge_count(); ++i) {
@@ -189,8 +191,8 @@ TEST(DepthProcessor, EdgePointsLieOutsideTheDilatedPoleAndNearItsBorder) {
       EXPECT_LT(e.x(), 18.0);
       // At the pole's front depth, beside it: outside the dilated silhouette (more than h
       // cells from the pole's image edge) and near it (within h + 2 cells).
-      const double pole_half_px = std::asin(radius / depth) * c.fx_px;
-      const double gap_px = std::abs(e.y()) / e.x() * c.fx_px - pole_half_px;
+      const double pole_half_px = std::asin(radius / depth) * kCamera.fx_px;
+      const double gap_px = std::abs(e.y()) / e.x() * kCamera.fx_px - pole_half_px;
       // Depth: the nearest pole depth within the kernel (between its front and its axis).
       EXPECT_GE(e.x(), depth - radius - 1e-4);
       EXPECT_LE(e.x(), depth);
@@ -199,7 +201,7 @@ TEST(DepthProcessor, EdgePointsLieOutsideTheDilatedPoleAndNearItsBorder) {
       ++beside_pole;
     }
     std::printf("pole at %.0f m: %zu edge points, kernel %d px\n", depth, processor.edge_count(),
-                c.dilation_kernel_px());
+                c.dilation_kernel_px(kCamera));
     EXPECT_GE(beside_pole, 2 * 48 - 4);  // both sides, every cell row (bar the borders)
   }
 }
@@ -209,13 +211,14 @@ TEST(DepthProcessor, U16WithScaleGivesTheSamePointsAsF32) {
   scene.poles.push_back({4.0, 0.5, 0.2});
   scene.planes.push_back({Vector3d::UnitX(), 9.0});
   const PerceptionConfig c = default_config();
-  const auto world_from_camera = synthetic::camera_at(c, Vector3d::Zero());
-  auto depth = synthetic::render(scene, c, world_from_camera);
+  const auto world_from_camera = synthetic::camera_at(kMount, Vector3d::Zero());
+  auto depth = synthetic::render(scene, kCamera, world_from_camera);
   for (auto& d : depth)
     d = static_cast<float>(std::round(d * 5000.0) / 5000.0);  // TUM quantisation
   DepthProcessor a(c), b(c);
-  a.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), kLevel);
-  b.process(synthetic::to_u16_image(depth, 640, 480, 1.0 / 5000.0), Vector3d::Zero(), kLevel);
+  a.process(synthetic::to_f32_image(depth, 640, 480), kCamera, kMount, Vector3d::Zero(), kLevel);
+  b.process(synthetic::to_u16_image(depth, 640, 480, 1.0 / 5000.0), kCamera, kMount,
+            Vector3d::Zero(), kLevel);
   ASSERT_EQ(a.obstacle_count(), b.obstacle_count());
   for (std::size_t i = 0; i < a.obstacle_count(); ++i)
     EXPECT_LT((a.obstacle_points()[i] - b.obstacle_points()[i]).norm(), 1e-4f);
@@ -225,7 +228,7 @@ TEST(DepthProcessor, InvalidPixelsAreIgnored) {
   const PerceptionConfig c = default_config();
   Scene scene;
   scene.planes.push_back({Vector3d::UnitX(), 5.0});
-  auto depth = synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero()));
+  auto depth = synthetic::render(scene, kCamera, synthetic::camera_at(kMount, Vector3d::Zero()));
   // Poison one pixel per cell with each kind of invalid value: none of them may be kept.
   const float poison[] = {0.0f,  std::nanf(""), -1.0f,
                           0.05f, 25.0f,         std::numeric_limits<float>::infinity()};
@@ -233,15 +236,17 @@ TEST(DepthProcessor, InvalidPixelsAreIgnored) {
     for (int u = 0; u < 640; u += 10)
       depth[static_cast<std::size_t>(v * 640 + u)] = poison[(u / 10 + v / 10) % 6];
   DepthProcessor processor(c);
-  processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), kLevel);
+  processor.process(synthetic::to_f32_image(depth, 640, 480), kCamera, kMount, Vector3d::Zero(),
+                    kLevel);
   ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
   for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
     EXPECT_NEAR(processor.obstacle_points()[i].x(), 5.0, 1e-4);
   // u16: 0 and 65535 are invalid too.
   auto image = synthetic::to_u16_image(
-      synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero())), 640, 480, 0.001);
+      synthetic::render(scene, kCamera, synthetic::camera_at(kMount, Vector3d::Zero())), 640, 480,
+      0.001);
   for (std::size_t i = 0; i < 640 * 480; i += 7) image.u16()[i] = (i % 2) ? 0 : 65535;
-  processor.process(image, Vector3d::Zero(), kLevel);
+  processor.process(image, kCamera, kMount, Vector3d::Zero(), kLevel);
   ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
   for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
     EXPECT_NEAR(processor.obstacle_points()[i].x(), 5.0, 2e-3);
@@ -267,9 +272,10 @@ std::vector<BruteCell> brute_force_downsample(const PerceptionConfig& c, Classif
   for (int cy = 0; cy < c.ds_height_px; ++cy)
     for (int cx = 0; cx < c.ds_width_px; ++cx) {
       BruteCell& cell = cells[static_cast<std::size_t>(cy * c.ds_width_px + cx)];
-      for (int u = cx * c.width_px / c.ds_width_px; u < (cx + 1) * c.width_px / c.ds_width_px; ++u)
-        for (int v = cy * c.height_px / c.ds_height_px; v < (cy + 1) * c.height_px / c.ds_height_px;
-             ++v) {
+      for (int u = cx * kCamera.width_px / c.ds_width_px;
+           u < (cx + 1) * kCamera.width_px / c.ds_width_px; ++u)
+        for (int v = cy * kCamera.height_px / c.ds_height_px;
+             v < (cy + 1) * kCamera.height_px / c.ds_height_px; ++v) {
           double depth_m = 0;
           const PixelKind kind = classify(u, v, &depth_m);
           if (kind == PixelKind::kFar) cell.far = true;
@@ -314,9 +320,9 @@ void expect_downsample_equals(const DepthProcessor& processor, const std::vector
 
 // Which mix of pixels a cell gets in the test below: 0, 1 or 2, by cell and trial.
 int cell_mix(const PerceptionConfig& c, std::size_t pixel, int trial) {
-  const int u = static_cast<int>(pixel % static_cast<std::size_t>(c.width_px));
-  const int v = static_cast<int>(pixel / static_cast<std::size_t>(c.width_px));
-  const int cx = u * c.ds_width_px / c.width_px, cy = v * c.ds_height_px / c.height_px;
+  const int u = static_cast<int>(pixel % static_cast<std::size_t>(kCamera.width_px));
+  const int v = static_cast<int>(pixel / static_cast<std::size_t>(kCamera.width_px));
+  const int cx = u * c.ds_width_px / kCamera.width_px, cy = v * c.ds_height_px / kCamera.height_px;
   return (cx * 7 + cy * 3 + trial) % 3;
 }
 
@@ -331,7 +337,7 @@ TEST(DepthProcessor, DownsampleEqualsABruteForceScanOfEveryCell) {
         0.0f,   -0.0f,         -2.0f,          0.0999999f,
         1e-40f, std::nanf(""), -std::nanf(""), -std::numeric_limits<float>::infinity()};
     const float far[] = {20.000002f, 1e30f, std::numeric_limits<float>::infinity()};
-    std::vector<float> depth(static_cast<std::size_t>(c.width_px * c.height_px));
+    std::vector<float> depth(static_cast<std::size_t>(kCamera.width_px * kCamera.height_px));
     for (std::size_t i = 0; i < depth.size(); ++i) {
       const int r = static_cast<int>(rng() % 100);
       // Cells of three mixes (by cell, so that whole cells see nothing or only far space):
@@ -346,8 +352,8 @@ TEST(DepthProcessor, DownsampleEqualsABruteForceScanOfEveryCell) {
         depth[i] = unseen[rng() % 8];
     }
     DepthProcessor processor(c);
-    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, c.width_px, c.height_px),
-                                Vector3d::Zero(), kLevel),
+    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, kCamera.width_px, kCamera.height_px),
+                                kCamera, kMount, Vector3d::Zero(), kLevel),
               FrameError::kNone);
     const auto lo = static_cast<float>(c.depth_min_m), hi = static_cast<float>(c.depth_max_m);
     expect_downsample_equals(
@@ -355,7 +361,7 @@ TEST(DepthProcessor, DownsampleEqualsABruteForceScanOfEveryCell) {
         brute_force_downsample(c,
                                [&](int u, int v, double* metres) {
                                  const float d =
-                                     depth[static_cast<std::size_t>(v * c.width_px + u)];
+                                     depth[static_cast<std::size_t>(v * kCamera.width_px + u)];
                                  *metres = d;
                                  return d >= lo && d <= hi
                                             ? PixelKind::kValid
@@ -406,7 +412,8 @@ TEST(DepthProcessor, DownsampleEqualsABruteForceScanOfEveryCell) {
           raw = static_cast<std::uint16_t>(rng() % 65536);
       }
       DepthProcessor processor(c);
-      ASSERT_EQ(processor.process(image, Vector3d::Zero(), kLevel), FrameError::kNone);
+      ASSERT_EQ(processor.process(image, kCamera, kMount, Vector3d::Zero(), kLevel),
+                FrameError::kNone);
       expect_downsample_equals(
           processor,
           brute_force_downsample(c,
@@ -431,25 +438,27 @@ TEST(DepthProcessor, BlindWhenTheCentreSeesNothingButNotWhenItSeesFarSpace) {
   std::vector<float> zeros(n, 0.0f), nans(n, std::nanf("")), close(n, 0.05f),
       sky(n, std::numeric_limits<float>::infinity());
   for (const auto* depth : {&zeros, &nans, &close}) {
-    EXPECT_EQ(
-        processor.process(synthetic::to_f32_image(*depth, 640, 480), Vector3d::Zero(), kLevel),
-        FrameError::kNone);
+    EXPECT_EQ(processor.process(synthetic::to_f32_image(*depth, 640, 480), kCamera, kMount,
+                                Vector3d::Zero(), kLevel),
+              FrameError::kNone);
     EXPECT_TRUE(processor.blind());
     EXPECT_EQ(processor.obstacle_count(), 0u);
   }
   msg::DepthImage u16_zero = synthetic::to_u16_image(zeros, 640, 480, 0.001);
-  processor.process(u16_zero, Vector3d::Zero(), kLevel);
+  processor.process(u16_zero, kCamera, kMount, Vector3d::Zero(), kLevel);
   EXPECT_TRUE(processor.blind());
   // Open sky (beyond depth_max) is seen free space: not blind.
-  processor.process(synthetic::to_f32_image(sky, 640, 480), Vector3d::Zero(), kLevel);
+  processor.process(synthetic::to_f32_image(sky, 640, 480), kCamera, kMount, Vector3d::Zero(),
+                    kLevel);
   EXPECT_FALSE(processor.blind());
   // A wall with the centre covered: blind although the border sees the wall.
   Scene scene;
   scene.planes.push_back({Vector3d::UnitX(), 5.0});
-  auto depth = synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero()));
+  auto depth = synthetic::render(scene, kCamera, synthetic::camera_at(kMount, Vector3d::Zero()));
   for (int v = 100; v < 380; ++v)
     for (int u = 140; u < 500; ++u) depth[static_cast<std::size_t>(v * 640 + u)] = 0.0f;
-  processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), kLevel);
+  processor.process(synthetic::to_f32_image(depth, 640, 480), kCamera, kMount, Vector3d::Zero(),
+                    kLevel);
   EXPECT_TRUE(processor.blind());
   EXPECT_GT(processor.obstacle_count(), 0u);
 }
@@ -459,32 +468,147 @@ TEST(DepthProcessor, BadFramesAreReportedAndBlind) {
   DepthProcessor processor(c);
   std::vector<float> wall(640 * 480, 5.0f);
   const msg::DepthImage good = synthetic::to_f32_image(wall, 640, 480);
-  ASSERT_EQ(processor.process(good, Vector3d::Zero(), kLevel), FrameError::kNone);
+  ASSERT_EQ(processor.process(good, kCamera, kMount, Vector3d::Zero(), kLevel), FrameError::kNone);
 
   msg::DepthImage small = synthetic::to_f32_image(std::vector<float>(320 * 240, 5.0f), 320, 240);
-  EXPECT_EQ(processor.process(small, Vector3d::Zero(), kLevel), FrameError::kWrongSize);
+  EXPECT_EQ(processor.process(small, kCamera, kMount, Vector3d::Zero(), kLevel),
+            FrameError::kWrongSize);
   EXPECT_TRUE(processor.blind());
   EXPECT_EQ(processor.obstacle_count(), 0u);
 
   msg::DepthImage odd = good;
   odd.encoding = static_cast<msg::DepthEncoding>(7);
-  EXPECT_EQ(processor.process(odd, Vector3d::Zero(), kLevel), FrameError::kWrongEncoding);
+  EXPECT_EQ(processor.process(odd, kCamera, kMount, Vector3d::Zero(), kLevel),
+            FrameError::kWrongEncoding);
   msg::DepthImage as_u16 = good;  // f32 bytes claimed u16 with no scale
   as_u16.encoding = msg::DepthEncoding::kU16;
   as_u16.scale_m = 0.0;
-  EXPECT_EQ(processor.process(as_u16, Vector3d::Zero(), kLevel), FrameError::kBadScale);
+  EXPECT_EQ(processor.process(as_u16, kCamera, kMount, Vector3d::Zero(), kLevel),
+            FrameError::kBadScale);
   msg::DepthImage truncated = good;
   truncated.bytes.resize(1000);
-  EXPECT_EQ(processor.process(truncated, Vector3d::Zero(), kLevel), FrameError::kShortBuffer);
-  EXPECT_EQ(processor.process(msg::DepthImage{}, Vector3d::Zero(), kLevel), FrameError::kWrongSize);
-  EXPECT_EQ(processor.process(good, Vector3d(std::nan(""), 0, 0), kLevel), FrameError::kBadPose);
-  EXPECT_EQ(processor.process(good, Vector3d::Zero(), Eigen::Quaterniond(0, 0, 0, 0)),
+  EXPECT_EQ(processor.process(truncated, kCamera, kMount, Vector3d::Zero(), kLevel),
+            FrameError::kShortBuffer);
+  EXPECT_EQ(processor.process(msg::DepthImage{}, kCamera, kMount, Vector3d::Zero(), kLevel),
+            FrameError::kWrongSize);
+  EXPECT_EQ(processor.process(good, kCamera, kMount, Vector3d(std::nan(""), 0, 0), kLevel),
             FrameError::kBadPose);
+  EXPECT_EQ(
+      processor.process(good, kCamera, kMount, Vector3d::Zero(), Eigen::Quaterniond(0, 0, 0, 0)),
+      FrameError::kBadPose);
   EXPECT_TRUE(processor.blind());
   EXPECT_EQ(processor.frame_cloud().obstacle_count, 0u);
   // And it recovers on the next good frame.
-  EXPECT_EQ(processor.process(good, Vector3d::Zero(), kLevel), FrameError::kNone);
+  EXPECT_EQ(processor.process(good, kCamera, kMount, Vector3d::Zero(), kLevel), FrameError::kNone);
   EXPECT_FALSE(processor.blind());
+}
+
+TEST(DepthProcessor, BadIntrinsicsOrMountAreSkippedAsBlindFrames) {
+  DepthProcessor processor(default_config());
+  const msg::DepthImage good =
+      synthetic::to_f32_image(std::vector<float>(640 * 480, 5.0f), 640, 480);
+  auto with = [&](auto change) {
+    msg::CameraIntrinsics k = kCamera;
+    msg::CameraMount m = kMount;
+    change(k, m);
+    return processor.process(good, k, m, Vector3d::Zero(), kLevel);
+  };
+  using K = msg::CameraIntrinsics;
+  using M = msg::CameraMount;
+  const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(with([](K& k, M&) { k.fx_px = 0; }), FrameError::kBadIntrinsics);
+  EXPECT_EQ(with([](K& k, M&) { k.fy_px = -320; }), FrameError::kBadIntrinsics);
+  EXPECT_EQ(with([&](K& k, M&) { k.fx_px = nan; }), FrameError::kBadIntrinsics);
+  EXPECT_EQ(with([&](K& k, M&) { k.fy_px = inf; }), FrameError::kBadIntrinsics);
+  EXPECT_EQ(with([&](K& k, M&) { k.cx_px = nan; }), FrameError::kBadIntrinsics);
+  EXPECT_EQ(with([&](K& k, M&) { k.cy_px = -inf; }), FrameError::kBadIntrinsics);
+  EXPECT_EQ(with([](K& k, M&) { k = K{}; }), FrameError::kBadIntrinsics);          // no camera set
+  EXPECT_EQ(with([](K& k, M&) { k.width_px = 63; }), FrameError::kBadIntrinsics);  // < 64 cells
+  EXPECT_EQ(with([](K& k, M&) { k.width_px = 4097; }), FrameError::kBadIntrinsics);
+  EXPECT_EQ(with([](K& k, M&) { k.height_px = 320; }), FrameError::kWrongSize);  // not the image's
+  EXPECT_EQ(with([&](K&, M& m) { m.translation_body_from_camera_m.x() = nan; }),
+            FrameError::kBadMount);
+  EXPECT_EQ(with([&](K&, M& m) { m.rotation_body_from_camera(0, 0) = nan; }),
+            FrameError::kBadMount);
+  EXPECT_EQ(with([](K&, M& m) { m.rotation_body_from_camera *= 2; }), FrameError::kBadMount);
+  EXPECT_EQ(with([](K&, M& m) { m.rotation_body_from_camera.col(0) *= -1; }),  // a reflection
+            FrameError::kBadMount);
+  EXPECT_TRUE(processor.blind());
+  EXPECT_EQ(processor.frame_cloud().obstacle_count, 0u);
+  EXPECT_EQ(processor.process(good, kCamera, kMount, Vector3d::Zero(), kLevel), FrameError::kNone);
+  EXPECT_FALSE(processor.blind());
+}
+
+// The intrinsics come from each frame: an image rendered with fx = fy = 400 and an
+// off-centre principal point, processed with that camera, gives points on the surfaces
+// (and the dilation kernel fx = 400 implies); the same image processed as if taken by the
+// paper's camera does not. A frame of another size (320 x 240) is taken as it comes.
+TEST(DepthProcessor, BackProjectionUsesTheFramesIntrinsics) {
+  Scene scene;
+  scene.planes.push_back({Vector3d::UnitX(), 8.0});
+  scene.poles.push_back({4.0, 1.5, 0.2});
+  PerceptionConfig c = default_config();
+  c.dilation_kernel_max_px = 99;
+  c.speed_mps = 12;
+  DepthProcessor processor(c);
+  auto worst_distance = [&] {
+    double worst = 0;
+    for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
+      worst =
+          std::max(worst, scene.surface_distance(processor.obstacle_points()[i].cast<double>()));
+    return worst;
+  };
+  const msg::CameraIntrinsics long_lens{640, 480, 400.0, 400.0, 300.0, 250.0};
+  const auto depth =
+      synthetic::render(scene, long_lens, synthetic::camera_at(kMount, Vector3d::Zero()));
+  const msg::DepthImage image = synthetic::to_f32_image(depth, 640, 480);
+
+  ASSERT_EQ(processor.process(image, long_lens, kMount, Vector3d::Zero(), kLevel),
+            FrameError::kNone);
+  ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
+  EXPECT_LT(worst_distance(), 2e-4);
+  // A corner cell's kept pixel back-projects along ((u - cx) / fx, (v - cy) / fy, 1).
+  const Eigen::Vector2i px = processor.kept_pixel(0, 0);
+  const Vector3d corner = processor.obstacle_points()[0].cast<double>();  // cell (0, 0) first
+  EXPECT_NEAR(corner.y(), -(px.x() - 300.0) / 400.0 * corner.x(), 1e-4);  // body y = -camera x
+  EXPECT_NEAR(corner.z(), -(px.y() - 250.0) / 400.0 * corner.x(), 1e-4);  // body z = -camera y
+  // Eq. (1): 2 floor(0.5 * 0.2 / (12 * 0.033) * 400 * 64 / 640) + 1 = 21 (17 at fx = 320).
+  EXPECT_EQ(processor.kernel_px(), 21);
+  EXPECT_EQ(c.dilation_kernel_px(kCamera), 17);
+
+  ASSERT_EQ(processor.process(image, kCamera, kMount, Vector3d::Zero(), kLevel), FrameError::kNone);
+  EXPECT_GT(worst_distance(), 0.3) << "the wrong intrinsics misplace the pole's points";
+  EXPECT_EQ(processor.kernel_px(), 17);
+
+  const msg::CameraIntrinsics small{320, 240, 160.0, 160.0, 160.0, 120.0};
+  const auto small_depth =
+      synthetic::render(scene, small, synthetic::camera_at(kMount, Vector3d::Zero()));
+  ASSERT_EQ(processor.process(synthetic::to_f32_image(small_depth, 320, 240), small, kMount,
+                              Vector3d::Zero(), kLevel),
+            FrameError::kNone);
+  ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
+  EXPECT_LT(worst_distance(), 2e-4);
+  EXPECT_EQ(processor.cell_x_begin().back(), 320);
+  EXPECT_EQ(processor.cell_y_begin().back(), 240);
+}
+
+// The mount comes from each frame: a camera 0.5 m ahead of the body centre sees a wall at
+// world x = 6 from a body at the origin; the points lie on it only with that mount.
+TEST(DepthProcessor, TheFramesMountPlacesTheCamera) {
+  Scene scene;
+  scene.planes.push_back({Vector3d::UnitX(), 6.0});
+  msg::CameraMount ahead = kMount;
+  ahead.translation_body_from_camera_m = Vector3d(0.5, 0, 0);
+  const auto depth =
+      synthetic::render(scene, kCamera, synthetic::camera_at(ahead, Vector3d::Zero()));
+  DepthProcessor processor(default_config());
+  ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), kCamera, ahead,
+                              Vector3d::Zero(), kLevel),
+            FrameError::kNone);
+  ASSERT_GT(processor.obstacle_count(), 0u);
+  for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
+    ASSERT_NEAR(processor.obstacle_points()[i].x(), 6.0, 1e-4);
+  EXPECT_TRUE(processor.world_from_camera().translation().isApprox(Vector3d(0.5, 0, 0)));
 }
 
 TEST(DepthProcessor, PoseAndExtrinsicsPlaceThePointsInTheWorld) {
@@ -497,9 +621,10 @@ TEST(DepthProcessor, PoseAndExtrinsicsPlaceThePointsInTheWorld) {
   Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
   world_from_body.linear() = yaw.toRotationMatrix();
   world_from_body.translation() = Vector3d(1, 2, 3);
-  const auto depth = synthetic::render(scene, c, world_from_body * c.body_from_camera);
+  const auto depth = synthetic::render(scene, kCamera, world_from_body * body_from_camera(kMount));
   DepthProcessor processor(c);
-  ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d(1, 2, 3), yaw),
+  ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), kCamera, kMount,
+                              Vector3d(1, 2, 3), yaw),
             FrameError::kNone);
   ASSERT_EQ(processor.obstacle_count(), 64u * 48u);
   for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
@@ -609,7 +734,8 @@ TEST(Canny8u, ProcessorEdgesEqualOpenCvCannyOnSyntheticScenes) {
   long edge_pixels = 0;
   for (unsigned seed = 0; seed < 12; ++seed) {
     const Rendered r = render_f32(synthetic::forest(seed), c);
-    ASSERT_EQ(processor.process(r.image, Vector3d::Zero(), kLevel), FrameError::kNone);
+    ASSERT_EQ(processor.process(r.image, kCamera, kMount, Vector3d::Zero(), kLevel),
+              FrameError::kNone);
     cv::Mat theirs;
     cv::Canny(processor.dilated_8bit(), theirs, c.canny_low, c.canny_high);
     ASSERT_EQ(cv::countNonZero(processor.canny_edges() != theirs), 0) << "forest seed " << seed;
@@ -638,8 +764,10 @@ TEST(ObstacleMapQueries, ManyKeyframesEqualBruteForce) {
     const Eigen::Quaterniond q(Eigen::AngleAxisd((k - 40) * 2.5 * M_PI / 180.0, Vector3d::UnitZ()));
     Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
     world_from_body.linear() = q.toRotationMatrix();
-    const auto depth = synthetic::render(scene, c, world_from_body * c.body_from_camera);
-    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), Vector3d::Zero(), q),
+    const auto depth =
+        synthetic::render(scene, kCamera, world_from_body * body_from_camera(kMount));
+    ASSERT_EQ(processor.process(synthetic::to_f32_image(depth, 640, 480), kCamera, kMount,
+                                Vector3d::Zero(), q),
               FrameError::kNone);
     map = builder.build(processor.frame_cloud());
     ASSERT_TRUE(map);

@@ -4,6 +4,8 @@
 // held, and the pool is sized so an MPC holding one and a channel holding two never starve.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -35,9 +37,11 @@ struct Harness {
     plugin->configure(ctx);
     ctx.find_input<msg::DepthFrame>("depth")->bind(&depth);
   }
-  // Publishes a frame of `depth_m` (f32) captured at `t_ns` by a level body at `position`.
+  // Publishes a frame of `depth_m` (f32) captured at `t_ns` by a level body at `position`
+  // with `camera` (the paper's unless given), mounted looking forward.
   void push(const std::vector<float>& depth_m, Nanoseconds t_ns,
-            const Vector3d& position = Vector3d::Zero(), int width = 640, int height = 480) {
+            const Vector3d& position = Vector3d::Zero(), int width = 640, int height = 480,
+            const msg::CameraIntrinsics& camera = synthetic::paper_camera()) {
     msg::DepthFrame older;  // the plugin reads latest(): drop the hand feed's backlog
     while (depth.pop(older)) {}
     auto slot = images.acquire();
@@ -46,6 +50,8 @@ struct Harness {
     msg::DepthFrame frame;
     frame.capture_ns = t_ns;
     frame.position_m = position;
+    frame.intrinsics = camera;
+    frame.mount = synthetic::forward_mount();
     frame.image = slot.handle;
     depth.push(frame);
   }
@@ -64,12 +70,27 @@ struct Harness {
   std::unique_ptr<Plugin> plugin;
 };
 
-std::vector<float> wall_depth(double distance_m) {
-  const PerceptionConfig c = PerceptionConfig::from_params(PerceptionConfig::default_params());
+// A wall at x = distance_m and a pole halfway, 0.3 m left, radius 0.1.
+synthetic::Scene wall_scene(double distance_m) {
   synthetic::Scene scene;
   scene.planes.push_back({Vector3d::UnitX(), distance_m});
   scene.poles.push_back({distance_m / 2, 0.3, 0.1});
-  return synthetic::render(scene, c, synthetic::camera_at(c, Vector3d::Zero()));
+  return scene;
+}
+
+std::vector<float> wall_depth(double distance_m,
+                              const msg::CameraIntrinsics& camera = synthetic::paper_camera()) {
+  return synthetic::render(wall_scene(distance_m), camera,
+                           synthetic::camera_at(synthetic::forward_mount(), Vector3d::Zero()));
+}
+
+// The report's value of `key` ("" when absent).
+std::string report_value(const Plugin& plugin, const std::string& key) {
+  Report report;
+  plugin.report(report);
+  for (const auto& [k, value] : report.fields())
+    if (k == key) return value;
+  return "";
 }
 
 TEST(PerceptionPlugin, DepthFrameInObstacleSnapshotOut) {
@@ -94,7 +115,8 @@ TEST(PerceptionPlugin, DepthFrameInObstacleSnapshotOut) {
 
 TEST(PerceptionPlugin, BadFramesGiveBlindSnapshotsAndAWarning) {
   Harness h;
-  h.push(std::vector<float>(320 * 240, 5.0f), 1, Vector3d::Zero(), 320, 240);  // wrong size
+  // A 320 x 240 image in a frame whose intrinsics say 640 x 480.
+  h.push(std::vector<float>(320 * 240, 5.0f), 1, Vector3d::Zero(), 320, 240);
   auto out = h.step(0);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_TRUE(out[0].map->blind());
@@ -121,10 +143,53 @@ TEST(PerceptionPlugin, BadFramesGiveBlindSnapshotsAndAWarning) {
   ASSERT_EQ(out.size(), 1u);
   EXPECT_TRUE(out[0].map->blind());
 
-  h.push(wall_depth(6.0), 5);  // and a good frame afterwards is fine
+  msg::CameraIntrinsics no_focal = synthetic::paper_camera();
+  no_focal.fx_px = std::nan("");
+  h.push(wall_depth(6.0), 5, Vector3d::Zero(), 640, 480, no_focal);  // bad intrinsics
   out = h.step(133'333'333);
   ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(out[0].map->blind());
+  EXPECT_NE(h.diagnostics.messages.back().find("intrinsics"), std::string::npos);
+
+  h.push(wall_depth(6.0), 6);  // and a good frame afterwards is fine
+  out = h.step(166'666'666);
+  ASSERT_EQ(out.size(), 1u);
   EXPECT_FALSE(out[0].map->blind());
+
+  // Each skipped frame counted by its reason (the image-less frame names no camera).
+  EXPECT_EQ(report_value(*h.plugin, "perception.frames"), "6");
+  EXPECT_EQ(report_value(*h.plugin, "perception.bad_frames"), "4");
+  EXPECT_EQ(report_value(*h.plugin, "perception.bad_frames.wrong_size"), "1");
+  EXPECT_EQ(report_value(*h.plugin, "perception.bad_frames.bad_pose"), "1");
+  EXPECT_EQ(report_value(*h.plugin, "perception.bad_frames.no_image"), "1");
+  EXPECT_EQ(report_value(*h.plugin, "perception.bad_frames.bad_intrinsics"), "1");
+}
+
+// The camera is the frame's: a frame taken with fx = fy = 400 (what `--set camera.fx_px=400`
+// makes the simulated camera send) is back-projected with 400, so every point of the
+// snapshot lies on the wall or the pole; the same image labelled with the paper's 320
+// puts the pole's points up to a quarter farther out (the check can fail).
+TEST(PerceptionPlugin, UsesTheIntrinsicsTheFrameCarries) {
+  const synthetic::Scene scene = wall_scene(6.0);
+  auto worst_distance = [&](const msg::ObstacleSnapshot& snapshot) {
+    double worst = 0;
+    for (const auto& p : snapshot.map->current_frame().cloud.points())
+      worst = std::max(worst, scene.surface_distance(p.cast<double>()));
+    return worst;
+  };
+  Harness h;
+  const msg::CameraIntrinsics long_lens{640, 480, 400.0, 400.0, 320.0, 240.0};
+  h.push(wall_depth(6.0, long_lens), 1, Vector3d::Zero(), 640, 480, long_lens);
+  auto out = h.step(0);
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_FALSE(out[0].map->blind());
+  EXPECT_LT(worst_distance(out[0]), 1e-3);
+
+  h.push(wall_depth(6.0, long_lens), 2, Vector3d::Zero(), 640, 480, synthetic::paper_camera());
+  out = h.step(33'333'333);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_GT(worst_distance(out[0]), 0.03);
+  EXPECT_EQ(report_value(*h.plugin, "perception.bad_frames"), "0");
 }
 
 TEST(PerceptionPlugin, KeyframesCanBeSwitchedOff) {
@@ -141,16 +206,17 @@ TEST(PerceptionPlugin, UnknownParameterIsAConfigError) {
 
 TEST(PerceptionPlugin, SharedSpeedSetsTheDilationKernel) {
   // 12 m/s: eq. (1) gives 17 px; with the clamp raised it is used as is.
+  // The kernel is the last frame's (its focal length enters eq. (1)): 0 before any.
   Harness fast("dilation_kernel_max_px: 99", "speed_mps: 12");
-  Report report;
-  fast.plugin->report(report);
-  bool found = false;
-  for (const auto& [key, value] : report.fields())
-    if (key == "perception.dilation_kernel_px") {
-      EXPECT_EQ(value, "17");
-      found = true;
-    }
-  EXPECT_TRUE(found);
+  EXPECT_EQ(report_value(*fast.plugin, "perception.dilation_kernel_px"), "0");
+  fast.push(wall_depth(6.0), 1);
+  fast.step(0);
+  EXPECT_EQ(report_value(*fast.plugin, "perception.dilation_kernel_px"), "17");
+  // fx = 400 at 640 px: 40 downsampled pixels, 2 floor(0.1 / 0.396 * 40) + 1 = 21.
+  const msg::CameraIntrinsics long_lens{640, 480, 400.0, 400.0, 320.0, 240.0};
+  fast.push(wall_depth(6.0, long_lens), 2, Vector3d::Zero(), 640, 480, long_lens);
+  fast.step(33'333'333);
+  EXPECT_EQ(report_value(*fast.plugin, "perception.dilation_kernel_px"), "21");
 }
 
 TEST(PerceptionPlugin, PoolNeverRunsDryWhileTheMpcAndTheChannelHoldSnapshots) {

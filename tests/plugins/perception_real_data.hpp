@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "perception_synthetic.hpp"
 #include "plugins/messages/messages.hpp"
 #include "plugins/perception/depth_processor.hpp"
 
@@ -120,12 +121,15 @@ inline std::vector<Dataset> load_all() {
   return all;
 }
 
-inline PerceptionConfig config_for(const Dataset& d) {
+// The dataset's camera as its frames carry it (every image is 640 x 480), mounted looking
+// along body +x.
+inline msg::CameraIntrinsics camera_of(const Dataset& d) {
+  return {640, 480, d.fx, d.fy, d.cx, d.cy};
+}
+inline const msg::CameraMount kMount = synthetic::forward_mount();
+
+inline PerceptionConfig config_for(const Dataset&) {
   PerceptionConfig c = PerceptionConfig::from_params(PerceptionConfig::default_params());
-  c.fx_px = d.fx;
-  c.fy_px = d.fy;
-  c.cx_px = d.cx;
-  c.cy_px = d.cy;
   c.depth_min_m = 0.3;  // Kinect v1 range
   c.depth_max_m = 10.0;
   return c;
@@ -146,10 +150,10 @@ inline msg::DepthImage read_png(const std::string& path, double scale_m) {
   return image;
 }
 
-// The body pose for a camera pose under the default extrinsics (camera looks along body x).
-inline void body_pose(const PerceptionConfig& c, const Eigen::Isometry3d& world_from_camera,
-                      Vector3d* position, Eigen::Quaterniond* orientation) {
-  const Eigen::Isometry3d world_from_body = world_from_camera * c.body_from_camera.inverse();
+// The body pose for a camera pose under kMount (the camera looks along body x).
+inline void body_pose(const Eigen::Isometry3d& world_from_camera, Vector3d* position,
+                      Eigen::Quaterniond* orientation) {
+  const Eigen::Isometry3d world_from_body = world_from_camera * body_from_camera(kMount).inverse();
   *position = world_from_body.translation();
   *orientation = Eigen::Quaterniond(world_from_body.linear());
 }

@@ -36,6 +36,7 @@ TEST(PerceptionRealData, NearestDistancesAgreeWithFullResolutionBruteForce) {
   for (const auto& d : datasets) {
     ASSERT_FALSE(d.frames.empty()) << d.name;
     const PerceptionConfig c = config_for(d);
+    const msg::CameraIntrinsics camera = camera_of(d);
     DepthProcessor processor(c);
     const double cell_diagonal_px = std::hypot(640.0 / c.ds_width_px, 480.0 / c.ds_height_px);
     int queries = 0, within_footprint = 0;
@@ -45,8 +46,8 @@ TEST(PerceptionRealData, NearestDistancesAgreeWithFullResolutionBruteForce) {
       ASSERT_EQ(image.width, 640) << d.frames[f].path;
       Vector3d position;
       Eigen::Quaterniond orientation;
-      body_pose(c, d.frames[f].world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(image, position, orientation), FrameError::kNone);
+      body_pose(d.frames[f].world_from_camera, &position, &orientation);
+      ASSERT_EQ(processor.process(image, camera, kMount, position, orientation), FrameError::kNone);
       models::ObstacleMap map;
       std::vector<Vector3d> down;
       for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
@@ -61,8 +62,8 @@ TEST(PerceptionRealData, NearestDistancesAgreeWithFullResolutionBruteForce) {
         for (int u = 0; u < 640; ++u) {
           const double z = image.u16()[v * 640 + u] * d.scale_m;
           if (image.u16()[v * 640 + u] == 65535 || z < c.depth_min_m || z > c.depth_max_m) continue;
-          full.push_back(wc *
-                         Vector3d((u - c.cx_px) / c.fx_px * z, (v - c.cy_px) / c.fy_px * z, z));
+          full.push_back(wc * Vector3d((u - camera.cx_px) / camera.fx_px * z,
+                                       (v - camera.cy_px) / camera.fy_px * z, z));
           full_cell.push_back((v * c.ds_height_px / 480) * c.ds_width_px + u * c.ds_width_px / 640);
         }
       // Kept point of each cell, for the per-query bound.
@@ -74,7 +75,8 @@ TEST(PerceptionRealData, NearestDistancesAgreeWithFullResolutionBruteForce) {
           if (px.x() < 0) continue;
           const double z = image.u16()[px.y() * 640 + px.x()] * d.scale_m;
           kept[static_cast<std::size_t>(cy * c.ds_width_px + cx)] =
-              wc * Vector3d((px.x() - c.cx_px) / c.fx_px * z, (px.y() - c.cy_px) / c.fy_px * z, z);
+              wc * Vector3d((px.x() - camera.cx_px) / camera.fx_px * z,
+                            (px.y() - camera.cy_px) / camera.fy_px * z, z);
         }
       // A 4 x 4 x 4 grid of query points in front of the camera (0.4 .. 2.5 m deep).
       for (int i = 0; i < 4; ++i)
@@ -100,7 +102,8 @@ TEST(PerceptionRealData, NearestDistancesAgreeWithFullResolutionBruteForce) {
             const double bound = (full[best_i] - k_point).norm();
             EXPECT_LE(got, best + bound + 1e-4) << d.name << " frame " << f;
             // The footprint bound: one cell diagonal at the nearest point's depth.
-            const double footprint = cell_diagonal_px * (wc.inverse() * full[best_i]).z() / c.fx_px;
+            const double footprint =
+                cell_diagonal_px * (wc.inverse() * full[best_i]).z() / camera.fx_px;
             ++queries;
             if (got - best <= footprint + 1e-4) ++within_footprint;
             worst_excess = std::max(worst_excess, got - best);
@@ -120,6 +123,7 @@ TEST(PerceptionRealData, KeyframesOverSequencesAreSane) {
   if (datasets.empty()) GTEST_SKIP() << "no real depth data at " << KESTREL_DATA_DIR;
   for (const auto& d : datasets) {
     const PerceptionConfig c = config_for(d);
+    const msg::CameraIntrinsics camera = camera_of(d);
     DepthProcessor processor(c);
     models::ObstacleMapBuilder builder(c.keyframes, 64 * 48, 64 * 48, 6);
     Handle<models::ObstacleMap> first, map;
@@ -127,9 +131,10 @@ TEST(PerceptionRealData, KeyframesOverSequencesAreSane) {
     for (const auto& frame : d.frames) {
       Vector3d position;
       Eigen::Quaterniond orientation;
-      body_pose(c, frame.world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(read_png(frame.path, d.scale_m), position, orientation),
-                FrameError::kNone);
+      body_pose(frame.world_from_camera, &position, &orientation);
+      ASSERT_EQ(
+          processor.process(read_png(frame.path, d.scale_m), camera, kMount, position, orientation),
+          FrameError::kNone);
       map = builder.build(processor.frame_cloud());
       ASSERT_TRUE(map) << d.name;
       if (!first) {
@@ -171,6 +176,7 @@ TEST(PerceptionRealData, ProjectionCoverageEqualsTreeSearch) {
   if (datasets.empty()) GTEST_SKIP() << "no real depth data at " << KESTREL_DATA_DIR;
   for (const auto& d : datasets) {
     const PerceptionConfig c = config_for(d);
+    const msg::CameraIntrinsics camera = camera_of(d);
     DepthProcessor processor(c);
     models::Keyframe frame;
     frame.cloud.reserve(64 * 48);
@@ -183,9 +189,10 @@ TEST(PerceptionRealData, ProjectionCoverageEqualsTreeSearch) {
     for (const auto& f : d.frames) {
       Vector3d position;
       Eigen::Quaterniond orientation;
-      body_pose(c, f.world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation),
-                FrameError::kNone);
+      body_pose(f.world_from_camera, &position, &orientation);
+      ASSERT_EQ(
+          processor.process(read_png(f.path, d.scale_m), camera, kMount, position, orientation),
+          FrameError::kNone);
       const models::FrameCloud cloud = processor.frame_cloud();
       frame.cloud.clear();
       for (std::size_t i = 0; i < cloud.obstacle_count; ++i)
@@ -220,14 +227,16 @@ TEST(PerceptionRealData, CannyEqualsOpenCvCannyOnEveryFrame) {
   if (datasets.empty()) GTEST_SKIP() << "no real depth data at " << KESTREL_DATA_DIR;
   for (const auto& d : datasets) {
     const PerceptionConfig c = config_for(d);
+    const msg::CameraIntrinsics camera = camera_of(d);
     DepthProcessor processor(c);
     long frames = 0, edge_pixels = 0;
     for (const auto& f : d.frames) {
       Vector3d position;
       Eigen::Quaterniond orientation;
-      body_pose(c, f.world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation),
-                FrameError::kNone)
+      body_pose(f.world_from_camera, &position, &orientation);
+      ASSERT_EQ(
+          processor.process(read_png(f.path, d.scale_m), camera, kMount, position, orientation),
+          FrameError::kNone)
           << f.path;
       cv::Mat theirs;
       cv::Canny(processor.dilated_8bit(), theirs, c.canny_low, c.canny_high);
@@ -249,6 +258,7 @@ TEST(PerceptionRealData, KeyframesSameWithProjectionOrTreeCoverage) {
   if (datasets.empty()) GTEST_SKIP() << "no real depth data at " << KESTREL_DATA_DIR;
   for (const auto& d : datasets) {
     PerceptionConfig c = config_for(d);
+    const msg::CameraIntrinsics camera = camera_of(d);
     DepthProcessor processor(c);
     models::KeyframePolicy by_tree = c.keyframes, by_projection = c.keyframes;
     by_tree.coverage_by_projection = false;
@@ -258,9 +268,10 @@ TEST(PerceptionRealData, KeyframesSameWithProjectionOrTreeCoverage) {
     for (const auto& f : d.frames) {
       Vector3d position;
       Eigen::Quaterniond orientation;
-      body_pose(c, f.world_from_camera, &position, &orientation);
-      ASSERT_EQ(processor.process(read_png(f.path, d.scale_m), position, orientation),
-                FrameError::kNone);
+      body_pose(f.world_from_camera, &position, &orientation);
+      ASSERT_EQ(
+          processor.process(read_png(f.path, d.scale_m), camera, kMount, position, orientation),
+          FrameError::kNone);
       const auto a = tree_builder.build(processor.frame_cloud());
       const auto b = projection_builder.build(processor.frame_cloud());
       ASSERT_TRUE(a && b);

@@ -1,7 +1,7 @@
 #pragma once
 // A tiny exact ray caster for perception tests and benchmarks: planes, vertical poles
-// (cylinders) and axis-aligned boxes seen by the configured pinhole camera. Depth is the
-// optical-axis distance z (what a depth camera reports), written as f32 or u16.
+// (cylinders) and axis-aligned boxes seen by a pinhole camera (the paper's by default). Depth is
+// the optical-axis distance z (what a depth camera reports), written as f32 or u16.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -88,8 +88,17 @@ struct Scene {
   }
 };
 
+// The paper's camera, as plugins/camera/camera.yaml makes it: 640 x 480, fx = fy = 320,
+// centred, looking along body +x (camera x = -body y, camera y = -body z, z = body x).
+inline msg::CameraIntrinsics paper_camera() { return {640, 480, 320.0, 320.0, 320.0, 240.0}; }
+inline msg::CameraMount forward_mount() {
+  msg::CameraMount m;
+  m.rotation_body_from_camera << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return m;
+}
+
 // Renders the depth (metres along the optical axis) of every pixel; +inf where nothing is hit.
-inline std::vector<float> render(const Scene& scene, const PerceptionConfig& c,
+inline std::vector<float> render(const Scene& scene, const msg::CameraIntrinsics& c,
                                  const Eigen::Isometry3d& world_from_camera) {
   std::vector<float> depth(static_cast<std::size_t>(c.width_px) *
                            static_cast<std::size_t>(c.height_px));
@@ -130,12 +139,12 @@ inline msg::DepthImage to_u16_image(const std::vector<float>& depth, int width, 
   return image;
 }
 
-// The camera of the default configuration on a body at `position` with identity attitude:
-// it looks along world +x.
-inline Eigen::Isometry3d camera_at(const PerceptionConfig& c, const Eigen::Vector3d& position) {
+// A camera so mounted on a body at `position` with identity attitude (forward_mount():
+// it looks along world +x).
+inline Eigen::Isometry3d camera_at(const msg::CameraMount& mount, const Eigen::Vector3d& position) {
   Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
   world_from_body.translation() = position;
-  return world_from_body * c.body_from_camera;
+  return world_from_body * body_from_camera(mount);
 }
 
 // A forest: poles of radius 0.15..0.3 m at density ~1/25 per m^2 ahead of the camera.
