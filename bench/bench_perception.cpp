@@ -101,7 +101,7 @@ struct FrameInput {
 };
 
 // 30 forest frames, the camera flying forward 0.2 m per frame (6 m/s at 30 Hz).
-std::vector<FrameInput> forest_frames(const PerceptionConfig& c) {
+std::vector<FrameInput> forest_frames() {
   std::vector<FrameInput> frames;
   const auto scene = perception::synthetic::forest(1);
   for (int k = 0; k < 30; ++k) {
@@ -148,7 +148,7 @@ std::vector<FrameInput> real_frames(PerceptionConfig* c, const std::string& name
 // Arg 0: the forest frames; 1: TUM fr1_rpy at its recorded poses (empty, and the
 // benchmark marked skipped, when the data is absent).
 std::vector<FrameInput> forest_or_tum_frames(benchmark::State& state, PerceptionConfig* c) {
-  auto frames = state.range(0) == 0 ? forest_frames(*c) : real_frames(c, "tum_fr1_rpy");
+  auto frames = state.range(0) == 0 ? forest_frames() : real_frames(c, "tum_fr1_rpy");
   if (frames.empty()) state.SkipWithError("no real data");
   return frames;
 }
@@ -162,11 +162,11 @@ void BM_FrameToTrees(benchmark::State& state) {
   PerceptionConfig c = default_config();
   std::vector<FrameInput> frames;
   switch (state.range(0)) {
-    case 0: frames = forest_frames(c); break;
+    case 0: frames = forest_frames(); break;
     case 1: frames = real_frames(&c, "tum_fr1_rpy"); break;
     case 2:
       c.keyframes.enabled = false;
-      frames = forest_frames(c);
+      frames = forest_frames();
       break;
     case 3: frames = real_frames(&c, "tum_fr1_rpy", true); break;
     case 4: frames = real_frames(&c, "tum_fr3_cabinet"); break;

@@ -144,6 +144,13 @@ int PerceptionConfig::dilation_kernel_px(const msg::CameraIntrinsics& camera) co
 
 namespace {
 
+// Sets every element of a continuous Mat of T: cv::Mat::setTo allocates a scratch buffer
+// on every call, this does not.
+template <typename T>
+void fill(cv::Mat& m, T value) {
+  std::fill(m.ptr<T>(0), m.ptr<T>(0) + m.total(), value);
+}
+
 // dst[j] = min(a[j], a[j + offset]) for j < count (a and dst distinct: it vectorises).
 void min_of_pairs(const float* __restrict a, std::size_t offset, std::size_t count,
                   float* __restrict dst) {
@@ -286,11 +293,11 @@ void DepthProcessor::fail(FrameError error) {
   edge_count_ = 0;
   std::fill(cell_u_.begin(), cell_u_.end(), -1);
   std::fill(cell_v_.begin(), cell_v_.end(), -1);
-  depth_ds_.setTo(far_m_);
-  dilated_.setTo(far_m_);
-  gray_.setTo(255);
-  canny_.setTo(0);
-  edge_mask_.setTo(0);
+  fill<float>(depth_ds_, far_m_);
+  fill<float>(dilated_, far_m_);
+  fill<std::uint8_t>(gray_, 255);
+  fill<std::uint8_t>(canny_, 0);
+  fill<std::uint8_t>(edge_mask_, 0);
 }
 
 // Pass 1 (vectorised, band_row above): per band of rows forming one cell row, the
@@ -496,7 +503,7 @@ void DepthProcessor::find_edges() {
   const int w = config_.ds_width_px, h = config_.ds_height_px;
   const auto step = static_cast<float>(config_.edge_min_step_m);
   const auto max_depth = static_cast<float>(config_.depth_max_m);
-  edge_mask_.setTo(0);
+  fill<std::uint8_t>(edge_mask_, 0);
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* canny_row = canny_.ptr<std::uint8_t>(y);
     for (int x = 0; x < w; ++x) {

@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -16,6 +19,21 @@
 #include "perception_synthetic.hpp"
 #include "plugins/perception/canny.hpp"
 #include "plugins/perception/depth_processor.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};  // operator new calls (the frame path must make none)
+}
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+// GCC 12 sees the free() of a replaced operator new's malloc() once inlined: it is the pair.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace kestrel::perception {
 namespace {
@@ -609,6 +627,40 @@ TEST(DepthProcessor, TheFramesMountPlacesTheCamera) {
   for (std::size_t i = 0; i < processor.obstacle_count(); ++i)
     ASSERT_NEAR(processor.obstacle_points()[i].x(), 6.0, 1e-4);
   EXPECT_TRUE(processor.world_from_camera().translation().isApprox(Vector3d(0.5, 0, 0)));
+}
+
+// Frames whose camera changes (focal length, size) and bad frames between them cost no
+// allocation: every buffer is sized at construction (rows for max_image_width_px).
+TEST(DepthProcessor, FramesOfChangingCamerasAllocateNothing) {
+  Scene scene;
+  scene.planes.push_back({Vector3d::UnitX(), 8.0});
+  scene.poles.push_back({4.0, 0.5, 0.2});
+  const msg::CameraIntrinsics long_lens{640, 480, 400.0, 400.0, 300.0, 250.0};
+  const msg::CameraIntrinsics small{320, 240, 160.0, 160.0, 160.0, 120.0};
+  msg::CameraIntrinsics bad = kCamera;
+  bad.fx_px = std::nan("");
+  const auto at_origin = synthetic::camera_at(kMount, Vector3d::Zero());
+  const msg::DepthImage paper =
+      synthetic::to_f32_image(synthetic::render(scene, kCamera, at_origin), 640, 480);
+  const msg::DepthImage longer =
+      synthetic::to_u16_image(synthetic::render(scene, long_lens, at_origin), 640, 480, 0.001);
+  const msg::DepthImage smaller =
+      synthetic::to_f32_image(synthetic::render(scene, small, at_origin), 320, 240);
+  DepthProcessor processor(default_config());
+  const long before = g_allocations.load();
+  for (int round = 0; round < 3; ++round) {
+    EXPECT_EQ(processor.process(paper, kCamera, kMount, Vector3d::Zero(), kLevel),
+              FrameError::kNone);
+    EXPECT_EQ(processor.process(longer, long_lens, kMount, Vector3d::Zero(), kLevel),
+              FrameError::kNone);
+    EXPECT_EQ(processor.process(paper, bad, kMount, Vector3d::Zero(), kLevel),
+              FrameError::kBadIntrinsics);
+    EXPECT_EQ(processor.process(smaller, small, kMount, Vector3d::Zero(), kLevel),
+              FrameError::kNone);
+    EXPECT_EQ(processor.process(smaller, kCamera, kMount, Vector3d::Zero(), kLevel),
+              FrameError::kWrongSize);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
 TEST(DepthProcessor, PoseAndExtrinsicsPlaceThePointsInTheWorld) {
