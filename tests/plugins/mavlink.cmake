@@ -1,0 +1,21 @@
+if(TARGET kestrel_mavlink)
+  kestrel_test(mavlink_codec_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mavlink/codec_test.cpp
+               DEPS kestrel_mavlink)
+  kestrel_test(mavlink_frames_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mavlink/frames_test.cpp
+               DEPS kestrel_mavlink)
+endif()
+
+# The codec against node-mavlink, both ways (tests/plugins/mavlink/crosscheck.mjs).
+if(TARGET kestrel_mavlink)
+  add_executable(mavlink_codec_tool ${CMAKE_CURRENT_LIST_DIR}/mavlink/codec_tool.cpp)
+  target_compile_options(mavlink_codec_tool PRIVATE ${KESTREL_WARNINGS})
+  target_link_libraries(mavlink_codec_tool PRIVATE kestrel_mavlink)
+  find_program(KESTREL_NODE node)
+  if(KESTREL_NODE)
+    add_test(NAME mavlink_node_crosscheck
+             COMMAND ${KESTREL_NODE} ${CMAKE_CURRENT_LIST_DIR}/mavlink/crosscheck.mjs
+                     $<TARGET_FILE:mavlink_codec_tool> ${KESTREL_ROOT}/tests/node
+                     ${CMAKE_CURRENT_BINARY_DIR}/mavlink_crosscheck)
+    set_tests_properties(mavlink_node_crosscheck PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  endif()
+endif()
