@@ -19,3 +19,17 @@ if(TARGET kestrel_mavlink)
     set_tests_properties(mavlink_node_crosscheck PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
   endif()
 endif()
+
+if(TARGET kestrel_mavlink_plugin)
+  kestrel_test(mavlink_link_plugin_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mavlink/link_plugin_test.cpp
+               DEPS kestrel_mavlink_plugin)
+endif()
+if(TARGET kestrel_mavlink_plugin AND TARGET kestrel_quadrotor)
+  kestrel_test(mavlink_attitude_target_test
+               SOURCES ${CMAKE_CURRENT_LIST_DIR}/mavlink/attitude_target_test.cpp
+               DEPS kestrel_mavlink_plugin kestrel_quadrotor)
+endif()
+if(TARGET kestrel_mavlink_plugin)
+  kestrel_test(mavlink_transport_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mavlink/transport_test.cpp
+               DEPS kestrel_mavlink_plugin)
+endif()
