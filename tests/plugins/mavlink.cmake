@@ -33,3 +33,20 @@ if(TARGET kestrel_mavlink_plugin)
   kestrel_test(mavlink_transport_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mavlink/transport_test.cpp
                DEPS kestrel_mavlink_plugin)
 endif()
+
+# A whole flight through the link in --clock real against the stand-in autopilot
+# (tests/plugins/mavlink/vehicle_flight.sh): the flight, the stand-in going silent,
+# restarting, and flooding the port with garbage. One at a time (real-time runs).
+get_property(kestrel_linked_plugins GLOBAL PROPERTY KESTREL_PLUGINS)
+if(TARGET kestrel AND KESTREL_NODE AND kestrel_linked_plugins MATCHES "kestrel_mavlink_plugin"
+   AND kestrel_linked_plugins MATCHES "kestrel_camera_plugin")
+  foreach(mode flight silent restart garbage)
+    add_test(NAME mavlink_vehicle_${mode}
+             COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/mavlink/vehicle_flight.sh $<TARGET_FILE:kestrel>
+                     ${KESTREL_ROOT}/tests/node ${KESTREL_ROOT}/executive/examples/vehicle_mavlink.yaml
+                     ${CMAKE_BINARY_DIR}/test_vehicle_${mode} ${mode})
+    set_tests_properties(mavlink_vehicle_${mode} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+                         RESOURCE_LOCK kestrel_real_time_flight
+                         PASS_REGULAR_EXPRESSION "vehicle flight \\(${mode}\\): OK")
+  endforeach()
+endif()
