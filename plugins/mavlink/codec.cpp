@@ -34,7 +34,32 @@ void get(const std::uint8_t* p, std::size_t offset, std::array<T, N>& value) {
   std::memcpy(value.data(), p + offset, sizeof(T) * N);
 }
 
+// Slice-by-4 tables of CRC-16/MCRF4XX: kCrcTable[0] is the byte-wise table, kCrcTable[k]
+// advances a byte through k more zero bytes.
+struct CrcTables {
+  std::uint16_t t[4][256];
+  constexpr CrcTables() : t{} {
+    for (int i = 0; i < 256; ++i) t[0][i] = crc_accumulate(static_cast<std::uint8_t>(i), 0);
+    for (int k = 1; k < 4; ++k)
+      for (int i = 0; i < 256; ++i)
+        t[k][i] = static_cast<std::uint16_t>((t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFF]);
+  }
+};
+constexpr CrcTables kCrcTables;
+
 }  // namespace
+
+std::uint16_t crc_accumulate(const std::uint8_t* data, std::size_t n, std::uint16_t crc) {
+  const auto& t = kCrcTables.t;
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    crc = static_cast<std::uint16_t>(t[3][(crc ^ data[i]) & 0xFF] ^
+                                     t[2][((crc >> 8) ^ data[i + 1]) & 0xFF] ^ t[1][data[i + 2]] ^
+                                     t[0][data[i + 3]]);
+  }
+  for (; i < n; ++i) crc = static_cast<std::uint16_t>((crc >> 8) ^ t[0][(crc ^ data[i]) & 0xFF]);
+  return crc;
+}
 
 const MessageInfo* find_message(std::uint32_t id) {
   for (const MessageInfo& m : kMessages)
@@ -369,7 +394,9 @@ Frame* Parser::next_frame() {
     frame_.msgid = msgid;
     frame_.length = static_cast<std::uint8_t>(payload_length);
     std::memcpy(frame_.payload.data(), b + header, payload_length);
-    std::memset(frame_.payload.data() + payload_length, 0, kMaxPayloadBytes - payload_length);
+    // Zero-extend a trimmed payload up to the message's full length (decode reads no more).
+    if (payload_length < info->max_length)
+      std::memset(frame_.payload.data() + payload_length, 0, info->max_length - payload_length);
     ++counters_.frames;
     drop_front(total);
     return &frame_;

@@ -57,10 +57,8 @@ constexpr std::uint16_t crc_accumulate(std::uint8_t byte, std::uint16_t crc) {
   tmp ^= static_cast<std::uint8_t>(tmp << 4);
   return static_cast<std::uint16_t>((crc >> 8) ^ (tmp << 8) ^ (tmp << 3) ^ (tmp >> 4));
 }
-constexpr std::uint16_t crc_accumulate(const std::uint8_t* data, std::size_t n, std::uint16_t crc) {
-  for (std::size_t i = 0; i < n; ++i) crc = crc_accumulate(data[i], crc);
-  return crc;
-}
+// Many bytes at once: slice-by-4 tables (the same CRC, four table lookups per four bytes).
+std::uint16_t crc_accumulate(const std::uint8_t* data, std::size_t n, std::uint16_t crc);
 
 // ---- message ids and enum values we use ------------------------------------------------
 enum MessageId : std::uint32_t {

@@ -23,6 +23,17 @@ TEST(MavlinkCrc, CheckValueOfMcrf4xx) {
   EXPECT_EQ(crc_of("123456789"), 0x6F91);
 }
 
+TEST(MavlinkCrc, TableDrivenEqualsBytewise) {
+  std::mt19937 rng(5);
+  std::vector<std::uint8_t> data(300);
+  for (auto& b : data) b = static_cast<std::uint8_t>(rng());
+  for (std::size_t n = 0; n <= data.size(); n += 7) {
+    std::uint16_t bytewise = kCrcInit;
+    for (std::size_t i = 0; i < n; ++i) bytewise = crc_accumulate(data[i], bytewise);
+    EXPECT_EQ(crc_accumulate(data.data(), n, kCrcInit), bytewise) << n;
+  }
+}
+
 // CRC_EXTRA as the specification defines it: the CRC of "NAME " and, for each non-extension
 // field in wire order, "type name " plus the array length byte for arrays, folded to 8 bits.
 struct FieldDef {

@@ -12,6 +12,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <numbers>
 #include <thread>
 #include <vector>
@@ -20,6 +22,21 @@
 #include "plugins/mavlink/codec.hpp"
 #include "plugins/mavlink/frames.hpp"
 #include "plugins/mavlink/link_plugin.hpp"
+
+// Allocation counting on the thread that calls step() (the I/O thread is not counted).
+// GCC 12 sees the replaced new/delete inlined into each other and warns (a false positive:
+// both go to malloc/free).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+thread_local bool t_counting = false;
+thread_local long t_allocations = 0;
+void* operator new(std::size_t n) {
+  if (t_counting) ++t_allocations;
+  void* p = std::malloc(n == 0 ? 1 : n);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace kestrel::mavlink {
 namespace {
@@ -219,6 +236,31 @@ TEST_F(LinkTest, StateInEnuAndSetpointOutInNedAtTheMpcRate) {
   // Never arms, never switches mode: only HEARTBEAT and setpoints on the wire.
   for (std::uint32_t id : received_ids_)
     EXPECT_TRUE(id == kHeartbeat || id == kSetPositionTargetLocalNed) << id;
+}
+
+TEST_F(LinkTest, StepAllocatesNothing) {
+  start();
+  heartbeat();
+  state({1, 2, -3}, 1000);
+  step(10 * kMs);  // the first step (warm-up)
+  long allocations = 0;
+  for (int i = 0; i < 50; ++i) {
+    msg::AccelerationCommand c;
+    c.t_ns = (20 + 10 * i) * kMs;
+    c.source = msg::CommandSource::kMpc;
+    command_.push(c);                 // the hand feed allocates: outside the counted region
+    if (i == 20) g_now += 200 * kMs;  // stale from here on: the brake path too
+    if (i % 5 == 0 && i < 20) state({1, 2, -3}, 2000 + i * 1000);
+    ctx_->find_output<msg::VehicleState>("state")->clear_staged();
+    t_allocations = 0;
+    t_counting = true;
+    plugin_.step(testing::step_at(c.t_ns, 10 * kMs));
+    t_counting = false;
+    allocations += t_allocations;
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(plugin_.braked_steps(BrakeReason::kStaleState), 0);
+  EXPECT_GT(plugin_.setpoints_queued(), 20);
 }
 
 TEST_F(LinkTest, PlanPositionAndVelocityFromTheHorizon) {
