@@ -36,11 +36,12 @@ endif()
 
 # A whole flight through the link in --clock real against the stand-in autopilot
 # (tests/plugins/mavlink/vehicle_flight.sh): the flight, the stand-in going silent,
-# restarting, and flooding the port with garbage. One at a time (real-time runs).
+# restarting, flooding the port with garbage, and the attitude output mode. One at a
+# time (real-time runs).
 get_property(kestrel_linked_plugins GLOBAL PROPERTY KESTREL_PLUGINS)
 if(TARGET kestrel AND KESTREL_NODE AND kestrel_linked_plugins MATCHES "kestrel_mavlink_plugin"
    AND kestrel_linked_plugins MATCHES "kestrel_camera_plugin")
-  foreach(mode flight silent restart garbage)
+  foreach(mode flight silent restart garbage attitude)
     add_test(NAME mavlink_vehicle_${mode}
              COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/mavlink/vehicle_flight.sh $<TARGET_FILE:kestrel>
                      ${KESTREL_ROOT}/tests/node ${KESTREL_ROOT}/executive/examples/vehicle_mavlink.yaml

@@ -12,6 +12,8 @@
 // No setpoint for 0.5 s (PX4 COM_OF_LOSS_T): it brakes to a stop on its own.
 // The scene's cylinders are read from the scene file; the test FAILS (exit 1) if the
 // vehicle's sphere ever comes within the radius of one, or of the ground.
+// SET_ATTITUDE_TARGET (Kestrel's attitude output mode) is flown as thrust along the body
+// axis (thrust / --hover-thrust * g) minus gravity, with the same acceleration lag.
 // Modes: --silent-at-s stops sending at T (still listening) and requires a brake
 // setpoint (velocity 0, position and acceleration masked) within --brake-within-ms of its
 // last message; --restart-at-s goes silent 300 ms, then comes back from a new socket with
@@ -78,11 +80,22 @@ let yaw = Math.PI / 2 - startYaw;
 let sp = null;        // the newest setpoint
 let spTime = -1e9;    // when it arrived (s)
 const kp = 1.0, kvXY = 2.0, kvZ = 4.0, tauA = 0.05, tauYaw = 0.1;
+let att = null;       // the newest SET_ATTITUDE_TARGET (attitude mode)
+let attTime = -1e9;
+const hoverThrust = num('hover-thrust', 0.345);
 function step(dt, now) {
   let target = [0, 0, 0];
   let yawSp = yaw;
   const fresh = sp && now - spTime < 0.5;
-  if (!fresh) {
+  if (att && now - attTime < 0.5) {
+    // Attitude mode: thrust along the body's -z (FRD) with magnitude thrust / hover * g,
+    // minus gravity; the acceleration follows with the same lag.
+    const [w, x, y, z] = att.q;
+    const bodyZ = [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)];
+    const thrust = (att.thrust / hoverThrust) * 9.81;
+    for (let i = 0; i < 3; i++) target[i] = -thrust * bodyZ[i] + (i === 2 ? 9.81 : 0);
+    yawSp = Math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+  } else if (!fresh) {
     for (let i = 0; i < 3; i++) target[i] = -(i < 2 ? kvXY : kvZ) * v[i];  // failsafe: stop
   } else {
     const m = sp.typeMask;
@@ -173,6 +186,9 @@ function openSocket() {
       if (brake) result.brakes++;
       if (brake && silentSince >= 0 && result.brake_after_silence_ms === null)
         result.brake_after_silence_ms = (now - silentSince) * 1000;
+    } else if (packet.header.msgid === 82) {
+      att = data; attTime = now;
+      result.setpoints++;
     } else if (packet.header.msgid === 0) {
       result.heartbeats_from_kestrel++;
     } else if (!result.other_messages.includes(packet.header.msgid)) {

@@ -12,6 +12,7 @@
 #   restart  the stand-in reboots at 2 s (300 ms silence, new socket, sequence and boot
 #            time from zero): Kestrel counts the reboot, brakes, recovers and reaches
 #   garbage  1 s of junk and truncated frames from 1.5 s: counted, and the flight reaches
+#   attitude the link in output_mode attitude (SET_ATTITUDE_TARGET): reach the goal
 set -u
 KESTREL=$1
 NODE_DIR=$2
@@ -35,6 +36,7 @@ case $MODE in
   silent) EXTRA="--silent-at-s 2 --brake-within-ms 250" ;;
   restart) EXTRA="--restart-at-s 2" ;;
   garbage) EXTRA="--garbage-at-s 1.5" ;;
+  attitude) EXTRA="" ;;
   *) fail "unknown mode $MODE" ;;
 esac
 # shellcheck disable=SC2086
@@ -43,11 +45,12 @@ node "$SCRIPT_DIR/standin_autopilot.mjs" "$NODE_DIR" --scene "$WORK/course.yaml"
 STANDIN=$!
 trap 'kill "$STANDIN" 2> /dev/null' EXIT INT TERM
 
-DURATION=""
-[ "$MODE" = silent ] && DURATION="--duration 5"
+RUN_ARGS=""
+[ "$MODE" = silent ] && RUN_ARGS="--duration 5"
+[ "$MODE" = attitude ] && RUN_ARGS="--set mavlink.output_mode=attitude"
 # shellcheck disable=SC2086
 "$KESTREL" run "$SCHEDULE" --scene "$WORK/course.yaml" --speed 4 --clock real --out "$WORK/run" \
-  --set mavlink.udp_port="$PORT" --set mavlink.udp_bind_address=127.0.0.1 $DURATION -q > "$WORK/run.log" 2>&1
+  --set mavlink.udp_port="$PORT" --set mavlink.udp_bind_address=127.0.0.1 $RUN_ARGS -q > "$WORK/run.log" 2>&1
 code=$?
 wait "$STANDIN"
 standin=$?
@@ -59,7 +62,7 @@ count() { sed -n "s/.*\"$1\": \([0-9.e+-]*\).*/\1/p" "$WORK/run/summary.json" | 
 [ "$standin" -eq 0 ] || fail "the stand-in autopilot failed (exit $standin)"
 grep -q '"collision": false' "$WORK/standin.json" || fail "the stand-in saw a collision"
 case $MODE in
-  flight | restart | garbage)
+  flight | restart | garbage | attitude)
     [ "$code" -eq 0 ] || fail "kestrel exit $code (not reached)"
     grep -q '"outcome": "reached"' "$WORK/run/summary.json" || fail "outcome is not reached" ;;
   silent)
