@@ -5,6 +5,7 @@ DEBIAN_PACKAGES := g++ cmake make pkg-config libeigen3-dev libfcl-dev \
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
   coinor-libipopt-dev libsundials-dev libbenchmark-dev libgtest-dev \
   libnanoflann-dev libyaml-cpp-dev libcli11-dev libembree-dev libassimp-dev zlib1g-dev \
+  liblzma-dev nlohmann-json3-dev \
   clang-format
 
 BUILD      ?= build

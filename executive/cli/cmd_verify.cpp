@@ -1,7 +1,8 @@
 // kestrel verify: collision verification of a logged run (docs/verify.md).
 //
 //   kestrel verify RUN_DIR                      (RUN_DIR/trajectory.csv + RUN_DIR/scene.yaml)
-//   kestrel verify TRAJECTORY --scene SCENE [--radius R] [--format auto|kestrel|tum|euroc] [--json]
+//   kestrel verify TRAJECTORY --scene SCENE [--radius R] [--format auto|kestrel|tum|euroc|ulog]
+//                  [--topic NAME] [--json]
 //
 // Exit 0 clean, 1 contact, 2 bad input (the message names file, line and reason).
 #include <cmath>
@@ -28,6 +29,7 @@ struct VerifyOptions {
   std::string scene;
   double radius_m = 0.1;
   std::string format = "auto";
+  std::string topic;  // ULog position topic (empty: vehicle_local_position / vehicle_odometry)
   bool json = false;
   int closest = 5;
 };
@@ -203,7 +205,8 @@ int run_verify(const VerifyOptions& o) {
     throw ConfigError("verify: " + o.input +
                       " is a trajectory file: give the scene with --scene SCENE");
   }
-  const km::Trajectory trajectory = km::load_trajectory(trajectory_path, format);
+  const km::Trajectory trajectory =
+      km::load_trajectory(trajectory_path, format, km::TrajectoryReadOptions{o.topic});
   const km::Scene scene = load_scene_file(scene_path);
   km::CollisionWorld world(scene);
 
@@ -238,7 +241,10 @@ Command add_verify_command(CLI::App& app) {
   sub->add_option("--radius", options->radius_m,
                   "Vehicle sphere radius in m (default 0.1, the paper's)");
   sub->add_option("--format", options->format,
-                  "Trajectory format: auto|kestrel|tum|euroc (default auto)");
+                  "Trajectory format: auto|kestrel|tum|euroc|ulog (default auto)");
+  sub->add_option("--topic", options->topic,
+                  "ULog: the position topic (default vehicle_local_position, else "
+                  "vehicle_odometry)");
   sub->add_option("--closest", options->closest, "How many nearest obstacles to list (default 5)");
   sub->add_flag("--json", options->json, "Print the report as JSON");
   return [options] { return run_verify(*options); };

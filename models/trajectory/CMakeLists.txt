@@ -1,2 +1,3 @@
-# Trajectory readers (kestrel trajectory.csv, TUM, EuRoC) for `kestrel verify`.
-kestrel_library(kestrel_trajectory SOURCES trajectory.cpp DEPS kestrel_base Eigen3::Eigen)
+# Trajectory readers (kestrel trajectory.csv, TUM, EuRoC, PX4 ULog) for `kestrel verify`.
+kestrel_library(kestrel_trajectory SOURCES trajectory.cpp trajectory_ulog.cpp
+                DEPS kestrel_base kestrel_ulog Eigen3::Eigen)

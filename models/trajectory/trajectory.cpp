@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "executive/base/error.hpp"
+#include "models/trajectory/trajectory_ulog.hpp"
 
 namespace kestrel::models {
 namespace {
@@ -68,7 +69,7 @@ void for_each_line(const std::string& text, F&& f) {
   throw ConfigError(path + ":" + std::to_string(line) + ": " + message);
 }
 
-std::string quoted(std::string_view s) { return "'" + std::string(s.substr(0, 40)) + "'"; }
+std::string quoted(std::string_view s) { return "'" + ulog_escape(s.substr(0, 40)) + "'"; }
 
 // A finite double, or an error naming the line and the column.
 double parse_value(std::string_view field, const std::string& path, int line,
@@ -288,6 +289,7 @@ double Trajectory::path_length_m() const {
 }
 
 TrajectoryFormat detect_trajectory_format(const std::string& text, const std::string& path) {
+  if (is_ulog(text)) return TrajectoryFormat::kUlog;
   TrajectoryFormat format = TrajectoryFormat::kAuto;
   int first_line = 0;
   std::string first;
@@ -344,17 +346,22 @@ Trajectory parse_trajectory(const std::string& text, const std::string& path,
     case TrajectoryFormat::kKestrel: parse_kestrel(text, out); break;
     case TrajectoryFormat::kTum: parse_tum(text, out); break;
     case TrajectoryFormat::kEuroc: parse_euroc(text, out); break;
+    case TrajectoryFormat::kUlog: return ulog_trajectory(parse_ulog(text, path), {});
     case TrajectoryFormat::kAuto: break;
   }
   if (out.samples.empty()) throw ConfigError(path + ": no trajectory rows");
   return out;
 }
 
-Trajectory load_trajectory(const std::string& path, TrajectoryFormat format) {
+Trajectory load_trajectory(const std::string& path, TrajectoryFormat format,
+                           const TrajectoryReadOptions& options) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open trajectory file");
   std::ostringstream text;
   text << in.rdbuf();
+  if (format == TrajectoryFormat::kUlog ||
+      (format == TrajectoryFormat::kAuto && is_ulog(text.str())))
+    return ulog_trajectory(parse_ulog(text.str(), path), options);
   return parse_trajectory(text.str(), path, format);
 }
 
@@ -363,7 +370,9 @@ TrajectoryFormat trajectory_format_from_name(const std::string& name) {
   if (name == "kestrel") return TrajectoryFormat::kKestrel;
   if (name == "tum") return TrajectoryFormat::kTum;
   if (name == "euroc") return TrajectoryFormat::kEuroc;
-  throw ConfigError("--format: must be auto, kestrel, tum or euroc (got '" + name + "')");
+  if (name == "ulog") return TrajectoryFormat::kUlog;
+  throw ConfigError("--format: must be auto, kestrel, tum, euroc or ulog (got '" +
+                    ulog_escape(name) + "')");
 }
 
 const char* trajectory_format_name(TrajectoryFormat format) {
@@ -372,6 +381,7 @@ const char* trajectory_format_name(TrajectoryFormat format) {
     case TrajectoryFormat::kKestrel: return "kestrel";
     case TrajectoryFormat::kTum: return "tum";
     case TrajectoryFormat::kEuroc: return "euroc";
+    case TrajectoryFormat::kUlog: return "ulog";
   }
   return "?";
 }

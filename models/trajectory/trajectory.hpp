@@ -10,6 +10,7 @@
 //   euroc    EuRoC ground-truth CSV: "timestamp [ns], p x y z, q w x y z, ..." (quaternion
 //            w FIRST); columns after the quaternion are ignored (velocity is taken when the
 //            file is a state_groundtruth_estimate0 CSV with >= 11 columns).
+//   ulog     PX4 ULog (.ulg), recognised by its magic bytes: models/trajectory/trajectory_ulog.hpp.
 //
 // Every malformed row is an error that names the file, the line and the reason
 // ("traj.txt:41: column 3 (tz): not a number (got 'abc')"), as are NaN/inf values and a
@@ -23,7 +24,12 @@
 
 namespace kestrel::models {
 
-enum class TrajectoryFormat { kAuto, kKestrel, kTum, kEuroc };
+enum class TrajectoryFormat { kAuto, kKestrel, kTum, kEuroc, kUlog };
+
+// For files that hold many streams (ULog): which topic is the track (empty: the default).
+struct TrajectoryReadOptions {
+  std::string topic;
+};
 
 struct TrajectorySample {
   // Time as written in the file, in integer nanoseconds (EuRoC stamps exactly; TUM and
@@ -58,7 +64,8 @@ struct Trajectory {
 // Reads a trajectory file; kAuto detects the format from the content (see
 // detect_trajectory_format). Throws ConfigError.
 Trajectory load_trajectory(const std::string& path,
-                           TrajectoryFormat format = TrajectoryFormat::kAuto);
+                           TrajectoryFormat format = TrajectoryFormat::kAuto,
+                           const TrajectoryReadOptions& options = {});
 // Parses trajectory text; `path` is used in messages only.
 Trajectory parse_trajectory(const std::string& text, const std::string& path,
                             TrajectoryFormat format = TrajectoryFormat::kAuto);
@@ -71,7 +78,7 @@ Trajectory parse_trajectory(const std::string& text, const std::string& path,
 // Throws ConfigError when none fits (naming the line).
 TrajectoryFormat detect_trajectory_format(const std::string& text, const std::string& path);
 
-// "auto" | "kestrel" | "tum" | "euroc"; throws ConfigError on anything else.
+// "auto" | "kestrel" | "tum" | "euroc" | "ulog"; throws ConfigError on anything else.
 TrajectoryFormat trajectory_format_from_name(const std::string& name);
 const char* trajectory_format_name(TrajectoryFormat format);
 

@@ -32,7 +32,7 @@ if(TARGET kestrel AND TARGET kestrel_scene)
   kestrel_verify_cli_test(no_such_file 2 "verify|${_vd}/nothing_here.csv|--scene|${_vd}/post.yaml"
     ERR "no such run folder or trajectory file")
   kestrel_verify_cli_test(bad_format_name 2 "verify|${_vd}/hit.tum|--scene|${_vd}/post.yaml|--format|csv"
-    ERR "--format: must be auto, kestrel, tum or euroc")
+    ERR "--format: must be auto, kestrel, tum, euroc or ulog")
   kestrel_verify_cli_test(wrong_forced_format 2 "verify|${_vd}/hit.tum|--scene|${_vd}/post.yaml|--format|euroc"
     ERR "hit\\.tum:2: expected at least 8 comma-separated values")
 endif()

@@ -1,0 +1,71 @@
+#!/bin/sh
+# kestrel verify on a PX4 ULog (sample_px4_events.ulg: a vertical hop to 2.16 m):
+#  - clean below a plate at 2.5 m, contact with a plate whose underside is at 1.5 m, at the
+#    time found here independently: the first crossing of z_enu = 1.5 - 0.1 m between two
+#    logged samples of `kestrel ulog dump` (values cross-checked against @foxglove/ulog),
+#    linearly interpolated, as verify sweeps the sphere;
+#  - a truncated copy still verifies, with a note saying where reading stopped;
+#  - a binary non-ULog file is refused without its bytes in the message. Exit 77 (skipped) without the data.
+set -u
+KESTREL=$1
+DATA=$2
+HERE=$3
+OUT=$4
+LOG=$DATA/sample_px4_events.ulg
+[ -f "$LOG" ] || { echo "$LOG not found: skipped"; exit 77; }
+rm -rf "$OUT"
+mkdir -p "$OUT"
+failures=0
+fail() {
+  echo "FAIL: $*"
+  failures=$((failures + 1))
+}
+expect() {
+  want=$1
+  shift
+  "$@" >"$OUT/log" 2>&1
+  got=$?
+  if [ "$got" -ne "$want" ]; then
+    cat "$OUT/log"
+    fail "expected exit $want, got $got: $*"
+  fi
+}
+expect_log() {
+  grep -qF -- "$1" "$OUT/log" || { cat "$OUT/log"; fail "output lacks: $1"; }
+}
+
+expect 0 "$KESTREL" verify "$LOG" --scene "$HERE/plate_above.yaml"
+expect_log "(ulog, 313 samples"
+expect_log "track from vehicle_local_position instance 0"
+expect_log "min clearance  +0.2"
+
+# The independent answer: first upward crossing of z_enu = 1.4 m.
+"$KESTREL" ulog dump "$LOG" --topic vehicle_local_position --fields timestamp,z >"$OUT/z.csv"
+crossing=$(awk -F, 'NR == 2 { t0 = $1 } NR > 1 { z = -$2; t = ($1 - t0) / 1e6;
+  if (NR > 2 && zp < 1.4 && z >= 1.4 && !done) { printf "%.4f\n", tp + (1.4 - zp) / (z - zp) * (t - tp); done = 1 }
+  tp = t; zp = z }' "$OUT/z.csv")
+[ -n "$crossing" ] || fail "no crossing of 1.4 m in the dump"
+expect 1 "$KESTREL" verify "$LOG" --scene "$HERE/plate_low.yaml" --json
+got=$(sed -n 's/.*"first_contact": {"begin": {"t_s": [0-9.]*, "t_rel_s": \([0-9.]*\).*/\1/p' "$OUT/log")
+awk -v a="$got" -v b="$crossing" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(a != "" && d < 1e-3) }' ||
+  fail "first contact at t_rel = '$got' s, the samples cross 1.4 m at $crossing s"
+echo "first contact: verify $got s, independent $crossing s"
+
+# Truncated: the first 60 % of the file.
+size=$(wc -c <"$LOG")
+head -c $((size * 6 / 10)) "$LOG" >"$OUT/cut.ulg"
+expect 0 "$KESTREL" verify "$OUT/cut.ulg" --scene "$HERE/plate_above.yaml"
+expect_log "log damaged at byte"
+expect_log "runs past the end of the file ($((size * 6 / 10)) bytes)"
+
+# A binary file that is not a ULog: a clear message, no raw bytes.
+printf '\211PNG\r\n\032\n\001\002\003binary' >"$OUT/not_a_log.bin"
+expect 2 "$KESTREL" verify "$OUT/not_a_log.bin" --scene "$HERE/plate_above.yaml"
+if LC_ALL=C grep -q "$(printf '[\001-\010\016-\037\177-\377]')" "$OUT/log"; then
+  fail "raw binary bytes in the message"
+fi
+expect 2 "$KESTREL" verify "$LOG" --scene "$HERE/plate_above.yaml" --format ulog --topic nope
+expect_log "no samples of topic 'nope'"
+
+[ "$failures" -eq 0 ] && echo "verify on ULog: all checks passed"
+exit "$failures"
