@@ -17,6 +17,7 @@
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
 #include "models/scene/scene.hpp"
+#include "models/trajectory/plausibility.hpp"
 #include "models/trajectory/trajectory.hpp"
 
 namespace kestrel::cli {
@@ -30,6 +31,7 @@ struct VerifyOptions {
   double radius_m = 0.1;
   std::string format = "auto";
   std::string topic;  // ULog position topic (empty: vehicle_local_position / vehicle_odometry)
+  double max_speed_mps = 0.0;  // 0: models/params/trajectory_plausibility.yaml
   bool json = false;
   int closest = 5;
 };
@@ -207,6 +209,9 @@ int run_verify(const VerifyOptions& o) {
   }
   const km::Trajectory trajectory =
       km::load_trajectory(trajectory_path, format, km::TrajectoryReadOptions{o.topic});
+  km::PlausibilityLimits limits = km::plausibility_limits();
+  if (o.max_speed_mps != 0.0) limits.max_speed_mps = o.max_speed_mps;
+  km::check_plausible_flight(trajectory, limits);
   const km::Scene scene = load_scene_file(scene_path);
   km::CollisionWorld world(scene);
 
@@ -245,6 +250,10 @@ Command add_verify_command(CLI::App& app) {
   sub->add_option("--topic", options->topic,
                   "ULog: the position topic (default vehicle_local_position, else "
                   "vehicle_odometry)");
+  sub->add_option("--max-speed", options->max_speed_mps,
+                  "Refuse a track whose consecutive samples imply a faster speed, m/s (default "
+                  "100, models/params/trajectory_plausibility.yaml)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--closest", options->closest, "How many nearest obstacles to list (default 5)");
   sub->add_flag("--json", options->json, "Print the report as JSON");
   return [options] { return run_verify(*options); };

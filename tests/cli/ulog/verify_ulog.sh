@@ -5,7 +5,9 @@
 #    logged samples of `kestrel ulog dump` (values cross-checked against @foxglove/ulog),
 #    linearly interpolated, as verify sweeps the sphere;
 #  - a truncated copy still verifies, with a note saying where reading stopped;
-#  - a binary non-ULog file is refused without its bytes in the message. Exit 77 (skipped) without the data.
+#  - the headerless CSV of the same topic is refused (microseconds read as EuRoC ns), a
+#    track faster than --max-speed is refused, a binary non-ULog file is refused without
+#    its bytes in the message. Exit 77 (skipped) without the data.
 set -u
 KESTREL=$1
 DATA=$2
@@ -57,6 +59,16 @@ head -c $((size * 6 / 10)) "$LOG" >"$OUT/cut.ulg"
 expect 0 "$KESTREL" verify "$OUT/cut.ulg" --scene "$HERE/plate_above.yaml"
 expect_log "log damaged at byte"
 expect_log "runs past the end of the file ($((size * 6 / 10)) bytes)"
+
+# The headerless CSV of a ULog topic read as EuRoC: refused.
+"$KESTREL" ulog dump "$DATA/sample_log_small.ulg" --topic vehicle_local_position | tail -n +2 >"$OUT/headerless.csv"
+expect 2 "$KESTREL" verify "$OUT/headerless.csv" --scene "$HERE/plate_above.yaml"
+expect_log "headerless.csv: not a plausible flight (euroc"
+expect_log "look like microseconds"
+
+# Faster than the bound: the hop takes ~2 s for 2 m, so 0.5 m/s refuses it.
+expect 2 "$KESTREL" verify "$LOG" --scene "$HERE/plate_above.yaml" --max-speed 0.5
+expect_log "exceeds max_speed_mps 0.5"
 
 # A binary file that is not a ULog: a clear message, no raw bytes.
 printf '\211PNG\r\n\032\n\001\002\003binary' >"$OUT/not_a_log.bin"
