@@ -16,5 +16,6 @@ Command add_eval_command(CLI::App& app);         // cmd_eval.cpp
 Command add_model_check_command(CLI::App& app);  // cmd_model_check.cpp
 Command add_budget_command(CLI::App& app);       // cmd_budget.cpp
 Command add_ulog_command(CLI::App& app);         // cmd_ulog.cpp
+Command add_export_command(CLI::App& app);       // cmd_export.cpp
 
 }  // namespace kestrel::cli

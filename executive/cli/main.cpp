@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add(kestrel::cli::add_model_check_command);
   add(kestrel::cli::add_budget_command);
   add(kestrel::cli::add_ulog_command);
+  add(kestrel::cli::add_export_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

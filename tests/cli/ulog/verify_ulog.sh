@@ -4,6 +4,8 @@
 #    time found here independently: the first crossing of z_enu = 1.5 - 0.1 m between two
 #    logged samples of `kestrel ulog dump` (values cross-checked against @foxglove/ulog),
 #    linearly interpolated, as verify sweeps the sphere;
+#  - exported to TUM it verifies to the same first contact; TUM -> EuRoC -> CSV -> TUM gives
+#    the same file back;
 #  - a truncated copy still verifies, with a note saying where reading stopped;
 #  - the headerless CSV of the same topic is refused (microseconds read as EuRoC ns), a
 #    track faster than --max-speed is refused, a binary non-ULog file is refused without
@@ -48,10 +50,23 @@ crossing=$(awk -F, 'NR == 2 { t0 = $1 } NR > 1 { z = -$2; t = ($1 - t0) / 1e6;
   tp = t; zp = z }' "$OUT/z.csv")
 [ -n "$crossing" ] || fail "no crossing of 1.4 m in the dump"
 expect 1 "$KESTREL" verify "$LOG" --scene "$HERE/plate_low.yaml" --json
-got=$(sed -n 's/.*"first_contact": {"begin": {"t_s": [0-9.]*, "t_rel_s": \([0-9.]*\).*/\1/p' "$OUT/log")
-awk -v a="$got" -v b="$crossing" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(a != "" && d < 1e-3) }' ||
-  fail "first contact at t_rel = '$got' s, the samples cross 1.4 m at $crossing s"
-echo "first contact: verify $got s, independent $crossing s"
+first_ulog=$(sed -n 's/.*"first_contact": {"begin": {"t_s": [0-9.]*, "t_rel_s": \([0-9.]*\).*/\1/p' "$OUT/log")
+awk -v a="$first_ulog" -v b="$crossing" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(a != "" && d < 1e-3) }' ||
+  fail "first contact at t_rel = '$first_ulog' s, the samples cross 1.4 m at $crossing s"
+echo "first contact: verify $first_ulog s, independent $crossing s"
+
+# Exported to TUM (what evo reads), the same flight verifies to the same first contact.
+expect 0 "$KESTREL" export "$LOG" --format tum -o "$OUT/hop.tum"
+expect 1 "$KESTREL" verify "$OUT/hop.tum" --scene "$HERE/plate_low.yaml" --json
+expect_log "\"format\": \"tum\""
+got_tum=$(sed -n 's/.*"first_contact": {"begin": {"t_s": [0-9.]*, "t_rel_s": \([0-9.]*\).*/\1/p' "$OUT/log")
+[ "$got_tum" = "$first_ulog" ] || fail "TUM export: first contact at '$got_tum' s, the ULog at '$first_ulog' s"
+expect 0 "$KESTREL" export "$OUT/hop.tum" --format euroc -o "$OUT/hop.csv"
+expect 0 "$KESTREL" export "$OUT/hop.csv" --format csv -o "$OUT/hop_kestrel.csv"
+expect 0 "$KESTREL" export "$OUT/hop_kestrel.csv" --format tum -o "$OUT/hop2.tum"
+cmp -s "$OUT/hop.tum" "$OUT/hop2.tum" || fail "tum -> euroc -> csv -> tum changed the file"
+expect 2 "$KESTREL" export "$LOG" --format mcap
+expect_log "--format must be tum, euroc or csv"
 
 # Truncated: the first 60 % of the file.
 size=$(wc -c <"$LOG")

@@ -1,0 +1,1 @@
+kestrel_test(trajectory_export_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/trajectory_export_test.cpp DEPS kestrel_trajectory)
