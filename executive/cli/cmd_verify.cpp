@@ -2,12 +2,14 @@
 //
 //   kestrel verify RUN_DIR                      (RUN_DIR/trajectory.csv + RUN_DIR/scene.yaml)
 //   kestrel verify TRAJECTORY --scene SCENE [--radius R] [--format auto|kestrel|tum|euroc|ulog]
-//                  [--topic NAME] [--json]
+//                  [--topic NAME] [--frame enu|ned] [--transform T] [--t-start S] [--t-end S]
+//                  [--max-speed V] [--json]
 //
 // Exit 0 clean, 1 contact, 2 bad input (the message names file, line and reason).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@
 #include "models/scene/scene.hpp"
 #include "models/trajectory/plausibility.hpp"
 #include "models/trajectory/trajectory.hpp"
+#include "models/trajectory/trajectory_align.hpp"
 
 namespace kestrel::cli {
 namespace {
@@ -32,6 +35,9 @@ struct VerifyOptions {
   std::string format = "auto";
   std::string topic;  // ULog position topic (empty: vehicle_local_position / vehicle_odometry)
   double max_speed_mps = 0.0;  // 0: models/params/trajectory_plausibility.yaml
+  std::string frame = "enu";   // the trajectory file's frame
+  std::string transform;       // "x,y,z,yaw_deg" or "x,y,z,qw,qx,qy,qz"
+  std::optional<double> t_start_s, t_end_s;
   bool json = false;
   int closest = 5;
 };
@@ -207,8 +213,14 @@ int run_verify(const VerifyOptions& o) {
     throw ConfigError("verify: " + o.input +
                       " is a trajectory file: give the scene with --scene SCENE");
   }
-  const km::Trajectory trajectory =
+  km::TrajectoryAlignment alignment;
+  alignment.frame = km::trajectory_frame_from_name(o.frame);
+  if (!o.transform.empty()) km::parse_transform(o.transform, alignment);
+  alignment.t_start_s = o.t_start_s;
+  alignment.t_end_s = o.t_end_s;
+  km::Trajectory trajectory =
       km::load_trajectory(trajectory_path, format, km::TrajectoryReadOptions{o.topic});
+  km::align_trajectory(trajectory, alignment);
   km::PlausibilityLimits limits = km::plausibility_limits();
   if (o.max_speed_mps != 0.0) limits.max_speed_mps = o.max_speed_mps;
   km::check_plausible_flight(trajectory, limits);
@@ -250,6 +262,16 @@ Command add_verify_command(CLI::App& app) {
   sub->add_option("--topic", options->topic,
                   "ULog: the position topic (default vehicle_local_position, else "
                   "vehicle_odometry)");
+  sub->add_option("--frame", options->frame,
+                  "Frame of the trajectory file: enu (default) or ned (a ULog is converted "
+                  "from NED by its reader)");
+  sub->add_option("--transform", options->transform,
+                  "Log frame -> scene frame: 'x,y,z,yaw_deg' or 'x,y,z,qw,qx,qy,qz' "
+                  "(p_scene = R p + t)");
+  sub->add_option("--t-start", options->t_start_s,
+                  "Verify from this time on, s since the file's first sample");
+  sub->add_option("--t-end", options->t_end_s,
+                  "Verify up to this time, s since the file's first sample");
   sub->add_option("--max-speed", options->max_speed_mps,
                   "Refuse a track whose consecutive samples imply a faster speed, m/s (default "
                   "100, models/params/trajectory_plausibility.yaml)")

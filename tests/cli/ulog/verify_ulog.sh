@@ -6,6 +6,7 @@
 #    linearly interpolated, as verify sweeps the sphere;
 #  - exported to TUM it verifies to the same first contact; TUM -> EuRoC -> CSV -> TUM gives
 #    the same file back;
+#  - --t-start/--t-end, --transform and --frame move the contact as they should;
 #  - a truncated copy still verifies, with a note saying where reading stopped;
 #  - the headerless CSV of the same topic is refused (microseconds read as EuRoC ns), a
 #    track faster than --max-speed is refused, a binary non-ULog file is refused without
@@ -67,6 +68,19 @@ expect 0 "$KESTREL" export "$OUT/hop_kestrel.csv" --format tum -o "$OUT/hop2.tum
 cmp -s "$OUT/hop.tum" "$OUT/hop2.tum" || fail "tum -> euroc -> csv -> tum changed the file"
 expect 2 "$KESTREL" export "$LOG" --format mcap
 expect_log "--format must be tum, euroc or csv"
+
+# Frames and windows: before the hop (t < 15 s) nothing touches the plate; 1 m lower it
+# clears it; the TUM copy read as NED flies downwards; a ULog is NED already.
+expect 0 "$KESTREL" verify "$LOG" --scene "$HERE/plate_low.yaml" --t-end 15
+expect_log "time window [-inf, 15] s since the file's first sample"
+expect 1 "$KESTREL" verify "$LOG" --scene "$HERE/plate_low.yaml" --t-start 20 --t-end 22
+expect 0 "$KESTREL" verify "$LOG" --scene "$HERE/plate_low.yaml" --transform 0,0,-1,0
+expect_log "then moved by (0, 0, -1) m"
+expect 0 "$KESTREL" verify "$OUT/hop.tum" --scene "$HERE/plate_low.yaml" --frame ned
+expect 2 "$KESTREL" verify "$LOG" --scene "$HERE/plate_low.yaml" --frame ned
+expect_log "a PX4 ULog is NED"
+expect 2 "$KESTREL" verify "$LOG" --scene "$HERE/plate_low.yaml" --t-start 100
+expect_log "no samples between --t-start 100 s"
 
 # Truncated: the first 60 % of the file.
 size=$(wc -c <"$LOG")

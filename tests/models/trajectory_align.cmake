@@ -1,0 +1,1 @@
+kestrel_test(trajectory_align_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/trajectory_align_test.cpp DEPS kestrel_trajectory)
