@@ -23,6 +23,9 @@ constexpr std::size_t kMaxUnknownMessageSize = 10000;
 // Nested FORMAT types deeper than this are refused (a type that contains itself).
 constexpr int kMaxNesting = 32;
 constexpr std::size_t kMaxKeptProblems = 20;
+// Flattening a subscription visits at most this many fields (arrays of empty nested types
+// would otherwise multiply without adding bytes).
+constexpr std::size_t kMaxFlattenSteps = 1u << 20;
 
 template <typename T>
 T load(const std::uint8_t* p) {
@@ -358,7 +361,12 @@ class Parser {
   // Flattens a format into basic fields. False (and a message in `error`) when a type is
   // unknown, nesting is too deep or the message would exceed 65535 bytes.
   bool flatten(const std::string& type_name, const std::string& prefix, int depth,
-               std::vector<UlogField>& fields, std::size_t& size, std::string& error) const {
+               std::vector<UlogField>& fields, std::size_t& size, std::string& error,
+               std::size_t& steps) const {
+    if (++steps > kMaxFlattenSteps) {
+      error = "more than " + std::to_string(kMaxFlattenSteps) + " nested fields";
+      return false;
+    }
     if (depth > kMaxNesting) {
       error =
           "types nested deeper than " + std::to_string(kMaxNesting) + " (a type contains itself?)";
@@ -382,7 +390,7 @@ class Parser {
             error = "message larger than 65535 bytes";
             return false;
           }
-        } else if (!flatten(f.type_name, name + ".", depth + 1, fields, size, error)) {
+        } else if (!flatten(f.type_name, name + ".", depth + 1, fields, size, error, steps)) {
           return false;
         }
       }
@@ -401,7 +409,8 @@ class Parser {
     std::vector<UlogField> fields;
     std::size_t size = 0;
     std::string error;
-    if (!flatten(name, "", 0, fields, size, error)) {
+    std::size_t steps = 0;
+    if (!flatten(name, "", 0, fields, size, error, steps)) {
       problem(offset, "ADD_LOGGED_MSG " + ulog_escape(name) + ": " + error);
       subscriptions_.erase(msg_id);
       unusable_ids_.insert(msg_id);

@@ -316,6 +316,19 @@ TEST(UlogSynthetic, AFormatThatContainsItselfIsRefusedNotRecursedForever) {
   EXPECT_NE(log.problems[0].find("nested deeper"), std::string::npos) << log.problems[0];
 }
 
+TEST(UlogSynthetic, ArraysOfEmptyNestedTypesDoNotMultiplyForever) {
+  Writer w;
+  w.message('F', "e:");
+  w.message('F', "a:e[60000] x;");
+  w.message('F', "b:a[60000] y;");
+  w.message('F', "c:uint64_t timestamp;b[60000] z;");
+  w.add(0, 1, "c");
+  const km::UlogFile log = km::parse_ulog(w.bytes(), "bomb.ulg");
+  EXPECT_EQ(log.find_topic("c"), nullptr);
+  ASSERT_EQ(log.problems.size(), 1u);
+  EXPECT_NE(log.problems[0].find("nested fields"), std::string::npos) << log.problems[0];
+}
+
 TEST(UlogSynthetic, NotAUlogIsAConfigErrorWithoutRawBytes) {
   EXPECT_THROW(km::parse_ulog(std::string("\x89PNG\r\n\x1a\n", 8), "x.png"), kestrel::ConfigError);
   try {
