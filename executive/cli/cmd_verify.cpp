@@ -1,12 +1,15 @@
 // kestrel verify: collision verification of a logged run (docs/verify.md).
 //
 //   kestrel verify RUN_DIR                      (RUN_DIR/trajectory.csv + RUN_DIR/scene.yaml)
-//   kestrel verify TRAJECTORY --scene SCENE [--radius R] [--format auto|kestrel|tum|euroc] [--json]
+//   kestrel verify TRAJECTORY --scene SCENE [--radius R] [--format auto|kestrel|tum|euroc|ulog]
+//                  [--topic NAME] [--frame enu|ned] [--transform T] [--t-start S] [--t-end S]
+//                  [--max-speed V] [--json]
 //
 // Exit 0 clean, 1 contact, 2 bad input (the message names file, line and reason).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +19,9 @@
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
 #include "models/scene/scene.hpp"
+#include "models/trajectory/plausibility.hpp"
 #include "models/trajectory/trajectory.hpp"
+#include "models/trajectory/trajectory_align.hpp"
 
 namespace kestrel::cli {
 namespace {
@@ -28,6 +33,11 @@ struct VerifyOptions {
   std::string scene;
   double radius_m = 0.1;
   std::string format = "auto";
+  std::string topic;  // ULog position topic (empty: vehicle_local_position / vehicle_odometry)
+  double max_speed_mps = 0.0;  // 0: models/params/trajectory_plausibility.yaml
+  std::string frame = "enu";   // the trajectory file's frame
+  std::string transform;       // "x,y,z,yaw_deg" or "x,y,z,qw,qx,qy,qz"
+  std::optional<double> t_start_s, t_end_s;
   bool json = false;
   int closest = 5;
 };
@@ -201,7 +211,17 @@ int run_verify(const VerifyOptions& o) {
     throw ConfigError("verify: " + o.input +
                       " is a trajectory file: give the scene with --scene SCENE");
   }
-  const km::Trajectory trajectory = km::load_trajectory(trajectory_path, format);
+  km::TrajectoryAlignment alignment;
+  alignment.frame = km::trajectory_frame_from_name(o.frame);
+  if (!o.transform.empty()) km::parse_transform(o.transform, alignment);
+  alignment.t_start_s = o.t_start_s;
+  alignment.t_end_s = o.t_end_s;
+  km::Trajectory trajectory =
+      km::load_trajectory(trajectory_path, format, km::TrajectoryReadOptions{o.topic});
+  km::align_trajectory(trajectory, alignment);
+  km::PlausibilityLimits limits = km::plausibility_limits();
+  if (o.max_speed_mps != 0.0) limits.max_speed_mps = o.max_speed_mps;
+  km::check_plausible_flight(trajectory, limits);
   const km::Scene scene = load_scene_file(scene_path);
   km::CollisionWorld world(scene);
 
@@ -236,7 +256,24 @@ Command add_verify_command(CLI::App& app) {
   sub->add_option("--radius", options->radius_m,
                   "Vehicle sphere radius in m (default 0.1, the paper's)");
   sub->add_option("--format", options->format,
-                  "Trajectory format: auto|kestrel|tum|euroc (default auto)");
+                  "Trajectory format: auto|kestrel|tum|euroc|ulog (default auto)");
+  sub->add_option("--topic", options->topic,
+                  "ULog: the position topic (default vehicle_local_position, else "
+                  "vehicle_odometry)");
+  sub->add_option("--frame", options->frame,
+                  "Frame of the trajectory file: enu (default) or ned (a ULog is converted "
+                  "from NED by its reader)");
+  sub->add_option("--transform", options->transform,
+                  "Log frame -> scene frame: 'x,y,z,yaw_deg' or 'x,y,z,qw,qx,qy,qz' "
+                  "(p_scene = R p + t)");
+  sub->add_option("--t-start", options->t_start_s,
+                  "Verify from this time on, s since the file's first sample");
+  sub->add_option("--t-end", options->t_end_s,
+                  "Verify up to this time, s since the file's first sample");
+  sub->add_option("--max-speed", options->max_speed_mps,
+                  "Refuse a track whose consecutive samples imply a faster speed, m/s (default "
+                  "100, models/params/trajectory_plausibility.yaml)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--closest", options->closest, "How many nearest obstacles to list (default 5)");
   sub->add_flag("--json", options->json, "Print the report as JSON");
   return [options] { return run_verify(*options); };
