@@ -12,6 +12,12 @@ endif()
 option(KESTREL_BENCHMARKS "Build the Google Benchmark suites in bench/" OFF)
 option(KESTREL_TSAN_ONLY "Configure only the concurrency tests (used for the ThreadSanitizer build)" OFF)
 set(KESTREL_SANITIZE "" CACHE STRING "Sanitizer: address, undefined, thread or empty")
+# libFuzzer targets (tests/fuzz, docs/fuzzing.md): a clang build, with
+# KESTREL_SANITIZE=address,undefined; `make fuzz` configures it in build-fuzz/.
+option(KESTREL_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(KESTREL_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 if(KESTREL_SANITIZE)
   add_compile_options(-fsanitize=${KESTREL_SANITIZE} -fno-omit-frame-pointer)
@@ -21,6 +27,9 @@ endif()
 # Warnings are errors on our code only (third-party headers are included as SYSTEM).
 # -Wno-restrict: GCC 12 false positive on std::string operator+ (GCC bug 105329).
 set(KESTREL_WARNINGS -Wall -Wextra -Werror -Wno-restrict)
+if(KESTREL_FUZZ)
+  set(KESTREL_WARNINGS -Wall -Wextra)  # clang's warnings differ; g++ builds keep -Werror
+endif()
 
 # ---- third-party libraries, all Debian packages (see docs/build.md) ---------------
 find_package(PkgConfig REQUIRED)

@@ -6,6 +6,8 @@ DEBIAN_PACKAGES := g++ cmake make pkg-config libeigen3-dev libfcl-dev \
   coinor-libipopt-dev libsundials-dev libbenchmark-dev libgtest-dev \
   libnanoflann-dev libyaml-cpp-dev libcli11-dev libembree-dev libassimp-dev zlib1g-dev \
   clang-format
+# Only `make fuzz` needs these (libFuzzer, ASan and UBSan runtimes for clang 14).
+FUZZ_PACKAGES := clang-14 libclang-rt-14-dev
 
 BUILD      ?= build
 BUILD_TSAN ?= build-tsan
@@ -14,7 +16,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
 NODE_DIR := tests/node
 
-.PHONY: all deps node-deps build test test-tsan demo bench format clean
+.PHONY: all deps fuzz-deps node-deps build test test-tsan demo bench fuzz format clean
 
 all: build
 
@@ -26,6 +28,9 @@ deps:
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
 	fi
+
+fuzz-deps:
+	@$(MAKE) --no-print-directory deps DEBIAN_PACKAGES="$(DEBIAN_PACKAGES) $(FUZZ_PACKAGES)"
 
 # The npm packages the tests compare against (node-mavlink, @foxglove/ulog, @mcap/core),
 # pinned by tests/node/package-lock.json; npm ci runs again only when the lock file changes.
@@ -58,9 +63,15 @@ bench: deps
 	cmake --build $(BUILD) -j $(JOBS)
 	./tools/bench.sh $(BUILD)
 
+# libFuzzer targets for every reader (tests/fuzz, docs/fuzzing.md), ASan + UBSan, each
+# run to 10 M executions or 1 hour (FUZZ_RUNS, FUZZ_SECONDS); `make test` replays their
+# corpora and crash reproducers as ctests (label fuzz).
+fuzz: fuzz-deps
+	./tools/fuzz.sh
+
 # Applies .clang-format to every C++ file (the `format` ctest fails on one it would change).
 format: deps
 	./tools/format.sh
 
 clean:
-	rm -rf $(BUILD) $(BUILD_TSAN)
+	rm -rf $(BUILD) $(BUILD_TSAN) build-fuzz

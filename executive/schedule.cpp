@@ -8,6 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "executive/base/input_limits.hpp"
+#include "executive/base/strict_yaml.hpp"
+
 namespace kestrel {
 namespace {
 
@@ -28,6 +31,14 @@ std::string format_ms(Nanoseconds ns) {
   std::snprintf(buf, sizeof buf, "%.6g ms", static_cast<double>(ns) * 1e-6);
   return buf;
 }
+
+std::string format_s(double s) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g s", s);
+  return buf;
+}
+
+std::string span_rule() { return "must be <= " + format_s(kMaxSpanS); }
 
 // Reads one schedule file's YAML with messages "file:line: key.path: what (got value)".
 class Reader {
@@ -126,8 +137,11 @@ Nanoseconds positive_ms_or_ns(const Reader& r, const YAML::Node& map, const std:
     const double ms = r.number(n, full);
     if (allow_zero ? ms < 0 : ms <= 0)
       r.fail(n, full, std::string("must be ") + rule + " (got " + n.Scalar() + ")");
+    if (ms > kMaxSpanS * 1e3) r.fail(n, full, span_rule() + " (got " + n.Scalar() + ")");
     ns = static_cast<Nanoseconds>(std::llround(ms * 1e6));
   }
+  if (ns > static_cast<Nanoseconds>(kMaxSpanS * 1e9))
+    r.fail(n, full, span_rule() + " (got " + n.Scalar() + ")");
   if (allow_zero ? ns < 0 : ns <= 0)
     r.fail(n, full, std::string("must be ") + rule + " (got " + n.Scalar() + ")");
   return ns;
@@ -159,6 +173,11 @@ TaskSpec parse_task(const Reader& r, const YAML::Node& node, std::size_t index) 
     const double hz = r.number(n, path + ".rate_hz");
     if (hz <= 0) r.fail(n, path + ".rate_hz", "must be > 0 (got " + n.Scalar() + ")");
     if (hz > 1e9) r.fail(n, path + ".rate_hz", "must be <= 1e9 (got " + n.Scalar() + ")");
+    // A period above kMaxSpanS would not fit the run's nanosecond arithmetic.
+    if (hz < 1.0 / kMaxSpanS)
+      r.fail(n, path + ".rate_hz",
+             "must be >= " + format_s(1.0 / kMaxSpanS) + " (a period <= " + format_s(kMaxSpanS) +
+                 ") (got " + n.Scalar() + ")");
     t.period_ns = period_from_rate_hz(hz);
   } else {
     t.period_ns = positive_ms_or_ns(r, node, period_key, path, false);
@@ -174,7 +193,10 @@ TaskSpec parse_task(const Reader& r, const YAML::Node& node, std::size_t index) 
     if (deadline_key == "deadline_ns") {
       d = r.integer(n, full);
     } else {
-      d = static_cast<Nanoseconds>(std::llround(r.number(n, full) * 1e6));
+      const double ms = r.number(n, full);
+      if (!(std::fabs(ms) <= kMaxSpanS * 1e3))
+        r.fail(n, full, span_rule() + " (got " + n.Scalar() + ")");
+      d = static_cast<Nanoseconds>(std::llround(ms * 1e6));
     }
     if (d <= 0 || d > t.period_ns)
       r.fail(n, full,
@@ -182,13 +204,21 @@ TaskSpec parse_task(const Reader& r, const YAML::Node& node, std::size_t index) 
                  ")");
     t.deadline_ns = d;
   }
-  if (node["priority"])
-    t.priority = static_cast<int>(r.integer(node["priority"], path + ".priority"));
+  if (node["priority"]) {
+    const std::int64_t p = r.integer(node["priority"], path + ".priority");
+    if (p < -1000000 || p > 1000000)
+      r.fail(node["priority"], path + ".priority",
+             "must be in [-1000000, 1000000] (got " + node["priority"].Scalar() + ")");
+    t.priority = static_cast<int>(p);
+  }
   if (node["worker"]) {
     const std::int64_t w = r.integer(node["worker"], path + ".worker");
     if (w < 0)
       r.fail(node["worker"], path + ".worker",
              "must be >= 0 (got " + node["worker"].Scalar() + ")");
+    if (w > 255)
+      r.fail(node["worker"], path + ".worker",
+             "must be <= 255 (got " + node["worker"].Scalar() + ")");
     t.worker = static_cast<int>(w);
   }
   if (node["params"] && !node["params"].IsNull()) {
@@ -300,12 +330,7 @@ TaskSpec* Schedule::find_task(const std::string& task_name) {
 
 Schedule parse_schedule(const std::string& text, const std::string& source) {
   Reader r(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ": bad YAML: " + e.msg);
-  }
+  const YAML::Node root = load_yaml_strict(text, source);
   const std::vector<std::string> top = {"name",          "clock",    "duration_s",
                                         "workers",       "realtime", "modules",
                                         "shared_params", "tasks",    "channels"};
@@ -341,6 +366,7 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
     const YAML::Node n = root["duration_s"];
     const double d = r.number(n, "duration_s");
     if (d <= 0) r.fail(n, "duration_s", "must be > 0 (got " + n.Scalar() + ")");
+    if (d > kMaxSpanS) r.fail(n, "duration_s", span_rule() + " (got " + n.Scalar() + ")");
     s.duration_ns = from_seconds(d);
   }
   if (root["workers"]) {
@@ -386,11 +412,7 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
 }
 
 Schedule load_schedule(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open schedule file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_schedule(text.str(), path);
+  return parse_schedule(read_file_limited(path, kMaxConfigFileBytes, "schedule file"), path);
 }
 
 }  // namespace kestrel

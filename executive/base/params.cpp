@@ -4,6 +4,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "executive/base/input_limits.hpp"
+#include "executive/base/strict_yaml.hpp"
+
 namespace kestrel {
 namespace {
 
@@ -59,19 +62,11 @@ Params::Params(YAML::Node root, std::string source, std::string scope)
 
 Params Params::from_text(const std::string& text, const std::string& source,
                          const std::string& scope) {
-  try {
-    return Params(YAML::Load(text), source, scope);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ": bad YAML: " + e.msg);
-  }
+  return Params(load_yaml_strict(text, source), source, scope);
 }
 
 Params Params::from_file(const std::string& path, const std::string& scope) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open parameter file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return from_text(text.str(), path, scope);
+  return from_text(read_file_limited(path, kMaxConfigFileBytes, "parameter file"), path, scope);
 }
 
 Params Params::overlay(const Params& defaults, const Params& overrides, bool strict) {
@@ -103,6 +98,7 @@ void Params::set_from_string(const std::string& dotted_key, const std::string& v
     chain.push_back(next);
   }
   YAML::Node parsed;
+  check_yaml_depth(value, "--set " + dotted_key);
   try {
     parsed.reset(YAML::Load(value));
     // A scalar from the command line has no place in the schedule file: drop the mark
@@ -111,6 +107,7 @@ void Params::set_from_string(const std::string& dotted_key, const std::string& v
   } catch (const YAML::Exception&) {
     parsed.reset(YAML::Node(value));
   }
+  check_yaml_tree(parsed, "--set " + dotted_key, value.size() + 16);
   chain.back()[parts.back()] = parsed;
 }
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "executive/base/error.hpp"
+#include "executive/base/input_limits.hpp"
 #include "executive/cli/commands.hpp"
 #include "executive/cli/run_extensions.hpp"
 #include "executive/runner.hpp"
@@ -57,6 +59,11 @@ RunOptions make_run_options(const RunCommandOptions& o) {
 }
 
 int run_command(const RunCommandOptions& o) {
+  // Bounded here, before any thread is made or a time turns into nanoseconds.
+  if (o.workers && (*o.workers < 1 || *o.workers > 256))
+    throw ConfigError("--workers: must be in [1, 256] (got " + std::to_string(*o.workers) + ")");
+  if (o.duration_s && !(*o.duration_s > 0 && *o.duration_s <= kMaxSpanS))
+    throw ConfigError("--duration: must be > 0 and <= 1e7 s (got " + to_text(*o.duration_s) + ")");
   Schedule schedule = load_schedule(o.schedule_path);
   RunOptions options = make_run_options(o);
   for (auto& extension : run_extensions())

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "executive/base/error.hpp"
+#include "executive/base/input_limits.hpp"
 #include "executive/base/json.hpp"
 #include "executive/cli/commands.hpp"
 #include "models/collision/collision_world.hpp"
@@ -53,6 +54,12 @@ std::string obstacle_label(const km::CollisionWorld& world, const km::Scene& sce
 }
 
 std::string json_string(const std::string& s) { return json::quote(s); }
+
+std::string shown_number(double v) {  // "inf", "nan" as given, for messages
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 std::string json_number(double v, const char* format = "%.9g") {
   if (!std::isfinite(v)) return "null";
@@ -187,10 +194,12 @@ void print_table(const VerifyOptions& o, const std::string& trajectory_path,
 int run_verify(const VerifyOptions& o) {
   namespace fs = std::filesystem;
   const km::TrajectoryFormat format = km::trajectory_format_from_name(o.format);
-  if (!(o.radius_m >= 0.0) || !std::isfinite(o.radius_m))
-    throw ConfigError("verify: --radius must be >= 0 m (got " + std::to_string(o.radius_m) + ")");
-  if (o.closest < 1)
-    throw ConfigError("verify: --closest must be >= 1 (got " + std::to_string(o.closest) + ")");
+  if (!(o.radius_m >= 0.0 && o.radius_m <= kMaxLengthM))
+    throw ConfigError("verify: --radius must be a finite number in [0, 1e6] m (got " +
+                      shown_number(o.radius_m) + ")");
+  if (o.closest < 1 || o.closest > km::kMaxClosest)
+    throw ConfigError("verify: --closest must be in [1, " + std::to_string(km::kMaxClosest) +
+                      "] (got " + std::to_string(o.closest) + ")");
   std::string trajectory_path = o.input;
   std::string scene_path = o.scene;
   std::error_code ec;

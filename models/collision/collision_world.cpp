@@ -9,8 +9,10 @@
 #include <sstream>
 #include <string>
 #include <type_traits>
+#include <variant>
 
 #include "executive/base/error.hpp"
+#include "executive/base/input_limits.hpp"
 
 namespace kestrel::models {
 
@@ -184,7 +186,54 @@ struct SceneQuery {
 
 }  // namespace
 
+namespace {
+
+// The last check before FCL (its tree build faults, libccd asserts on coordinates near
+// 1e300), for scenes made in code (procedural, imported) as much as read from a file:
+// every point and length finite and within 4 x kMaxCoordinateM (the readers' own limit
+// is 1e6 m per number, so a valid file never reaches this).
+void check_limits(const Scene& scene) {
+  const double limit = 4 * kMaxCoordinateM;
+  auto ok = [&](const Eigen::Vector3d& v) {
+    return v.allFinite() && v.cwiseAbs().maxCoeff() <= limit;
+  };
+  // The sign of a length is checked below, with its own message.
+  auto ok_length = [&](double v) { return within(v, limit); };
+  const std::string name = scene.name.empty() ? std::string("scene") : "scene '" + scene.name + "'";
+  if (!ok(scene.start) || !ok(scene.goal) || !within(scene.ground_z_m, limit))
+    throw ConfigError(name + ": start, goal or ground beyond +-4e6 m");
+  for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
+    struct Check {
+      const decltype(ok)& point;
+      const decltype(ok_length)& length;
+      bool operator()(const Cylinder& c) const {
+        return point(c.center) && point(c.axis) && length(c.radius_m) && length(c.height_m);
+      }
+      bool operator()(const Box& b) const { return point(b.center) && point(b.size_m); }
+      bool operator()(const Sphere& s) const { return point(s.center) && length(s.radius_m); }
+      bool operator()(const Capsule& c) const {
+        return point(c.a) && point(c.b) && length(c.radius_m);
+      }
+      bool operator()(const TriangleMesh& m) const {
+        for (const auto& v : m.vertices)
+          if (!point(v)) return false;
+        return true;
+      }
+    };
+    static const char* const kKinds[] = {"cylinder", "box", "sphere", "capsule", "mesh"};
+    const Obstacle& o = scene.obstacles[i];
+    if (!std::visit(Check{ok, ok_length}, o.shape))
+      throw ConfigError(name + ": obstacle " + std::to_string(i) + " (" + kKinds[o.shape.index()] +
+                        (o.source_line > 0 ? ", line " + std::to_string(o.source_line) : "") +
+                        "): a point or length beyond +-4e6 m or not finite");
+  }
+}
+
+}  // namespace
+
 CollisionWorld::CollisionWorld(const Scene& scene) : fcl_(std::make_unique<Fcl>()) {
+  // FCL's tree build faults and libccd asserts on coordinates near 1e300.
+  check_limits(scene);
   obstacle_count_ = static_cast<int>(scene.obstacles.size());
   for (int i = 0; i < obstacle_count_; ++i) {
     const Obstacle& obstacle = scene.obstacles[i];

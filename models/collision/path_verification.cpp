@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "executive/base/error.hpp"
+#include "executive/base/input_limits.hpp"
 
 namespace kestrel::models {
 
@@ -15,6 +16,19 @@ PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64
   for (std::size_t i = 1; i < t_ns.size(); ++i)
     if (t_ns[i] <= t_ns[i - 1])
       throw ConfigError("verify_path: time does not increase at sample " + std::to_string(i));
+  std::int64_t span_ns = 0;
+  if (__builtin_sub_overflow(t_ns.back(), t_ns.front(), &span_ns) ||
+      static_cast<double>(span_ns) > kMaxSpanS * 1e9)
+    throw ConfigError("verify_path: the path spans more than 1e7 s");
+  for (std::size_t i = 0; i < positions_m.size(); ++i)
+    if (!(positions_m[i].cwiseAbs().maxCoeff() <= kMaxCoordinateM))
+      throw ConfigError("verify_path: sample " + std::to_string(i) +
+                        " lies beyond +-1e6 m (or is not finite)");
+  if (!(radius_m >= 0 && radius_m <= kMaxLengthM))
+    throw ConfigError("verify_path: radius must be in [0, 1e6] m");
+  if (closest_count < 0 || closest_count > kMaxClosest)
+    throw ConfigError("verify_path: closest count must be in [0, " + std::to_string(kMaxClosest) +
+                      "]");
 
   const std::int64_t t0 = t_ns.front();
   const auto point_at = [&](std::int64_t sample, double fraction) {

@@ -53,7 +53,12 @@ struct PathVerification {
   bool clean() const { return contacts.empty(); }
 };
 
-// t_ns strictly increasing, same length as positions (>= 1). closest_count >= 1.
+// The most nearest obstacles a report lists (`kestrel verify --closest`).
+constexpr int kMaxClosest = 1000;
+
+// t_ns strictly increasing, spanning <= kMaxSpanS, same length as positions (>= 1), each
+// within +-kMaxCoordinateM (executive/base/input_limits.hpp); radius in [0, 1e6] m;
+// closest_count in [1, kMaxClosest]. ConfigError otherwise.
 PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64_t>& t_ns,
                              const std::vector<Eigen::Vector3d>& positions_m, double radius_m,
                              int closest_count = 5);

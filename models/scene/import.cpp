@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include "executive/base/error.hpp"
+#include "executive/base/input_limits.hpp"
 #include "executive/base/random.hpp"
 #include "models/scene/procedural.hpp"
 
@@ -21,22 +24,25 @@ namespace fs = std::filesystem;
 // URDF and SDF use plain XML: elements, attributes, text, comments, a declaration. This
 // reads that subset (no DTDs; the five predefined entities) into a small tree with line
 // numbers for messages. Not a general XML parser, and it says so when it meets one.
+// Iterative (an explicit stack, elements owned flat by the document), so no recursion
+// depth or destructor chain grows with the input's nesting; line numbers are counted
+// once, forward, as the reader advances.
 struct XmlElement {
   std::string name;
   std::map<std::string, std::string> attributes;
   std::string text;
-  std::vector<std::unique_ptr<XmlElement>> children;
+  std::vector<const XmlElement*> children;
   int line = 0;
 
   const XmlElement* child(const std::string& n) const {
-    for (const auto& c : children)
-      if (c->name == n) return c.get();
+    for (const XmlElement* c : children)
+      if (c->name == n) return c;
     return nullptr;
   }
   std::vector<const XmlElement*> all(const std::string& n) const {
     std::vector<const XmlElement*> out;
-    for (const auto& c : children)
-      if (c->name == n) out.push_back(c.get());
+    for (const XmlElement* c : children)
+      if (c->name == n) out.push_back(c);
     return out;
   }
   std::string attr(const std::string& n, const std::string& fallback = "") const {
@@ -45,27 +51,73 @@ struct XmlElement {
   }
 };
 
+struct XmlDocument {
+  std::deque<XmlElement> elements;  // every element; children point into it
+  const XmlElement* root = nullptr;
+};
+
 class XmlReader {
  public:
   XmlReader(std::string text, std::string file) : s_(std::move(text)), file_(std::move(file)) {
     if (s_.rfind("\xEF\xBB\xBF", 0) == 0) pos_ = 3;  // UTF-8 byte order mark
   }
 
-  std::unique_ptr<XmlElement> parse() {
+  XmlDocument parse() {
+    XmlDocument doc;
     skip_misc();
-    auto root = element();
+    bool closed = false;
+    XmlElement* root = open_element(doc, &closed);
+    doc.root = root;
+    std::vector<XmlElement*> open;
+    if (!closed) open.push_back(root);
+    while (!open.empty()) {
+      XmlElement* e = open.back();
+      if (pos_ >= s_.size()) fail("element <" + e->name + "> is not closed");
+      if (starts("</")) {
+        pos_ += 2;
+        const std::string closing = name();
+        if (closing != e->name) fail("</" + closing + "> closes <" + e->name + ">");
+        skip_ws();
+        if (!starts(">")) fail("expected '>'");
+        ++pos_;
+        open.pop_back();
+      } else if (starts("<!--")) {
+        skip_until("-->");
+      } else if (starts("<![CDATA[")) {
+        pos_ += 9;
+        const std::size_t end = s_.find("]]>", pos_);
+        if (end == std::string::npos) fail("unterminated CDATA");
+        e->text += s_.substr(pos_, end - pos_);
+        pos_ = end + 3;
+      } else if (starts("<")) {
+        XmlElement* c = open_element(doc, &closed);
+        e->children.push_back(c);
+        if (!closed) open.push_back(c);
+      } else {
+        const std::size_t end = s_.find('<', pos_);
+        e->text +=
+            decode(s_.substr(pos_, end == std::string::npos ? std::string::npos : end - pos_));
+        pos_ = end == std::string::npos ? s_.size() : end;
+      }
+    }
     skip_misc();
     if (pos_ < s_.size()) fail("text after the root element");
-    return root;
+    return doc;
   }
 
  private:
-  [[noreturn]] void fail(const std::string& what) const {
+  [[noreturn]] void fail(const std::string& what) {
     throw ConfigError(file_ + ":" + std::to_string(line()) + ": XML: " + what);
   }
-  int line() const {
-    return 1 +
-           static_cast<int>(std::count(s_.begin(), s_.begin() + std::min(pos_, s_.size()), '\n'));
+  // The line of pos_: pos_ only moves forward, so count the newlines since the last call.
+  int line() {
+    const std::size_t to = std::min(pos_, s_.size());
+    if (to > counted_to_) {
+      line_ += static_cast<int>(std::count(s_.begin() + static_cast<std::ptrdiff_t>(counted_to_),
+                                           s_.begin() + static_cast<std::ptrdiff_t>(to), '\n'));
+      counted_to_ = to;
+    }
+    return line_;
   }
   bool starts(const char* p) const {
     return s_.compare(pos_, std::char_traits<char>::length(p), p) == 0;
@@ -103,10 +155,10 @@ class XmlReader {
       static const std::pair<const char*, char> entities[] = {
           {"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}};
       bool done = false;
-      for (const auto& [name, ch] : entities) {
-        if (raw.compare(i, std::char_traits<char>::length(name), name) == 0) {
+      for (const auto& [entity, ch] : entities) {
+        if (raw.compare(i, std::char_traits<char>::length(entity), entity) == 0) {
           out += ch;
-          i += std::char_traits<char>::length(name) - 1;
+          i += std::char_traits<char>::length(entity) - 1;
           done = true;
           break;
         }
@@ -124,21 +176,26 @@ class XmlReader {
     if (pos_ == start) fail("expected a name");
     return s_.substr(start, pos_ - start);
   }
-  std::unique_ptr<XmlElement> element() {
+  // "<name attr='v' ...>" or ".../>" (then *closed): the element, added to the document.
+  XmlElement* open_element(XmlDocument& doc, bool* closed) {
     if (!starts("<")) fail("expected an element");
-    auto e = std::make_unique<XmlElement>();
-    e->line = line();
+    if (doc.elements.size() >= kMaxItems)
+      fail("more than " + std::to_string(kMaxItems) + " elements");
+    XmlElement& e = doc.elements.emplace_back();
+    e.line = line();
     ++pos_;
-    e->name = name();
+    e.name = name();
     for (;;) {
       skip_ws();
       if (starts("/>")) {
         pos_ += 2;
-        return e;
+        *closed = true;
+        return &e;
       }
       if (starts(">")) {
         ++pos_;
-        break;
+        *closed = false;
+        return &e;
       }
       const std::string key = name();
       skip_ws();
@@ -150,52 +207,17 @@ class XmlReader {
       const char quote = s_[pos_++];
       const std::size_t end = s_.find(quote, pos_);
       if (end == std::string::npos) fail("unterminated attribute value");
-      e->attributes[key] = decode(s_.substr(pos_, end - pos_));
+      e.attributes[key] = decode(s_.substr(pos_, end - pos_));
       pos_ = end + 1;
-    }
-    // Content: text, children, comments, then the closing tag.
-    for (;;) {
-      if (pos_ >= s_.size()) fail("element <" + e->name + "> is not closed");
-      if (starts("</")) {
-        pos_ += 2;
-        const std::string closing = name();
-        if (closing != e->name) fail("</" + closing + "> closes <" + e->name + ">");
-        skip_ws();
-        if (!starts(">")) fail("expected '>'");
-        ++pos_;
-        return e;
-      }
-      if (starts("<!--")) {
-        skip_until("-->");
-      } else if (starts("<![CDATA[")) {
-        pos_ += 9;
-        const std::size_t end = s_.find("]]>", pos_);
-        if (end == std::string::npos) fail("unterminated CDATA");
-        e->text += s_.substr(pos_, end - pos_);
-        pos_ = end + 3;
-      } else if (starts("<")) {
-        e->children.push_back(element());
-      } else {
-        const std::size_t end = s_.find('<', pos_);
-        e->text +=
-            decode(s_.substr(pos_, end == std::string::npos ? std::string::npos : end - pos_));
-        pos_ = end == std::string::npos ? s_.size() : end;
-      }
     }
   }
 
   std::string s_;
   std::string file_;
   std::size_t pos_ = 0;
+  std::size_t counted_to_ = 0;
+  int line_ = 1;
 };
-
-std::unique_ptr<XmlElement> read_xml(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open");
-  std::stringstream text;
-  text << in.rdbuf();
-  return XmlReader(text.str(), path).parse();
-}
 
 std::vector<double> parse_numbers(const std::string& text, std::size_t count,
                                   const std::string& where) {
@@ -204,9 +226,9 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t count,
   double v = 0;
   while (in >> v) out.push_back(v);
   if (!in.eof() || out.size() != count ||
-      !std::all_of(out.begin(), out.end(), [](double x) { return std::isfinite(x); }))
-    throw ConfigError(where + ": expected " + std::to_string(count) + " numbers (got '" + text +
-                      "')");
+      !std::all_of(out.begin(), out.end(), [](double x) { return within(x, kMaxCoordinateM); }))
+    throw ConfigError(where + ": expected " + std::to_string(count) +
+                      " finite numbers within +-1e6 (got '" + text.substr(0, 80) + "')");
   return out;
 }
 
@@ -216,6 +238,9 @@ double parse_positive(const XmlElement& e, const std::string& key, const std::st
   const double v = parse_numbers(text, 1, where + ": " + e.name + " " + key)[0];
   if (!(v > 0))
     throw ConfigError(where + ": <" + e.name + "> '" + key + "' must be > 0 (got " + text + ")");
+  if (v < 1e-6)
+    throw ConfigError(where + ": <" + e.name + "> '" + key + "' must be >= 1e-6 m (got " + text +
+                      ")");
   return v;
 }
 
@@ -268,15 +293,19 @@ Shape transformed(const Shape& shape, const Eigen::Isometry3d& t) {
 
 bool natural_less(const fs::path& a, const fs::path& b) {
   // tree_2 before tree_10: compare the trailing number when the stems share a prefix.
+  // The number is compared as digits (no conversion, so any length is fine): without
+  // leading zeros, a shorter one is smaller; a stem without a number comes first.
   auto split = [](const std::string& s) {
     std::size_t i = s.size();
     while (i > 0 && std::isdigit(static_cast<unsigned char>(s[i - 1]))) --i;
-    const long n = i < s.size() ? std::stol(s.substr(i)) : -1;
-    return std::make_pair(s.substr(0, i), n);
+    std::string digits = s.substr(i);
+    const bool has_number = !digits.empty();
+    digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size()));
+    return std::make_tuple(s.substr(0, i), has_number, digits.size(), digits);
   };
   const auto sa = split(a.stem().string()), sb = split(b.stem().string());
-  if (sa.first != sb.first) return sa.first < sb.first;
-  return sa.second < sb.second;
+  if (sa != sb) return sa < sb;
+  return a.filename() < b.filename();
 }
 
 Scene import_urdf_folder(const std::string& dir, const ImportOptions& io) {
@@ -303,8 +332,12 @@ Scene import_urdf_folder(const std::string& dir, const ImportOptions& io) {
   layout.flight_height_m = io.flight_height_m;
   layout = kind_defaults(layout);
   const double density = *layout.density_per_m2, length = *layout.length_m, width = *layout.width_m;
-  if (!(density >= 0 && length > 0 && width > 0))
-    throw ConfigError(dir + ": import needs --density >= 0, --length > 0 and --width > 0");
+  if (!(density >= 0 && density <= 10 && length > 0 && length <= 10000 && width > 0 &&
+        width <= 10000 && density * (length + 10) * width <= 1e6 && layout.clear_radius_m >= 0 &&
+        layout.clear_radius_m <= 1000 && within(layout.flight_height_m, 1000)))
+    throw ConfigError(dir +
+                      ": import needs --density in [0, 10] (<= 1e6 trees expected), --length and "
+                      "--width in (0, 10000], a clear radius in [0, 1000] m");
 
   Random rng(Random::derive(io.seed, "urdf_forest"));
   Scene s;
@@ -370,8 +403,11 @@ Scene import_urdf_file(const std::string& path) {
   return s;
 }
 
-Scene import_sdf(const std::string& path, const ImportOptions& io) {
-  const auto root = read_xml(path);
+}  // namespace
+
+Scene parse_sdf(const std::string& text, const std::string& path, const ImportOptions& io) {
+  const XmlDocument doc = XmlReader(text, path).parse();
+  const XmlElement* root = doc.root;
   const XmlElement* world = root->name == "sdf" ? root->child("world") : nullptr;
   if (world == nullptr) throw ConfigError(path + ": expected <sdf><world>...");
   struct StandIn {
@@ -426,10 +462,13 @@ Scene import_sdf(const std::string& path, const ImportOptions& io) {
   return s;
 }
 
-}  // namespace
-
 std::vector<Obstacle> read_urdf(const std::string& path) {
-  const auto root = read_xml(path);
+  return parse_urdf(read_file_limited(path, kMaxConfigFileBytes, "URDF file"), path);
+}
+
+std::vector<Obstacle> parse_urdf(const std::string& text, const std::string& path) {
+  const XmlDocument doc = XmlReader(text, path).parse();
+  const XmlElement* root = doc.root;
   if (root->name != "robot")
     throw ConfigError(path + ":" + std::to_string(root->line) + ": expected <robot>");
   std::map<std::string, const XmlElement*> links;
@@ -454,16 +493,23 @@ std::vector<Obstacle> read_urdf(const std::string& path) {
       throw ConfigError(where + ": joint '" + j->attr("name") + "' names an unknown link");
     parent_of[c] = {p, urdf_origin(j->child("origin"), where)};
   }
-  // Fixed joints only matter here; a moving joint is taken at its zero position.
+  // Fixed joints only matter here; a moving joint is taken at its zero position. Each
+  // link's pose is computed once (walk up to a known link, then fill the chain down), so
+  // a long chain of links costs linear time.
+  std::map<std::string, Eigen::Isometry3d> pose_of;
   auto world_of = [&](const std::string& link) {
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    std::vector<std::string> chain;
     std::string at = link;
-    for (std::size_t depth = 0; parent_of.count(at); ++depth) {
-      if (depth > links.size())
+    while (!pose_of.count(at) && parent_of.count(at)) {
+      if (chain.size() > links.size())
         throw ConfigError(path + ": the joints form a loop at link '" + link + "'");
-      const auto& [parent, origin] = parent_of.at(at);
-      t = origin * t;
-      at = parent;
+      chain.push_back(at);
+      at = parent_of.at(at).first;
+    }
+    Eigen::Isometry3d t = pose_of.count(at) ? pose_of.at(at) : Eigen::Isometry3d::Identity();
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      t = t * parent_of.at(*it).second;
+      pose_of[*it] = t;
     }
     return t;
   };
@@ -517,7 +563,8 @@ Scene import_scene(const std::string& path, const ImportOptions& options) {
   if (fs::is_directory(path)) return import_urdf_folder(path, options);
   const std::string ext = fs::path(path).extension().string();
   if (ext == ".urdf") return import_urdf_file(path);
-  if (ext == ".sdf" || ext == ".world") return import_sdf(path, options);
+  if (ext == ".sdf" || ext == ".world")
+    return parse_sdf(read_file_limited(path, kMaxConfigFileBytes, "SDF file"), path, options);
   throw ConfigError(path + ": cannot import '" + ext +
                     "' files (a folder of .urdf, .urdf, .sdf, .world)");
 }

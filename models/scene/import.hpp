@@ -40,4 +40,12 @@ Scene import_scene(const std::string& path, const ImportOptions& options = {});
 // One URDF object's collision shapes, in the URDF's root-link frame.
 std::vector<Obstacle> read_urdf(const std::string& path);
 
+// The same from text (`path` names it in messages): what read_urdf and import_scene use
+// after reading the file (at most kMaxConfigFileBytes), and what the fuzz targets call.
+// The XML reader is iterative (no recursion depth tied to the input) and every number is
+// checked (finite, within +-1e6), so any text gives obstacles or a ConfigError.
+std::vector<Obstacle> parse_urdf(const std::string& text, const std::string& path);
+Scene parse_sdf(const std::string& text, const std::string& path,
+                const ImportOptions& options = {});
+
 }  // namespace kestrel::models

@@ -394,7 +394,13 @@ Scene generate_scene(const ProceduralOptions& options) {
         fmt("--length must be in (0, 10000] m (got %g)", o.length_m));
   check(std::isfinite(o.width_m) && o.width_m > 0 && o.width_m <= 10000,
         fmt("--width must be in (0, 10000] m (got %g)", o.width_m));
+  check(o.density_per_m2 * (o.length_m + 2 * kCourseMargin_m) * o.width_m <= 1e6,
+        fmt("--density x area must expect <= 1e6 obstacles (got %g)",
+            o.density_per_m2 * (o.length_m + 2 * kCourseMargin_m) * o.width_m));
   check(o.radius_min_m > 0, fmt("--radius-min must be > 0 (got %g)", o.radius_min_m));
+  check(o.radius_max_m <= 1000, fmt("--radius-max must be <= 1000 m (got %g)", o.radius_max_m));
+  check(std::isfinite(o.clear_radius_m) && o.clear_radius_m <= 1000,
+        fmt("clear radius must be <= 1000 m (got %g)", o.clear_radius_m));
   check(o.radius_max_m >= o.radius_min_m,
         fmt("--radius-max must be >= --radius-min (got %g < %g)", o.radius_max_m, o.radius_min_m));
   check(o.clear_radius_m >= 0, fmt("clear radius must be >= 0 (got %g)", o.clear_radius_m));

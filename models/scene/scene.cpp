@@ -14,11 +14,23 @@
 #include <sstream>
 
 #include "executive/base/error.hpp"
+#include "executive/base/input_limits.hpp"
+#include "executive/base/strict_yaml.hpp"
+#include "models/scene/mesh_check.hpp"
 
 namespace kestrel::models {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Lengths below this (m) are refused: FCL's GJK/EPA degenerate on them.
+constexpr double kMinLengthM = 1e-6;
+
+std::string num_limit() {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", kMaxCoordinateM);
+  return buf;
+}
 
 int line_of(const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
@@ -71,6 +83,7 @@ class MapReader {
     double v = 0;
     if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail_value(key, "must be a number");
     if (!std::isfinite(v)) fail_value(key, "must be finite");
+    if (!within(v, kMaxCoordinateM)) fail_value(key, "must be within +-" + num_limit());
     return v;
   }
   double number(const std::string& key, double fallback) const {
@@ -79,6 +92,7 @@ class MapReader {
   double positive(const std::string& key) const {
     const double v = number(key);
     if (!(v > 0)) fail_value(key, "must be > 0");
+    if (v < kMinLengthM) fail_value(key, "must be >= " + std::to_string(kMinLengthM) + " m");
     return v;
   }
   bool boolean(const std::string& key, bool fallback) const {
@@ -105,6 +119,7 @@ class MapReader {
       double v = 0;
       if (!item.IsScalar() || !YAML::convert<double>::decode(item, v)) fail_value(key, want);
       if (!std::isfinite(v)) fail_value(key, "must hold finite numbers");
+      if (!within(v, kMaxCoordinateM)) fail_value(key, "must hold numbers within +-" + num_limit());
       out.push_back(v);
     }
     return out;
@@ -119,6 +134,8 @@ class MapReader {
   Eigen::Vector3d positive_vec3(const std::string& key) const {
     const Eigen::Vector3d v = vec3(key);
     if (!(v.minCoeff() > 0)) fail_value(key, "must hold numbers > 0");
+    if (v.minCoeff() < kMinLengthM)
+      fail_value(key, "must hold numbers >= " + std::to_string(kMinLengthM) + " m");
     return v;
   }
   Eigen::Vector3d unit_vec3(const std::string& key, const Eigen::Vector3d& fallback) const {
@@ -225,6 +242,10 @@ Obstacle parse_obstacle(const std::string& file, const YAML::Node& node, int ind
       o.fail("path", std::string("cannot be read: ") + e.what() + " (got " + m.path + ")");
     }
     place_mesh(&m, raw);
+    for (std::size_t i = 0; i < m.vertices.size(); ++i)
+      if (!(m.vertices[i].cwiseAbs().maxCoeff() <= kMaxCoordinateM))
+        o.fail("path", "vertex " + std::to_string(i) + " lies beyond +-" + num_limit() +
+                           " m after position, orientation and scale (got " + m.path + ")");
     obstacle.shape = std::move(m);
   } else {
     r.fail_value("type", "must be one of cylinder, box, sphere, capsule, mesh");
@@ -343,9 +364,21 @@ Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
 void read_mesh_file(const std::string& path, std::vector<Eigen::Vector3d>* vertices,
                     std::vector<Eigen::Vector3i>* triangles) {
   if (!fs::is_regular_file(path)) throw ConfigError(path + ": no such file");
+  read_mesh_bytes(read_file_limited(path, kMaxConfigFileBytes, "mesh file"), path, vertices,
+                  triangles);
+}
+
+void read_mesh_bytes(const std::string& bytes, const std::string& path,
+                     std::vector<Eigen::Vector3d>* vertices,
+                     std::vector<Eigen::Vector3i>* triangles) {
+  // Our own strict check first (format by extension and content), then assimp from
+  // memory with its ValidateDataStructure step (mesh_check.hpp says why).
+  const MeshFormat format = check_mesh_file(bytes, path);
   Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  const aiScene* scene = importer.ReadFileFromMemory(
+      bytes.data(), bytes.size(),
+      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_ValidateDataStructure,
+      format == MeshFormat::kObj ? "obj" : "stl");
   if (scene == nullptr || scene->mRootNode == nullptr)
     throw ConfigError(path + ": not a readable mesh: " + importer.GetErrorString());
   vertices->clear();
@@ -364,11 +397,19 @@ void read_mesh_file(const std::string& path, std::vector<Eigen::Vector3d>* verti
       const int base = static_cast<int>(vertices->size());
       for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
         const aiVector3D p = item.transform * mesh->mVertices[v];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+          throw ConfigError(path + ": vertex " + std::to_string(vertices->size()) +
+                            " is not finite after the file's node transforms");
         vertices->emplace_back(p.x, p.y, p.z);
       }
       for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
         const aiFace& face = mesh->mFaces[f];
         if (face.mNumIndices != 3) continue;  // points and lines carry no surface
+        for (unsigned k = 0; k < 3; ++k)
+          if (face.mIndices[k] >= mesh->mNumVertices)
+            throw ConfigError(path + ": face " + std::to_string(f) + " names vertex " +
+                              std::to_string(face.mIndices[k]) + " of " +
+                              std::to_string(mesh->mNumVertices));
         triangles->emplace_back(base + static_cast<int>(face.mIndices[0]),
                                 base + static_cast<int>(face.mIndices[1]),
                                 base + static_cast<int>(face.mIndices[2]));
@@ -389,12 +430,7 @@ void place_mesh(TriangleMesh* mesh, const std::vector<Eigen::Vector3d>& file_ver
 }
 
 Scene parse_scene(const std::string& yaml_text, const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": bad YAML: " + e.msg);
-  }
+  const YAML::Node root = load_yaml_strict(yaml_text, path);
   if (!root.IsMap())
     throw ConfigError(path + ":1: a scene file must be a YAML map (start, goal, obstacles, ...)");
   MapReader top(path, root, -1, "");
@@ -442,6 +478,8 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
   if (top.has("obstacles")) {
     const YAML::Node list = root["obstacles"];
     if (!list.IsSequence()) top.fail_value("obstacles", "must be a list");
+    if (list.size() > kMaxItems)
+      top.fail("obstacles", "more than " + std::to_string(kMaxItems) + " obstacles");
     int index = 0;
     for (const auto& item : list) scene.obstacles.push_back(parse_obstacle(path, item, index++));
   }
@@ -449,11 +487,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
 }
 
 Scene load_scene(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open scene file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_scene(text.str(), path);
+  return parse_scene(read_file_limited(path, kMaxConfigFileBytes, "scene file"), path);
 }
 
 std::string scene_to_text(const Scene& scene, const std::string& path) {

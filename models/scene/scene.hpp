@@ -78,7 +78,10 @@ struct Scene {
   std::optional<GoalArc> goal_arc;  // only for a goal that moves along an arc
 };
 
-// Loads a scene file (YAML); meshes are read relative to the file. Throws ConfigError.
+// Loads a scene file (YAML, strict: executive/base/strict_yaml.hpp); meshes are read
+// relative to the file. Every number must lie within +-kMaxCoordinateM
+// (executive/base/input_limits.hpp), lengths >= 1e-6 m, mesh vertices within it after
+// placement. Throws ConfigError.
 Scene load_scene(const std::string& path);
 // Parses scene text; `path` is used for messages and to resolve mesh paths.
 Scene parse_scene(const std::string& yaml_text, const std::string& path);
@@ -96,10 +99,15 @@ Eigen::AlignedBox3d bounding_box(const Shape& shape);
 double distance_to_shape(const Shape& shape, const Eigen::Vector3d& p);
 const char* shape_kind(const Shape& shape);  // "cylinder", "box", ...
 
-// Parses a mesh file (OBJ, STL, anything assimp reads) into vertices/triangles in the
-// file's own frame, unplaced. Throws ConfigError naming the file.
+// Parses a mesh file (OBJ or STL, checked strictly first: mesh_check.hpp) into
+// vertices/triangles in the file's own frame, unplaced. Throws ConfigError naming the file.
 void read_mesh_file(const std::string& path, std::vector<Eigen::Vector3d>* vertices,
                     std::vector<Eigen::Vector3i>* triangles);
+// The same from the file's bytes (`path` gives the format by its extension and names it
+// in messages).
+void read_mesh_bytes(const std::string& bytes, const std::string& path,
+                     std::vector<Eigen::Vector3d>* vertices,
+                     std::vector<Eigen::Vector3i>* triangles);
 // Applies mesh.position/orientation/scale to raw file vertices.
 void place_mesh(TriangleMesh* mesh, const std::vector<Eigen::Vector3d>& file_vertices);
 

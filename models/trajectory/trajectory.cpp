@@ -1,5 +1,6 @@
 #include "models/trajectory/trajectory.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <string_view>
 
 #include "executive/base/error.hpp"
+#include "executive/base/input_limits.hpp"
 
 namespace kestrel::models {
 namespace {
@@ -83,6 +85,10 @@ double parse_value(std::string_view field, const std::string& path, int line,
   if (!std::isfinite(value))
     fail_at(path, line,
             "column " + column + ": must be a finite number (got " + quoted(field) + ")");
+  // Positions, velocities and quaternion parts alike: FCL and libccd misbehave on huge
+  // coordinates (1e20 gives a false contact, 1e155 an assertion).
+  if (!within(value, kMaxCoordinateM))
+    fail_at(path, line, "column " + column + ": must be within +-1e6 (got " + quoted(field) + ")");
   return value;
 }
 
@@ -132,6 +138,15 @@ void append_checked(Trajectory& trajectory, const TrajectorySample& sample, int 
             << 1e-9 * static_cast<double>(trajectory.samples.back().t_ns) << " s)";
     fail_at(trajectory.path, line, message.str());
   }
+  std::int64_t span_ns = 0;
+  if (!trajectory.samples.empty() &&
+      (__builtin_sub_overflow(sample.t_ns, trajectory.samples.front().t_ns, &span_ns) ||
+       static_cast<double>(span_ns) > kMaxSpanS * 1e9))
+    fail_at(trajectory.path, line,
+            "the trajectory spans more than 1e7 s from its first sample (refused: times are "
+            "integer ns)");
+  if (trajectory.samples.size() >= kMaxItems)
+    fail_at(trajectory.path, line, "more than " + std::to_string(kMaxItems) + " samples");
   trajectory.samples.push_back(sample);
   previous_line = line;
 }
@@ -139,6 +154,31 @@ void append_checked(Trajectory& trajectory, const TrajectorySample& sample, int 
 bool is_comment(std::string_view line) { return line.empty() || line.front() == '#'; }
 
 // ---- kestrel trajectory.csv ---------------------------------------------------------
+void parse_kestrel_row(const std::vector<std::string_view>& fields,
+                       const std::vector<std::string>& names, int header_line, int col_t,
+                       const int col_p[3], const int col_q[4], const int col_v[3], int line,
+                       Trajectory& out, int& previous_line) {
+  if (fields.size() != names.size())
+    fail_at(out.path, line,
+            "expected " + std::to_string(names.size()) +
+                " comma-separated values as in the header (line " + std::to_string(header_line) +
+                "), got " + std::to_string(fields.size()));
+  TrajectorySample sample;
+  sample.t_ns = parse_seconds_as_ns(fields[col_t], out.path, line, "t_s");
+  for (int i = 0; i < 3; ++i)
+    sample.position_m[i] = parse_value(fields[col_p[i]], out.path, line, names[col_p[i]]);
+  if (out.has_orientation) {
+    double q[4];
+    for (int i = 0; i < 4; ++i)
+      q[i] = parse_value(fields[col_q[i]], out.path, line, names[col_q[i]]);
+    sample.orientation = unit_quaternion(q[0], q[1], q[2], q[3], out.path, line);
+  }
+  if (out.has_velocity)
+    for (int i = 0; i < 3; ++i)
+      sample.velocity_mps[i] = parse_value(fields[col_v[i]], out.path, line, names[col_v[i]]);
+  append_checked(out, sample, line, previous_line);
+}
+
 void parse_kestrel(const std::string& text, Trajectory& out) {
   std::vector<std::string> names;
   int header_line = 0;
@@ -147,9 +187,24 @@ void parse_kestrel(const std::string& text, Trajectory& out) {
   int col_q[4] = {-1, -1, -1, -1};  // w x y z
   int col_v[3] = {-1, -1, -1};
   int previous_line = 0;
+  // A killed run leaves at most one cut line at the end, without its newline: skipped
+  // (with a note) when it does not parse, as docs/file-formats.md ("Run folder") says.
+  const int cut_line = !text.empty() && text.back() != '\n'
+                           ? 1 + static_cast<int>(std::count(text.begin(), text.end(), '\n'))
+                           : 0;
   for_each_line(text, [&](int line, std::string_view s) {
     if (is_comment(s)) return true;
     const auto fields = split_commas(s);
+    if (line == cut_line && !names.empty()) {
+      try {
+        parse_kestrel_row(fields, names, header_line, col_t, col_p, col_q, col_v, line, out,
+                          previous_line);
+      } catch (const ConfigError&) {
+        out.notes.push_back("last line " + std::to_string(line) +
+                            " is cut (no newline) and does not parse; skipped");
+      }
+      return true;
+    }
     if (names.empty()) {
       header_line = line;
       for (const auto& f : fields) names.emplace_back(f);
@@ -173,25 +228,8 @@ void parse_kestrel(const std::string& text, Trajectory& out) {
       out.has_velocity = col_v[0] >= 0 && col_v[1] >= 0 && col_v[2] >= 0;
       return true;
     }
-    if (fields.size() != names.size())
-      fail_at(out.path, line,
-              "expected " + std::to_string(names.size()) +
-                  " comma-separated values as in the header (line " + std::to_string(header_line) +
-                  "), got " + std::to_string(fields.size()));
-    TrajectorySample sample;
-    sample.t_ns = parse_seconds_as_ns(fields[col_t], out.path, line, "t_s");
-    for (int i = 0; i < 3; ++i)
-      sample.position_m[i] = parse_value(fields[col_p[i]], out.path, line, names[col_p[i]]);
-    if (out.has_orientation) {
-      double q[4];
-      for (int i = 0; i < 4; ++i)
-        q[i] = parse_value(fields[col_q[i]], out.path, line, names[col_q[i]]);
-      sample.orientation = unit_quaternion(q[0], q[1], q[2], q[3], out.path, line);
-    }
-    if (out.has_velocity)
-      for (int i = 0; i < 3; ++i)
-        sample.velocity_mps[i] = parse_value(fields[col_v[i]], out.path, line, names[col_v[i]]);
-    append_checked(out, sample, line, previous_line);
+    parse_kestrel_row(fields, names, header_line, col_t, col_p, col_q, col_v, line, out,
+                      previous_line);
     return true;
   });
   if (names.empty())
@@ -351,11 +389,8 @@ Trajectory parse_trajectory(const std::string& text, const std::string& path,
 }
 
 Trajectory load_trajectory(const std::string& path, TrajectoryFormat format) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open trajectory file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_trajectory(text.str(), path, format);
+  return parse_trajectory(read_file_limited(path, kMaxTrajectoryFileBytes, "trajectory file"), path,
+                          format);
 }
 
 TrajectoryFormat trajectory_format_from_name(const std::string& name) {

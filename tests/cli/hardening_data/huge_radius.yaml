@@ -1,0 +1,5 @@
+# A radius beyond the stated limit (1e6 m).
+start: [0, 0, 1]
+goal: [20, 0, 1]
+obstacles:
+  - {type: sphere, center: [10, 0, 2], radius: 1e200}

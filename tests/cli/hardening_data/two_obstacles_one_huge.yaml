@@ -1,0 +1,7 @@
+# Two obstacles, one at 1e300: verify reported "1 obstacle" and CLEAN.
+start: [0, 0, 1]
+goal: [20, 0, 1]
+obstacles:
+  - {type: cylinder, center: [10, 0, 2], radius: 0.5, height: 4}
+  # the second
+  - {type: sphere, center: [1e300, 0, 0], radius: 1}

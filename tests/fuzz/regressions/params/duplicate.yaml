@@ -1,0 +1,2 @@
+speed_mps: 1
+speed_mps: 2

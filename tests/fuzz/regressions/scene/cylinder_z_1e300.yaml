@@ -1,0 +1,4 @@
+start: [0, 0, 1]
+goal: [20, 0, 1]
+obstacles:
+  - {type: cylinder, center: [10, 0, 1e300], radius: 0.5, height: 4}

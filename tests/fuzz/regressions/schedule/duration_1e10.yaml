@@ -1,0 +1,7 @@
+name: s
+clock: sim
+duration_s: 1e10
+tasks:
+  - name: source
+    plugin: counter_source
+    rate_hz: 10

@@ -1,0 +1,8 @@
+name: s
+clock: sim
+duration_s: 1
+tasks:
+  - name: source
+    plugin: counter_source
+    rate_hz: 10
+    priority: 99999999999

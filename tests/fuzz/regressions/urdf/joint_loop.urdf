@@ -1,0 +1,1 @@
+<robot name="t"><link name="a"><collision><geometry><sphere radius="1"/></geometry></collision></link><link name="b"/><joint name="j"><parent link="a"/><child link="b"/></joint><joint name="k"><parent link="b"/><child link="a"/></joint></robot>
