@@ -71,18 +71,20 @@ void Logger::configure(PluginContext& ctx) {
                                             "plugins/logger/params/logger.yaml", ctx.task_name());
   const Params p =
       Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
-  trajectory_every_n_ = static_cast<int>(p.get_int("trajectory_every_n"));
-  horizon_every_n_ = static_cast<int>(p.get_int("horizon_every_n"));
-  writer_period_ms_ = static_cast<int>(p.get_int("writer_period_ms"));
-  if (trajectory_every_n_ < 1)
-    p.fail("trajectory_every_n", "must be >= 1 (got " + std::to_string(trajectory_every_n_) + ")");
-  if (horizon_every_n_ < 1)
-    p.fail("horizon_every_n", "must be >= 1 (got " + std::to_string(horizon_every_n_) + ")");
-  if (writer_period_ms_ < 1)
-    p.fail("writer_period_ms", "must be >= 1 (got " + std::to_string(writer_period_ms_) + ")");
+  // Bounded before narrowing to int or sizing a ring (a huge value would overflow or
+  // fail the allocation).
+  const auto in_range = [&p](const char* key, std::int64_t lo, std::int64_t hi) {
+    const std::int64_t v = p.get_int(key);
+    if (v < lo || v > hi)
+      p.fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " +
+                      std::to_string(v) + ")");
+    return v;
+  };
+  trajectory_every_n_ = static_cast<int>(in_range("trajectory_every_n", 1, 1'000'000));
+  horizon_every_n_ = static_cast<int>(in_range("horizon_every_n", 1, 1'000'000));
+  writer_period_ms_ = static_cast<int>(in_range("writer_period_ms", 1, 60'000));
   const auto capacity = [&](const char* key) {
-    const std::int64_t n = p.get_int(key);
-    if (n < 2) p.fail(key, "must be >= 2 (got " + std::to_string(n) + ")");
+    const std::int64_t n = in_range(key, 2, std::int64_t{1} << 24);
     return std::bit_ceil(static_cast<std::size_t>(n));  // SpscRing needs a power of two
   };
   trajectory_ring_ =
@@ -90,8 +92,7 @@ void Logger::configure(PluginContext& ctx) {
   command_ring_ = std::make_unique<SpscRing<CommandRecord>>(capacity("command_ring_capacity"));
   horizon_ring_ =
       std::make_unique<SpscRing<msg::PredictedHorizon>>(capacity("horizon_ring_capacity"));
-  solve_ms_.reserve(
-      static_cast<std::size_t>(std::max<std::int64_t>(0, p.get_int("max_solve_time_samples"))));
+  solve_ms_.reserve(static_cast<std::size_t>(in_range("max_solve_time_samples", 0, 100'000'000)));
 
   forward_unit_ = p.get_vec3("forward_direction");
   const std::string scene_file = p.get_string("scene_file");

@@ -20,6 +20,8 @@ constexpr int kPrefetchRows = 20;
 int get_int_at_least(const Params& p, const std::string& key, int lo) {
   const auto v = p.get_int(key);
   if (v < lo) p.fail(key, "must be >= " + std::to_string(lo) + " (got " + std::to_string(v) + ")");
+  // Narrowed to int below: refuse what does not fit (1e6 is far above any image size).
+  if (v > 1'000'000) p.fail(key, "must be <= 1000000 (got " + std::to_string(v) + ")");
   return static_cast<int>(v);
 }
 

@@ -83,6 +83,11 @@ expect scene_duplicate_radius 2 "duplicate_radius\.yaml:5: key 'radius' given tw
 expect set_duplicate_key 2 "--set a\.b:1: key 'x' given twice \(first at line 1\)" -- \
   "$kestrel" run "$src/executive/examples/counter_30hz_500hz.yaml" --set "fast_source.a.b={x: 1, x: 2}" --out "$run_dir/h" --quiet
 
+expect logger_ring_capacity_1e18 2 "logger\.trajectory_ring_capacity: must be in \[2, 16777216\] \(got 1000000000000000000\)" -- \
+  "$kestrel" run "$src/executive/examples/forest.yaml" --forest-seed 1 --duration 0.2 --set logger.trajectory_ring_capacity=1000000000000000000 --out "$run_dir/i" --quiet
+expect perception_width_beyond_int 2 "perception\.camera\.width_px: must be <= 1000000 \(got 99999999999\)" -- \
+  "$kestrel" run "$src/executive/examples/forest.yaml" --forest-seed 1 --duration 0.2 --set perception.camera.width_px=99999999999 --out "$run_dir/j" --quiet
+
 # --- resources ------------------------------------------------------------------------------
 head -c 4000000 /dev/zero | tr '\0' '[' >"$tmp/brackets.yaml"
 expect yaml_4mb_of_brackets 2 "brackets\.yaml:1: YAML nested deeper than 64 levels \(refused before parsing\)" -- \
