@@ -60,7 +60,7 @@ void check_yaml_depth(const std::string& text, const std::string& source) {
       std::size_t indent = 0;
       while (i < n && text[i] == ' ') ++i, ++indent;
       int chain = 0;
-      while (i + 1 <= n && i < n && (text[i] == '-' || text[i] == '?') &&
+      while (i < n && (text[i] == '-' || text[i] == '?') &&
              (i + 1 == n || text[i + 1] == ' ' || text[i + 1] == '\n')) {
         ++chain;
         ++i;

@@ -8,8 +8,10 @@
 // Exit 0 when every p99 is within its budget, 1 when any exceeds it, 2 on bad input.
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "executive/base/error.hpp"
+#include "executive/base/input_limits.hpp"
 #include "executive/cli/commands.hpp"
 
 #ifdef KESTREL_HAS_FLIGHT_HELPERS
@@ -38,6 +40,9 @@ Command add_budget_command(CLI::App& app) {
   budget->add_option("--out", o->out, "Run folder (also gets budget.json and budget.txt)")
       ->capture_default_str();
   return [o, as_json] {
+    if (o->duration_s && !(*o->duration_s > 0 && *o->duration_s <= kMaxSpanS))
+      throw ConfigError("--duration: must be > 0 and <= 1e7 s (got " +
+                        std::to_string(*o->duration_s) + ")");
     const BudgetReport report = run_budget(*o);
     if (*as_json) {
       std::printf("%s", report.json().c_str());

@@ -127,6 +127,12 @@ Command add_eval_command(CLI::App& app) {
                   args->merge_out.c_str());
       return 0;
     }
+    // Counts capped before any process is forked or any table sized.
+    if (args->jobs < 1 || args->jobs > 256)
+      throw ConfigError("--jobs: must be in [1, 256] (got " + std::to_string(args->jobs) + ")");
+    if (args->trials < 1 || args->trials > 100000)
+      throw ConfigError("--trials: must be in [1, 100000] (got " + std::to_string(args->trials) +
+                        ")");
     const EvalOptions options = to_options(*args);
     const auto results = run_sweep(options);
     int ok = 0, errors = 0;

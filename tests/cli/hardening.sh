@@ -68,6 +68,10 @@ expect workers_100000 2 "--workers: must be in \[1, 256\] \(got 100000\)" -- \
   "$kestrel" run "$src/executive/examples/counter_30hz_500hz.yaml" --workers 100000 --out "$run_dir/b" --quiet
 expect duration_flag_1e10 2 "--duration: must be > 0 and <= 1e7 s \(got 10000000000\)" -- \
   "$kestrel" run "$src/executive/examples/counter_30hz_500hz.yaml" --duration 1e10 --out "$run_dir/c" --quiet
+expect eval_jobs_100000 2 "--jobs: must be in \[1, 256\] \(got 100000\)" -- \
+  "$kestrel" eval --jobs 100000 --trials 1 --out "$run_dir/k"
+expect budget_duration_1e10 2 "--duration: must be > 0 and <= 1e7 s" -- \
+  "$kestrel" budget "$src/executive/examples/counter_30hz_500hz.yaml" --duration 1e10 --out "$run_dir/l"
 
 # --- schedules -----------------------------------------------------------------------------
 expect schedule_duration_1e10 2 "duration_1e10\.yaml:3: duration_s: must be <= 1e\+07 s \(got 1e10\)" -- \
