@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(KESTREL_BENCHMARKS "Build the Google Benchmark suites in bench/" OFF)
-option(KESTREL_TSAN_ONLY "Configure only the concurrency tests (used for the ThreadSanitizer build)" OFF)
+option(KESTREL_TSAN_ONLY "Configure only what the concurrency tests need: the executive, models and plugins, no program (the ThreadSanitizer build)" OFF)
 set(KESTREL_SANITIZE "" CACHE STRING "Sanitizer: address, undefined, thread or empty")
 
 if(KESTREL_SANITIZE)
@@ -29,34 +29,33 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(GTest REQUIRED)
 
-if(NOT KESTREL_TSAN_ONLY)
-  find_package(CLI11 QUIET)
-  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
-  find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
-  find_package(fcl REQUIRED)
-  find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
-  find_package(embree 3 REQUIRED)
-  find_package(assimp REQUIRED)
-  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# The TSan build needs them too: its tests include a whole flight (tests/plugins).
+find_package(CLI11 QUIET)
+find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+find_package(fcl REQUIRED)
+find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+find_package(embree 3 REQUIRED)
+find_package(assimp REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
-  # OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
-  # libopencv-dev); those packages ship no CMake config, so we import them by hand.
-  # kestrel_opencv (core, imgproc) is what the program and the plugins link.
-  # libopencv_imgcodecs loads ~150 shared libraries (GDAL, GDCM, ...), ~0.2 s at every
-  # process start, so the program writes its PNGs itself (executive/cli/png_writer.cpp,
-  # zlib) and only tests and benchmarks that read image files link
-  # kestrel_opencv_imgcodecs (cv::imread).
-  find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-  foreach(m core imgproc imgcodecs)
-    find_library(OPENCV_${m}_LIBRARY opencv_${m} REQUIRED)
-  endforeach()
-  add_library(kestrel_opencv INTERFACE)
-  target_include_directories(kestrel_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
-  target_link_libraries(kestrel_opencv INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY})
-  add_library(kestrel_opencv_imgcodecs INTERFACE)
-  target_link_libraries(kestrel_opencv_imgcodecs INTERFACE kestrel_opencv ${OPENCV_imgcodecs_LIBRARY})
-  find_package(ZLIB REQUIRED)
-endif()
+# OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
+# libopencv-dev); those packages ship no CMake config, so we import them by hand.
+# kestrel_opencv (core, imgproc) is what the program and the plugins link.
+# libopencv_imgcodecs loads ~150 shared libraries (GDAL, GDCM, ...), ~0.2 s at every
+# process start, so the program writes its PNGs itself (executive/cli/png_writer.cpp,
+# zlib) and only tests and benchmarks that read image files link
+# kestrel_opencv_imgcodecs (cv::imread).
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(m core imgproc imgcodecs)
+  find_library(OPENCV_${m}_LIBRARY opencv_${m} REQUIRED)
+endforeach()
+add_library(kestrel_opencv INTERFACE)
+target_include_directories(kestrel_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(kestrel_opencv INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY})
+add_library(kestrel_opencv_imgcodecs INTERFACE)
+target_link_libraries(kestrel_opencv_imgcodecs INTERFACE kestrel_opencv ${OPENCV_imgcodecs_LIBRARY})
+find_package(ZLIB REQUIRED)
 
 if(KESTREL_BENCHMARKS)
   find_package(benchmark REQUIRED)
@@ -71,9 +70,9 @@ include(cmake/kestrel.cmake)
 enable_testing()
 
 add_subdirectory(executive)
+add_subdirectory(models)
+add_subdirectory(plugins)
 if(NOT KESTREL_TSAN_ONLY)
-  add_subdirectory(models)
-  add_subdirectory(plugins)
   add_subdirectory(executive/cli)
   if(KESTREL_BENCHMARKS)
     add_subdirectory(bench)

@@ -2,6 +2,6 @@
 # Depends on the base layer (executive/base/) only.
 add_subdirectory(base)
 kestrel_library(kestrel_executive
-  SOURCES plugin.cpp diagnostics.cpp timing.cpp scheduler.cpp schedule.cpp runner.cpp
+  SOURCES plugin.cpp diagnostics.cpp timing.cpp scheduler.cpp schedule.cpp runner.cpp fault.cpp
   DEPS kestrel_base yaml-cpp Eigen3::Eigen Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(kestrel_executive PRIVATE KESTREL_VERSION="${PROJECT_VERSION}")

@@ -59,6 +59,21 @@ class ChannelBase {
   virtual std::uint64_t committed() const = 0;
   virtual std::uint64_t dropped() const = 0;
   virtual const std::string& type_name() const = 0;
+
+  // Fault injection (executive/fault.hpp). Producer side, instead of commit(): commits
+  // the staged values with NaN in their numeric fields (kestrel_poison(T&), found by ADL
+  // next to the message type). can_poison(): whether the type has one.
+  virtual void commit_poisoned() = 0;
+  virtual bool has_staged() const = 0;  // the producer's job staged something to commit
+  virtual bool can_poison() const = 0;
+  // Consumer side, at the consumer's release: a cut input reads nothing (latest() is
+  // nullptr, pop() false) until it is restored.
+  virtual void set_cut(bool cut) = 0;
+};
+
+template <typename T>
+concept Poisonable = requires(T& value) {
+  kestrel_poison(value);
 };
 
 template <typename T>
@@ -88,6 +103,30 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
     committed_.fetch_add(staged.size(), std::memory_order_relaxed);
   }
 
+  void commit_poisoned() override {
+    if constexpr (Poisonable<T>) {
+      const auto& staged = from_.staged();
+      if (staged.empty()) return;
+      T value = staged.back();
+      kestrel_poison(value);
+      if (ring_) {
+        for (std::size_t i = 0; i < staged.size(); ++i) {
+          T v = staged[i];
+          kestrel_poison(v);
+          if (!ring_->try_push(v)) dropped_.fetch_add(1, std::memory_order_relaxed);
+        }
+      } else {
+        mailbox_->write(value);
+      }
+      committed_.fetch_add(staged.size(), std::memory_order_relaxed);
+    } else {
+      commit();
+    }
+  }
+  bool can_poison() const override { return Poisonable<T>; }
+  bool has_staged() const override { return !from_.staged().empty(); }
+  void set_cut(bool cut) override { cut_ = cut; }
+
   void latch() override {
     if (ring_)
       visible_end_ = ring_->pushed_count();
@@ -97,6 +136,7 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
 
   // ChannelReader<T>: the consumer's job.
   bool pop(T& out) override {
+    if (cut_) return false;
     if (ring_) {
       if (popped_ >= visible_end_ || !ring_->try_pop(out)) return false;
       ++popped_;
@@ -113,6 +153,7 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
     return true;
   }
   const T* latest() override {
+    if (cut_) return nullptr;
     if (ring_) {
       if (popped_ < visible_end_)
         return ring_->peek(static_cast<std::size_t>(visible_end_ - 1 - popped_));
@@ -138,6 +179,7 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
   T last_popped_{};
   bool have_last_popped_ = false;
   std::uint64_t generation_popped_ = 0;  // latest: generation last returned by pop()
+  bool cut_ = false;                     // fault kill_input
 };
 
 inline std::unique_ptr<ChannelBase> PortBase::make_channel_to(PortBase&, ChannelKind, std::size_t) {

@@ -23,6 +23,7 @@
 
 #include "executive/base/params.hpp"
 #include "executive/base/time.hpp"
+#include "executive/fault.hpp"
 #include "executive/ports.hpp"
 
 namespace kestrel {
@@ -124,6 +125,27 @@ class PluginContext {
   }
   const std::vector<std::unique_ptr<PortBase>>& ports() const { return ports_; }
 
+  // A fault the plugin implements itself (executive/fault.hpp), injected into this task:
+  // the trigger of the first one with this action, now claimed, or nullptr when none.
+  // Call in configure(); call fires() on it in step(). A fault no plugin claims is a
+  // configuration error.
+  FaultTrigger* fault(const std::string& action) {
+    for (auto& [trigger, claimed] : faults_)
+      if (trigger->spec().action == action) {
+        claimed = true;
+        return trigger;
+      }
+    return nullptr;
+  }
+  // Executive side: the plugin faults of this task, before configure().
+  void add_fault(FaultTrigger* trigger) { faults_.emplace_back(trigger, false); }
+  std::vector<const FaultTrigger*> unclaimed_faults() const {
+    std::vector<const FaultTrigger*> out;
+    for (const auto& [trigger, claimed] : faults_)
+      if (!claimed) out.push_back(trigger);
+    return out;
+  }
+
  private:
   template <typename P>
   P& add_port(std::unique_ptr<P> port) {
@@ -139,6 +161,7 @@ class PluginContext {
   std::string run_dir_;
   Params shared_params_;
   std::vector<std::unique_ptr<PortBase>> ports_;
+  std::vector<std::pair<FaultTrigger*, bool>> faults_;  // trigger, claimed by the plugin
 };
 
 class Plugin {

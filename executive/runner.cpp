@@ -1,9 +1,14 @@
 #include "executive/runner.hpp"
 
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <thread>
 
 #include "executive/base/json.hpp"
 
@@ -49,6 +54,16 @@ std::string yaml_to_json(const YAML::Node& n) {
   return o.text();
 }
 
+// `--set task.worker=N`: a worker index >= 0 (taken modulo `workers`, as in the schedule).
+int parse_worker(const std::string& set, const std::string& value) {
+  char* end = nullptr;
+  errno = 0;
+  const long long w = std::strtoll(value.c_str(), &end, 10);
+  if (value.empty() || end != value.c_str() + value.size() || errno != 0 || w < 0 || w > 1 << 20)
+    throw ConfigError("--set " + set + ": worker must be an integer >= 0 (got '" + value + "')");
+  return static_cast<int>(w);
+}
+
 }  // namespace
 
 const char* kestrel_version() { return KESTREL_VERSION; }
@@ -77,8 +92,15 @@ void apply_overrides(Schedule& s, const ScheduleOverrides& o) {
     TaskSpec* spec = s.find_task(task);
     if (spec == nullptr)
       throw ConfigError("--set " + set + ": no task '" + task + "' (tasks: " + task_names(s) + ")");
-    spec->params.set_from_string(set.substr(dot + 1, eq - dot - 1), set.substr(eq + 1));
+    const std::string key = set.substr(dot + 1, eq - dot - 1);
+    const std::string value = set.substr(eq + 1);
+    if (key == "worker") {  // the task's own worker, not a plugin parameter
+      spec->worker = parse_worker(set, value);
+      continue;
+    }
+    spec->params.set_from_string(key, value);
   }
+  for (const auto& spec : o.faults) s.faults.push_back(parse_fault_string(spec));
   for (const auto& kv : o.shared) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -90,11 +112,94 @@ void apply_overrides(Schedule& s, const ScheduleOverrides& o) {
 void write_text_file(const std::string& path, const std::string& text) {
   const std::filesystem::path p(path);
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(path + ": cannot write");
-  out << text;
-  if (!out.flush()) throw std::runtime_error(path + ": write failed");
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(temporary + ": cannot write");
+    out << text;
+    if (!out.flush()) throw std::runtime_error(temporary + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot replace (" + ec.message() + ")");
 }
+
+std::string degraded_reason(const RunResult& run, const RunLimits& limits) {
+  if (run.deadline_misses > limits.max_deadline_misses)
+    return std::to_string(run.deadline_misses) + " deadline misses > limits.max_deadline_misses " +
+           std::to_string(limits.max_deadline_misses);
+  if (run.skipped_releases > limits.max_skipped_releases)
+    return std::to_string(run.skipped_releases) +
+           " skipped releases > limits.max_skipped_releases " +
+           std::to_string(limits.max_skipped_releases);
+  for (const auto& t : run.timing) {
+    if (t.releases == 0) continue;
+    const double fraction = static_cast<double>(t.jobs) / static_cast<double>(t.releases);
+    if (fraction < limits.min_job_fraction) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "task '%s' ran %lld of %lld releases (%.3g < limits.min_job_fraction %.3g)",
+                    t.task.c_str(), static_cast<long long>(t.jobs),
+                    static_cast<long long>(t.releases), fraction, limits.min_job_fraction);
+      return text;
+    }
+  }
+  return "";
+}
+
+namespace {
+
+// Rewrites summary.json (outcome "running") every interval while the scheduler runs.
+class ProgressWriter {
+ public:
+  ProgressWriter(const RunResult& base, const Scheduler& scheduler, std::string path,
+                 double interval_s)
+      : base_(base), scheduler_(scheduler), path_(std::move(path)) {
+    write();
+    if (interval_s > 0)
+      thread_ = std::thread([this, interval_s] {
+        const auto interval = std::chrono::duration<double>(interval_s);
+        std::unique_lock<std::mutex> lock(mutex_);
+        while (!cv_.wait_for(lock, interval, [this] { return done_; })) write();
+      });
+  }
+  ~ProgressWriter() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void write() {
+    RunResult r = base_;
+    const Scheduler::Progress p = scheduler_.progress();
+    r.outcome = {"running", 1, "the run has not ended (a run killed before its end stays so)"};
+    r.exit_code = 1;
+    r.sim_time_ns = p.now_ns;
+    r.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    r.deadline_misses = p.deadline_misses;
+    r.skipped_releases = p.skipped_releases;
+    try {
+      write_text_file(path_, r.summary_json());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "kestrel: warning: %s\n", e.what());
+    }
+  }
+  const RunResult& base_;
+  const Scheduler& scheduler_;
+  std::string path_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
+}  // namespace
 
 const std::string* RunResult::report_field(const std::string& task, const std::string& key) const {
   for (const auto& [name, report] : reports) {
@@ -170,6 +275,13 @@ std::string RunResult::summary_json() const {
   for (const auto& t : schedule.tasks) task_params.raw(t.name, yaml_to_json(t.params.node()));
   params.raw("tasks", task_params.text());
 
+  std::vector<std::string> fault_items;
+  for (const auto& f : faults)
+    fault_items.push_back(json::Object()
+                              .str("fault", f.fault)
+                              .integer("fired", static_cast<std::int64_t>(f.fired))
+                              .text());
+
   json::Object root;
   root.str("kestrel_version", kestrel_version())
       .str("schedule", schedule.name)
@@ -185,6 +297,7 @@ std::string RunResult::summary_json() const {
       .integer("overflows", overflows)
       .raw("tasks", tasks.text())
       .raw("channels", json::array(channel_items))
+      .raw("faults", json::array(fault_items))
       .raw("plugins", plugins.text())
       .raw("parameters", params.text());
   return root.text() + "\n";
@@ -244,9 +357,18 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
   so.shared_params = s.shared_params;
   so.run_dir = run_dir;
   so.diagnostics = options.diagnostics;
+  so.faults = s.faults;
 
   Scheduler scheduler(std::move(so), std::move(setups), std::move(connections));
-  SchedulerResult r = scheduler.run();
+  SchedulerResult r;
+  {
+    std::optional<ProgressWriter> progress;
+    if (options.write_run_folder) {
+      write_text_file(run_dir + "/schedule.yaml", s.text);
+      progress.emplace(result, scheduler, run_dir + "/summary.json", options.progress_interval_s);
+    }
+    r = scheduler.run();
+  }
   result.reports = scheduler.reports();
   result.outcome = r.outcome;
   result.exit_code = r.outcome.exit_code;
@@ -254,15 +376,23 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
   result.wall_time_s = r.wall_time_s;
   result.timing = std::move(r.tasks);
   result.channels = std::move(r.channels);
+  result.faults = std::move(r.faults);
   for (const auto& t : result.timing) {
     result.deadline_misses += t.deadline_misses;
     result.skipped_releases += t.skipped_releases;
     result.overflows += t.overflows;
   }
+  // A run that would succeed but passed its limits is not a success (exit 1).
+  if (result.exit_code == 0) {
+    const std::string reason = degraded_reason(result, s.limits);
+    if (!reason.empty()) {
+      result.outcome = {"degraded", 1, reason + " (the run itself: " + result.outcome.name + ")"};
+      result.exit_code = 1;
+    }
+  }
 
   if (options.write_run_folder) {
     result.run_dir = run_dir;
-    write_text_file(run_dir + "/schedule.yaml", s.text);
     write_text_file(run_dir + "/timing.csv", timing_csv(result.timing));
     write_text_file(run_dir + "/timing.json", timing_json(result.timing) + "\n");
     write_text_file(run_dir + "/summary.json", result.summary_json());
@@ -278,6 +408,9 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
                  s.workers == 1 ? "" : "s", static_cast<long long>(result.deadline_misses),
                  static_cast<long long>(result.skipped_releases),
                  static_cast<long long>(result.overflows));
+    for (const auto& f : result.faults)
+      std::fprintf(options.table_stream, "kestrel: fault %s fired %llu times\n", f.fault.c_str(),
+                   static_cast<unsigned long long>(f.fired));
     if (!result.run_dir.empty())
       std::fprintf(options.table_stream, "kestrel: run folder %s\n", result.run_dir.c_str());
   }

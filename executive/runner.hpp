@@ -6,7 +6,7 @@
 //   kestrel::RunOptions opt;
 //   opt.overrides.sets = {"sink.stop_after_jobs=10"};
 //   kestrel::RunResult r = kestrel::run_schedule(s, opt);
-//   r.exit_code  // 0 completed, the outcome's exit code otherwise
+//   r.exit_code  // 0 completed, the outcome's exit code otherwise (1 for "degraded")
 //
 // run_schedule: applies the overrides, loads the schedule's modules, makes every task's
 // plugin from the registry, configures and connects (ConfigError on any problem), runs,
@@ -32,8 +32,10 @@ struct ScheduleOverrides {
   std::optional<ClockKind> clock;
   std::optional<int> workers;
   std::optional<double> duration_s;
-  std::vector<std::string> sets;    // "task.key=value" (key may be dotted): the task's params
+  // "task.key=value" (key may be dotted): the task's params; "task.worker=N" its worker.
+  std::vector<std::string> sets;
   std::vector<std::string> shared;  // "key=value": shared_params
+  std::vector<std::string> faults;  // "--fault" specs, added to the schedule's faults:
 };
 
 // Applies overrides in place. ConfigError for "--set x" without '=', an unknown task,
@@ -47,6 +49,9 @@ struct RunOptions {
   bool print_table = true;  // the timing table on `table_stream` at the end
   std::FILE* table_stream = stdout;
   Diagnostics* diagnostics = nullptr;  // nullptr: rate-limited warnings on stderr
+  // summary.json is written at the start (outcome "running") and rewritten this often
+  // during the run, so a killed run still has one; <= 0: only at the start and the end.
+  double progress_interval_s = 1.0;
 };
 
 struct RunResult {
@@ -60,6 +65,7 @@ struct RunResult {
   std::vector<ChannelStats> channels;
   std::vector<std::pair<std::string, Report>> reports;  // per task, schedule order
   std::int64_t deadline_misses = 0, skipped_releases = 0, overflows = 0;
+  std::vector<FaultStats> faults;  // each injected fault and how often it fired
 
   // A plugin's report field (JSON text) or nullptr.
   const std::string* report_field(const std::string& task, const std::string& key) const;
@@ -68,7 +74,14 @@ struct RunResult {
 
 RunResult run_schedule(const Schedule& schedule, const RunOptions& options);
 
-// Writes `text` to `path` (creating parent folders); throws std::runtime_error on failure.
+// Why a run passed its limits (docs/executive.md, "Degraded runs"), or "" when it did not:
+// "3 deadline misses > limits.max_deadline_misses 0", "task 'dynamics' ran 71 of 4580
+// releases (0.016 < limits.min_job_fraction 0.9)".
+std::string degraded_reason(const RunResult& run, const RunLimits& limits);
+
+// Writes `text` to `path` (creating parent folders) atomically: a temporary file in the
+// same folder, then rename(), so a reader (or a kill) never sees half a file. Throws
+// std::runtime_error on failure.
 void write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace kestrel

@@ -257,12 +257,27 @@ ChannelSpec parse_channel(const Reader& r, const YAML::Node& node, std::size_t i
 
 void parse_realtime(const Reader& r, const YAML::Node& node, RealtimeOptions& rt) {
   if (!node.IsMap()) r.fail(node, "realtime", "must be a map (got " + shown(node) + ")");
-  r.check_keys(node, "realtime.", {"fifo_priority", "mlockall", "cpu_affinity", "dispatcher_cpu"});
+  r.check_keys(
+      node, "realtime.",
+      {"fifo_priority", "worker_priorities", "mlockall", "cpu_affinity", "dispatcher_cpu"});
   if (const YAML::Node n = node["fifo_priority"]) {
     const std::int64_t p = r.integer(n, "realtime.fifo_priority");
     if (p < 0 || p > 98)
       r.fail(n, "realtime.fifo_priority", "must be in [0, 98] (0 = off) (got " + n.Scalar() + ")");
     rt.fifo_priority = static_cast<int>(p);
+  }
+  if (const YAML::Node n = node["worker_priorities"]) {
+    if (!n.IsSequence())
+      r.fail(n, "realtime.worker_priorities",
+             "must be a list of SCHED_FIFO priorities, one per worker (got " + shown(n) + ")");
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string path = "realtime.worker_priorities[" + std::to_string(i) + "]";
+      const std::int64_t p = r.integer(n[i], path);
+      if (p < 0 || p > 98)
+        r.fail(n[i], path,
+               "must be in [0, 98] (0 = realtime.fifo_priority) (got " + n[i].Scalar() + ")");
+      rt.worker_priorities.push_back(static_cast<int>(p));
+    }
   }
   if (const YAML::Node n = node["mlockall"]) rt.lock_memory = r.boolean(n, "realtime.mlockall");
   if (const YAML::Node n = node["cpu_affinity"]) {
@@ -306,9 +321,9 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
   } catch (const YAML::Exception& e) {
     throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ": bad YAML: " + e.msg);
   }
-  const std::vector<std::string> top = {"name",          "clock",    "duration_s",
-                                        "workers",       "realtime", "modules",
-                                        "shared_params", "tasks",    "channels"};
+  const std::vector<std::string> top = {"name",     "clock",   "duration_s",    "workers",
+                                        "realtime", "modules", "shared_params", "tasks",
+                                        "channels", "faults",  "limits"};
   if (!root.IsMap()) {
     std::string list;
     for (const auto& k : top) list += (list.empty() ? "" : ", ") + k;
@@ -381,6 +396,36 @@ Schedule parse_schedule(const std::string& text, const std::string& source) {
       r.fail(channels, "channels", "must be a list of channels (got " + shown(channels) + ")");
     for (std::size_t i = 0; i < channels.size(); ++i)
       s.channels.push_back(parse_channel(r, channels[i], i, s));
+  }
+  if (const YAML::Node n = root["limits"]) {
+    if (!n.IsMap()) r.fail(n, "limits", "must be a map (got " + shown(n) + ")");
+    r.check_keys(n, "limits.", {"max_deadline_misses", "max_skipped_releases", "min_job_fraction"});
+    for (const char* key : {"max_deadline_misses", "max_skipped_releases"}) {
+      if (!n[key]) continue;
+      const std::int64_t v = r.integer(n[key], std::string("limits.") + key);
+      if (v < 0)
+        r.fail(n[key], std::string("limits.") + key, "must be >= 0 (got " + n[key].Scalar() + ")");
+      (std::string(key) == "max_deadline_misses" ? s.limits.max_deadline_misses
+                                                 : s.limits.max_skipped_releases) = v;
+    }
+    if (n["min_job_fraction"]) {
+      const double f = r.number(n["min_job_fraction"], "limits.min_job_fraction");
+      if (f < 0 || f > 1)
+        r.fail(n["min_job_fraction"], "limits.min_job_fraction",
+               "must be in [0, 1] (got " + n["min_job_fraction"].Scalar() + ")");
+      s.limits.min_job_fraction = f;
+    }
+  }
+  if (const YAML::Node faults = root["faults"]; faults && !faults.IsNull()) {
+    if (!faults.IsSequence())
+      r.fail(faults, "faults", "must be a list of faults (got " + shown(faults) + ")");
+    for (std::size_t i = 0; i < faults.size(); ++i) {
+      FaultSpec f = parse_fault(faults[i], r.where(faults[i], "faults[" + std::to_string(i) + "]"));
+      if (s.find_task(f.target.substr(0, f.target.find('.'))) == nullptr)
+        r.fail(faults[i]["target"], "faults[" + std::to_string(i) + "].target",
+               "no task '" + f.target.substr(0, f.target.find('.')) + "'");
+      s.faults.push_back(std::move(f));
+    }
   }
   return s;
 }

@@ -20,6 +20,9 @@
 //       params: {...}             # the plugin's parameters
 //   channels:
 //     - {from: source.out, to: sink.in, kind: fifo, capacity: 64}   # kind fifo | latest
+//   limits: {max_deadline_misses: 0, max_skipped_releases: 0, min_job_fraction: 0.9}
+//   faults:                       # injected faults (executive/fault.hpp)
+//     - {action: drop, target: source.out, from_s: 1.0, probability: 0.5, seed: 3}
 //
 // Errors are ConfigError naming file, line, key and the bad value:
 //   "forest.yaml:14: tasks[2].rate_hz: must be > 0 (got -3)"
@@ -28,6 +31,7 @@
 #include <vector>
 
 #include "executive/base/params.hpp"
+#include "executive/fault.hpp"
 #include "executive/scheduler.hpp"
 
 namespace kestrel {
@@ -56,6 +60,14 @@ struct ChannelSpec {
   std::string where_text;  // "file:line: channels[i]"
 };
 
+// When a run counts as degraded (docs/executive.md, "Degraded runs"): a run that would
+// otherwise succeed (exit 0) but passed one of these ends as "degraded", exit 1.
+struct RunLimits {
+  std::int64_t max_deadline_misses = 0;   // total over all tasks
+  std::int64_t max_skipped_releases = 0;  // total over all tasks
+  double min_job_fraction = 0.9;          // a task whose jobs / releases fall below is starved
+};
+
 struct Schedule {
   std::string name;
   std::string source;  // the file (or name given to parse_schedule)
@@ -68,6 +80,8 @@ struct Schedule {
   Params shared_params;
   std::vector<TaskSpec> tasks;
   std::vector<ChannelSpec> channels;
+  std::vector<FaultSpec> faults;  // `faults:` (executive/fault.hpp)
+  RunLimits limits;               // `limits:`
 
   const TaskSpec* find_task(const std::string& name) const;
   TaskSpec* find_task(const std::string& name);

@@ -71,6 +71,16 @@ struct Task {
   std::unique_ptr<Plugin> plugin;
   std::vector<ChannelBase*> inputs;        // latched at each release
   std::vector<ChannelBase*> out_channels;  // committed at each deadline
+  // Faults (executive/fault.hpp). Out faults act on the channels of one output port.
+  struct OutFault {
+    FaultTrigger* trigger = nullptr;
+    bool poison = false;                // nan; else drop / freeze
+    std::vector<std::size_t> channels;  // indices into out_channels
+  };
+  std::vector<OutFault> out_faults;
+  std::vector<std::uint8_t> channel_fault;  // per out channel, this commit: 0, kNan, kDrop
+  std::vector<std::pair<ChannelBase*, FaultTrigger*>> input_cuts;
+  std::vector<FaultTrigger*> overruns;
   std::vector<PortBase*> outputs;
   std::string miss_topic;
   TaskRunControl control;
@@ -131,11 +141,15 @@ struct Scheduler::Impl {
   std::vector<ChannelStats> channel_info;
   std::vector<Task*> release_order;
   std::vector<std::unique_ptr<Worker>> workers;
+  std::vector<std::unique_ptr<FaultTrigger>> faults;  // options.faults, armed
   std::atomic<bool> workers_stop{false};
   bool real = false;
   bool inline_jobs = false;
   Nanoseconds start_mono = 0;  // CLOCK_MONOTONIC at logical time 0 (real clock)
   std::atomic<bool> stop_claimed{false};
+  // Progress for other threads (relaxed: a snapshot for summary.json, not synchronisation).
+  std::atomic<Nanoseconds> progress_now{0};
+  std::atomic<std::int64_t> progress_misses{0}, progress_skips{0};
   std::atomic<Nanoseconds> stop_at{kNever};
   RunOutcome outcome;
   bool ran = false;
@@ -170,7 +184,8 @@ struct Scheduler::Impl {
       const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
       if (rc != 0)
         warn_once(warned_priority,
-                  std::string("SCHED_FIFO scheduling (realtime.fifo_priority) not granted (") +
+                  std::string("SCHED_FIFO scheduling (realtime.fifo_priority / "
+                              "worker_priorities) not granted (") +
                       std::strerror(rc) +
                       "); running at normal priority (needs CAP_SYS_NICE or an rtprio limit)");
     }
@@ -189,11 +204,35 @@ struct Scheduler::Impl {
   // Makes the job's staged outputs visible: on the dispatcher at the deadline, or on the
   // worker when the job finished late.
   void commit_outputs(Task& task) {
-    for (ChannelBase* channel : task.out_channels) channel->commit();
+    if (task.out_faults.empty()) {
+      for (ChannelBase* channel : task.out_channels) channel->commit();
+    } else {
+      commit_with_faults(task);
+    }
     for (PortBase* port : task.outputs) port->discard_staged();
     if (task.stop_requested) {
       task.stop_requested = false;
       claim_stop(task, task.job_deadline, task.stop_name, task.stop_exit_code, task.stop_detail);
+    }
+  }
+
+  static constexpr std::uint8_t kFaultNan = 1, kFaultDrop = 2;  // a drop wins over a nan
+
+  void commit_with_faults(Task& task) {
+    std::fill(task.channel_fault.begin(), task.channel_fault.end(), 0);
+    for (auto& f : task.out_faults) {
+      // A commit with nothing staged is no event: an `at_s` fault waits for a value.
+      if (!task.out_channels[f.channels.front()]->has_staged()) continue;
+      if (!f.trigger->fires(task.job_deadline, static_cast<std::uint64_t>(task.job_k))) continue;
+      for (std::size_t i : f.channels)
+        task.channel_fault[i] = std::max(task.channel_fault[i], f.poison ? kFaultNan : kFaultDrop);
+    }
+    for (std::size_t i = 0; i < task.out_channels.size(); ++i) {
+      if (task.channel_fault[i] == kFaultDrop) continue;
+      if (task.channel_fault[i] == kFaultNan)
+        task.out_channels[i]->commit_poisoned();
+      else
+        task.out_channels[i]->commit();
     }
   }
 
@@ -220,6 +259,11 @@ struct Scheduler::Impl {
       task.stop_requested = false;
       task.control.request_stop("error", 2, task.error_detail.c_str());
     }
+    for (FaultTrigger* overrun : task.overruns)
+      if (overrun->fires(task.job_release, static_cast<std::uint64_t>(task.job_k))) {
+        const Nanoseconds until = monotonic_ns() + overrun->spec().overrun_ns;
+        while (monotonic_ns() < until) {}
+      }
     const Nanoseconds finish = monotonic_ns();
     task.timing.record_job(finish - start, jitter, finish - start > task.deadline);
     if (!real) {
@@ -244,7 +288,7 @@ struct Scheduler::Impl {
       const int cpu = worker.index < static_cast<int>(rt.worker_cpus.size())
                           ? rt.worker_cpus[worker.index]
                           : -1;
-      apply_thread_realtime(cpu, rt.fifo_priority);
+      apply_thread_realtime(cpu, rt.worker_priority(worker.index));
     }
     for (;;) {
       const std::uint32_t bell = worker.doorbell.load(std::memory_order_acquire);
@@ -286,12 +330,15 @@ struct Scheduler::Impl {
     task.next_release = release_time(task.offset, task.period, task.next_k);
     if (task.state.load(std::memory_order_acquire) != kIdle) {  // still running late
       task.timing.record_skip();
+      progress_skips.fetch_add(1, std::memory_order_relaxed);
       return;
     }
     task.job_release = t;
     task.job_deadline = t + task.deadline;
     task.job_k = k;
     for (ChannelBase* channel : task.inputs) channel->latch();
+    for (auto& [channel, trigger] : task.input_cuts)
+      channel->set_cut(trigger->fires(t, static_cast<std::uint64_t>(k)));
     task.state.store(kRunning, std::memory_order_relaxed);
     task.in_flight = true;
     if (inline_jobs) {
@@ -312,6 +359,7 @@ struct Scheduler::Impl {
       if (task.state.compare_exchange_strong(expected, kLate, std::memory_order_acq_rel,
                                              std::memory_order_acquire)) {
         task.timing.record_miss(task.job_k, task.job_release, t);
+        progress_misses.fetch_add(1, std::memory_order_relaxed);
         char text[200];
         std::snprintf(text, sizeof text,
                       "deadline miss: task '%s' job %lld (release %.6f s) still running at its "
@@ -355,6 +403,7 @@ struct Scheduler::Impl {
       }
       if (t == kNever || t > end) break;
       if (real) sleep_until_monotonic(start_mono + t);
+      progress_now.store(t, std::memory_order_relaxed);
       for (auto& task : tasks)
         if (task->in_flight && task->job_deadline == t) complete(*task, t);
       const Nanoseconds stop = stop_at.load(std::memory_order_acquire);
@@ -375,6 +424,18 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
   if (s.options.workers < 1)
     throw ConfigError("workers: must be >= 1 (got " + std::to_string(s.options.workers) + ")");
   if (s.options.duration_ns < 0) throw ConfigError("duration: must be >= 0");
+  for (const auto& spec : s.options.faults) {
+    const std::string task_name = split_endpoint(spec.target).first;
+    bool known = false;
+    for (const auto& setup : setups) known = known || setup.name == task_name;
+    if (!known) {
+      std::string names;
+      for (const auto& setup : setups) names += (names.empty() ? "" : ", ") + setup.name;
+      throw ConfigError(spec.where + ": target: no task '" + task_name + "' (tasks: " + names +
+                        ")");
+    }
+    s.faults.push_back(std::make_unique<FaultTrigger>(spec));
+  }
   if (s.options.diagnostics == nullptr) {
     s.own_diagnostics = std::make_unique<RateLimitedDiagnostics>();
     s.diagnostics = s.own_diagnostics.get();
@@ -416,6 +477,9 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
                                                     s.options.run_dir, s.options.shared_params);
     task->plugin = std::move(setup.plugin);
     const std::string who = "task '" + setup.name + "' (plugin " + setup.plugin_name + ")";
+    for (auto& f : s.faults)
+      if (f->spec().target == setup.name && !is_executive_fault(f->spec().action))
+        task->context->add_fault(f.get());
     try {
       task->plugin->configure(*task->context);
     } catch (const ConfigError& e) {
@@ -423,6 +487,9 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
     } catch (const std::exception& e) {
       throw ConfigError(who + ": configure failed: " + e.what());
     }
+    for (const FaultTrigger* f : task->context->unclaimed_faults())
+      throw ConfigError(f->spec().where + ": " + who + " implements no fault '" + f->spec().action +
+                        "' (the executive's: drop, freeze, nan, kill_input, overrun)");
     for (const auto& port : task->context->ports())
       if (port->direction() == PortBase::Direction::kOutput) task->outputs.push_back(port.get());
     s.tasks.push_back(std::move(task));
@@ -465,12 +532,44 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
       throw ConfigError(where + ": " + e.what());
     }
     connected_inputs.push_back(&to);
+    for (auto& f : s.faults) {
+      const FaultSpec& spec = f->spec();
+      if (spec.action == "kill_input" && spec.target == c.to)
+        to_task->input_cuts.emplace_back(channel.get(), f.get());
+      if (!is_channel_fault(spec.action) || spec.target != c.from) continue;
+      if (spec.action == "nan" && !channel->can_poison())
+        throw ConfigError(spec.where + ": " + c.from + " carries " + from.type_name() +
+                          ", which has no kestrel_poison() (no NaN fields to set)");
+      auto it = std::find_if(from_task->out_faults.begin(), from_task->out_faults.end(),
+                             [&](const Task::OutFault& o) { return o.trigger == f.get(); });
+      if (it == from_task->out_faults.end()) {
+        from_task->out_faults.push_back({f.get(), spec.action == "nan", {}});
+        it = from_task->out_faults.end() - 1;
+      }
+      it->channels.push_back(from_task->out_channels.size());
+    }
     from_task->out_channels.push_back(channel.get());
+    from_task->channel_fault.push_back(0);
     to_task->inputs.push_back(channel.get());
     s.channel_info.push_back({c.from, c.to, from.type_name(), c.kind, channel->capacity(), 0, 0});
     s.channels.push_back(std::move(channel));
   }
 
+  for (auto& f : s.faults) {
+    const FaultSpec& spec = f->spec();
+    if (spec.action == "overrun") {
+      s.find_task(spec.target)->overruns.push_back(f.get());
+      continue;
+    }
+    if (!is_channel_fault(spec.action) && spec.action != "kill_input") continue;
+    const bool input = spec.action == "kill_input";
+    bool used = false;
+    for (const auto& c : connections) used = used || (input ? c.to : c.from) == spec.target;
+    if (!used)
+      throw ConfigError(spec.where + ": target: " + spec.target + " is no connected " +
+                        (input ? "input" : "output") + " port (no channel's " +
+                        (input ? "to" : "from") + ")");
+  }
   for (auto& t : s.tasks) s.release_order.push_back(t.get());
   std::stable_sort(s.release_order.begin(), s.release_order.end(),
                    [](const Task* a, const Task* b) { return a->priority > b->priority; });
@@ -499,7 +598,7 @@ SchedulerResult Scheduler::run() {
     if (rt.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
       std::fprintf(stderr, "kestrel: warning: mlockall failed (%s); running with pageable memory\n",
                    std::strerror(errno));
-    s.apply_thread_realtime(rt.dispatcher_cpu, rt.fifo_priority > 0 ? rt.fifo_priority + 1 : 0);
+    s.apply_thread_realtime(rt.dispatcher_cpu, rt.dispatcher_priority(s.options.workers));
   }
   if (!s.inline_jobs) s.start_workers();
 
@@ -540,6 +639,7 @@ SchedulerResult Scheduler::run() {
     stats.dropped = s.channels[i]->dropped();
     result.channels.push_back(stats);
   }
+  for (const auto& f : s.faults) result.faults.push_back({f->spec().text(), f->fired()});
   for (auto& task : s.tasks) {
     TaskTiming timing = task->timing.summarize(s.real);
     timing.task = task->name;
@@ -564,6 +664,14 @@ std::vector<std::pair<std::string, Report>> Scheduler::reports() const {
     out.emplace_back(task->name, std::move(report));
   }
   return out;
+}
+
+Scheduler::Progress Scheduler::progress() const {
+  Progress p;
+  p.now_ns = impl_->progress_now.load(std::memory_order_relaxed);
+  p.deadline_misses = impl_->progress_misses.load(std::memory_order_relaxed);
+  p.skipped_releases = impl_->progress_skips.load(std::memory_order_relaxed);
+  return p;
 }
 
 Plugin* Scheduler::plugin(const std::string& task) const {

@@ -25,20 +25,27 @@
 //     committed when it finishes; releases of that task falling while it still runs are
 //     skipped and counted. Everything else keeps its schedule. (Determinism holds only
 //     while no deadline is missed; the counters say whether it was.)
-//   * Realtime options (real clock): SCHED_FIFO priority for workers (dispatcher one
-//     above), mlockall, CPU per worker. Without the privilege: one warning, and the run
-//     goes on without it.
+//   * Faults (executive/fault.hpp): channel faults act at the producer's commit, input
+//     cuts at the consumer's release, overruns after the job's step; plugin faults are
+//     handed to the plugin's context before configure(). All are decided per event from
+//     logical time and a seeded hash, so a sim run with faults is as reproducible as one
+//     without.
+//   * Realtime options (real clock): SCHED_FIFO priority per worker (dispatcher one
+//     above the highest), mlockall, CPU per worker and for the dispatcher. Without the privilege:
+//     one warning, and the run goes on without it.
 //
 // Lifetime: the Scheduler owns the plugins and the channels; channels are destroyed
 // before plugins (a channel refers to its source port, which the plugin's context owns).
 // The constructor configures every plugin (exceptions become ConfigError naming the task)
 // and connects the channels; run() runs once, then calls every plugin's stop().
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "executive/fault.hpp"
 #include "executive/plugin.hpp"
 #include "executive/timing.hpp"
 
@@ -51,7 +58,22 @@ struct RealtimeOptions {
   int fifo_priority = 0;         // SCHED_FIFO priority of the workers (1..98); 0 = off
   bool lock_memory = false;      // mlockall(MCL_CURRENT | MCL_FUTURE)
   std::vector<int> worker_cpus;  // CPU of worker i (shorter list: the rest float)
-  int dispatcher_cpu = -1;       // CPU of the dispatcher; -1 = float
+  // SCHED_FIFO priority of worker i (1..98; 0 or a shorter list: fifo_priority).
+  std::vector<int> worker_priorities;
+  int dispatcher_cpu = -1;  // CPU of the dispatcher; -1 = float
+
+  // The priority worker i runs at (0: normal scheduling).
+  int worker_priority(int i) const {
+    const bool own = i >= 0 && i < static_cast<int>(worker_priorities.size()) &&
+                     worker_priorities[static_cast<std::size_t>(i)] > 0;
+    return own ? worker_priorities[static_cast<std::size_t>(i)] : fifo_priority;
+  }
+  // One above the highest worker priority (the dispatcher must preempt its workers), or 0.
+  int dispatcher_priority(int workers) const {
+    int top = 0;
+    for (int i = 0; i < workers; ++i) top = std::max(top, worker_priority(i));
+    return top > 0 ? top + 1 : 0;
+  }
 };
 
 struct TaskSetup {
@@ -84,6 +106,12 @@ struct SchedulerOptions {
   std::string run_dir;                 // given to plugins (PluginContext::run_dir)
   Diagnostics* diagnostics = nullptr;  // nullptr: warnings go to stderr, rate-limited
   std::size_t max_timing_samples = std::size_t{1} << 22;  // per task, see TaskTimingRecorder
+  std::vector<FaultSpec> faults;                          // injected faults (executive/fault.hpp)
+};
+
+struct FaultStats {
+  std::string fault;  // FaultSpec::text()
+  std::uint64_t fired = 0;
 };
 
 struct ChannelStats {
@@ -100,6 +128,7 @@ struct SchedulerResult {
   double wall_time_s = 0.0;
   std::vector<TaskTiming> tasks;  // schedule order
   std::vector<ChannelStats> channels;
+  std::vector<FaultStats> faults;  // in the order given
 };
 
 class Scheduler {
@@ -113,6 +142,14 @@ class Scheduler {
 
   // Runs the schedule once (then calls each plugin's stop()).
   SchedulerResult run();
+
+  // While run() runs (any thread): logical time reached and the misses and skipped
+  // releases so far. Read by the runner's progress writer (summary.json during a run).
+  struct Progress {
+    Nanoseconds now_ns = 0;
+    std::int64_t deadline_misses = 0, skipped_releases = 0;
+  };
+  Progress progress() const;
 
   // After run(): each task's Report, in schedule order.
   std::vector<std::pair<std::string, Report>> reports() const;

@@ -23,6 +23,7 @@ struct RunCommandOptions {
   std::string out_dir;
   std::vector<std::string> sets;
   std::vector<std::string> shared;
+  std::vector<std::string> faults;
   // Aliases for shared_params keys the flight plugins read.
   std::string scene_file;
   std::optional<double> speed_mps;
@@ -47,6 +48,7 @@ RunOptions make_run_options(const RunCommandOptions& o) {
   r.overrides.duration_s = o.duration_s;
   r.overrides.sets = o.sets;
   r.overrides.shared = o.shared;
+  r.overrides.faults = o.faults;
   if (!o.scene_file.empty()) r.overrides.shared.push_back("scene_file=" + o.scene_file);
   if (o.speed_mps) r.overrides.shared.push_back("speed_mps=" + to_text(*o.speed_mps));
   if (!o.noise.empty()) r.overrides.shared.push_back("noise=" + o.noise);
@@ -92,6 +94,10 @@ Command add_run_command(CLI::App& app) {
                   "Set a task parameter: task.key=value (repeatable; key may be dotted)")
       ->allow_extra_args(false);
   run->add_option("--shared", o->shared, "Set a shared parameter: key=value (repeatable)")
+      ->allow_extra_args(false);
+  run->add_option("--fault", o->faults,
+                  "Inject a fault: ACTION@TARGET[,key=value...] (repeatable; "
+                  "docs/executive.md, \"Fault injection\")")
       ->allow_extra_args(false);
   run->add_option("--scene", o->scene_file, "Scene file (alias of --shared scene_file=FILE)");
   run->add_option("--speed", o->speed_mps, "Desired speed, m/s (alias of --shared speed_mps=V)");

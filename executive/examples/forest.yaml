@@ -7,11 +7,24 @@
 # simulated render's p99 is ~3 ms, ~3.3 ms with stereo noise), perception builds the
 # KD-trees from that frame (offset 4 ms, deadline 4 ms), the MPC plans from them (offset
 # 8 ms, deadline 25 ms), so frame -> command takes one 33 ms frame like the paper's real
-# system. (Until 13 Dec the camera had 3 ms and perception 3 + 5 ms: the same instants
-# for every input read and output published from perception on, so the same flights.) The plant runs at 500 Hz and samples the newest command.
+# system. The plant runs at 500 Hz and samples the newest command.
 name: forest
 clock: sim          # lockstep simulated time: faster than real time and bit-reproducible
 workers: 1
+# Worker layout for `--workers 2` (real clock on a 2-core machine; under sim the layout
+# changes nothing, LET makes the outputs independent of which worker ran a job):
+#   worker 0: the 500 Hz plant loop (dynamics, collision monitor, logger), microseconds
+#             per job, so the 2 ms deadlines never wait behind a solve;
+#   worker 1: the 30 Hz frame chain camera -> perception -> MPC. Their LET windows
+#             (0-4, 4-8, 8-33 ms of each frame) do not overlap, so one thread runs them
+#             back to back without delaying any of them.
+# Real clock only: SCHED_FIFO priorities per worker (the dispatcher runs one above the
+# highest); without CAP_SYS_NICE / an rtprio limit the run says so once and goes on.
+realtime:
+  worker_priorities: [80, 70]
+# A run past these ends "degraded" (exit 1), never "reached": under the real clock a
+# miss or a skipped release means the run was not the deterministic one.
+limits: {max_deadline_misses: 0, max_skipped_releases: 0, min_job_fraction: 0.9}
 # Upper bound of the flight; `kestrel run` with a scene sets it from the course length
 # and the speed (the collision monitor's timeout, 3 x length / speed + 10 s, plus 1 s).
 duration_s: 60
@@ -26,6 +39,7 @@ tasks:
     plugin: dynamics
     rate_hz: 500
     priority: 10
+    worker: 0
     params: {}
   - name: camera
     plugin: camera
@@ -33,6 +47,7 @@ tasks:
     offset_ms: 0
     deadline_ms: 4
     priority: 5
+    worker: 1
     params: {}
   - name: perception
     plugin: perception
@@ -40,6 +55,7 @@ tasks:
     offset_ms: 4
     deadline_ms: 4
     priority: 5
+    worker: 1
     params: {}
   - name: mpc
     plugin: mpc
@@ -47,11 +63,13 @@ tasks:
     offset_ms: 8
     deadline_ms: 25
     priority: 5
+    worker: 1
     params: {}
   - name: collision_monitor
     plugin: collision_monitor
     rate_hz: 500
     priority: 1
+    worker: 0
     params: {}
   # The logger runs at the plant's rate (the wiring table says 50 Hz): at 50 Hz the last
   # plant states before the monitor's stop (up to 18 ms, the contact among them) were
@@ -61,6 +79,7 @@ tasks:
     plugin: logger
     rate_hz: 500
     priority: 0
+    worker: 0
     params: {}
 channels:
   - {from: dynamics.true_state, to: camera.state, kind: latest}

@@ -15,6 +15,14 @@ start_yaw_rad: 0.0               # start heading when no scene file is given
 max_horizontal_accel_mps2: 10.0
 min_vertical_accel_mps2: 5.0
 max_vertical_accel_mps2: 15.0
+# Command watchdog: a command older than this at a job's release (its stamp t_ns to the
+# release) counts as none, and the plant's own failsafe flies instead: brake to a hover,
+# a = -failsafe_brake_kp_per_s * v + g e_z (clamped to the bounds above), holding the yaw
+# it has. Under the shipped LET timing a 30 Hz MPC command is at most 58 ms old (one
+# period plus its 25 ms deadline). (PX4's offboard-loss timeout COM_OF_LOSS_T is the
+# vehicle's counterpart.)
+max_command_age_s: 0.1
+failsafe_brake_kp_per_s: 2.5     # the MPC's brake gain (plugins/mpc/mpc.yaml brake_kp_per_s)
 # Schedule-wide shared_params this task takes (see DESIGN.md, "The flight wiring"):
 scene_file: ""                   # when set, the start pose is the scene's top-level `start:` / `start_yaw_rad:`
 seed: 0                          # the estimate-noise and gust generators derive from it

@@ -48,6 +48,9 @@ void DynamicsPlugin::configure(PluginContext& ctx) {
   if (!(max_vertical_ > min_vertical_))
     p.fail("max_vertical_accel_mps2", "must be > min_vertical_accel_mps2");
 
+  max_command_age_ns_ = from_seconds(p.get_in_range("max_command_age_s", 1e-3, 1e6));
+  failsafe_kp_per_s_ = p.get_in_range("failsafe_brake_kp_per_s", 0.0, 100.0);
+
   const std::string noise = p.get_string("noise");
   if (noise != "none" && noise != "stereo")
     p.fail("noise", "must be \"none\" or \"stereo\" (got \"" + noise + "\")");
@@ -105,43 +108,35 @@ void DynamicsPlugin::step(const StepContext& ctx) {
   }
 
   const msg::AccelerationCommand* c = command_in_->latest();
-  if (c != nullptr && !(have_seen_ && same_as_last_seen(*c))) {
-    last_seen_ = *c;
-    have_seen_ = true;
-    ++received_;
-    if (!c->accel_mps2.allFinite() || !std::isfinite(c->yaw_rad)) {
-      ++rejected_;
-      char text[128];
-      std::snprintf(text, sizeof text,
-                    "non-finite command rejected, holding the last good one (%lld rejected so far)",
-                    static_cast<long long>(rejected_));
-      ctx.warn("dynamics.command_rejected", text);
-    } else {
-      models::QuadrotorCommand q;
-      q.accel_mps2 = c->accel_mps2;
-      q.yaw_rad = c->yaw_rad;
-      bool clamped = false;
-      const double horizontal = std::hypot(q.accel_mps2.x(), q.accel_mps2.y());
-      if (horizontal > max_horizontal_) {
-        q.accel_mps2.x() *= max_horizontal_ / horizontal;
-        q.accel_mps2.y() *= max_horizontal_ / horizontal;
-        clamped = true;
+  if (c != nullptr && ctx.release_ns - c->t_ns > max_command_age_ns_) {
+    fly_failsafe(ctx);
+  } else {
+    in_failsafe_ = false;
+    if (c != nullptr && !(have_seen_ && same_as_last_seen(*c))) {
+      last_seen_ = *c;
+      have_seen_ = true;
+      ++received_;
+      if (!c->accel_mps2.allFinite() || !std::isfinite(c->yaw_rad)) {
+        ++rejected_;
+        char text[128];
+        std::snprintf(
+            text, sizeof text,
+            "non-finite command rejected, holding the last good one (%lld rejected so far)",
+            static_cast<long long>(rejected_));
+        ctx.warn("dynamics.command_rejected", text);
+      } else {
+        apply(ctx.release_ns, *c);
+        if (clamped_ > clamped_warned_) {
+          clamped_warned_ = clamped_;
+          char text[160];
+          std::snprintf(text, sizeof text,
+                        "command (%.2f, %.2f, %.2f) m/s^2 outside |a_xy| <= %.1f, a_z in [%.1f, "
+                        "%.1f]: clamped (%lld so far)",
+                        c->accel_mps2.x(), c->accel_mps2.y(), c->accel_mps2.z(), max_horizontal_,
+                        min_vertical_, max_vertical_, static_cast<long long>(clamped_));
+          ctx.warn("dynamics.command_clamped", text);
+        }
       }
-      if (q.accel_mps2.z() < min_vertical_ || q.accel_mps2.z() > max_vertical_) {
-        q.accel_mps2.z() = std::clamp(q.accel_mps2.z(), min_vertical_, max_vertical_);
-        clamped = true;
-      }
-      if (clamped) {
-        ++clamped_;
-        char text[160];
-        std::snprintf(text, sizeof text,
-                      "command (%.2f, %.2f, %.2f) m/s^2 outside |a_xy| <= %.1f, a_z in [%.1f, "
-                      "%.1f]: clamped (%lld so far)",
-                      c->accel_mps2.x(), c->accel_mps2.y(), c->accel_mps2.z(), max_horizontal_,
-                      min_vertical_, max_vertical_, static_cast<long long>(clamped_));
-        ctx.warn("dynamics.command_clamped", text);
-      }
-      plant_->command(ctx.release_ns, q);
     }
   }
 
@@ -163,11 +158,58 @@ void DynamicsPlugin::step(const StepContext& ctx) {
   }
 }
 
+// Clamps a command to the bounds (counted) and hands it to the plant.
+void DynamicsPlugin::apply(Nanoseconds t_ns, const msg::AccelerationCommand& c) {
+  models::QuadrotorCommand q;
+  q.accel_mps2 = c.accel_mps2;
+  q.yaw_rad = c.yaw_rad;
+  bool clamped = false;
+  const double horizontal = std::hypot(q.accel_mps2.x(), q.accel_mps2.y());
+  if (horizontal > max_horizontal_) {
+    q.accel_mps2.x() *= max_horizontal_ / horizontal;
+    q.accel_mps2.y() *= max_horizontal_ / horizontal;
+    clamped = true;
+  }
+  if (q.accel_mps2.z() < min_vertical_ || q.accel_mps2.z() > max_vertical_) {
+    q.accel_mps2.z() = std::clamp(q.accel_mps2.z(), min_vertical_, max_vertical_);
+    clamped = true;
+  }
+  if (clamped) ++clamped_;
+  plant_->command(t_ns, q);
+}
+
+// The command is too old: brake to a hover from the plant's own velocity, yaw held.
+void DynamicsPlugin::fly_failsafe(const StepContext& ctx) {
+  if (!in_failsafe_) {
+    in_failsafe_ = true;
+    ++timeouts_;
+    failsafe_yaw_rad_ = plant_->state().yaw_rad();
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "command older than max_command_age_s (%.3f s): failsafe brake to hover "
+                  "(%lld lapses so far)",
+                  to_seconds(max_command_age_ns_), static_cast<long long>(timeouts_));
+    ctx.warn("dynamics.command_timeout", text);
+  }
+  ++failsafe_jobs_;
+  msg::AccelerationCommand brake;
+  brake.t_ns = ctx.release_ns;
+  brake.accel_mps2 = -failsafe_kp_per_s_ * plant_->state().velocity_mps;
+  brake.accel_mps2.z() += msg::kGravity_mps2;
+  brake.yaw_rad = failsafe_yaw_rad_;
+  brake.source = msg::CommandSource::kBrake;
+  const std::int64_t clamped_before = clamped_;
+  apply(ctx.release_ns, brake);
+  clamped_ = clamped_before;  // the failsafe's own saturation is not a bad command
+}
+
 void DynamicsPlugin::report(Report& report) const {
   report.add("commands_received", received_);
   report.add("commands_rejected", rejected_);
   report.add("commands_clamped", clamped_);
   report.add("estimates_published", estimates_);
+  report.add("command_timeouts", timeouts_);
+  report.add("failsafe_jobs", failsafe_jobs_);
   report.add("estimate_noise", std::string(noise_ ? "on" : "off"));
   if (plant_) report.add("plant_time_s", to_seconds(plant_->time_ns()));
 }

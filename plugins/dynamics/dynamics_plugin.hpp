@@ -17,6 +17,10 @@
 // Before any command arrives the vehicle hovers at the start pose. A command with NaN/inf
 // is rejected (the last good one is held), one outside the bounds is clamped; both are
 // counted, warned about (rate-limited by the executive) and reported.
+// Watchdog: a command older than max_command_age_s at a release counts as none; the plant
+// then brakes to a hover on its own (a = -failsafe_brake_kp_per_s v + g e_z, yaw held),
+// like an autopilot's offboard-loss failsafe. Each lapse is counted (command_timeouts),
+// warned about, and the jobs flown on the failsafe counted (failsafe_jobs).
 // step(): no allocation, locking or I/O.
 #include <cstdint>
 #include <random>
@@ -37,9 +41,13 @@ class DynamicsPlugin final : public Plugin {
   const models::QuadrotorPlant& plant() const { return *plant_; }
   std::int64_t commands_rejected() const { return rejected_; }
   std::int64_t commands_clamped() const { return clamped_; }
+  std::int64_t command_timeouts() const { return timeouts_; }
+  std::int64_t failsafe_jobs() const { return failsafe_jobs_; }
 
  private:
   bool same_as_last_seen(const msg::AccelerationCommand& c) const;
+  void apply(Nanoseconds t_ns, const msg::AccelerationCommand& c);
+  void fly_failsafe(const StepContext& ctx);
   msg::VehicleState to_message(const models::QuadrotorState& s, Nanoseconds t_ns) const;
 
   InputPort<msg::AccelerationCommand>* command_in_ = nullptr;
@@ -63,6 +71,12 @@ class DynamicsPlugin final : public Plugin {
   bool have_seen_ = false;
   msg::AccelerationCommand last_seen_;  // the raw command last read (to count each once)
   std::int64_t received_ = 0, rejected_ = 0, clamped_ = 0, estimates_ = 0;
+  Nanoseconds max_command_age_ns_ = 100'000'000;
+  double failsafe_kp_per_s_ = 2.5;
+  bool in_failsafe_ = false;
+  double failsafe_yaw_rad_ = 0.0;
+  std::int64_t clamped_warned_ = 0;
+  std::int64_t timeouts_ = 0, failsafe_jobs_ = 0;
 };
 
 }  // namespace kestrel::dynamics

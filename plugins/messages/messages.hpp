@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "executive/base/pool.hpp"
@@ -98,6 +99,8 @@ enum class MpcFallback : std::uint8_t {
   kBadState = 4,        // NaN / inf in the state estimate
   kNoSnapshot = 5,      // no obstacle snapshot yet
   kNoState = 6,
+  kStaleSnapshot = 7,  // the newest snapshot's capture is older than max_snapshot_age_s
+  kStaleState = 8,     // the newest state estimate is older than max_state_age_s
 };
 inline const char* to_string(MpcFallback f) {
   switch (f) {
@@ -108,6 +111,8 @@ inline const char* to_string(MpcFallback f) {
     case MpcFallback::kBadState: return "bad_state";
     case MpcFallback::kNoSnapshot: return "no_snapshot";
     case MpcFallback::kNoState: return "no_state";
+    case MpcFallback::kStaleSnapshot: return "stale_snapshot";
+    case MpcFallback::kStaleState: return "stale_state";
   }
   return "unknown";
 }
@@ -121,6 +126,29 @@ struct MpcStatus {
   MpcFallback fallback = MpcFallback::kNone;
   int solver_status = 0;  // Ipopt ApplicationReturnStatus of the last round
 };
+
+// Fault injection `nan` (executive/fault.hpp): NaN in every floating-point field.
+inline void kestrel_poison(VehicleState& s) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.position_m.setConstant(nan);
+  s.orientation.coeffs().setConstant(nan);
+  s.velocity_mps.setConstant(nan);
+  s.thrust_accel_mps2.setConstant(nan);
+  s.angular_velocity_radps.setConstant(nan);
+  s.yaw_rad = nan;
+}
+inline void kestrel_poison(AccelerationCommand& c) {
+  c.accel_mps2.setConstant(std::numeric_limits<double>::quiet_NaN());
+  c.yaw_rad = std::numeric_limits<double>::quiet_NaN();
+}
+inline void kestrel_poison(DepthFrame& f) {
+  f.position_m.setConstant(std::numeric_limits<double>::quiet_NaN());
+  f.orientation.coeffs().setConstant(std::numeric_limits<double>::quiet_NaN());
+}
+inline void kestrel_poison(Goal& g) {
+  g.position_m.setConstant(std::numeric_limits<double>::quiet_NaN());
+  g.desired_speed_mps = std::numeric_limits<double>::quiet_NaN();
+}
 
 }  // namespace kestrel::msg
 

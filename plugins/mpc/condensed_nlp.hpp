@@ -97,13 +97,14 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   NlpIterate& start() { return start_; }
   // The last solve's final iterate and status.
   const NlpIterate& result() const { return result_; }
+  NlpIterate& mutable_result() { return result_; }  // fault injection: a non-finite solution
   Ipopt::SolverReturn result_status() const { return result_status_; }
   // The optimal yaw commands of the current problem (N values, unwrapped around the
   // problem's yaw reference), solved in problem_changed().
   const std::vector<double>& yaw_commands() const { return yaw_u_; }
   // The yaw part of the cost as a function of the yaw commands (tests: optimality).
   double yaw_cost(const double* yaw_u) const;
-  // Makes every evaluation fail (tests: the fallback path).
+  // Makes every evaluation fail (fault injection: the fallback path).
   void set_inject_failure(bool on) { inject_failure_ = on; }
 
   // ---- the mathematics, also used directly by tests ---------------------------------

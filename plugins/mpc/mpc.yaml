@@ -94,6 +94,12 @@ detour_sample_m: 0.2              # spacing of the corridor test points along a 
 # models/params/quadrotor.yaml), and the measured thrust minus it is what the plan starts
 # from, so the model the plan uses sees a drag-free vehicle. [0, 0, 0] = off.
 drag_compensation_per_s: [0.35, 0.35, 0.10]
+# ---- staleness (not in the paper): inputs older than this, measured from their capture /
+# stamp time to the job's release, are not planned from; the MPC brakes (counted, warned).
+# Under the shipped LET timing a snapshot is 8 ms old (camera release -> MPC release) and
+# up to ~41 ms when perception skips a frame; the 200 Hz estimate at most ~5 ms old.
+max_snapshot_age_s: 0.1      # 3 camera frames at 30 Hz
+max_state_age_s: 0.05        # 10 estimate periods at 200 Hz
 warning_interval_s: 1.0      # rate limit of the fallback warning (also limited by Diagnostics)
 
 # ---- Ipopt ---------------------------------------------------------------------------
@@ -125,4 +131,3 @@ ipopt:
   # bench_mpc) and has no option to stop it; false makes its CpuTime()/SysTime() read 0
   # (plugins/mpc/mpc_planner.cpp). Only its timing statistics and max_cpu_time use them.
   cpu_timers: false
-inject_solver_failure: false # tests only: every NLP evaluation fails, so the fallback path is exercised

@@ -97,7 +97,6 @@ double PointListSource::nearest_distance(const Eigen::Vector3d& p) const {
 
 MpcPlanner::MpcPlanner(const MpcSettings& settings) : settings_(settings) {
   nlp_ = new CondensedMpcNlp(settings_);
-  nlp_->set_inject_failure(settings_.inject_solver_failure);
   app_ = IpoptApplicationFactory();
   const IpoptSettings& ip = settings_.ipopt;
   ipopt_cpu_timers.store(ip.cpu_timers, std::memory_order_relaxed);
@@ -389,8 +388,9 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   int status = 0;
   // The accepted iterate: this round's result, or, when a later round fails, the previous
   // round's (kept in the start iterate), whose prediction is still in out.states.
-  const NlpIterate* accepted = nullptr;
+  NlpIterate* accepted = nullptr;
   for (int round = 0; round < settings_.max_rounds; ++round) {
+    nlp_->set_inject_failure(faults_.fail_round == -1 || faults_.fail_round == round + 1);
     int iters = 0;
     const auto t0 = std::chrono::steady_clock::now();
     status = solve_current(warm, &iters);
@@ -401,7 +401,7 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
       if (round > 0) accepted = &nlp_->start();
       break;
     }
-    accepted = &nlp_->result();
+    accepted = &nlp_->mutable_result();
     nlp_->predict(nlp_->result().u.data(), out.states.data());
     if (round + 1 == settings_.max_rounds) break;
     for (int k = 0; k <= n; ++k) positions_[k] = out.states[k].segment<3>(models::kPx);
@@ -418,6 +418,9 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     warm = settings_.ipopt.warm_start;
   }
   out.solver_status = status;
+  nlp_->set_inject_failure(false);
+  if (faults_.nonfinite_solution && accepted != nullptr)
+    accepted->u[0] = std::numeric_limits<double>::quiet_NaN();
 
   bool ok = accepted != nullptr;
   if (ok) {

@@ -81,6 +81,13 @@ struct PlanResult {
   std::array<models::State, kMaxStages + 1> states{};  // predicted x_0..x_N
 };
 
+// Faults injected into the following plan() calls (the executive's fault mechanism, via
+// the plugin's `solve_fail` and `nonfinite_solution` faults; tests set them directly).
+struct PlanFaults {
+  int fail_round = 0;               // 1-based round whose solve fails; -1 = every round; 0 none
+  bool nonfinite_solution = false;  // the accepted solution gets a NaN, as if Ipopt gave one
+};
+
 class MpcPlanner {
  public:
   // Creates the Ipopt application and the NLP; throws ConfigError on bad settings.
@@ -94,6 +101,9 @@ class MpcPlanner {
   models::Input brake(const models::State& x) const;
   // Clamps an acceleration command to the bounds (the disc in xy, [min, max] in z).
   Eigen::Vector3d clamp_accel(const Eigen::Vector3d& a) const;
+
+  // In effect for every plan() until changed.
+  void set_faults(const PlanFaults& faults) { faults_ = faults; }
 
   // Forget the previous solution: the next plan() starts cold (from hover).
   void reset_warm_start() { have_previous_ = false; }
@@ -140,6 +150,7 @@ class MpcPlanner {
   Ipopt::SmartPtr<CondensedMpcNlp> nlp_;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   bool solved_once_ = false;
+  PlanFaults faults_;
   bool have_previous_ = false;
   int detour_side_ = 0;
   double detour_offset_rad_ = 0;

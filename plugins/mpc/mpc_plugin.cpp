@@ -5,6 +5,11 @@
 //       goal: msg::Goal (latest, optional)
 //   out command: msg::AccelerationCommand, horizon: msg::PredictedHorizon, status: msg::MpcStatus
 // Parameters: plugins/mpc/mpc.yaml; shared params speed_mps, vehicle_radius_m, scene_file.
+// Faults it implements (executive/fault.hpp; target: the task): solve_fail (round: the
+// 1-based round whose solve fails, 0 = every round) and nonfinite_solution.
+// Staleness: a state estimate (t_ns) older than max_state_age_s or an obstacle snapshot
+// (capture_ns) older than max_snapshot_age_s at the job's release is not planned from:
+// the MPC brakes (fallback stale_state / stale_snapshot, counted and warned).
 // The goal: the `goal` port when it has a value; else task param goal_m when set; else the
 // scene file's top-level `goal:`; else the default goal_m.
 // step() allocates nothing of its own (Ipopt allocates inside each solve, see docs/mpc.md),
@@ -59,6 +64,10 @@ const char* fallback_message(msg::MpcFallback f) {
     case msg::MpcFallback::kBadState: return "mpc: braking: state estimate has NaN/inf";
     case msg::MpcFallback::kNoSnapshot: return "mpc: braking: no obstacle snapshot yet";
     case msg::MpcFallback::kNoState: return "mpc: holding: no state estimate yet";
+    case msg::MpcFallback::kStaleSnapshot:
+      return "mpc: braking: obstacle snapshot older than max_snapshot_age_s";
+    case msg::MpcFallback::kStaleState:
+      return "mpc: braking: state estimate older than max_state_age_s";
     case msg::MpcFallback::kNone: break;
   }
   return "mpc: ok";
@@ -74,6 +83,10 @@ class MpcPlugin final : public Plugin {
     const std::string scene = ctx.shared_params().get_string("scene_file", "");
     if (!ctx.params().has("goal_m") && !scene.empty()) goal_ = scene_goal(scene);
     planner_ = std::make_unique<MpcPlanner>(settings_);
+    solve_fail_ = ctx.fault("solve_fail");
+    nonfinite_solution_ = ctx.fault("nonfinite_solution");
+    max_snapshot_age_ns_ = from_seconds(settings_.max_snapshot_age_s);
+    max_state_age_ns_ = from_seconds(settings_.max_state_age_s);
     state_in_ = &ctx.input<msg::VehicleState>("state");
     obstacles_in_ = &ctx.input<msg::ObstacleSnapshot>("obstacles");
     goal_in_ = &ctx.input<msg::Goal>("goal");
@@ -97,8 +110,12 @@ class MpcPlugin final : public Plugin {
       status.fallback = msg::MpcFallback::kBadState;
     } else {
       to_model_state(*state, x0_);
-      if (snap == nullptr || !snap->map) {
+      if (ctx.release_ns - state->t_ns > max_state_age_ns_) {
+        status.fallback = msg::MpcFallback::kStaleState;
+      } else if (snap == nullptr || !snap->map) {
         status.fallback = msg::MpcFallback::kNoSnapshot;
+      } else if (ctx.release_ns - snap->capture_ns > max_snapshot_age_ns_) {
+        status.fallback = msg::MpcFallback::kStaleSnapshot;
       } else if (snap->map->blind()) {
         status.fallback = msg::MpcFallback::kBlind;
       } else {
@@ -113,6 +130,7 @@ class MpcPlugin final : public Plugin {
           }
         }
         const MapSource source(snap->map.get());
+        planner_->set_faults(faults_for(ctx));
         planner_->plan(x0_, goal, speed, source, result_);
         status.iterations = result_.iterations;
         status.rounds = result_.rounds;
@@ -167,13 +185,24 @@ class MpcPlugin final : public Plugin {
   }
 
  private:
-  static constexpr int kFallbackKinds = 7;
+  static constexpr int kFallbackKinds = 9;
 
   static void to_model_state(const msg::VehicleState& s, models::State& x) {
     x.segment<3>(models::kPx) = s.position_m;
     x(models::kYaw) = s.yaw_rad;
     x.segment<3>(models::kVx) = s.velocity_mps;
     x.segment<3>(models::kAx) = s.thrust_accel_mps2;
+  }
+
+  // The injected faults (executive/fault.hpp) that fire in this job.
+  PlanFaults faults_for(const StepContext& ctx) {
+    PlanFaults f;
+    const auto job = static_cast<std::uint64_t>(ctx.job_index);
+    if (solve_fail_ != nullptr && solve_fail_->fires(ctx.release_ns, job))
+      f.fail_round = solve_fail_->spec().round == 0 ? -1 : solve_fail_->spec().round;
+    if (nonfinite_solution_ != nullptr && nonfinite_solution_->fires(ctx.release_ns, job))
+      f.nonfinite_solution = true;
+    return f;
   }
 
   void publish_horizon(Nanoseconds t, const PlanResult& res) {
@@ -199,6 +228,8 @@ class MpcPlugin final : public Plugin {
   MpcSettings settings_;
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
   std::unique_ptr<MpcPlanner> planner_;
+  FaultTrigger* solve_fail_ = nullptr;
+  FaultTrigger* nonfinite_solution_ = nullptr;
   InputPort<msg::VehicleState>* state_in_ = nullptr;
   InputPort<msg::ObstacleSnapshot>* obstacles_in_ = nullptr;
   InputPort<msg::Goal>* goal_in_ = nullptr;
@@ -213,6 +244,7 @@ class MpcPlugin final : public Plugin {
   std::int64_t fallback_count_[kFallbackKinds] = {};
   msg::MpcFallback last_warned_ = msg::MpcFallback::kNone;
   Nanoseconds last_warning_ns_ = 0;
+  Nanoseconds max_snapshot_age_ns_ = 0, max_state_age_ns_ = 0;
   bool warned_once_ = false;
 };
 

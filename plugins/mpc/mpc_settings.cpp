@@ -75,6 +75,8 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.brake_kp_per_s = nonnegative(p, "brake_kp_per_s");
   s.brake_kd = nonnegative(p, "brake_kd");
   s.warning_interval_s = nonnegative(p, "warning_interval_s");
+  s.max_snapshot_age_s = p.get_in_range("max_snapshot_age_s", 1e-3, 1e6);
+  s.max_state_age_s = p.get_in_range("max_state_age_s", 1e-3, 1e6);
 
   s.yaw_command_max_lead_rad = p.get_in_range("yaw_command_max_lead_rad", 0.0, 3.0);
   s.detour_enabled = p.get_bool("detour_enabled");
@@ -113,7 +115,6 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.ipopt.max_refinement_steps =
       static_cast<int>(p.get_in_range("ipopt.max_refinement_steps", 0, 100));
 
-  s.inject_solver_failure = p.get_bool("inject_solver_failure");
   s.model = models::load_point_mass_params();
   s.model.tau_inv_yaw_per_s = p.get_positive("yaw_tau_inv_per_s");
   return s;

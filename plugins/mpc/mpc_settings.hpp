@@ -93,9 +93,10 @@ struct MpcSettings {
   // command and taken out of the measured thrust before planning; zero = off.
   Eigen::Vector3d drag_compensation_per_s{0, 0, 0};
   double warning_interval_s = 1.0;
+  double max_snapshot_age_s = 0.1;  // older obstacle snapshots: brake (kStaleSnapshot)
+  double max_state_age_s = 0.05;    // older state estimates: brake (kStaleState)
 
   IpoptSettings ipopt;
-  bool inject_solver_failure = false;
 
   models::PointMassParams model;
 

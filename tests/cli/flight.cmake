@@ -33,3 +33,19 @@ if(TARGET kestrel)
            COMMAND sh -c "ldd \"$1\" | grep imgcodecs && exit 1; echo 'no imgcodecs: OK'" sh $<TARGET_FILE:kestrel>)
   set_tests_properties(cli_kestrel_without_imgcodecs PROPERTIES PASS_REGULAR_EXPRESSION "no imgcodecs: OK")
 endif()
+# The shipped flight in real time on 2 workers: no miss, trajectory identical to sim
+# (skipped, exit 77, only when the host is overloaded; see the script).
+if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
+  add_test(NAME cli_realtime_flight COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/realtime_flight.sh
+           ${CMAKE_BINARY_DIR}/kestrel ${KESTREL_ROOT}/executive/examples/forest.yaml
+           ${CMAKE_BINARY_DIR}/test_realtime_flight)
+  set_tests_properties(cli_realtime_flight PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+                       RUN_SERIAL TRUE)
+endif()
+# Every fallback path in flight, by injected faults (tests/cli/fault_flights.sh).
+if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
+  add_test(NAME cli_fault_flights COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/fault_flights.sh
+           ${CMAKE_BINARY_DIR}/kestrel ${KESTREL_ROOT}/executive/examples/forest.yaml
+           ${CMAKE_BINARY_DIR}/test_fault_flights)
+  set_tests_properties(cli_fault_flights PROPERTIES TIMEOUT 900 PASS_REGULAR_EXPRESSION "fault flights: OK")
+endif()

@@ -14,7 +14,7 @@ foreach(suite spsc_ring mailbox pool diagnostics scheduler_threads)
   add_dependencies(kestrel_tsan_tests executive_${suite}_test)
 endforeach()
 
-foreach(suite channel scheduler_model schedule)
+foreach(suite channel scheduler_model schedule fault)
   kestrel_test(executive_${suite}_test
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/${suite}_test.cpp ${KESTREL_EXEC_TEST_PLUGINS}
     DEPS kestrel_executive)

@@ -48,10 +48,12 @@ struct Wide {  // a value that is torn if the reader ever sees half a write
   std::array<std::uint64_t, 16> words{};
 };
 
+// 10 M writes in the Release build (the stress the issue asks for); TSan runs ~20x
+// slower, so its build checks the same interleavings on 1 M.
 #if defined(__SANITIZE_THREAD__)
 constexpr std::uint64_t kWrites = 1'000'000;
 #else
-constexpr std::uint64_t kWrites = 2'000'000;
+constexpr std::uint64_t kWrites = 10'000'000;
 #endif
 
 TEST(Mailbox, TwoThreadsNeverTearAndNeverGoBack) {

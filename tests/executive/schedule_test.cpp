@@ -117,7 +117,7 @@ TEST(ScheduleErrors, TopLevelKeys) {
   EXPECT_EQ(
       error_of("duration_s: 1\ncolck: sim\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
       "bad.yaml:2: colck: unknown key (known: name, clock, duration_s, workers, realtime, modules, "
-      "shared_params, tasks, channels)");
+      "shared_params, tasks, channels, faults, limits)");
   EXPECT_EQ(error_of("duration_s: 1\nclock: fast\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
             "bad.yaml:2: clock: must be sim or real (got 'fast')");
   EXPECT_EQ(error_of("duration_s: -2\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
@@ -137,7 +137,8 @@ TEST(ScheduleErrors, TopLevelKeys) {
             "bad.yaml:2: realtime.mlockall: must be true or false (got 'maybe')");
   EXPECT_EQ(
       error_of("duration_s: 1\nrealtime: {cpus: [1]}\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
-      "bad.yaml:2: realtime.cpus: unknown key (known: fifo_priority, mlockall, cpu_affinity, "
+      "bad.yaml:2: realtime.cpus: unknown key (known: fifo_priority, worker_priorities, "
+      "mlockall, cpu_affinity, "
       "dispatcher_cpu)");
   EXPECT_EQ(
       error_of("duration_s: 1\nshared_params: 3\ntasks: [{name: a, plugin: p, rate_hz: 1}]\n"),
@@ -145,7 +146,7 @@ TEST(ScheduleErrors, TopLevelKeys) {
   EXPECT_EQ(error_of("- 1\n- 2\n"),
             "bad.yaml: a schedule must be a YAML map with the keys name, clock, duration_s, "
             "workers, realtime, "
-            "modules, shared_params, tasks, channels");
+            "modules, shared_params, tasks, channels, faults, limits");
 }
 
 TEST(ScheduleErrors, BadYamlSaysWhere) {

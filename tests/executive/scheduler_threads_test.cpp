@@ -112,7 +112,14 @@ TEST(DeadlineMiss, ASlowJobIsCountedLoggedAndItsOverlappingReleasesSkipped) {
   const RunResult r = run_schedule(parse_schedule(kSlowSchedule, "slow.yaml"), o);
   diagnostics.finish();
   const TaskTiming& slow = r.timing.at(0);
-  EXPECT_EQ(r.outcome.name, "completed");
+  // Only what the schedule decides is asserted; how many OTHER jobs a loaded host makes
+  // late is not (the run's totals are host-dependent, the facts about job 2 are not).
+  // A miss passes the default limits (0 misses): the run is degraded, not completed.
+  EXPECT_EQ(r.outcome.name, "degraded");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.outcome.detail.find("deadline misses > limits.max_deadline_misses 0"),
+            std::string::npos)
+      << r.outcome.detail;
   EXPECT_GE(slow.deadline_misses, 1);
   // Job 2 runs from 20 ms to >= 45 ms: the releases at 30 and 40 ms are skipped.
   EXPECT_GE(slow.skipped_releases, 2);
@@ -128,9 +135,16 @@ TEST(DeadlineMiss, ASlowJobIsCountedLoggedAndItsOverlappingReleasesSkipped) {
     warned = warned || line.find("deadline miss: task 'slow' job 2 (release 0.020000 s)") !=
                            std::string::npos;
   EXPECT_TRUE(warned);
-  // Published late, not lost: the sink got every value except the last job's (committed
-  // at the end of the run, 300 ms, after the sink's last release at 290 ms).
-  EXPECT_EQ(*r.report_field("sink", "items"), std::to_string(slow.jobs - 1));
+  // Published late, not lost: every job's value reached the channel (the last job's only
+  // if it finished before the run's end), none dropped, and the sink saw the late job 2's
+  // value among the first three (its releases run to 290 ms, long after 45 ms).
+  ASSERT_EQ(r.channels.size(), 1u);
+  EXPECT_EQ(r.channels[0].dropped, 0u);
+  EXPECT_GE(r.channels[0].committed, static_cast<std::uint64_t>(slow.jobs - 1));
+  EXPECT_LE(r.channels[0].committed, static_cast<std::uint64_t>(slow.jobs));
+  const long items = std::stol(*r.report_field("sink", "items"));
+  EXPECT_GE(items, 3);
+  EXPECT_LE(items, static_cast<long>(r.channels[0].committed));
 }
 
 TEST(DeadlineMiss, SimClockJobsNeverMissButOverBudgetIsCounted) {

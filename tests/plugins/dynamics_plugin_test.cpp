@@ -42,14 +42,23 @@ class CountingDiagnostics final : public Diagnostics {
   void warn(std::string_view topic, std::string_view) override {
     if (topic == "dynamics.command_rejected") ++rejected;
     if (topic == "dynamics.command_clamped") ++clamped;
+    if (topic == "dynamics.command_timeout") ++timeouts;
   }
-  int rejected = 0, clamped = 0;
+  int rejected = 0, clamped = 0, timeouts = 0;
 };
+
+// The plant's responses are measured on one command held for seconds: the command
+// watchdog (max_command_age_s) is off unless a test sets it.
+std::string watchdog_off_unless_set(const std::string& params_yaml) {
+  if (params_yaml.find("max_command_age_s") != std::string::npos) return params_yaml;
+  return "max_command_age_s: 1.0e6\n" + params_yaml;
+}
 
 struct Harness {
   explicit Harness(const std::string& params_yaml = "", const std::string& shared_yaml = "")
-      : ctx("dynamics", Params::from_text(params_yaml, "<test params>", "dynamics"), kPeriod, "",
-            Params::from_text(shared_yaml, "<test shared_params>")) {
+      : ctx("dynamics",
+            Params::from_text(watchdog_off_unless_set(params_yaml), "<test params>", "dynamics"),
+            kPeriod, "", Params::from_text(shared_yaml, "<test shared_params>")) {
     plugin = PluginRegistry::instance().create("dynamics");
     plugin->configure(ctx);
     dynamics = dynamic_cast<DynamicsPlugin*>(plugin.get());
@@ -334,9 +343,45 @@ TEST(DynamicsPlugin, StartPoseFromTheSceneFile) {
   }
 }
 
+TEST(DynamicsPlugin, AnOldCommandCountsAsNoneAndThePlantBrakesToAHover) {
+  Harness h("max_command_age_s: 0.1\nfailsafe_brake_kp_per_s: 2.5");
+  h.send(12, 0, msg::kGravity_mps2);  // accelerate along x, then the command goes silent
+  h.run_for(100 * kMs);               // age 0..98 ms: still followed
+  EXPECT_EQ(h.dynamics->command_timeouts(), 0);
+  const double vx_at_timeout = h.truths.back().velocity_mps.x();
+  EXPECT_GT(vx_at_timeout, 0.3);
+  h.run_for(4000 * kMs);
+  EXPECT_EQ(h.dynamics->command_timeouts(), 1);  // one lapse, warned once
+  EXPECT_EQ(h.dynamics->failsafe_jobs(), 1999);  // every job from 102 ms (age > 0.1 s) on
+  EXPECT_EQ(h.diagnostics.timeouts, 1);
+  EXPECT_LT(h.truths.back().velocity_mps.norm(), 0.01);  // braked, and holds
+  double top = 0;
+  for (const auto& t : h.truths) top = std::max(top, t.velocity_mps.x());
+  EXPECT_LT(top, vx_at_timeout + 0.5);  // it did not keep accelerating on the old command
+  // A fresh command ends the lapse and is flown again.
+  for (int i = 0; i < 8; ++i) {
+    h.send(0, 3, msg::kGravity_mps2);
+    h.run_for(50 * kMs);
+  }
+  EXPECT_EQ(h.dynamics->failsafe_jobs(), 1999);
+  EXPECT_GT(h.truths.back().velocity_mps.y(), 0.1);
+}
+
+TEST(DynamicsPlugin, ACommandUpToTheLimitIsStillFlown) {
+  // The LET age of a 30 Hz MPC command reaches 58 ms; the default limit is 0.1 s.
+  Harness h("max_command_age_s: 0.1");
+  for (int i = 0; i < 60; ++i) {
+    h.send(2.0, 0, msg::kGravity_mps2);
+    h.run_for(58 * kMs);
+  }
+  EXPECT_EQ(h.dynamics->command_timeouts(), 0);
+  EXPECT_EQ(h.dynamics->failsafe_jobs(), 0);
+}
+
 TEST(DynamicsPlugin, BadParametersNameTheKey) {
   EXPECT_THROW(Harness("no_such_key: 1"), ConfigError);
   EXPECT_THROW(Harness("plant: {latency_s: -1}"), ConfigError);
+  EXPECT_THROW(Harness("max_command_age_s: 0"), ConfigError);
   EXPECT_THROW(Harness("", "noise: loud"), ConfigError);
 }
 

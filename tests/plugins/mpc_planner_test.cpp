@@ -165,8 +165,8 @@ TEST(MpcPlanner, WarmStartNeedsFewerIterationsThanCold) {
 
 TEST(MpcPlanner, InjectedSolverFailureBrakes) {
   MpcSettings s = test::default_settings();
-  s.inject_solver_failure = true;
   MpcPlanner planner(s);
+  planner.set_faults({-1, false});
   State x = hover_at({0, 0, 1});
   x.segment<3>(models::kVx) = Eigen::Vector3d(3, -1, 0.5);
   x.segment<3>(models::kAx) = Eigen::Vector3d(1, 0, 10.5);
@@ -179,6 +179,21 @@ TEST(MpcPlanner, InjectedSolverFailureBrakes) {
   ASSERT_LT(expected.head<2>().norm(), s.accel_xy_max_mps2);
   EXPECT_LT((r.command.head<3>() - expected).norm(), 1e-12);
   EXPECT_EQ(r.command(3), 0.0);
+}
+
+TEST(MpcPlanner, ANonFiniteSolutionBrakes) {
+  MpcPlanner planner(test::default_settings());
+  planner.set_faults({0, true});
+  State x = hover_at({0, 0, 1});
+  x.segment<3>(models::kVx) = Eigen::Vector3d(2, 0, 0);
+  PlanResult r;
+  planner.plan(x, {10, 0, 1}, 2.0, pillar_source(), r);
+  EXPECT_EQ(r.fallback, msg::MpcFallback::kSolverFailed);
+  EXPECT_TRUE(r.command.allFinite());
+  EXPECT_EQ(r.command.head<3>(), planner.brake(x).head<3>());
+  planner.set_faults({});
+  planner.plan(x, {10, 0, 1}, 2.0, pillar_source(), r);
+  EXPECT_EQ(r.fallback, msg::MpcFallback::kNone);
 }
 
 TEST(MpcPlanner, BrakeIsClampedToTheBounds) {

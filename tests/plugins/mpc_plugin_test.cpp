@@ -31,11 +31,16 @@ class CountingDiagnostics final : public Diagnostics {
 };
 
 struct Harness {
-  explicit Harness(const std::string& params_yaml = "", const std::string& shared_yaml = "")
+  explicit Harness(const std::string& params_yaml = "", const std::string& shared_yaml = "",
+                   const std::vector<std::string>& faults = {})
       : ctx("mpc", params_yaml.empty() ? Params() : Params::from_text(params_yaml, "test"),
             33'333'333, "",
             shared_yaml.empty() ? Params() : Params::from_text(shared_yaml, "shared")),
         maps(4) {
+    for (const auto& f : faults) {
+      triggers.push_back(std::make_unique<FaultTrigger>(parse_fault_string(f)));
+      ctx.add_fault(triggers.back().get());
+    }
     plugin = PluginRegistry::instance().create("mpc");
     plugin->configure(ctx);
     ctx.find_input<msg::VehicleState>("state")->bind(&state);
@@ -65,6 +70,7 @@ struct Harness {
   const msg::AccelerationCommand& cmd() const { return command->staged().back(); }
   const msg::MpcStatus& stat() const { return status->staged().back(); }
 
+  std::vector<std::unique_ptr<FaultTrigger>> triggers;
   PluginContext ctx;
   Pool<models::ObstacleMap> maps;
   std::unique_ptr<Plugin> plugin;
@@ -128,6 +134,74 @@ TEST(MpcPlugin, NoSnapshotBrakes) {
   EXPECT_LT((h.cmd().accel_mps2 - expected_brake(moving_state())).norm(), 1e-12);
 }
 
+// The plugin's report field (an integer) after the steps so far.
+std::int64_t reported(const Harness& h, const std::string& key) {
+  Report r;
+  h.plugin->report(r);
+  for (const auto& [k, v] : r.fields())
+    if (k == key) return std::stoll(v);
+  ADD_FAILURE() << "no report field " << key;
+  return -1;
+}
+
+TEST(MpcPlugin, AnOldSnapshotBrakesAYoungOneIsPlannedFrom) {
+  Harness h;
+  // Snapshot captured at 0; the state always fresh. At 66.7 ms (2 frames) it is planned
+  // from; at 133 ms (4 frames, > max_snapshot_age_s 0.1 s) the MPC brakes.
+  h.push_snapshot({{5, 0, 1}}, {});
+  msg::VehicleState s = moving_state();
+  s.t_ns = 2 * 33'333'333;
+  h.state.push(s);
+  h.step(2);
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kNone);
+  s.t_ns = 4 * 33'333'333;
+  h.state.push(s);
+  h.step(4);
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kStaleSnapshot);
+  EXPECT_EQ(h.cmd().source, msg::CommandSource::kBrake);
+  EXPECT_LT((h.cmd().accel_mps2 - expected_brake(s)).norm(), 1e-12);
+  EXPECT_NE(h.diagnostics.last.find("older than max_snapshot_age_s"), std::string::npos);
+  EXPECT_EQ(reported(h, "mpc_fallback_stale_snapshot"), 1);
+}
+
+TEST(MpcPlugin, AnOldStateBrakes) {
+  Harness h;
+  h.push_snapshot({{5, 0, 1}}, {});
+  h.state.push(moving_state());  // t_ns 0
+  h.step(1);                     // 33 ms old: planned from
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kNone);
+  h.step(2);  // 66.7 ms > max_state_age_s 0.05 s
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kStaleState);
+  EXPECT_EQ(h.cmd().source, msg::CommandSource::kBrake);
+  EXPECT_LT((h.cmd().accel_mps2 - expected_brake(moving_state())).norm(), 1e-12);
+  EXPECT_EQ(reported(h, "mpc_fallback_stale_state"), 1);
+}
+
+TEST(MpcPlugin, AgeLimitsAreParameters) {
+  Harness h("{max_snapshot_age_s: 0.5, max_state_age_s: 0.5}");
+  h.push_snapshot({{5, 0, 1}}, {});
+  h.state.push(moving_state());
+  h.step(12);  // 400 ms old, both
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kNone);
+  EXPECT_THROW(Harness("{max_state_age_s: 0}"), ConfigError);
+}
+
+TEST(MpcPlugin, ANonFiniteSolutionBrakesAsAFailedSolve) {
+  Harness h("", "", {"nonfinite_solution@mpc,at_s=0.03"});
+  h.state.push(moving_state());
+  h.push_snapshot({{5, 0, 1}}, {});
+  h.step(0);  // before the fault's time: planned
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kNone);
+  msg::VehicleState s = moving_state();
+  s.t_ns = 33'333'333;
+  h.state.push(s);
+  h.step(1);
+  EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kSolverFailed);
+  EXPECT_EQ(h.cmd().source, msg::CommandSource::kBrake);
+  EXPECT_TRUE(h.cmd().accel_mps2.allFinite());
+  EXPECT_EQ(h.triggers[0]->fired(), 1u);
+}
+
 TEST(MpcPlugin, BlindSnapshotBrakesNeverFliesBlind) {
   Harness h;
   h.state.push(moving_state());
@@ -139,7 +213,8 @@ TEST(MpcPlugin, BlindSnapshotBrakesNeverFliesBlind) {
 }
 
 TEST(MpcPlugin, FallbackWarningsAreRateLimited) {
-  Harness h;
+  // The inputs are pushed once: ages far beyond the staleness limits must not matter here.
+  Harness h("{max_state_age_s: 10, max_snapshot_age_s: 10}");
   h.state.push(moving_state());
   h.push_snapshot({}, {}, true);
   for (int k = 0; k < 45; ++k) h.step(k);  // 1.5 s of blind frames at 30 Hz
@@ -148,7 +223,7 @@ TEST(MpcPlugin, FallbackWarningsAreRateLimited) {
 }
 
 TEST(MpcPlugin, InjectedSolverFailureBrakesWithReason) {
-  Harness h("inject_solver_failure: true");
+  Harness h("", "", {"solve_fail@mpc"});
   h.state.push(moving_state());
   h.push_snapshot({{5, 0, 1}}, {});
   h.step();

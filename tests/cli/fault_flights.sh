@@ -1,0 +1,146 @@
+#!/bin/sh
+# Every fallback path in flight, driven by injected faults (executive/fault.hpp): each
+# flight asserts the safe command the MPC (or the plant's watchdog) sent and the count of
+# its reason. Simulated time, so every number here is deterministic.
+#   silent perception (seeds 1 and 2): one obstacle snapshot at 1 s, then none. The MPC
+#     brakes on the stale snapshot and the vehicle holds: never a collision.
+#   silent MPC: its command output frozen at 2 s; the plant's watchdog brakes to a hover.
+#   still_colliding: d_s so large every plan through the forest passes too close: brakes.
+#   solve_fail round 2 / 3: that re-query round fails, the previous round's plan is kept
+#     (no fallback).
+#   nonfinite_solution once at 2 s: that one job brakes (solver_failed), the flight goes on.
+#   nan in the state estimate for 0.1 s: the MPC brakes on each NaN state (bad_state).
+# Usage: fault_flights.sh KESTREL SCHEDULE WORKDIR
+set -u
+KESTREL=$1
+SCHEDULE=$2
+WORK=$3
+fail() { echo "fault flights: FAIL: $*"; exit 1; }
+rm -rf "$WORK"
+mkdir -p "$WORK"
+fly() {  # NAME ARGS...: runs a flight; its exit code in $code
+  name=$1
+  shift
+  "$KESTREL" run "$SCHEDULE" --no-pictures -q --out "$WORK/$name" "$@" > "$WORK/$name.log" 2>&1
+  code=$?
+  [ -s "$WORK/$name/summary.json" ] || { cat "$WORK/$name.log"; fail "$name: no summary.json"; }
+}
+report() {  # NAME KEY: an integer a plugin reported in summary.json (0 when absent)
+  v=$(grep -o "\"$2\": [0-9]*" "$WORK/$1/summary.json" | head -1 | sed 's/.*: //')
+  echo "${v:-0}"
+}
+flight_outcome() {  # NAME
+  sed -n '/"flight": {/,$ s/^ *"outcome": "\([a-z_]*\)".*/\1/p' "$WORK/$1/summary.json" | head -1
+}
+last_speed() {  # NAME: |v| of the last trajectory row
+  tail -1 "$WORK/$1/trajectory.csv" | awk -F, '{ printf "%.4f", sqrt($9 * $9 + $10 * $10 + $11 * $11) }'
+}
+commands_where() {  # NAME AWK-CONDITION: commands.csv rows (after the header) matching it
+  awk -F, "NR > 1 && ($2)" "$WORK/$1/commands.csv" | wc -l
+}
+
+# ---- silent perception: brake and hold, never a collision ----
+for seed in 1 2; do
+  n=silent_perception_$seed
+  fly $n --forest-seed $seed --speed 7 --duration 10 \
+    --fault drop@perception.obstacles,until_s=1.0 --fault freeze@perception.obstacles,from_s=1.02
+  outcome=$(flight_outcome $n)
+  [ "$outcome" != collision ] || fail "$n: collided"
+  [ "$outcome" = timeout ] || fail "$n: outcome $outcome (expected timeout: holding, not at the goal)"
+  stale=$(report $n mpc_fallback_stale_snapshot)
+  [ "$stale" -gt 250 ] || fail "$n: $stale stale_snapshot brakes (expected nearly every job after 1.1 s)"
+  planned=$(commands_where $n '$11 == "none"')
+  [ "$planned" -ge 1 ] && [ "$planned" -le 4 ] || fail "$n: $planned planned commands (expected the few from the one snapshot)"
+  # After the snapshot went stale every command is a brake with that reason.
+  late=$(commands_where $n '$1 > 1.2 && !($6 == "brake" && $11 == "stale_snapshot")')
+  [ "$late" -eq 0 ] || fail "$n: $late commands after 1.2 s that are not a stale_snapshot brake"
+  speed=$(last_speed $n)
+  awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$n: still moving at the end ($speed m/s)"
+  echo "$n: $outcome, $stale stale_snapshot brakes, $planned planned commands, final speed $speed m/s"
+done
+
+# ---- silent MPC: the plant's command watchdog ----
+n=silent_mpc
+fly $n --forest-seed 1 --speed 7 --duration 5 --fault freeze@mpc.command,from_s=2.0
+[ "$(flight_outcome $n)" != collision ] || fail "$n: collided"
+timeouts=$(report $n command_timeouts)
+[ "$timeouts" -eq 1 ] || fail "$n: $timeouts command timeouts (expected 1 lapse)"
+failsafe=$(report $n failsafe_jobs)
+# 500 Hz from ~2.1 s (the last command plus max_command_age_s 0.1) to 5 s: ~1440 jobs.
+[ "$failsafe" -gt 1350 ] && [ "$failsafe" -lt 1500 ] || fail "$n: $failsafe failsafe jobs"
+speed=$(last_speed $n)
+awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$n: still moving at the end ($speed m/s)"
+echo "$n: $timeouts command timeout, $failsafe failsafe jobs, final speed $speed m/s"
+
+# ---- still_colliding: the plan is never clear enough ----
+n=still_colliding
+fly $n --forest-seed 1 --speed 7 --duration 6 --set mpc.safe_distance_m=3.0
+[ "$(flight_outcome $n)" != collision ] || fail "$n: collided"
+colliding=$(report $n mpc_fallback_still_colliding)
+rows=$(commands_where $n '$11 == "still_colliding"')
+[ "$colliding" -gt 0 ] || fail "$n: no still_colliding fallback"
+# The logger may miss the last command (committed after its last job at the run's end).
+[ "$rows" -le "$colliding" ] && [ "$rows" -ge $((colliding - 1)) ] \
+  || fail "$n: $rows still_colliding rows, $colliding counted"
+wrong=$(commands_where $n '$11 == "still_colliding" && $6 != "brake"')
+[ "$wrong" -eq 0 ] || fail "$n: $wrong still_colliding commands that are not a brake"
+echo "$n: $colliding still_colliding brakes"
+
+# ---- solve_fail in round 2: the round-1 plan is kept ----
+n=solve_fail_round2
+fly $n --forest-seed 1 --speed 7 --fault solve_fail@mpc,round=2
+[ "$code" -eq 0 ] || fail "$n: exit $code (expected the flight to reach its goal on round-1 plans)"
+kept=$(commands_where $n '$8 == 2 && $11 == "none" && $6 == "mpc" && $12 != 0 && $12 != 1')
+[ "$kept" -gt 0 ] || fail "$n: no step whose failed round 2 kept the round-1 plan"
+more=$(commands_where $n '$8 > 2')
+[ "$more" -eq 0 ] || fail "$n: $more steps went on past the failed round"
+failed=$(report $n mpc_fallback_solver_failed)
+[ "$failed" -eq 0 ] || fail "$n: $failed solver_failed brakes (round 1 never failed)"
+echo "$n: reached; $kept steps kept their round-1 plan"
+
+# ---- solve_fail in round 3: the round-2 plan is kept (round 3 happens only when every
+# change of the nearest points is re-queried: requery_tolerance_m 0) ----
+n=solve_fail_round3
+fly $n --forest-seed 1 --speed 7 --set mpc.requery_tolerance_m=0 --fault solve_fail@mpc,round=3
+[ "$code" -eq 0 ] || fail "$n: exit $code (expected the flight to reach its goal on round-2 plans)"
+kept=$(commands_where $n '$8 == 3 && $11 == "none" && $6 == "mpc" && $12 != 0 && $12 != 1')
+[ "$kept" -gt 0 ] || fail "$n: no step whose failed round 3 kept the round-2 plan"
+failed=$(report $n mpc_fallback_solver_failed)
+[ "$failed" -eq 0 ] || fail "$n: $failed solver_failed brakes (rounds 1 and 2 never failed)"
+echo "$n: reached; $kept steps kept their round-2 plan"
+
+# ---- a non-finite Ipopt solution, once ----
+n=nonfinite
+fly $n --forest-seed 1 --speed 7 --fault nonfinite_solution@mpc,at_s=2.0
+[ "$code" -eq 0 ] || fail "$n: exit $code (one braked step must not end the flight)"
+failed=$(report $n mpc_fallback_solver_failed)
+[ "$failed" -eq 1 ] || fail "$n: $failed solver_failed fallbacks (expected 1)"
+row=$(awk -F, 'NR > 1 && $11 == "solver_failed" { print $1 "," $6 }' "$WORK/$n/commands.csv")
+case "$row" in
+  2.008*,brake | 2.04*,brake) ;;
+  *) fail "$n: the solver_failed command is '$row' (expected a brake at the first MPC job after 2 s)" ;;
+esac
+grep -q '"fault": "nonfinite_solution@mpc", "fired": 1' "$WORK/$n/summary.json" \
+  || grep -A1 '"fault": "nonfinite_solution@mpc"' "$WORK/$n/summary.json" | grep -q '"fired": 1' \
+  || fail "$n: summary.json does not count the fault once"
+echo "$n: reached; one brake at $row"
+
+# ---- NaN in the state estimate for 0.1 s: the MPC brakes on each NaN state it reads ----
+n=nan_state
+fly $n --forest-seed 1 --speed 7 --fault nan@dynamics.estimate,from_s=2.0,until_s=2.1
+[ "$code" -eq 0 ] || fail "$n: exit $code (a few braked steps must not end the flight)"
+bad=$(report $n mpc_fallback_bad_state)
+# MPC releases at 2.008, 2.041 and 2.075 s read an estimate committed in [2.0, 2.1).
+[ "$bad" -eq 3 ] || fail "$n: $bad bad_state fallbacks (expected 3)"
+wrong=$(commands_where $n '$11 == "bad_state" && $6 != "brake"')
+[ "$wrong" -eq 0 ] || fail "$n: a bad_state command that is not a brake"
+echo "$n: reached; $bad bad_state brakes"
+
+# ---- bad fault specs: exit 2 with the spec named ----
+"$KESTREL" run "$SCHEDULE" --forest-seed 1 --out "$WORK/bad" -q --fault bogus@mpc > "$WORK/bad.log" 2>&1
+[ $? -eq 2 ] || fail "an unknown plugin fault must exit 2"
+grep -q "implements no fault 'bogus'" "$WORK/bad.log" || { cat "$WORK/bad.log"; fail "message for an unknown fault"; }
+"$KESTREL" run "$SCHEDULE" --forest-seed 1 --out "$WORK/bad" -q --fault drop@mpc.nothing > "$WORK/bad.log" 2>&1
+[ $? -eq 2 ] || fail "a fault on a missing port must exit 2"
+grep -q "mpc.nothing is no connected output port" "$WORK/bad.log" || { cat "$WORK/bad.log"; fail "message for a missing port"; }
+echo "fault flights: OK"
