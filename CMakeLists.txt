@@ -29,7 +29,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(GTest REQUIRED)
 
-# The TSan build needs them too: its tests include a whole flight (tests/plugins).
+# The TSan build needs them too: it configures models and plugins (tests/plugins).
 find_package(CLI11 QUIET)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)

@@ -1,6 +1,6 @@
 # Tests mirror the source tree. Suites labelled `tsan` are also built and run under
 # ThreadSanitizer by `make test` (target kestrel_tsan_tests): the executive's concurrency
-# tests, the logger (its writer thread) and a whole 2-worker flight.
+# tests and the logger (its writer thread).
 add_custom_target(kestrel_tsan_tests)
 foreach(sub executive models plugins cli layering style)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)

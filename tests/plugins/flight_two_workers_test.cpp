@@ -1,8 +1,7 @@
 // The whole shipped flight (executive/examples/forest.yaml: camera, perception, MPC,
 // dynamics, collision monitor, logger with its writer thread) on 2 workers, in-process.
-// Labelled tsan: `make test-tsan` runs it under ThreadSanitizer, where every channel,
-// pool handle and the logger's rings cross threads. The outputs must be the lockstep
-// run's byte for byte (LET), and the flight must reach its goal.
+// Every channel, pool handle and the logger's rings cross threads. The outputs must be
+// the lockstep run's byte for byte (LET), and the flight must reach its goal.
 #include <gtest/gtest.h>
 
 #include <filesystem>
