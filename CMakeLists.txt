@@ -18,7 +18,7 @@ include(CTest)
 include(GNUInstallDirs)
 
 option(KESTREL_BENCHMARKS "Build the Google Benchmark suites in bench/" OFF)
-option(KESTREL_TSAN_ONLY "Configure only the concurrency tests (used for the ThreadSanitizer build)" OFF)
+option(KESTREL_TSAN_ONLY "Configure only what the concurrency tests need: the executive, models and plugins, no program (the ThreadSanitizer build)" OFF)
 set(KESTREL_SANITIZE "" CACHE STRING "Sanitizer: address, undefined, thread or empty")
 # libFuzzer targets (tests/fuzz, docs/fuzzing.md): a clang build, with
 # KESTREL_SANITIZE=address,undefined; `make fuzz` configures it in build-fuzz/.
@@ -48,34 +48,33 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
 endif()
 
-if(NOT KESTREL_TSAN_ONLY)
-  find_package(CLI11 QUIET)
-  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
-  find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
-  find_package(fcl REQUIRED)
-  find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
-  find_package(embree 3 REQUIRED)
-  find_package(assimp REQUIRED)
-  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# The TSan build needs them too: it configures models and plugins (tests/plugins).
+find_package(CLI11 QUIET)
+find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+find_package(fcl REQUIRED)
+find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+find_package(embree 3 REQUIRED)
+find_package(assimp REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
-  # OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
-  # libopencv-dev); those packages ship no CMake config, so we import them by hand.
-  # kestrel_opencv (core, imgproc) is what the program and the plugins link.
-  # libopencv_imgcodecs loads ~150 shared libraries (GDAL, GDCM, ...), ~0.2 s at every
-  # process start, so the program writes its PNGs itself (executive/flight/png_writer.cpp,
-  # zlib) and only tests and benchmarks that read image files link
-  # kestrel_opencv_imgcodecs (cv::imread).
-  find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-  foreach(m core imgproc imgcodecs)
-    find_library(OPENCV_${m}_LIBRARY opencv_${m} REQUIRED)
-  endforeach()
-  add_library(kestrel_opencv INTERFACE)
-  target_include_directories(kestrel_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
-  target_link_libraries(kestrel_opencv INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY})
-  add_library(kestrel_opencv_imgcodecs INTERFACE)
-  target_link_libraries(kestrel_opencv_imgcodecs INTERFACE kestrel_opencv ${OPENCV_imgcodecs_LIBRARY})
-  find_package(ZLIB REQUIRED)
-endif()
+# OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
+# libopencv-dev); those packages ship no CMake config, so we import them by hand.
+# kestrel_opencv (core, imgproc) is what the program and the plugins link.
+# libopencv_imgcodecs loads ~150 shared libraries (GDAL, GDCM, ...), ~0.2 s at every
+# process start, so the program writes its PNGs itself (executive/flight/png_writer.cpp,
+# zlib) and only tests and benchmarks that read image files link
+# kestrel_opencv_imgcodecs (cv::imread).
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(m core imgproc imgcodecs)
+  find_library(OPENCV_${m}_LIBRARY opencv_${m} REQUIRED)
+endforeach()
+add_library(kestrel_opencv INTERFACE)
+target_include_directories(kestrel_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(kestrel_opencv INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY})
+add_library(kestrel_opencv_imgcodecs INTERFACE)
+target_link_libraries(kestrel_opencv_imgcodecs INTERFACE kestrel_opencv ${OPENCV_imgcodecs_LIBRARY})
+find_package(ZLIB REQUIRED)
 
 if(KESTREL_BENCHMARKS)
   find_package(benchmark REQUIRED)
@@ -90,9 +89,9 @@ set(KESTREL_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/kestrel)
 include(cmake/kestrel.cmake)
 
 add_subdirectory(executive)
+add_subdirectory(models)
+add_subdirectory(plugins)
 if(NOT KESTREL_TSAN_ONLY)
-  add_subdirectory(models)
-  add_subdirectory(plugins)
   add_subdirectory(executive/flight)
   add_subdirectory(executive/cli)
   install(TARGETS kestrel EXPORT kestrelTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
