@@ -91,7 +91,9 @@ Command add_eval_command(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* eval = app.add_subcommand(
       "eval", "Success-rate sweeps: ablations x speeds x trials (paper Table I)");
-  eval->add_option("--scene-kind", args->scene_kind, "forest | blocks | rings | pillars | corridor")
+  eval->add_option(
+          "--scene-kind", args->scene_kind,
+          "forest | blocks | rings | pillars | corridor | wall | canopy | dead_end | overhang")
       ->capture_default_str();
   eval->add_option("--density", args->density,
                    "obstacles per m^2 (default: the kind's, forest 1/25)");

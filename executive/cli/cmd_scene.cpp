@@ -3,6 +3,10 @@
 //   kestrel scene forest --seed 7 [--density D] [--length L] [--width W]
 //                        [--radius-min R --radius-max R] [--branches] -o forest.yaml
 //   kestrel scene blocks|rings|pillars|corridor --seed N ... -o FILE
+//   kestrel scene wall --seed N [--walls K] [--window-size S] [--window-height H]
+//                      [--window-offset Y] [--gap] -o FILE
+//   kestrel scene canopy --seed N [--density D] [--branch-count B] -o FILE
+//   kestrel scene dead_end|overhang --seed N ... -o FILE
 //   kestrel scene import ../shared/data/env_forest/aerial_gym_trees -o trees.yaml
 //   kestrel scene import ../shared/data/env_forest/px4_forest.sdf -o px4.yaml
 //   kestrel scene check FILE
@@ -28,6 +32,7 @@ struct SceneArgs {
   std::optional<double> density, length, width, radius_min, radius_max;
   double clear_radius = 2.0;
   bool branches = false;
+  models::ProceduralOptions hard;  // the hard worlds' options (walls, window, branches)
 };
 
 void print_summary(const models::Scene& s, const std::string& path) {
@@ -63,7 +68,7 @@ int run_scene(const SceneArgs& a) {
   } else {
     if (!a.source.empty())
       throw ConfigError("kestrel scene " + a.kind + ": unexpected argument '" + a.source + "'");
-    models::ProceduralOptions o;
+    models::ProceduralOptions o = a.hard;
     o.kind = a.kind;
     o.seed = a.seed;
     o.density_per_m2 = a.density;
@@ -86,11 +91,13 @@ Command add_scene_command(CLI::App& app) {
   auto args = std::make_shared<SceneArgs>();
   CLI::App* sub =
       app.add_subcommand("scene",
-                         "Write a procedural scene (forest, blocks, rings, pillars, corridor), "
+                         "Write a procedural scene (forest, blocks, rings, pillars, corridor; hard "
+                         "worlds wall, canopy, dead_end, overhang), "
                          "import published assets "
                          "(import URDF_DIR|URDF|SDF), or check a scene file (check FILE)");
   sub->add_option("kind", args->kind,
-                  "forest | blocks | rings | pillars | corridor | import | check")
+                  "forest | blocks | rings | pillars | corridor | wall | canopy | dead_end | "
+                  "overhang | import | check")
       ->required();
   sub->add_option("source", args->source,
                   "import: URDF file or folder, or SDF world; check: the scene file");
@@ -109,6 +116,15 @@ Command add_scene_command(CLI::App& app) {
   sub->add_option("--clear-radius", args->clear_radius,
                   "Obstacle-free radius around start and goal in m (2)");
   sub->add_flag("--branches", args->branches, "forest: add branches (capsules) to the trunks");
+  models::ProceduralOptions& h = args->hard;
+  sub->add_option("--walls", h.walls, "wall: number of walls (1)");
+  sub->add_option("--window-size", h.window_size_m, "wall: window edge / gap width in m (1.6)");
+  sub->add_option("--window-height", h.window_height_m, "wall: window centre height in m (1.5)");
+  sub->add_option("--window-offset", h.window_offset_m,
+                  "wall: window centre off the start-goal line in m, side from the seed (0.6)");
+  sub->add_flag("--gap", h.gap, "wall: a full-height gap instead of a window");
+  sub->add_option("--branch-count", h.branches_per_tree,
+                  "canopy: mean branches per tree (Poisson, 6)");
   return [args] { return run_scene(*args); };
 }
 

@@ -32,11 +32,29 @@ struct Opts {
   double density_per_m2, length_m, width_m, radius_min_m, radius_max_m;
   bool branches;
   double clear_radius_m, flight_height_m;
+  int walls;
+  double window_size_m, window_height_m, window_offset_m;
+  bool gap;
+  double branches_per_tree;
 };
 
 Opts resolve(const ProceduralOptions& o) {
-  return {o.kind,          o.seed,          *o.density_per_m2, *o.length_m,      *o.width_m,
-          *o.radius_min_m, *o.radius_max_m, o.branches,        o.clear_radius_m, o.flight_height_m};
+  return {o.kind,
+          o.seed,
+          *o.density_per_m2,
+          *o.length_m,
+          *o.width_m,
+          *o.radius_min_m,
+          *o.radius_max_m,
+          o.branches,
+          o.clear_radius_m,
+          o.flight_height_m,
+          o.walls,
+          o.window_size_m,
+          o.window_height_m,
+          o.window_offset_m,
+          o.gap,
+          o.branches_per_tree};
 }
 
 struct Course {
@@ -340,10 +358,202 @@ Scene make_corridor(const Opts& o) {
   return s;
 }
 
+// --- hard worlds -----------------------------------------------------------------------
+// Traps for a mapless planner (docs/results.md "Hard worlds"). Their ceiling is the scene
+// bounds' top (kHardTop_m): a wall reaches it, so the only way through is its window.
+constexpr double kHardTop_m = 6.0;
+constexpr double kWallThickness_m = 0.3;
+
+// An axis-aligned box from its corner coordinates (world frame).
+Box aligned_box(double x0, double x1, double y0, double y1, double z0, double z1) {
+  Box b;
+  b.center = round4(Eigen::Vector3d(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)));
+  b.size_m = round4(Eigen::Vector3d(x1 - x0, y1 - y0, z1 - z0));
+  return b;
+}
+
+// Thin posts (vertical cylinders, radius range, course height) at the density, kept
+// `keep_out` away from the given shapes, so a window or gap is never sealed by a post.
+void add_posts(Scene& s, Random& rng, const Opts& o, const Course& course,
+               const std::vector<Shape>& keep_off, double keep_out_m) {
+  int post = 0;
+  poisson_points(
+      rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m, -0.5 * o.width_m,
+      0.5 * o.width_m, [&](double x, double y) {
+        Cylinder c;
+        c.center = round4(Eigen::Vector3d(x, y, 0.5 * kHardTop_m));
+        c.radius_m = round4(rng.uniform(o.radius_min_m, o.radius_max_m));
+        c.height_m = kHardTop_m;
+        if (!course.clear_of(c)) return;
+        for (const auto& k : keep_off)
+          if (distance_to_shape(k, Eigen::Vector3d(x, y, c.center.z())) < c.radius_m + keep_out_m)
+            return;
+        add(s, c, "post_" + std::to_string(post++));
+      });
+}
+
+// wall: `walls` walls across the whole scene width (x evenly spaced), 0.3 m thick, as
+// tall as the ceiling, each with a window (or a full-height gap) whose side of the line
+// is drawn from the seed; posts between the walls, 1.5 m off them.
+Scene make_wall(const Opts& o) {
+  Random rng(Random::derive(o.seed, "wall"));
+  const Course course = straight_course(o);
+  Scene s = base_scene(o, course, kHardTop_m);
+  const double y0 = s.bounds.min().y(), y1 = s.bounds.max().y();
+  const double half = 0.5 * o.window_size_m;
+  std::vector<Shape> walls;
+  for (int i = 0; i < o.walls; ++i) {
+    const double x = o.length_m * (i + 1) / (o.walls + 1);
+    const double side = rng.uniform() < 0.5 ? -1.0 : 1.0;
+    const double wy = side * o.window_offset_m;
+    const double x0 = x - 0.5 * kWallThickness_m, x1 = x + 0.5 * kWallThickness_m;
+    const std::string name = "wall_" + std::to_string(i);
+    std::vector<std::pair<Box, std::string>> parts = {
+        {aligned_box(x0, x1, y0, wy - half, 0, kHardTop_m), "/right"},
+        {aligned_box(x0, x1, wy + half, y1, 0, kHardTop_m), "/left"}};
+    if (!o.gap) {
+      const double z0 = o.window_height_m - half, z1 = o.window_height_m + half;
+      if (z0 > 0) parts.push_back({aligned_box(x0, x1, wy - half, wy + half, 0, z0), "/below"});
+      parts.push_back({aligned_box(x0, x1, wy - half, wy + half, z1, kHardTop_m), "/above"});
+    }
+    for (auto& [box, part] : parts) {
+      walls.push_back(box);
+      add(s, box, name + part);
+    }
+  }
+  add_posts(s, rng, o, course, walls, 1.5);
+  s.description =
+      "wall: seed " + std::to_string(o.seed) + ", " + std::to_string(o.walls) +
+      fmt(" wall(s) 0.3 m thick, %.6g m tall, across the scene, each with", kHardTop_m) +
+      (o.gap ? fmt(" a full-height gap %.6g m wide", o.window_size_m)
+             : fmt(" a window %.6g m x %.6g m centred %.6g m high", o.window_size_m,
+                   o.window_size_m, o.window_height_m)) +
+      fmt(", %.6g m off the line (side from the seed); posts %.6g /m^2, course %.6g m x %.6g m",
+          o.window_offset_m, o.density_per_m2, o.length_m, o.width_m);
+  return s;
+}
+
+// canopy: trees as in the forest, with branches as cylinders (Poisson(branches_per_tree)
+// per tree, 1.0..2.5 m long, 0.5..4 m above ground, tilted 0..20 degrees upward, radius
+// 0.25 x trunk, at least 4 cm): the space between branches, and above them, is the way.
+Scene make_canopy(const Opts& o) {
+  Random rng(Random::derive(o.seed, "canopy"));
+  const Course course = straight_course(o);
+  Scene s = base_scene(o, course, kTreeHeight_m + 2);
+  int tree = 0;
+  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m,
+                 -0.5 * o.width_m, 0.5 * o.width_m, [&](double x, double y) {
+                   const double r = rng.uniform(o.radius_min_m, o.radius_max_m);
+                   Cylinder trunk;
+                   trunk.center = round4(Eigen::Vector3d(x, y, 0.5 * kTreeHeight_m));
+                   trunk.radius_m = round4(r);
+                   trunk.height_m = kTreeHeight_m;
+                   const std::int64_t n = rng.poisson(o.branches_per_tree);
+                   std::vector<Cylinder> branches;
+                   for (std::int64_t b = 0; b < n; ++b) {
+                     const double z = rng.uniform(0.5, 4.0);
+                     const double azimuth = rng.uniform(0, 2 * M_PI);
+                     const double tilt = rng.uniform(0, M_PI / 9);
+                     const double len = rng.uniform(1.0, 2.5);
+                     const Eigen::Vector3d d(std::cos(azimuth) * std::cos(tilt),
+                                             std::sin(azimuth) * std::cos(tilt), std::sin(tilt));
+                     Cylinder c;
+                     c.center = round4(Eigen::Vector3d(x, y, z) + 0.5 * len * d);
+                     c.axis = round4(d).normalized();
+                     c.radius_m = round4(std::max(0.04, 0.25 * r));
+                     c.height_m = round4(len);
+                     branches.push_back(c);
+                   }
+                   if (!course.clear_of(trunk)) return;
+                   const std::string name = "tree_" + std::to_string(tree++);
+                   add(s, trunk, name);
+                   int k = 0;
+                   for (const auto& c : branches)
+                     if (course.clear_of(c)) add(s, c, name + "/branch_" + std::to_string(k++));
+                 });
+  s.description =
+      "canopy: seed " + std::to_string(o.seed) +
+      fmt(", %.6g trees/m^2 (Poisson), %.6g branches per tree (Poisson, cylinders 1..2.5 m, "
+          "0.5..4 m high), course %.6g m x %.6g m, trunk radius %.6g",
+          o.density_per_m2, o.branches_per_tree, o.length_m, o.width_m, o.radius_min_m) +
+      fmt("..%.6g m", o.radius_max_m);
+  return s;
+}
+
+// dead_end: a U-shaped pocket (walls 0.3 m thick, ceiling-tall) across the line halfway,
+// open toward the start: inner width 4..8 m, depth 6..10 m, centre within +-1 m of the
+// line (from the seed). The way is around it; posts elsewhere, 1.5 m off the walls.
+Scene make_dead_end(const Opts& o) {
+  Random rng(Random::derive(o.seed, "dead_end"));
+  const Course course = straight_course(o);
+  Scene s = base_scene(o, course, kHardTop_m);
+  const double inner = rng.uniform(4.0, 8.0);
+  const double depth = rng.uniform(6.0, 10.0);
+  const double cy = rng.uniform(-1.0, 1.0);
+  const double back = 0.5 * o.length_m, t = kWallThickness_m;
+  const double ya = cy - 0.5 * inner, yb = cy + 0.5 * inner;
+  std::vector<Shape> walls = {aligned_box(back, back + t, ya - t, yb + t, 0, kHardTop_m),
+                              aligned_box(back - depth, back, ya - t, ya, 0, kHardTop_m),
+                              aligned_box(back - depth, back, yb, yb + t, 0, kHardTop_m)};
+  const char* names[] = {"pocket/back", "pocket/right", "pocket/left"};
+  for (int i = 0; i < 3; ++i) add(s, walls[i], names[i]);
+  add_posts(s, rng, o, course, walls, 1.5);
+  s.description =
+      "dead_end: seed " + std::to_string(o.seed) +
+      fmt(", U pocket open toward the start, back wall at x = %.6g m, inner width %.4g m, depth "
+          "%.4g m, centre y %.4g m, walls %.6g m tall",
+          back, inner, depth, cy, kHardTop_m) +
+      fmt("; posts %.6g /m^2, course %.6g m x %.6g m", o.density_per_m2, o.length_m, o.width_m);
+  return s;
+}
+
+// overhang: beams across the whole scene width every 8..14 m (0.4 m square section,
+// bottom 0.9..1.7 m above ground, so they cross the flight height: under or over), and
+// floating boxes at head height (edge 0.8..2 m, centre 1..2.5 m high, Poisson at the
+// density, 1.5 m off the beams).
+Scene make_overhang(const Opts& o) {
+  Random rng(Random::derive(o.seed, "overhang"));
+  const Course course = straight_course(o);
+  Scene s = base_scene(o, course, kHardTop_m);
+  const double y0 = s.bounds.min().y(), y1 = s.bounds.max().y();
+  std::vector<Shape> beams;
+  int beam = 0;
+  for (double x = course.clear_m + 4.0 + rng.uniform(0, 2); x < o.length_m - course.clear_m - 2.0;
+       x += rng.uniform(8.0, 14.0)) {
+    const double bottom = rng.uniform(0.9, 1.7);
+    const Box b = aligned_box(x - 0.2, x + 0.2, y0, y1, bottom, bottom + 0.4);
+    beams.push_back(b);
+    add(s, b, "beam_" + std::to_string(beam++));
+  }
+  int box = 0;
+  poisson_points(rng, o.density_per_m2, -kCourseMargin_m, o.length_m + kCourseMargin_m,
+                 -0.5 * o.width_m, 0.5 * o.width_m, [&](double x, double y) {
+                   const double edge = rng.uniform(0.8, 2.0);
+                   const double z = rng.uniform(1.0, 2.5);
+                   const double yaw = rng.uniform(0, M_PI / 2);
+                   Box b;
+                   b.center = round4(Eigen::Vector3d(x, y, z));
+                   b.size_m = Eigen::Vector3d::Constant(round4(edge));
+                   b.orientation = Eigen::AngleAxisd(round4(yaw), Eigen::Vector3d::UnitZ());
+                   if (!course.clear_of(b)) return;
+                   for (const auto& k : beams)
+                     if (std::abs(std::get<Box>(k).center.x() - x) < 0.5 * edge * M_SQRT2 + 1.7)
+                       return;
+                   add(s, b, "box_" + std::to_string(box++));
+                 });
+  s.description =
+      "overhang: seed " + std::to_string(o.seed) +
+      fmt(", beams across the scene every 8..14 m (0.4 m section, bottom 0.9..1.7 m high), "
+          "head-height boxes %.6g /m^2, course %.6g m x %.6g m",
+          o.density_per_m2, o.length_m, o.width_m);
+  return s;
+}
+
 }  // namespace
 
 const std::vector<std::string>& procedural_kinds() {
-  static const std::vector<std::string> kinds{"forest", "blocks", "rings", "pillars", "corridor"};
+  static const std::vector<std::string> kinds{"forest", "blocks", "rings",    "pillars", "corridor",
+                                              "wall",   "canopy", "dead_end", "overhang"};
   return kinds;
 }
 
@@ -364,6 +574,12 @@ ProceduralOptions kind_defaults(const ProceduralOptions& in) {
     d = {1.0 / 120, 100, 40, 1.0, 3.0};
   } else if (o.kind == "corridor") {
     d = {1.0 / 20, 60, 8, 0.2, 0.5};
+  } else if (o.kind == "wall" || o.kind == "dead_end") {
+    d = {1.0 / 100, 50, 20, 0.15, 0.3};  // density: posts
+  } else if (o.kind == "canopy") {
+    d = {1.0 / 25, 50, 20, 0.15, 0.35};  // the canopy: the forest density
+  } else if (o.kind == "overhang") {
+    d = {1.0 / 40, 50, 20, 0.5, 1.0};  // density: head-height boxes
   } else {
     std::string list;
     for (const auto& k : procedural_kinds()) list += (list.empty() ? "" : ", ") + k;
@@ -403,6 +619,26 @@ Scene generate_scene(const ProceduralOptions& options) {
     check(o.length_m < 2 * M_PI * 30 - 15,
           fmt("corridor --length must be < 173 m, one turn (got %g)", o.length_m));
   }
+  if (o.kind == "wall") {
+    check(o.walls >= 1 && o.walls <= 10, fmt("--walls must be in 1..10 (got %g)", o.walls));
+    check(o.window_size_m > 0.2 && o.window_size_m < o.width_m,
+          fmt("--window-size must be in (0.2, width) m (got %g)", o.window_size_m));
+    check(std::abs(o.window_offset_m) + 0.5 * o.window_size_m < 0.5 * o.width_m,
+          fmt("--window-offset must keep the window inside the course (got %g m)",
+              o.window_offset_m));
+    check(o.gap || (o.window_height_m - 0.5 * o.window_size_m >= 0 &&
+                    o.window_height_m + 0.5 * o.window_size_m < kHardTop_m),
+          fmt("--window-height must keep the window between ground and 6 m (got %g m)",
+              o.window_height_m));
+  }
+  if (o.kind == "canopy")
+    check(
+        std::isfinite(o.branches_per_tree) && o.branches_per_tree >= 0 && o.branches_per_tree <= 50,
+        fmt("--branch-count must be in [0, 50] (got %g)", o.branches_per_tree));
+  if (o.kind == "wall") return make_wall(o);
+  if (o.kind == "canopy") return make_canopy(o);
+  if (o.kind == "dead_end") return make_dead_end(o);
+  if (o.kind == "overhang") return make_overhang(o);
   if (o.kind == "forest") return make_forest(o);
   if (o.kind == "blocks") return make_blocks(o);
   if (o.kind == "rings") return make_rings(o);
