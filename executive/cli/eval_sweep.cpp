@@ -339,6 +339,30 @@ struct Cell {
   int n = 0, ok = 0;
 };
 
+// Outcome counts per speed and ablation: reached / no passage / collision / other (timeout,
+// error): the hard worlds' table (docs/results.md "Hard worlds").
+std::string outcome_table(const std::vector<TrialResult>& results, const EvalOptions& o) {
+  std::ostringstream s;
+  s << "\n## Outcomes (reached / no passage / collision / timeout or error)\n\n| speed (m/s) |";
+  for (const auto& a : o.ablations) s << " " << a << " |";
+  s << "\n|---|";
+  for (std::size_t i = 0; i < o.ablations.size(); ++i) s << "---|";
+  s << "\n";
+  for (double v : o.speeds_mps) {
+    s << "| " << speed_label(v) << " |";
+    for (const auto& a : o.ablations) {
+      int n[4] = {0, 0, 0, 0};
+      for (const auto& r : results) {
+        if (r.ablation != a || r.speed_mps != v) continue;
+        ++n[r.success() ? 0 : r.outcome == "no_passage" ? 1 : r.outcome == "collision" ? 2 : 3];
+      }
+      s << " " << n[0] << " / " << n[1] << " / " << n[2] << " / " << n[3] << " |";
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
 Cell cell(const std::vector<TrialResult>& results, const std::string& ablation, double v) {
   Cell c;
   for (const auto& r : results)
@@ -467,6 +491,7 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
         << r.fallbacks << " fallbacks (" << r.run_dir << ")\n";
     }
     if (failures == 0) s << "None.\n";
+    s << outcome_table(results, o);
     write_text(out / "results.md", s.str());
   }
   draw_success_plot(o.ablations, o.speeds_mps, results, (out / "success.png").string());

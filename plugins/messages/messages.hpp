@@ -112,6 +112,9 @@ inline const char* to_string(MpcFallback f) {
   return "unknown";
 }
 
+// The MPC's stuck escape (plugins/mpc/escape.hpp): kNoPassage ends the run ("no_passage").
+enum class MpcEscape : std::uint8_t { kNone = 0, kBackOff = 1, kAttempt = 2, kNoPassage = 3 };
+
 struct MpcStatus {
   Nanoseconds t_ns = 0;
   int iterations = 0;                  // Ipopt iterations summed over the rounds
@@ -120,6 +123,7 @@ struct MpcStatus {
   double predicted_clearance_m = 0.0;  // min distance of the plan to obstacle points
   MpcFallback fallback = MpcFallback::kNone;
   int solver_status = 0;  // Ipopt ApplicationReturnStatus of the last round
+  MpcEscape escape = MpcEscape::kNone;
 };
 
 }  // namespace kestrel::msg

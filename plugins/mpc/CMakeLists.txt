@@ -3,6 +3,7 @@
 # kestrel_mpc_plugin registers the "mpc" plugin.
 kestrel_library(kestrel_mpc
   SOURCES condensed_nlp.cpp multiple_shooting_nlp.cpp mpc_planner.cpp mpc_settings.cpp
+  escape.cpp
   DEPS kestrel_point_mass kestrel_messages kestrel_executive Eigen3::Eigen PkgConfig::IPOPT)
 kestrel_embed_text(kestrel_mpc ${CMAKE_CURRENT_SOURCE_DIR}/mpc.yaml kestrel_mpc_yaml)
 # Ipopt's headers are third-party: SYSTEM so their warnings are not ours.

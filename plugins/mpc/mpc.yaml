@@ -126,3 +126,27 @@ ipopt:
   # (plugins/mpc/mpc_planner.cpp). Only its timing statistics and max_cpu_time use them.
   cpu_timers: false
 inject_solver_failure: false # tests only: every NLP evaluation fails, so the fallback path is exercised
+
+# ---- stuck state and escape (not in the paper; docs/mpc.md "Stuck state and escape") ----
+# No progress toward the goal (distance not below the best by escape_progress_min_m) for
+# escape_stuck_window_s -> back off along the flown path, then try the cheapest untried
+# sidestep / height change with a straight run toward the goal; after escape_max_attempts
+# the run ends "no_passage" (exit 1). Engages only when stuck: other flights are unchanged.
+escape_enabled: true
+escape_stuck_window_s: 3.0        # (s)
+escape_progress_min_m: 1.0        # (m)
+escape_backoff_m: 2.0             # path length flown back (m)
+escape_backoff_timeout_s: 3.0     # (s)
+escape_attempt_m: 5.0             # straight run toward the goal after the approach point (m)
+escape_attempt_timeout_s: 2.0     # slack over the attempt's path at escape speed (s)
+escape_speed_mps: 2.0             # (m/s)
+escape_max_attempts: 5
+escape_clearance_m: 0.45          # corridor half-width of a way (obstacle-point distance, m)
+escape_lateral_max_m: 8.0         # largest sidestep (m)
+escape_lateral_step_m: 0.4        # (m)
+escape_height_step_m: 0.5         # (m)
+escape_climb_m: 3.0               # largest climb (m)
+escape_altitude_min_m: 0.6        # lowest approach height (m)
+escape_altitude_max_m: 5.5        # highest (m); also <= the scene bounds' top - 0.5 m
+escape_tried_radius_m: 1.5        # a way whose end lies this close to a tried one's is tried (m)
+escape_sample_m: 0.2              # test point spacing along a way (m)

@@ -127,6 +127,8 @@ class MpcPlanner {
   // Switches that may change between steps (ablations in benchmarks).
   void set_nearest_count(int m);
   void set_edge_adjustment(bool on) { settings_.edge_adjustment = on; }
+  // The stuck escape flies its own targets with the detour heading off.
+  void set_detour(bool on) { settings_.detour_enabled = on; }
 
  private:
   void build_references(const models::State& x0, const Eigen::Vector3d& goal, double speed_mps,

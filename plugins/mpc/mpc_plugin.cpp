@@ -11,8 +11,10 @@
 // takes no locks and does no I/O (warnings go through the rate-limited Diagnostics).
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 
@@ -20,6 +22,7 @@
 #include "executive/plugin.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "plugins/messages/messages.hpp"
+#include "plugins/mpc/escape.hpp"
 #include "plugins/mpc/map_source.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
 
@@ -74,6 +77,7 @@ class MpcPlugin final : public Plugin {
     const std::string scene = ctx.shared_params().get_string("scene_file", "");
     if (!ctx.params().has("goal_m") && !scene.empty()) goal_ = scene_goal(scene);
     planner_ = std::make_unique<MpcPlanner>(settings_);
+    configure_escape(params, scene);
     state_in_ = &ctx.input<msg::VehicleState>("state");
     obstacles_in_ = &ctx.input<msg::ObstacleSnapshot>("obstacles");
     goal_in_ = &ctx.input<msg::Goal>("goal");
@@ -113,6 +117,17 @@ class MpcPlugin final : public Plugin {
           }
         }
         const MapSource source(snap->map.get());
+        const EscapePhase phase = escape_step(ctx, *state, source, &goal, &speed);
+        status.escape = phase;
+        if (phase == EscapePhase::kNoPassage) {
+          planner_->reset_warm_start();
+          const models::Input b = planner_->brake(x0_);
+          cmd.accel_mps2 = b.head<3>();
+          cmd.yaw_rad = b(3);
+          cmd.source = msg::CommandSource::kBrake;
+          finish_step(ctx, t0, status, cmd);
+          return;
+        }
         planner_->plan(x0_, goal, speed, source, result_);
         status.iterations = result_.iterations;
         status.rounds = result_.rounds;
@@ -148,17 +163,24 @@ class MpcPlugin final : public Plugin {
       warn_rate_limited(ctx, status.fallback);
       ++fallback_count_[static_cast<int>(status.fallback)];
     }
-    status.solve_ns =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
-            .count();
-    last_yaw_cmd_ = cmd.yaw_rad;
-    command_out_->publish(cmd);
-    status_out_->publish(status);
-    ++steps_;
-    total_iterations_ += status.iterations;
+    finish_step(ctx, t0, status, cmd);
   }
 
   void report(Report& r) const override {
+    if (escape_ && escape_log_count_ > 0) {
+      r.add("mpc_escape_attempts", static_cast<std::int64_t>(escape_->attempts()));
+      std::string log = "[";
+      for (int i = 0; i < escape_log_count_; ++i) {
+        const EscapeLogEntry& e = escape_log_[i];
+        char head[64];
+        std::snprintf(head, sizeof head, "%s{\"t_s\": %.3f, \"phase\": \"%s\", \"reason\": \"",
+                      i ? ", " : "", e.t_s, to_string(e.phase));
+        log += head;
+        log += e.reason.data();
+        log += "\"}";
+      }
+      r.add_json("mpc_escape_log", log + "]");
+    }
     r.add("mpc_steps", steps_);
     r.add("mpc_iterations_total", total_iterations_);
     for (int f = 1; f < kFallbackKinds; ++f)
@@ -168,6 +190,65 @@ class MpcPlugin final : public Plugin {
 
  private:
   static constexpr int kFallbackKinds = 7;
+  static constexpr int kMaxEscapeLog = 32;
+  struct EscapeLogEntry {
+    double t_s = 0;
+    EscapePhase phase = EscapePhase::kNone;
+    std::array<char, 200> reason{};
+  };
+
+  void configure_escape(const Params& params, const std::string& scene) {
+    escape_settings_ = load_escape_settings(params);
+    escape_ = std::make_unique<StuckEscape>(escape_settings_);
+    if (!scene.empty()) {
+      const YAML::Node b = YAML::LoadFile(scene)["bounds"];
+      if (b && b["max"] && b["max"].IsSequence() && b["max"].size() == 3)
+        escape_->limit_ceiling(b["max"][2].as<double>() - 0.5);
+    }
+  }
+
+  // The stuck escape's step: replaces the goal and speed while it runs, logs each phase it
+  // starts (diagnostics and the report) and ends the run when no passage is found.
+  EscapePhase escape_step(const StepContext& ctx, const msg::VehicleState& state,
+                          const ObstacleSource& source, Eigen::Vector3d* goal, double* speed) {
+    if (!escape_settings_.enabled) return EscapePhase::kNone;
+    bool started = false;
+    const double t_s = 1e-9 * static_cast<double>(ctx.release_ns);
+    const EscapePhase phase = escape_->update(t_s, state.position_m, *goal, source, &started);
+    if (started) {
+      ctx.warn("mpc.escape", escape_->reason());
+      if (escape_log_count_ < kMaxEscapeLog) {
+        EscapeLogEntry& e = escape_log_[escape_log_count_++];
+        e.t_s = t_s;
+        e.phase = phase;
+        std::snprintf(e.reason.data(), e.reason.size(), "%s", escape_->reason());
+      }
+      if (phase == EscapePhase::kNoPassage && ctx.run != nullptr) {
+        std::snprintf(stop_detail_.data(), stop_detail_.size(), "%s", escape_->reason());
+        ctx.run->request_stop("no_passage", 1, stop_detail_.data());
+      }
+    }
+    const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;
+    planner_->set_detour(escaping ? false : settings_.detour_enabled);
+    if (escaping) {
+      *goal = escape_->target();
+      *speed = std::min(*speed, escape_->speed_mps());
+    }
+    return phase;
+  }
+
+  void finish_step(const StepContext& ctx, std::chrono::steady_clock::time_point t0,
+                   msg::MpcStatus& status, const msg::AccelerationCommand& cmd) {
+    (void)ctx;
+    status.solve_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
+    last_yaw_cmd_ = cmd.yaw_rad;
+    command_out_->publish(cmd);
+    status_out_->publish(status);
+    ++steps_;
+    total_iterations_ += status.iterations;
+  }
 
   static void to_model_state(const msg::VehicleState& s, models::State& x) {
     x.segment<3>(models::kPx) = s.position_m;
@@ -214,6 +295,11 @@ class MpcPlugin final : public Plugin {
   msg::MpcFallback last_warned_ = msg::MpcFallback::kNone;
   Nanoseconds last_warning_ns_ = 0;
   bool warned_once_ = false;
+  EscapeSettings escape_settings_;
+  std::unique_ptr<StuckEscape> escape_;
+  std::array<EscapeLogEntry, kMaxEscapeLog> escape_log_{};
+  int escape_log_count_ = 0;
+  std::array<char, 200> stop_detail_{};
 };
 
 }  // namespace

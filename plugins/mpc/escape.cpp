@@ -1,0 +1,235 @@
+#include "plugins/mpc/escape.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "executive/base/error.hpp"
+
+namespace kestrel::mpc {
+
+EscapeSettings load_escape_settings(const Params& p) {
+  EscapeSettings s;
+  s.enabled = p.get_bool("escape_enabled");
+  s.stuck_window_s = p.get_positive("escape_stuck_window_s");
+  s.progress_min_m = p.get_positive("escape_progress_min_m");
+  s.backoff_m = p.get_in_range("escape_backoff_m", 0.0, 100.0);
+  s.backoff_timeout_s = p.get_positive("escape_backoff_timeout_s");
+  s.attempt_m = p.get_positive("escape_attempt_m");
+  s.attempt_timeout_s = p.get_positive("escape_attempt_timeout_s");
+  s.speed_mps = p.get_positive("escape_speed_mps");
+  s.max_attempts =
+      static_cast<int>(p.get_in_range("escape_max_attempts", 0, StuckEscape::kMaxTried));
+  s.clearance_m = p.get_positive("escape_clearance_m");
+  s.lateral_max_m = p.get_in_range("escape_lateral_max_m", 0.0, 100.0);
+  s.lateral_step_m = p.get_positive("escape_lateral_step_m");
+  s.height_step_m = p.get_positive("escape_height_step_m");
+  s.climb_m = p.get_in_range("escape_climb_m", 0.0, 100.0);
+  s.altitude_min_m = p.get_double("escape_altitude_min_m");
+  s.altitude_max_m = p.get_double("escape_altitude_max_m");
+  if (!(s.altitude_max_m > s.altitude_min_m))
+    p.fail("escape_altitude_max_m",
+           "must be > escape_altitude_min_m (got " + std::to_string(s.altitude_max_m) + ")");
+  s.tried_radius_m = p.get_positive("escape_tried_radius_m");
+  s.sample_m = p.get_positive("escape_sample_m");
+  return s;
+}
+
+const char* to_string(EscapePhase p) {
+  switch (p) {
+    case EscapePhase::kNone: return "none";
+    case EscapePhase::kBackOff: return "back_off";
+    case EscapePhase::kAttempt: return "attempt";
+    case EscapePhase::kNoPassage: return "no_passage";
+  }
+  return "unknown";
+}
+
+StuckEscape::StuckEscape(const EscapeSettings& s) : s_(s) {
+  // Every (sidestep, height change) pair up to the limits, cheapest first; the height range
+  // is cut to the altitude limits at search time.
+  const int nl = static_cast<int>(std::floor(s_.lateral_max_m / s_.lateral_step_m + 1e-9));
+  const int nh = static_cast<int>(std::floor(
+      std::max(s_.climb_m, s_.altitude_max_m - s_.altitude_min_m) / s_.height_step_m + 1e-9));
+  for (int i = -nl; i <= nl; ++i)
+    for (int j = -nh; j <= nh; ++j) {
+      if (candidate_count_ == kMaxCandidates)
+        throw ConfigError("mpc: escape candidate grid larger than " +
+                          std::to_string(kMaxCandidates) +
+                          " (raise escape_lateral_step_m or escape_height_step_m)");
+      const double l = i * s_.lateral_step_m, h = j * s_.height_step_m;
+      candidates_[candidate_count_++] = {l, h, std::abs(l) + std::abs(h)};
+    }
+  // Ties: level before climbing before descending, left before right (a fixed order).
+  std::stable_sort(candidates_.begin(), candidates_.begin() + candidate_count_,
+                   [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+}
+
+bool StuckEscape::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double clearance,
+                               const ObstacleSource& obstacles) const {
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / s_.sample_m)));
+  for (int i = 1; i <= n; ++i)
+    if (obstacles.nearest_distance_within(a + (b - a) * (static_cast<double>(i) / n), clearance) <
+        clearance)
+      return false;
+  return true;
+}
+
+bool StuckEscape::tried(const Eigen::Vector3d& through) const {
+  for (int i = 0; i < tried_count_; ++i)
+    if ((tried_[i] - through).norm() < s_.tried_radius_m) return true;
+  return false;
+}
+
+bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
+                             const ObstacleSource& obstacles, Eigen::Vector3d* approach,
+                             Eigen::Vector3d* through, double* lateral_m, double* climb_m) {
+  Eigen::Vector3d dir = goal - p;
+  dir.z() = 0;
+  if (dir.norm() < 1e-6) return false;
+  dir.normalize();
+  const Eigen::Vector3d left(-dir.y(), dir.x(), 0);
+  // Next to an obstacle already, a way counts as free when it keeps the present distance.
+  const double here = obstacles.nearest_distance_within(p, s_.clearance_m + 0.05);
+  const double clearance = std::min(s_.clearance_m, std::max(0.05, here - 0.05));
+  for (int c = 0; c < candidate_count_; ++c) {
+    const Candidate& k = candidates_[c];
+    const double z = p.z() + k.climb_m;
+    if (k.climb_m > s_.climb_m + 1e-9 || z < s_.altitude_min_m || z > s_.altitude_max_m) continue;
+    const Eigen::Vector3d a = p + k.lateral_m * left + Eigen::Vector3d(0, 0, k.climb_m);
+    const Eigen::Vector3d b = a + s_.attempt_m * dir;
+    if (tried(b)) continue;
+    if (!segment_free(a, b, s_.clearance_m, obstacles) || !segment_free(p, a, clearance, obstacles))
+      continue;
+    *approach = a;
+    *through = b;
+    *lateral_m = k.lateral_m;
+    *climb_m = k.climb_m;
+    return true;
+  }
+  return false;
+}
+
+void StuckEscape::drop_breadcrumb(const Eigen::Vector3d& p) {
+  if (crumb_count_ > 0) {
+    const Eigen::Vector3d& last = crumbs_[(crumb_head_ + kMaxBreadcrumbs - 1) % kMaxBreadcrumbs];
+    if ((p - last).norm() < 0.5) return;
+  }
+  ++crumbs_dropped_;
+  crumbs_[crumb_head_] = p;
+  crumb_head_ = (crumb_head_ + 1) % kMaxBreadcrumbs;
+  crumb_count_ = std::min(crumb_count_ + 1, kMaxBreadcrumbs);
+}
+
+Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p) const {
+  // Walk the breadcrumbs back from the newest to the one dropped when the best goal
+  // distance was reached (sliding along a wall moves away from the opening it met), then
+  // escape_backoff_m further back.
+  Eigen::Vector3d at = p;
+  double covered = 0;
+  const std::int64_t since_best = crumbs_dropped_ - best_crumb_;
+  bool before_best = since_best > 0 && since_best < crumb_count_;
+  for (int i = 1; i <= crumb_count_; ++i) {
+    const Eigen::Vector3d& c = crumbs_[(crumb_head_ + kMaxBreadcrumbs - i) % kMaxBreadcrumbs];
+    if (before_best) {
+      at = c;
+      before_best = i < since_best;
+      continue;
+    }
+    covered += (c - at).norm();
+    at = c;
+    if (covered >= s_.backoff_m) break;
+  }
+  return at;
+}
+
+void StuckEscape::resume(double t_s, double goal_distance_m) {
+  phase_ = EscapePhase::kNone;
+  best_t_s_ = t_s;  // a fresh window; progress still counts against the best distance
+  (void)goal_distance_m;
+}
+
+EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
+                                const ObstacleSource& obstacles, bool* started) {
+  *started = false;
+  if (!s_.enabled || phase_ == EscapePhase::kNoPassage) return phase_;
+  const double dist = (goal - p).norm();
+  if (!initialised_) {
+    initialised_ = true;
+    best_goal_distance_m_ = dist;
+    best_t_s_ = t_s;
+  }
+  if (dist < best_goal_distance_m_ - s_.progress_min_m) {
+    best_goal_distance_m_ = dist;
+    best_t_s_ = t_s;
+    best_crumb_ = crumbs_dropped_;
+    phase_ = EscapePhase::kNone;  // progress ends any escape
+  }
+  switch (phase_) {
+    case EscapePhase::kNone:
+      drop_breadcrumb(p);
+      if (t_s - best_t_s_ < s_.stuck_window_s) break;
+      if (attempts_ >= s_.max_attempts) {
+        phase_ = EscapePhase::kNoPassage;
+        std::snprintf(reason_.data(), reason_.size(),
+                      "mpc: no passage found: still no progress after %d escape attempts (%.1f m "
+                      "from the goal at t = %.1f s)",
+                      attempts_, dist, t_s);
+      } else {
+        phase_ = EscapePhase::kBackOff;
+        target_ = backoff_point(p);
+        attempt_deadline_s_ = t_s + s_.backoff_timeout_s + (target_ - p).norm() / s_.speed_mps;
+        std::snprintf(reason_.data(), reason_.size(),
+                      "mpc: stuck: goal distance %.1f m not below %.1f m for %.1f s; backing off "
+                      "%.1f m along the flown path",
+                      dist, best_goal_distance_m_ - s_.progress_min_m, t_s - best_t_s_,
+                      (target_ - p).norm());
+      }
+      phase_t_s_ = t_s;
+      *started = true;
+      break;
+    case EscapePhase::kBackOff: {
+      if ((p - target_).norm() > 0.5 && t_s < attempt_deadline_s_) break;
+      double lateral = 0, climb = 0;
+      if (!choose_way(p, goal, obstacles, &target_, &through_, &lateral, &climb)) {
+        phase_ = EscapePhase::kNoPassage;
+        std::snprintf(reason_.data(), reason_.size(),
+                      "mpc: no passage found: no untried free sidestep or height within %.1f m / "
+                      "+%.1f m after %d attempts (%.1f m from the goal at t = %.1f s)",
+                      s_.lateral_max_m, s_.climb_m, attempts_, dist, t_s);
+      } else {
+        ++attempts_;
+        if (tried_count_ < kMaxTried) tried_[tried_count_++] = through_;
+        phase_ = EscapePhase::kAttempt;
+        at_approach_ = false;
+        attempt_deadline_s_ =
+            t_s + s_.attempt_timeout_s + ((target_ - p).norm() + s_.attempt_m) / s_.speed_mps;
+        std::snprintf(reason_.data(), reason_.size(),
+                      "mpc: escape attempt %d of %d: sidestep %+.1f m (+ = left), height %+.1f m, "
+                      "then %.1f m toward the goal",
+                      attempts_, s_.max_attempts, lateral, climb, s_.attempt_m);
+      }
+      phase_t_s_ = t_s;
+      *started = true;
+      break;
+    }
+    case EscapePhase::kAttempt:
+      if (t_s >= attempt_deadline_s_) {
+        // Not through in time and no progress: the next way at once (no fresh window).
+        best_t_s_ = t_s - s_.stuck_window_s;
+        phase_ = EscapePhase::kNone;
+      } else if (!at_approach_ && (p - target_).norm() < 0.4) {
+        at_approach_ = true;
+        target_ = through_;
+      } else if (at_approach_ && (p - target_).norm() < 0.7) {
+        resume(t_s, dist);
+      }
+      break;
+    case EscapePhase::kNoPassage: break;
+  }
+  return phase_;
+}
+
+}  // namespace kestrel::mpc

@@ -1,0 +1,132 @@
+#pragma once
+// The stuck state and its escape (docs/mpc.md "Stuck state and escape"; not in the paper).
+//
+// A mapless planner can hover in front of a wall or slide along it for ever. This watches
+// the goal distance; when it has not dropped by escape_progress_min_m for
+// escape_stuck_window_s (braking, hovering or sliding), it takes over the MPC's target:
+//   1. back off: fly back along the path already flown (breadcrumbs every 0.5 m; flown
+//      space is known free) to where the best goal distance was reached, then
+//      escape_backoff_m further;
+//   2. attempt: the best way not yet tried, in three dimensions: a sidestep (lateral, up
+//      to escape_lateral_max_m every escape_lateral_step_m) and a height change (climb up
+//      to escape_climb_m, descend to escape_altitude_min_m, every escape_height_step_m,
+//      below the ceiling) to an approach point A, then escape_attempt_m straight along
+//      the goal direction to B. It is free when p -> A and A -> B keep escape_clearance_m
+//      (narrower than the detour's 0.8 m, so a 1.6 m window or a gap between branches
+//      counts) from the obstacle map; cheapest first (|sidestep| + |height change|);
+//      tried ways (their B) are remembered and skipped. The MPC flies to A, then to B
+//      (given the path at escape_speed_mps plus escape_attempt_timeout_s);
+//   3. B reached: normal flight again with a fresh window; not reached in time: the next
+//      attempt at once (back off first). Progress at any time ends the escape.
+// After escape_max_attempts attempts, or when no untried candidate is free, the outcome is
+// "no passage found": the MPC brakes and the run ends (exit 1). The target is flown by the
+// ordinary MPC (its collision terms, its fallbacks), at escape_speed_mps, detour off.
+//
+// Nothing changes while the vehicle makes progress: flights that never get stuck are the
+// same to the byte. update() allocates nothing (fixed arrays), takes no locks, no I/O.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+
+#include "executive/base/params.hpp"
+#include "plugins/messages/messages.hpp"
+#include "plugins/mpc/mpc_planner.hpp"
+
+namespace kestrel::mpc {
+
+struct EscapeSettings {
+  bool enabled = true;
+  double stuck_window_s = 3.0;
+  double progress_min_m = 1.0;
+  double backoff_m = 2.0;
+  double backoff_timeout_s = 3.0;
+  double attempt_m = 5.0;
+  double attempt_timeout_s = 2.0;
+  double speed_mps = 2.0;
+  int max_attempts = 5;
+  double clearance_m = 0.45;
+  double lateral_max_m = 8.0;
+  double lateral_step_m = 0.4;
+  double height_step_m = 0.5;
+  double climb_m = 3.0;
+  double altitude_min_m = 0.6;
+  double altitude_max_m = 5.5;
+  double tried_radius_m = 1.5;
+  double sample_m = 0.2;
+};
+
+// Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws
+// ConfigError naming the key.
+EscapeSettings load_escape_settings(const Params& p);
+
+using EscapePhase = msg::MpcEscape;
+const char* to_string(EscapePhase p);
+
+class StuckEscape {
+ public:
+  static constexpr int kMaxBreadcrumbs = 512;
+  static constexpr int kMaxTried = 64;
+
+  static constexpr int kMaxCandidates = 1024;
+
+  // Throws ConfigError when the candidate grid exceeds kMaxCandidates.
+  explicit StuckEscape(const EscapeSettings& s);
+  // The ceiling (m): the lower of escape_altitude_max_m and this (the scene bounds' top
+  // minus a margin).
+  void limit_ceiling(double z_max_m) { s_.altitude_max_m = std::min(s_.altitude_max_m, z_max_m); }
+
+  // One step at time t_s at position p toward `goal`. Returns the phase; in kBackOff and
+  // kAttempt, target() is where to fly instead of the goal. *started is set true on the
+  // step a phase begins (the caller logs reason()).
+  EscapePhase update(double t_s, const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
+                     const ObstacleSource& obstacles, bool* started);
+
+  EscapePhase phase() const { return phase_; }
+  const Eigen::Vector3d& target() const { return target_; }
+  double speed_mps() const { return s_.speed_mps; }
+  int attempts() const { return attempts_; }
+  // Why the current phase began (fixed buffer; stays valid until the next phase).
+  const char* reason() const { return reason_.data(); }
+  const EscapeSettings& settings() const { return s_; }
+
+  // The candidate search, public for tests: the cheapest untried free way from p toward
+  // goal (false: none); *approach = A, *through = B, *lateral_m (+ = left), *climb_m.
+  bool choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
+                  const ObstacleSource& obstacles, Eigen::Vector3d* approach,
+                  Eigen::Vector3d* through, double* lateral_m, double* climb_m);
+  bool segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double clearance_m,
+                    const ObstacleSource& obstacles) const;
+
+ private:
+  void drop_breadcrumb(const Eigen::Vector3d& p);
+  Eigen::Vector3d backoff_point(const Eigen::Vector3d& p) const;
+  bool tried(const Eigen::Vector3d& target) const;
+  void resume(double t_s, double goal_distance_m);
+
+  EscapeSettings s_;
+  EscapePhase phase_ = EscapePhase::kNone;
+  bool initialised_ = false;
+  double best_goal_distance_m_ = 0;
+  double best_t_s_ = 0;
+  double phase_t_s_ = 0;
+  double attempt_deadline_s_ = 0;  // the phase's timeout + its path at escape speed
+  int attempts_ = 0;
+  Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d through_ = Eigen::Vector3d::Zero();
+  bool at_approach_ = false;
+  struct Candidate {
+    double lateral_m, climb_m, cost;
+  };
+  std::array<Candidate, kMaxCandidates> candidates_{};
+  int candidate_count_ = 0;
+  std::array<Eigen::Vector3d, kMaxBreadcrumbs> crumbs_{};
+  int crumb_count_ = 0;  // ring: the newest at (crumb_head_ - 1)
+  int crumb_head_ = 0;
+  std::int64_t crumbs_dropped_ = 0;  // all breadcrumbs ever dropped
+  std::int64_t best_crumb_ = 0;      // crumbs_dropped_ when the best distance was reached
+  std::array<Eigen::Vector3d, kMaxTried> tried_{};
+  int tried_count_ = 0;
+  std::array<char, 200> reason_{};
+};
+
+}  // namespace kestrel::mpc

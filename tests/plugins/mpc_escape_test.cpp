@@ -1,0 +1,152 @@
+// The stuck escape (plugins/mpc/escape.hpp): detection only without progress, back-off
+// along the flown path, ways through a window / under a beam, the tried memory, the
+// altitude limits and the bounded end "no passage".
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "executive/base/error.hpp"
+#include "plugins/mpc/escape.hpp"
+#include "plugins/mpc/mpc_settings.hpp"
+
+namespace {
+
+using kestrel::mpc::EscapePhase;
+using kestrel::mpc::EscapeSettings;
+using kestrel::mpc::PointListSource;
+using kestrel::mpc::StuckEscape;
+
+const Eigen::Vector3d kGoal(30, 0, 1.5);
+
+// Obstacle points on the plane x = wall_x (y in [-10, 10], z in [0, 6]) every 0.15 m,
+// except inside the window |y - wy| < half, |z - wz| < half (half = 0: no window).
+PointListSource wall(double wall_x, double wy, double wz, double half) {
+  std::vector<Eigen::Vector3d> pts;
+  for (double y = -10; y <= 10 + 1e-9; y += 0.15)
+    for (double z = 0; z <= 6 + 1e-9; z += 0.15)
+      if (!(std::abs(y - wy) < half && std::abs(z - wz) < half)) pts.emplace_back(wall_x, y, z);
+  return PointListSource(pts, {});
+}
+
+EscapeSettings settings_from_yaml() {
+  return kestrel::mpc::load_escape_settings(kestrel::mpc::mpc_default_params());
+}
+
+TEST(StuckEscape, NothingHappensWhileTheGoalComesCloser) {
+  StuckEscape e(settings_from_yaml());
+  const PointListSource none;
+  bool started = false;
+  for (int i = 0; i <= 600; ++i) {  // 20 s at 30 Hz, 0.5 m/s toward the goal
+    const double t = i / 30.0;
+    EXPECT_EQ(e.update(t, Eigen::Vector3d(0.5 * t, 0, 1.5), kGoal, none, &started),
+              EscapePhase::kNone);
+    EXPECT_FALSE(started);
+  }
+}
+
+TEST(StuckEscape, NoProgressForTheWindowBacksOffAlongTheFlownPath) {
+  const EscapeSettings s = settings_from_yaml();
+  StuckEscape e(s);
+  const PointListSource none;
+  bool started = false;
+  double t = 0;
+  for (; t < 10; t += 1.0 / 30) e.update(t, Eigen::Vector3d(t, 0, 1.5), kGoal, none, &started);
+  // Hover at x = 10 (sliding sideways would count the same: no goal distance gained).
+  const Eigen::Vector3d p(10, 0, 1.5);
+  const double stop = t;
+  EscapePhase phase = EscapePhase::kNone;
+  for (; phase == EscapePhase::kNone && t < stop + 10; t += 1.0 / 30)
+    phase = e.update(t, p, kGoal, none, &started);
+  EXPECT_EQ(phase, EscapePhase::kBackOff);
+  EXPECT_TRUE(started);
+  // The best distance was 20 m at x = 10 - 1 m of the threshold earlier: the window runs
+  // from the last time the distance dropped by escape_progress_min_m (x = 9.x).
+  EXPECT_GE(t - stop, s.stuck_window_s - 1.0 - 1e-6);
+  EXPECT_LE(t - stop, s.stuck_window_s + 0.1);
+  // Back along the flown path (x decreasing) to the best point (x 9..10), then
+  // escape_backoff_m further (breadcrumbs every 0.5 m).
+  EXPECT_GE(e.target().x(), 10 - s.backoff_m - 1.5);
+  EXPECT_LE(e.target().x(), 10 - s.backoff_m + 0.01);
+  EXPECT_NEAR(e.target().y(), 0, 1e-9);
+  EXPECT_NE(std::string(e.reason()).find("backing off"), std::string::npos);
+}
+
+TEST(StuckEscape, FindsTheWindowAWallLeaves) {
+  StuckEscape e(settings_from_yaml());
+  const PointListSource w = wall(5.0, 2.0, 1.5, 0.8);  // 1.6 m window 2 m to the left
+  Eigen::Vector3d a, b;
+  double lateral = 0, climb = 0;
+  ASSERT_TRUE(e.choose_way(Eigen::Vector3d(3, 0, 1.5), kGoal, w, &a, &b, &lateral, &climb));
+  // The hole between the points is y 1.1..2.9, z 0.6..2.4: A keeps clearance 0.45 inside.
+  EXPECT_NEAR(a.y(), 2.0, 0.9 - 0.45 + 1e-9);
+  EXPECT_NEAR(a.z(), 1.5, 0.9 - 0.45 + 1e-9);
+  EXPECT_GT(b.x(), 5.0);  // the straight run passes the wall
+  EXPECT_GT(lateral, 0);  // left
+  // No window: no way at the wall's height range within the ceiling.
+  const PointListSource closed = wall(5.0, 0, 0, 0);
+  EXPECT_FALSE(e.choose_way(Eigen::Vector3d(3, 0, 1.5), kGoal, closed, &a, &b, &lateral, &climb));
+}
+
+TEST(StuckEscape, ClimbsOrDescendsWithinTheAltitudeLimits) {
+  // A beam across at z 1.2..1.8 (points every 0.1 m): the way is under or over it.
+  std::vector<Eigen::Vector3d> pts;
+  for (double y = -12; y <= 12; y += 0.1)
+    for (double z = 1.2; z <= 1.8 + 1e-9; z += 0.1) pts.emplace_back(5, y, z);
+  const PointListSource beam(pts, {});
+  EscapeSettings s = settings_from_yaml();
+  StuckEscape e(s);
+  Eigen::Vector3d a, b;
+  double lateral = 0, climb = 0;
+  ASSERT_TRUE(e.choose_way(Eigen::Vector3d(3, 0, 1.5), kGoal, beam, &a, &b, &lateral, &climb));
+  EXPECT_EQ(lateral, 0.0);
+  EXPECT_TRUE(a.z() <= 1.2 - 0.45 + 1e-9 || a.z() >= 1.8 + 0.45 - 1e-9) << a.z();
+  EXPECT_GE(a.z(), s.altitude_min_m - 1e-9);
+  // Floor 1.0 m and ceiling 2.0 m: neither under nor over fits.
+  s.altitude_min_m = 1.0;
+  s.altitude_max_m = 2.0;
+  StuckEscape low(s);
+  EXPECT_FALSE(low.choose_way(Eigen::Vector3d(3, 0, 1.5), kGoal, beam, &a, &b, &lateral, &climb));
+}
+
+// Stuck in front of a wall the map does not show (every way looks free, none works):
+// bounded attempts, each a way not tried before, then "no passage" (and it stays there).
+TEST(StuckEscape, UnpassableWallEndsInNoPassageAfterBoundedDifferentAttempts) {
+  EscapeSettings s = settings_from_yaml();
+  StuckEscape e(s);
+  const PointListSource closed;
+  bool started = false;
+  double t = 0;
+  Eigen::Vector3d p(0, 0, 1.5);
+  std::vector<Eigen::Vector3d> targets;
+  EscapePhase phase = EscapePhase::kNone;
+  for (; t < 300 && phase != EscapePhase::kNoPassage; t += 1.0 / 30) {
+    // The vehicle: approaches up to 4 m, then flies where the escape says, 2 m/s, but
+    // cannot pass x = 4.4 (the wall).
+    Eigen::Vector3d to = phase == EscapePhase::kNone ? kGoal : e.target();
+    Eigen::Vector3d step = to - p;
+    if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
+    p += step;
+    p.x() = std::min(p.x(), 4.4);
+    phase = e.update(t, p, kGoal, closed, &started);
+    if (started && phase == EscapePhase::kAttempt) targets.push_back(e.target());
+  }
+  EXPECT_EQ(phase, EscapePhase::kNoPassage);
+  EXPECT_EQ(e.attempts(), s.max_attempts);
+  EXPECT_EQ(static_cast<int>(targets.size()), s.max_attempts);
+  EXPECT_NE(std::string(e.reason()).find("no passage found"), std::string::npos);
+  EXPECT_LT(t, 120.0);  // bounded: window + attempts x (back-off + attempt) timeouts
+  for (std::size_t i = 0; i < targets.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j) EXPECT_GT((targets[i] - targets[j]).norm(), 1e-6);
+  EXPECT_EQ(e.update(t, p, kGoal, closed, &started), EscapePhase::kNoPassage);
+  EXPECT_FALSE(started);
+}
+
+TEST(StuckEscape, BadParametersAreRefused) {
+  kestrel::Params p = kestrel::mpc::mpc_default_params();
+  p = kestrel::Params::overlay(
+      p, kestrel::Params::from_text("escape_altitude_max_m: 0.1\n", "test.yaml"));
+  EXPECT_THROW(kestrel::mpc::load_escape_settings(p), kestrel::ConfigError);
+}
+
+}  // namespace
