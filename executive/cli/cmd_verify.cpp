@@ -2,6 +2,7 @@
 //
 //   kestrel verify RUN_DIR                      (RUN_DIR/trajectory.csv + RUN_DIR/scene.yaml)
 //   kestrel verify TRAJECTORY --scene SCENE [--radius R] [--format auto|kestrel|tum|euroc] [--json]
+//   kestrel verify FLIGHT.bag --topic T --scene SCENE [...]   (a ROS bag; built with ROS 1)
 //
 // Exit 0 clean, 1 contact, 2 bad input (the message names file, line and reason).
 #include <cmath>
@@ -17,6 +18,9 @@
 #include "models/collision/path_verification.hpp"
 #include "models/scene/scene.hpp"
 #include "models/trajectory/trajectory.hpp"
+#ifdef KESTREL_HAVE_ROSBAG
+#include "models/rosbag_trajectory/rosbag_trajectory.hpp"
+#endif
 
 namespace kestrel::cli {
 namespace {
@@ -28,6 +32,7 @@ struct VerifyOptions {
   std::string scene;
   double radius_m = 0.1;
   std::string format = "auto";
+  std::string topic;  // a ROS bag's pose topic
   bool json = false;
   int closest = 5;
 };
@@ -184,6 +189,27 @@ void print_table(const VerifyOptions& o, const std::string& trajectory_path,
   std::printf("\nexit %d (%s)\n", r.clean() ? 0 : 1, r.clean() ? "clean" : "contact");
 }
 
+bool is_bag(const std::string& path) {
+  return path.size() > 4 && path.compare(path.size() - 4, 4, ".bag") == 0;
+}
+
+// A trajectory file, or a ROS bag's pose topic (models/rosbag_trajectory, built with ROS 1).
+km::Trajectory load_any_trajectory(const std::string& path, const VerifyOptions& o,
+                                   km::TrajectoryFormat format) {
+  if (!is_bag(path)) {
+    if (!o.topic.empty())
+      throw ConfigError("verify: --topic is for a ROS bag (FILE.bag); " + path + " is not one");
+    return km::load_trajectory(path, format);
+  }
+  if (o.topic.empty())
+    throw ConfigError("verify: " + path + " is a ROS bag: give the pose topic with --topic T");
+#ifdef KESTREL_HAVE_ROSBAG
+  return km::load_rosbag_trajectory(path, o.topic);
+#else
+  throw ConfigError(path + ": this kestrel was built without ROS 1 (docs/ros.md): no bag reader");
+#endif
+}
+
 int run_verify(const VerifyOptions& o) {
   namespace fs = std::filesystem;
   const km::TrajectoryFormat format = km::trajectory_format_from_name(o.format);
@@ -203,7 +229,7 @@ int run_verify(const VerifyOptions& o) {
     throw ConfigError("verify: " + o.input +
                       " is a trajectory file: give the scene with --scene SCENE");
   }
-  const km::Trajectory trajectory = km::load_trajectory(trajectory_path, format);
+  const km::Trajectory trajectory = load_any_trajectory(trajectory_path, o, format);
   const km::Scene scene = load_scene_file(scene_path);
   km::CollisionWorld world(scene);
 
@@ -239,6 +265,9 @@ Command add_verify_command(CLI::App& app) {
                   "Vehicle sphere radius in m (default 0.1, the paper's)");
   sub->add_option("--format", options->format,
                   "Trajectory format: auto|kestrel|tum|euroc (default auto)");
+  sub->add_option("--topic", options->topic,
+                  "For a ROS bag (FILE.bag): the pose topic (geometry_msgs/PoseStamped, "
+                  "nav_msgs/Odometry or geometry_msgs/TransformStamped)");
   sub->add_option("--closest", options->closest, "How many nearest obstacles to list (default 5)");
   sub->add_flag("--json", options->json, "Print the report as JSON");
   return [options] { return run_verify(*options); };
