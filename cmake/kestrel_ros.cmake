@@ -3,6 +3,12 @@
 # models/rosbag_trajectory; the first include does the work. Without ROS it prints which
 # packages are missing and the ROS parts are skipped (docs/ros.md).
 include_guard(GLOBAL)
+option(KESTREL_WITH_ROS "Build the ROS 1 parts when ROS 1 is installed" ON)
+if(NOT KESTREL_WITH_ROS)
+  message(STATUS "kestrel: KESTREL_WITH_ROS=OFF: plugins/ros, the bag reader and their tests are not built")
+  set(KESTREL_HAVE_ROS OFF CACHE INTERNAL "")
+  return()
+endif()
 pkg_check_modules(KESTREL_ROS QUIET IMPORTED_TARGET GLOBAL roscpp roscpp_serialization)
 # Debian's rosbag_storage.pc requires a pluginlib.pc that no package ships: found by hand.
 find_library(KESTREL_ROSBAG_STORAGE rosbag_storage)

@@ -57,7 +57,9 @@ def main():
                     help="require obstacle points in the markers (perception took the frames)")
     ap.add_argument("--expect-no-tracking", action="store_true",
                     help="require that every setpoint is a brake (the inputs are refused)")
-    ap.add_argument("--brake-within-s", type=float, default=0.4,
+    # Kestrel sees the last odometry when its own ROS thread takes it, which on a loaded
+    # machine can be well after this checker did: a loose bound, plus the last 10 setpoints.
+    ap.add_argument("--brake-within-s", type=float, default=1.0,
                     help="every setpoint this long after the bag's last odometry is a brake")
     args = ap.parse_args()
 
@@ -131,6 +133,8 @@ def main():
         brakes_after = sum(1 for s in after if s["type_mask"] == BRAKE_MASK)
         late = len(after) - brakes_after
         check(len(after) >= 10, "setpoints after the bag stopped: %d (want >= 10)" % len(after))
+        check(all(s["type_mask"] == BRAKE_MASK for _, s in setpoints[-10:]),
+              "the last 10 setpoints are not all brakes")
         check(late == 0, "%d tracking setpoints more than %.2f s after the bag stopped"
               % (late, args.brake_within_s))
         before = [s for t, s in setpoints if t < bag_start]
