@@ -4,6 +4,7 @@
 // A flight (a scene or --forest-seed) is prepared and finished by the flight tools
 // (executive/flight/run_setup.hpp).
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>

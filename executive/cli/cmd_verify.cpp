@@ -4,6 +4,7 @@
 //   kestrel verify TRAJECTORY --scene SCENE [--radius R] [--format auto|kestrel|tum|euroc|ulog]
 //                  [--topic NAME] [--frame enu|ned] [--transform T] [--t-start S] [--t-end S]
 //                  [--max-speed V] [--json]
+//   kestrel verify FLIGHT.bag --topic T --scene SCENE [...]   (a ROS bag; built with ROS 1)
 //
 // Exit 0 clean, 1 contact, 2 bad input (the message names file, line and reason).
 #include <cmath>
@@ -23,6 +24,9 @@
 #include "models/trajectory/plausibility.hpp"
 #include "models/trajectory/trajectory.hpp"
 #include "models/trajectory/trajectory_align.hpp"
+#ifdef KESTREL_HAVE_ROSBAG
+#include "models/rosbag_trajectory/rosbag_trajectory.hpp"
+#endif
 
 namespace kestrel::cli {
 namespace {
@@ -34,7 +38,7 @@ struct VerifyOptions {
   std::string scene;
   double radius_m = 0.1;
   std::string format = "auto";
-  std::string topic;  // ULog position topic (empty: vehicle_local_position / vehicle_odometry)
+  std::string topic;  // ULog position topic, or a ROS bag's pose topic
   double max_speed_mps = 0.0;  // 0: models/params/trajectory_plausibility.yaml
   std::string frame = "enu";   // the trajectory file's frame
   std::string transform;       // "x,y,z,yaw_deg" or "x,y,z,qw,qx,qy,qz"
@@ -199,6 +203,25 @@ void print_table(const VerifyOptions& o, const std::string& trajectory_path,
   std::printf("\nexit %d (%s)\n", r.clean() ? 0 : 1, r.clean() ? "clean" : "contact");
 }
 
+bool is_bag(const std::string& path) {
+  return path.size() > 4 && path.compare(path.size() - 4, 4, ".bag") == 0;
+}
+
+// A trajectory file, or a ROS bag's pose topic (models/rosbag_trajectory, built with ROS 1).
+km::Trajectory load_any_trajectory(const std::string& path, const VerifyOptions& o,
+                                   km::TrajectoryFormat format) {
+  if (!is_bag(path)) {
+    return km::load_trajectory(path, format, km::TrajectoryReadOptions{o.topic});
+  }
+  if (o.topic.empty())
+    throw ConfigError("verify: " + path + " is a ROS bag: give the pose topic with --topic T");
+#ifdef KESTREL_HAVE_ROSBAG
+  return km::load_rosbag_trajectory(path, o.topic);
+#else
+  throw ConfigError(path + ": this kestrel was built without ROS 1 (docs/ros.md): no bag reader");
+#endif
+}
+
 int run_verify(const VerifyOptions& o) {
   namespace fs = std::filesystem;
   const km::TrajectoryFormat format = km::trajectory_format_from_name(o.format);
@@ -225,8 +248,7 @@ int run_verify(const VerifyOptions& o) {
   if (!o.transform.empty()) km::parse_transform(o.transform, alignment);
   alignment.t_start_s = o.t_start_s;
   alignment.t_end_s = o.t_end_s;
-  km::Trajectory trajectory =
-      km::load_trajectory(trajectory_path, format, km::TrajectoryReadOptions{o.topic});
+  km::Trajectory trajectory = load_any_trajectory(trajectory_path, o, format);
   km::align_trajectory(trajectory, alignment);
   km::PlausibilityLimits limits = km::plausibility_limits();
   if (o.max_speed_mps != 0.0) limits.max_speed_mps = o.max_speed_mps;
@@ -268,7 +290,9 @@ Command add_verify_command(CLI::App& app) {
                   "Trajectory format: auto|kestrel|tum|euroc|ulog (default auto)");
   sub->add_option("--topic", options->topic,
                   "ULog: the position topic (default vehicle_local_position, else "
-                  "vehicle_odometry)");
+                  "vehicle_odometry); ROS bag (FILE.bag): the pose topic "
+                  "(geometry_msgs/PoseStamped, nav_msgs/Odometry or "
+                  "geometry_msgs/TransformStamped)");
   sub->add_option("--frame", options->frame,
                   "Frame of the trajectory file: enu (default) or ned (a ULog is converted "
                   "from NED by its reader)");
