@@ -28,6 +28,8 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "executive/base/error.hpp"
 #include "executive/mailbox.hpp"
@@ -71,10 +73,16 @@ class ChannelBase {
   virtual void set_cut(bool cut) = 0;
 };
 
+// A message type opts in to the `nan` fault by a kestrel_poison(T&) found by ADL. A trait,
+// not a concept: the executive's headers stay C++17-clean for plugins that must build as
+// C++17 (ROS 1's message headers do not compile as C++20).
+template <typename T, typename = void>
+struct IsPoisonable : std::false_type {};
 template <typename T>
-concept Poisonable = requires(T& value) {
-  kestrel_poison(value);
+struct IsPoisonable<T, std::void_t<decltype(kestrel_poison(std::declval<T&>()))>> : std::true_type {
 };
+template <typename T>
+inline constexpr bool Poisonable = IsPoisonable<T>::value;
 
 template <typename T>
 class Channel final : public ChannelBase, public ChannelReader<T> {

@@ -38,7 +38,7 @@ struct VerifyOptions {
   std::string scene;
   double radius_m = 0.1;
   std::string format = "auto";
-  std::string topic;  // ULog position topic, or a ROS bag's pose topic
+  std::string topic;           // ULog position topic, or a ROS bag's pose topic
   double max_speed_mps = 0.0;  // 0: models/params/trajectory_plausibility.yaml
   std::string frame = "enu";   // the trajectory file's frame
   std::string transform;       // "x,y,z,yaw_deg" or "x,y,z,qw,qx,qy,qz"

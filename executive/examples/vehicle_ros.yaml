@@ -10,8 +10,9 @@
 # 25 ms), so its command goes out at the next frame's ros job, one 33 ms frame later.
 #
 # The camera below is the TUM RGB-D Freiburg1 Kinect the loopback tests replay (640 x 480,
-# fx 517.3, fy 516.5, cx 318.6, cy 255.3): set both perception.camera.* and ros.expected_*
-# to your camera's CameraInfo (a mismatch drops the frames, counted, and the vehicle brakes).
+# fx 517.3, fy 516.5, cx 318.6, cy 255.3): each frame carries its CameraInfo's intrinsics to
+# perception; ros.expected_* is the calibration that CameraInfo must match (a mismatch drops
+# the frames, counted, and the vehicle brakes).
 name: vehicle_ros
 clock: real         # ROS messages arrive in real time
 workers: 2
@@ -40,13 +41,6 @@ tasks:
     deadline_ms: 4
     priority: 5
     params:
-      camera:
-        width_px: 640
-        height_px: 480
-        fx_px: 517.3
-        fy_px: 516.5
-        cx_px: 318.6
-        cy_px: 255.3
       map_pool_size: 10   # the ros task's markers hold snapshots too (latest channel + its copy)
   - name: mpc
     plugin: mpc

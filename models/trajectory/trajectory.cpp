@@ -394,8 +394,7 @@ Trajectory parse_trajectory(const std::string& text, const std::string& path,
 Trajectory load_trajectory(const std::string& path, TrajectoryFormat format,
                            const TrajectoryReadOptions& options) {
   const std::string text = read_file_limited(path, kMaxTrajectoryFileBytes, "trajectory file");
-  if (format == TrajectoryFormat::kUlog ||
-      (format == TrajectoryFormat::kAuto && is_ulog(text)))
+  if (format == TrajectoryFormat::kUlog || (format == TrajectoryFormat::kAuto && is_ulog(text)))
     return ulog_trajectory(parse_ulog(text, path), options);
   return parse_trajectory(text, path, format);
 }

@@ -124,7 +124,7 @@ enum class MpcFallback : std::uint8_t {
   kNoState = 6,
   kStaleSnapshot = 7,  // the newest snapshot's capture is older than max_snapshot_age_s
   kStaleState = 8,     // the newest state estimate is older than max_state_age_s
-  kCount,  // the number of reasons above (array sizes, loops), not a reason
+  kCount,              // the number of reasons above (array sizes, loops), not a reason
 };
 inline const char* to_string(MpcFallback f) {
   switch (f) {

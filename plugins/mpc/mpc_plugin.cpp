@@ -176,8 +176,9 @@ class MpcPlugin final : public Plugin {
       for (int i = 0; i < escape_log_count_; ++i) {
         const EscapeLogEntry& e = escape_log_[i];
         char head[64];
-        std::snprintf(head, sizeof head, "%s{\"t_s\": %.3f, \"phase\": \"%s\", \"reason\": ",
-                      i ? ", " : "", e.t_s, to_string(e.phase));
+        std::snprintf(head, sizeof head,
+                      "%s{\"t_s\": %.3f, \"phase\": \"%s\", \"reason\": ", i ? ", " : "", e.t_s,
+                      to_string(e.phase));
         log += head;
         log += json::quote(e.reason.data());
         log += "}";

@@ -21,10 +21,11 @@ world_frame_id: map                # MAVROS local_position: "map"
 body_frame_id: base_link
 camera_frame_id: ""                # the depth image's optical frame; empty: any
 
-# The camera mount (body <- camera) is perception's camera.rotation_body_from_camera /
-# camera.translation_body_from_camera_m (plugins/perception/perception.yaml): set it there.
+# The camera mount (body <- camera): rotation_body_from_camera and
+# translation_body_from_camera_m at the end of this file; every frame carries it.
 
-# The intrinsics perception is configured with (perception.camera.*). A CameraInfo that
+# The camera's calibration. Each depth frame carries its CameraInfo's intrinsics to
+# perception; a CameraInfo that
 # disagrees by more than intrinsics_tolerance_px (or in size) makes the depth frames stale:
 # they are dropped and counted, never used with the wrong camera model.
 expected_width_px: 640
@@ -59,3 +60,11 @@ publish_queue: 16                  # setpoints waiting for the ROS thread
 # A bag of the run's ROS inputs and outputs (what the node takes and publishes), written on
 # the ROS thread; `kestrel run ... --record FILE.bag` sets it. Empty: no recording.
 record_bag: ""
+
+# The camera mount: body <- camera optical frame (the frame's mount, which perception uses).
+# The columns are the camera axes in the body frame (FLU), row-major: camera x = -body y,
+# camera y = -body z, camera z (optical axis) = body x (as plugins/camera/camera.yaml).
+rotation_body_from_camera: [0, 0, 1,
+                            -1, 0, 0,
+                            0, -1, 0]
+translation_body_from_camera_m: [0.0, 0.0, 0.0]   # mounting offset of the optical centre (m)

@@ -66,6 +66,17 @@ void RosPlugin::configure(PluginContext& ctx) {
       Params::overlay(Params::overlay_known(defaults, ctx.shared_params()), ctx.params());
   state_out_ = &ctx.output<msg::VehicleState>("state");
   depth_out_ = &ctx.output<msg::DepthFrame>("depth");
+  {
+    const auto r = p.get_doubles("rotation_body_from_camera");
+    if (r.size() != 9) p.fail("rotation_body_from_camera", "must hold 9 numbers (row-major 3x3)");
+    for (int i = 0; i < 9; ++i)
+      camera_mount_.rotation_body_from_camera(i / 3, i % 3) = r[static_cast<std::size_t>(i)];
+    const Eigen::Matrix3d& m = camera_mount_.rotation_body_from_camera;
+    if (!((m * m.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+          std::abs(m.determinant() - 1.0) < 1e-6))
+      p.fail("rotation_body_from_camera", "must be a rotation (orthonormal, determinant +1)");
+    camera_mount_.translation_body_from_camera_m = p.get_vec3("translation_body_from_camera_m");
+  }
   command_in_ = &ctx.input<msg::AccelerationCommand>("command");
   horizon_in_ = &ctx.input<msg::PredictedHorizon>("horizon");
   obstacles_in_ = &ctx.input<msg::ObstacleSnapshot>("obstacles");
@@ -111,6 +122,15 @@ void RosPlugin::forward_depth(const StepContext& ctx, std::int64_t now_mono) {
   frame.capture_ns = b->received_mono_ns - mono_minus_logical_ns_;
   frame.position_m = b->pose.position_m;
   frame.orientation = b->pose.orientation;
+  // The frame carries its camera: the intrinsics of the CameraInfo that came with it, the
+  // mount from ros.yaml (perception has no copy of either).
+  frame.intrinsics.width_px = b->intrinsics.width_px;
+  frame.intrinsics.height_px = b->intrinsics.height_px;
+  frame.intrinsics.fx_px = b->intrinsics.fx_px;
+  frame.intrinsics.fy_px = b->intrinsics.fy_px;
+  frame.intrinsics.cx_px = b->intrinsics.cx_px;
+  frame.intrinsics.cy_px = b->intrinsics.cy_px;
+  frame.mount = camera_mount_;
   frame.image = std::move(slot.handle);
   last_depth_mono_ns_ = b->received_mono_ns;
   link_->release_depth(b);

@@ -43,6 +43,7 @@ class RosPlugin final : public Plugin {
 
   OutputPort<msg::VehicleState>* state_out_ = nullptr;
   OutputPort<msg::DepthFrame>* depth_out_ = nullptr;
+  msg::CameraMount camera_mount_;  // ros.yaml: body <- camera optical frame
   InputPort<msg::AccelerationCommand>* command_in_ = nullptr;
   InputPort<msg::PredictedHorizon>* horizon_in_ = nullptr;
   InputPort<msg::ObstacleSnapshot>* obstacles_in_ = nullptr;

@@ -89,8 +89,8 @@ expect set_duplicate_key 2 "--set a\.b:1: key 'x' given twice \(first at line 1\
 
 expect logger_ring_capacity_1e18 2 "logger\.trajectory_ring_capacity: must be in \[2, 16777216\] \(got 1000000000000000000\)" -- \
   "$kestrel" run "$src/executive/examples/forest.yaml" --forest-seed 1 --duration 0.2 --set logger.trajectory_ring_capacity=1000000000000000000 --out "$run_dir/i" --quiet
-expect perception_width_beyond_int 2 "perception\.camera\.width_px: must be <= 1000000 \(got 99999999999\)" -- \
-  "$kestrel" run "$src/executive/examples/forest.yaml" --forest-seed 1 --duration 0.2 --set perception.camera.width_px=99999999999 --out "$run_dir/j" --quiet
+expect camera_width_beyond_int 2 "camera\.width_px: must be in \[1, 8192\] \(got 1e\+11\)" -- \
+  "$kestrel" run "$src/executive/examples/forest.yaml" --forest-seed 1 --duration 0.2 --set camera.width_px=99999999999 --out "$run_dir/j" --quiet
 
 # --- resources ------------------------------------------------------------------------------
 head -c 4000000 /dev/zero | tr '\0' '[' >"$tmp/brackets.yaml"

@@ -5,6 +5,11 @@ if(KESTREL_HAVE_ROS)
                DEPS kestrel_messages kestrel_ros_msgs_cpp)
   # ROS 1 message headers need C++17 (plugins/ros/CMakeLists.txt).
   set_target_properties(ros_test PROPERTIES CXX_STANDARD 17)
+  # kestrel_base asks for C++20 (a PUBLIC compile feature); a source's own -std comes last
+  # on the command line and wins.
+  set_source_files_properties(ros_test.cpp ${KESTREL_ROOT}/plugins/ros/ros_types.cpp
+                              ${KESTREL_ROOT}/plugins/ros/ros_link.cpp
+                              PROPERTIES COMPILE_OPTIONS "-std=c++17")
   # Real ROS on loopback: a master, `rosbag play`, Kestrel's vehicle_ros.yaml, a rospy checker.
   foreach(scenario tum 7scenes mismatch)
     add_test(NAME ros_loopback_${scenario}
