@@ -21,9 +21,8 @@
 // Real time: configure() loads the scene, builds the FCL objects and reserves every
 // buffer. step() makes no allocation of its own, no locking and no I/O, BUT the FCL
 // distance queries it makes allocate internally (GJK simplices, BVH traversal for
-// meshes): bench/bench_verify.cpp measures the per-state work (docs/verify.md: in a
-// 200-tree forest median 0.1 us, p99 4 us, 0.23 FCL queries per state, one query ~1.2 us).
-// On the first contact it spends ~40 more queries locating the contact instant.
+// meshes): bench/bench_verify.cpp measures the per-state work (figures in docs/verify.md).
+// On the first contact it spends more queries locating the contact instant.
 //
 // Report (summary.json): outcome, outcome_t_s, min_clearance_m with its time, position
 // and obstacle, contact time/position/obstacle/depth, distance_flown_m, states_checked,

@@ -16,8 +16,8 @@
 
 // ---- Ipopt's CPU timers ------------------------------------------------------------------
 // Ipopt 3.11 times every phase of every iteration with Ipopt::CpuTime() and
-// Ipopt::SysTime(), each a getrusage() system call: ~12 % of the MPC's time in bench_mpc
-// (docs/mpc.md). 3.11 has no option to turn them off (3.14's timing_statistics), but
+// Ipopt::SysTime(), each a getrusage() system call: a measurable share of the MPC's time
+// in bench_mpc (docs/mpc.md). 3.11 has no option to turn them off (3.14's timing_statistics), but
 // libipopt calls both through its PLT, so these definitions in our program take their place
 // (ELF symbol interposition). Their values feed only Ipopt's timing statistics and its
 // max_cpu_time test (default 1e6 s; not set here), never a step of the algorithm. With

@@ -2,9 +2,9 @@
 // Canny edge detector for the small 8-bit dilated-depth image, allocation-free after
 // construction: the same output, pixel for pixel, as
 //   cv::Canny(src, dst, low, high)   // apertureSize 3, L2gradient false (OpenCV 4.6)
-// which is what DepthProcessor used to call (tests compare the two on synthetic and real
-// frames). cv::Canny allocates its gradient images, magnitude ring, map and stack on
-// every call (about 130 heap allocations a frame on 64 x 48); this keeps them here.
+// (tests compare the two on synthetic and real frames). cv::Canny allocates its gradient
+// images, magnitude ring, map and stack on every call; this keeps them here, allocated
+// once.
 //
 // The semantics reproduced (opencv modules/imgproc/src/canny.cpp):
 //   - thresholds swapped when low > high, then floored to integers;
