@@ -30,6 +30,30 @@ void Report::add_json(const std::string& key, const std::string& json) {
   fields_.emplace_back(key, json);
 }
 
+PluginDefaultsRegistry& PluginDefaultsRegistry::instance() {
+  static PluginDefaultsRegistry registry;
+  return registry;
+}
+
+void PluginDefaultsRegistry::add(const char* plugin, const char* text, const char* source) {
+  for (auto& e : entries_) {
+    if (e.plugin == plugin) {
+      e.text = text;
+      e.source = source;
+      return;
+    }
+  }
+  entries_.push_back(PluginDefaults{plugin, text, source});
+  std::sort(entries_.begin(), entries_.end(),
+            [](const PluginDefaults& a, const PluginDefaults& b) { return a.plugin < b.plugin; });
+}
+
+const PluginDefaults* PluginDefaultsRegistry::find(const std::string& plugin) const {
+  for (const auto& e : entries_)
+    if (e.plugin == plugin) return &e;
+  return nullptr;
+}
+
 PluginRegistry& PluginRegistry::instance() {
   static PluginRegistry registry;
   return registry;

@@ -183,6 +183,35 @@ struct PluginRegistrar {
   }
 };
 
+// A built-in plugin's parameter defaults: the text of its embedded YAML file (the same text
+// its configure() parses) and that file's path in the repo. `kestrel params`, the checks of
+// --set / --shared and summary.json's effective parameters read them from here.
+struct PluginDefaults {
+  std::string plugin;
+  const char* text = nullptr;
+  std::string source;
+};
+class PluginDefaultsRegistry {
+ public:
+  static PluginDefaultsRegistry& instance();
+  void add(const char* plugin, const char* text, const char* source);
+  const PluginDefaults* find(const std::string& plugin) const;         // nullptr when unknown
+  const std::vector<PluginDefaults>& all() const { return entries_; }  // sorted by plugin
+
+ private:
+  std::vector<PluginDefaults> entries_;
+};
+struct PluginDefaultsRegistrar {
+  PluginDefaultsRegistrar(const char* plugin, const char* text, const char* source) {
+    PluginDefaultsRegistry::instance().add(plugin, text, source);
+  }
+};
+// Once per plugin, in the file that registers the plugin.
+#define KESTREL_REGISTER_PLUGIN_DEFAULTS(NAME, TEXT, SOURCE)                               \
+  namespace {                                                                              \
+  const ::kestrel::PluginDefaultsRegistrar kestrel_defaults_registrar(NAME, TEXT, SOURCE); \
+  }
+
 #define KESTREL_REGISTER_PLUGIN(NAME, TYPE)                         \
   static const ::kestrel::PluginRegistrar kestrel_registrar_##TYPE( \
       NAME, []() -> std::unique_ptr<::kestrel::Plugin> { return std::make_unique<TYPE>(); })

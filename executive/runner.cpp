@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "executive/base/json.hpp"
+#include "executive/param_catalog.hpp"
 
 #ifndef KESTREL_VERSION
 #define KESTREL_VERSION "unknown"
@@ -68,6 +69,7 @@ void apply_overrides(Schedule& s, const ScheduleOverrides& o) {
       throw ConfigError("--duration: must be > 0 (got " + json::number(*o.duration_s) + ")");
     s.duration_ns = from_seconds(*o.duration_s);
   }
+  check_command_line_keys(s, o.sets, o.shared);
   for (const auto& set : o.sets) {
     const auto eq = set.find('=');
     const auto dot = set.find('.');
@@ -78,12 +80,14 @@ void apply_overrides(Schedule& s, const ScheduleOverrides& o) {
     if (spec == nullptr)
       throw ConfigError("--set " + set + ": no task '" + task + "' (tasks: " + task_names(s) + ")");
     spec->params.set_from_string(set.substr(dot + 1, eq - dot - 1), set.substr(eq + 1));
+    spec->params.mark_origin(set.substr(dot + 1, eq - dot - 1), "command line (--set " + set + ")");
   }
   for (const auto& kv : o.shared) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
       throw ConfigError("--shared: expected key=value (got '" + kv + "')");
     s.shared_params.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
+    s.shared_params.mark_origin(kv.substr(0, eq), "command line (--shared " + kv + ")");
   }
 }
 
@@ -94,6 +98,13 @@ void write_text_file(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error(path + ": cannot write");
   out << text;
   if (!out.flush()) throw std::runtime_error(path + ": write failed");
+}
+
+std::vector<std::string> RunResult::over_budget_tasks() const {
+  std::vector<std::string> out;
+  for (const auto& t : timing)
+    if (!t.within_budget()) out.push_back(t.task);
+  return out;
 }
 
 const std::string* RunResult::report_field(const std::string& task, const std::string& key) const {
@@ -132,6 +143,7 @@ std::string RunResult::summary_json() const {
     o.integer("deadline_misses", t.deadline_misses)
         .integer("skipped_releases", t.skipped_releases)
         .integer("over_budget", t.over_budget)
+        .boolean("within_budget", t.within_budget())
         .integer("overflows", t.overflows)
         .integer("max_lateness_ns", t.max_lateness_ns);
     std::vector<std::string> misses;
@@ -167,11 +179,20 @@ std::string RunResult::summary_json() const {
   json::Object params;
   params.raw("shared_params", yaml_to_json(schedule.shared_params.node()));
   json::Object task_params;
-  for (const auto& t : schedule.tasks) task_params.raw(t.name, yaml_to_json(t.params.node()));
+  json::Object task_overrides;
+  for (const auto& t : schedule.tasks) {
+    task_params.raw(t.name, yaml_to_json(effective_task_params(t, schedule.shared_params).node()));
+    task_overrides.raw(t.name, yaml_to_json(t.params.node()));
+  }
+  // `tasks`: every parameter each task ran with (defaults overlaid); `task_overrides`:
+  // what the schedule and --set changed.
   params.raw("tasks", task_params.text());
+  params.raw("task_overrides", task_overrides.text());
 
   json::Object root;
   root.str("kestrel_version", kestrel_version())
+      .str("git_describe", kestrel_git_describe())
+      .str("git_commit", kestrel_git_commit())
       .str("schedule", schedule.name)
       .str("schedule_file", schedule.source)
       .raw("outcome", outcome_json.text())
@@ -181,6 +202,8 @@ std::string RunResult::summary_json() const {
       .num("sim_time_s", to_seconds(sim_time_ns))
       .num("wall_time_s", wall_time_s)
       .integer("deadline_misses", deadline_misses)
+      .integer("over_budget", over_budget)
+      .boolean("all_within_budget", over_budget_tasks().empty())
       .integer("skipped_releases", skipped_releases)
       .integer("overflows", overflows)
       .raw("tasks", tasks.text())
@@ -188,6 +211,29 @@ std::string RunResult::summary_json() const {
       .raw("plugins", plugins.text())
       .raw("parameters", params.text());
   return root.text() + "\n";
+}
+
+std::string format_run_report(const RunResult& result) {
+  const Schedule& s = result.schedule;
+  std::string text = format_timing_table(result.timing);
+  std::string over;
+  for (const auto& name : result.over_budget_tasks()) over += (over.empty() ? "" : ", ") + name;
+  char line[1024];
+  std::snprintf(line, sizeof line,
+                "kestrel: %s: %s (exit %d)%s%s; %.3f s %s time in %.3f s wall, %d worker%s; "
+                "%lld deadline misses, %lld jobs over budget (%s), %lld skipped releases, "
+                "%lld overflows\n",
+                s.name.c_str(), result.outcome.name.c_str(), result.exit_code,
+                result.outcome.detail.empty() ? "" : ": ", result.outcome.detail.c_str(),
+                to_seconds(result.sim_time_ns), to_string(s.clock), result.wall_time_s, s.workers,
+                s.workers == 1 ? "" : "s", static_cast<long long>(result.deadline_misses),
+                static_cast<long long>(result.over_budget),
+                over.empty() ? "every task within budget" : ("OVER BUDGET: " + over).c_str(),
+                static_cast<long long>(result.skipped_releases),
+                static_cast<long long>(result.overflows));
+  text += line;
+  if (!result.run_dir.empty()) text += "kestrel: run folder " + result.run_dir + "\n";
+  return text;
 }
 
 RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
@@ -244,6 +290,7 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
   result.channels = std::move(r.channels);
   for (const auto& t : result.timing) {
     result.deadline_misses += t.deadline_misses;
+    result.over_budget += t.over_budget;
     result.skipped_releases += t.skipped_releases;
     result.overflows += t.overflows;
   }
@@ -256,18 +303,8 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
     write_text_file(run_dir + "/summary.json", result.summary_json());
   }
   if (options.print_table && options.table_stream != nullptr) {
-    std::fprintf(options.table_stream, "%s", format_timing_table(result.timing).c_str());
-    std::fprintf(options.table_stream,
-                 "kestrel: %s: %s (exit %d)%s%s; %.3f s %s time in %.3f s wall, %d worker%s; "
-                 "%lld deadline misses, %lld skipped releases, %lld overflows\n",
-                 s.name.c_str(), result.outcome.name.c_str(), result.exit_code,
-                 result.outcome.detail.empty() ? "" : ": ", result.outcome.detail.c_str(),
-                 to_seconds(result.sim_time_ns), to_string(s.clock), result.wall_time_s, s.workers,
-                 s.workers == 1 ? "" : "s", static_cast<long long>(result.deadline_misses),
-                 static_cast<long long>(result.skipped_releases),
-                 static_cast<long long>(result.overflows));
-    if (!result.run_dir.empty())
-      std::fprintf(options.table_stream, "kestrel: run folder %s\n", result.run_dir.c_str());
+    std::fprintf(options.table_stream, "%s", format_run_report(result).c_str());
+    std::fflush(options.table_stream);
   }
   return result;
 }

@@ -26,6 +26,10 @@ namespace kestrel {
 
 // The program's version (the CMake project version).
 const char* kestrel_version();
+// The git commit the build was configured from: `git describe --always --dirty --tags`
+// and the full hash, "unknown" when not built from a checkout (build_info.cpp.in).
+const char* kestrel_git_describe();
+const char* kestrel_git_commit();
 
 // Command-line style changes to a schedule.
 struct ScheduleOverrides {
@@ -60,6 +64,11 @@ struct RunResult {
   std::vector<ChannelStats> channels;
   std::vector<std::pair<std::string, Report>> reports;  // per task, schedule order
   std::int64_t deadline_misses = 0, skipped_releases = 0, overflows = 0;
+  std::int64_t over_budget = 0;  // jobs over budget, all tasks
+
+  // The tasks whose execution p99 exceeds their budget (TaskTiming::within_budget), the
+  // verdict `kestrel budget` gives.
+  std::vector<std::string> over_budget_tasks() const;
 
   // A plugin's report field (JSON text) or nullptr.
   const std::string* report_field(const std::string& task, const std::string& key) const;
@@ -67,6 +76,10 @@ struct RunResult {
 };
 
 RunResult run_schedule(const Schedule& schedule, const RunOptions& options);
+
+// What `print_table` prints: the timing table, the outcome line
+// ("kestrel: NAME: OUTCOME (exit N)...") and the run folder.
+std::string format_run_report(const RunResult& result);
 
 // Writes `text` to `path` (creating parent folders); throws std::runtime_error on failure.
 void write_text_file(const std::string& path, const std::string& text);

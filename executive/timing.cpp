@@ -93,7 +93,7 @@ std::string format_timing_table(const std::vector<TaskTiming>& tasks) {
     std::snprintf(line, sizeof line, " %9s %9s", "jit_p99", "jit_max");
     out += line;
   }
-  out += "   misses  skipped overflows\n";
+  out += "   misses over_bgt  skipped overflows  verdict\n";
   std::snprintf(line, sizeof line, "%-*s %8s %3s %7s %9s %9s %9s %9s", static_cast<int>(name_width),
                 "", "", "", "", "us", "us", "us", "us");
   out += line;
@@ -114,9 +114,10 @@ std::string format_timing_table(const std::vector<TaskTiming>& tasks) {
                     fixed(us(t.jitter_max_ns), 1).c_str());
       out += line;
     }
-    std::snprintf(line, sizeof line, " %8lld %8lld %9lld\n",
-                  static_cast<long long>(t.deadline_misses),
-                  static_cast<long long>(t.skipped_releases), static_cast<long long>(t.overflows));
+    std::snprintf(line, sizeof line, " %8lld %8lld %8lld %9lld  %s\n",
+                  static_cast<long long>(t.deadline_misses), static_cast<long long>(t.over_budget),
+                  static_cast<long long>(t.skipped_releases), static_cast<long long>(t.overflows),
+                  t.within_budget() ? "ok" : "OVER BUDGET");
     out += line;
   }
   return out;
@@ -128,7 +129,7 @@ std::string timing_csv(const std::vector<TaskTiming>& tasks) {
       "exec_max_ns,"
       "jitter_median_ns,jitter_p99_ns,jitter_max_ns,deadline_misses,skipped_releases,over_budget,"
       "overflows,"
-      "max_lateness_ns\n";
+      "max_lateness_ns,within_budget\n";
   for (const auto& t : tasks) {
     auto jit = [&](Nanoseconds v) { return t.has_jitter ? std::to_string(v) : std::string(); };
     out += t.task + "," + t.plugin + "," + fixed(rate_hz(t), 6) + "," +
@@ -139,7 +140,7 @@ std::string timing_csv(const std::vector<TaskTiming>& tasks) {
            jit(t.jitter_median_ns) + "," + jit(t.jitter_p99_ns) + "," + jit(t.jitter_max_ns) + "," +
            std::to_string(t.deadline_misses) + "," + std::to_string(t.skipped_releases) + "," +
            std::to_string(t.over_budget) + "," + std::to_string(t.overflows) + "," +
-           std::to_string(t.max_lateness_ns) + "\n";
+           std::to_string(t.max_lateness_ns) + "," + (t.within_budget() ? "true" : "false") + "\n";
   }
   return out;
 }
@@ -168,6 +169,7 @@ std::string timing_json(const std::vector<TaskTiming>& tasks) {
     o.integer("deadline_misses", t.deadline_misses)
         .integer("skipped_releases", t.skipped_releases)
         .integer("over_budget", t.over_budget)
+        .boolean("within_budget", t.within_budget())
         .integer("overflows", t.overflows)
         .integer("max_lateness_ns", t.max_lateness_ns)
         .integer("samples", t.samples);

@@ -42,6 +42,10 @@ struct TaskTiming {
   Nanoseconds max_lateness_ns = 0;   // how long after its deadline a late job finished
   std::int64_t samples = 0;          // jobs behind the percentiles (<= jobs, see max_samples)
   std::vector<DeadlineMiss> misses;  // the first misses (at most TaskTimingRecorder::kMissLog)
+  // The verdict of `kestrel budget` (executive/flight/budget.hpp): execution p99 within the
+  // budget (the deadline). Under the sim clock a job over budget misses no deadline (time
+  // waits for it), so this, not the misses, says whether the task fits real time.
+  bool within_budget() const { return exec_p99_ns <= deadline_ns; }
 };
 
 class TaskTimingRecorder {
@@ -78,7 +82,8 @@ Nanoseconds percentile(std::vector<Nanoseconds>& values, double q);
 
 // The end-of-run table, one line per task, in microseconds:
 //   task  rate_hz  worker  jobs  exec_med_us  exec_p99_us  exec_max_us  budget_us
-//   jitter_p99_us  jitter_max_us  misses  skipped  overflows
+//   jitter_p99_us  jitter_max_us  misses  over_bgt  skipped  overflows  verdict
+// (over_bgt: jobs over budget; verdict: "ok" or "OVER BUDGET", TaskTiming::within_budget).
 std::string format_timing_table(const std::vector<TaskTiming>& tasks);
 std::string timing_csv(const std::vector<TaskTiming>& tasks);
 // A JSON array, one object per task (also embedded in summary.json).

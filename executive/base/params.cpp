@@ -80,6 +80,7 @@ Params Params::overlay(const Params& defaults, const Params& overrides, bool str
   // Errors on overridden keys should point at the overriding file.
   if (!overrides.source_.empty()) result.source_ = overrides.source_;
   if (!overrides.scope_.empty()) result.scope_ = overrides.scope_;
+  result.origins_ = overrides.origins_ ? overrides.origins_ : defaults.origins_;
   return result;
 }
 
@@ -126,12 +127,24 @@ YAML::Node Params::find(const std::string& key) const {
   return chain.back();
 }
 
+void Params::mark_origin(const std::string& dotted_key, const std::string& origin) {
+  auto origins = origins_ ? std::make_shared<std::map<std::string, std::string>>(*origins_)
+                          : std::make_shared<std::map<std::string, std::string>>();
+  (*origins)[scope_.empty() ? dotted_key : scope_ + "." + dotted_key] = origin;
+  origins_ = std::move(origins);
+}
+
 bool Params::has(const std::string& key) const {
   const YAML::Node n = find(key);
   return n.IsDefined() && !n.IsNull();
 }
 
 std::string Params::where(const std::string& key) const {
+  const std::string scoped = scope_.empty() ? key : scope_ + "." + key;
+  if (origins_) {
+    const auto origin = origins_->find(scoped);
+    if (origin != origins_->end()) return origin->second + ": " + scoped;
+  }
   std::string location = source_.empty() ? std::string("<parameters>") : source_;
   const YAML::Node n = find(key);
   int line = n.IsDefined() ? line_of(n) : 0;
@@ -234,7 +247,9 @@ Params Params::child(const std::string& key) const {
     return Params(YAML::Node(YAML::NodeType::Map), source_,
                   scope_.empty() ? key : scope_ + "." + key);
   if (!n.IsMap()) fail(key, "must be a map");
-  return Params(n, source_, scope_.empty() ? key : scope_ + "." + key);
+  Params c(n, source_, scope_.empty() ? key : scope_ + "." + key);
+  c.origins_ = origins_;
+  return c;
 }
 std::string Params::dump() const {
   YAML::Emitter out;

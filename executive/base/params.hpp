@@ -7,6 +7,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +38,7 @@ class Params {
       root_.reset(other.root_);
       source_ = other.source_;
       scope_ = other.scope_;
+      origins_ = other.origins_;
     }
     return *this;
   }
@@ -52,6 +55,11 @@ class Params {
 
   // Sets a dotted key from a string as given on the command line (`--set`).
   void set_from_string(const std::string& dotted_key, const std::string& value);
+
+  // Marks a key as given somewhere else than the file (e.g. "command line (--set
+  // mpc.nearest_count=abc)"): where() and fail() on it name that instead of the file.
+  // Kept by copies, overlay() (from the overrides) and child().
+  void mark_origin(const std::string& dotted_key, const std::string& origin);
 
   bool has(const std::string& key) const;
   double get_double(const std::string& key) const;
@@ -85,6 +93,8 @@ class Params {
   YAML::Node root_;
   std::string source_;
   std::string scope_;
+  // scope-qualified key ("mpc.nearest_count") -> where it was given; null when none.
+  std::shared_ptr<std::map<std::string, std::string>> origins_;
 };
 
 }  // namespace kestrel

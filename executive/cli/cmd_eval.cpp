@@ -28,11 +28,23 @@ using flight::ablation_by_name;
 using flight::default_flight_schedule;
 using flight::EvalOptions;
 
+// The default speeds as --speeds takes them, from the one place they are written
+// (EvalOptions::speeds_mps), so --help, README and docs quote the same list.
+std::string default_speeds_text() {
+  std::string out;
+  for (const double v : EvalOptions().speeds_mps) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    out += (out.empty() ? "" : ",") + std::string(buf);
+  }
+  return out;
+}
+
 struct EvalArgs {
   std::string scene_kind = "forest";
   double density = -1;
   double length = -1;
-  std::string speeds = "2,5,7,10,12";
+  std::string speeds = default_speeds_text();
   int trials = 10;
   std::string ablations = "gt,noisy,no-edge,single-frame,single-nearest";
   std::uint64_t seed = 1;

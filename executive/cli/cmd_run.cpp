@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "executive/cli/commands.hpp"
+#include "executive/flight/run_folder.hpp"
 #include "executive/flight/run_setup.hpp"
 #include "executive/runner.hpp"
 
@@ -30,6 +31,7 @@ struct RunCommandOptions {
   std::string noise;
   std::optional<std::int64_t> seed;
   bool quiet = false;
+  bool force = false;
   flight::FlightRunOptions flight;
 };
 
@@ -61,10 +63,15 @@ RunOptions make_run_options(const RunCommandOptions& o) {
 int run_command(const RunCommandOptions& o) {
   Schedule schedule = load_schedule(o.schedule_path);
   RunOptions options = make_run_options(o);
+  if (options.out_dir.empty()) options.out_dir = "runs/" + schedule.name;
+  flight::clear_run_folder(options.out_dir, o.force, o.scene_file);
   const std::optional<flight::FlightRun> flight =
       flight::prepare_flight(o.flight, schedule, options);
-  const RunResult result = run_schedule(schedule, options);
-  return flight ? flight::finish_flight(*flight, result) : result.exit_code;
+  // A flight's outcome is known only after its summary: its report is printed then.
+  if (flight) options.print_table = false;
+  RunResult result = run_schedule(schedule, options);
+  if (!flight) return result.exit_code;
+  return flight::finish_flight(*flight, result, o.quiet ? nullptr : stdout);
 }
 
 }  // namespace
@@ -84,7 +91,11 @@ Command add_run_command(CLI::App& app) {
       ->check(CLI::IsMember({"sim", "real"}));
   run->add_option("--workers", o->workers, "Override the number of worker threads (>= 1)");
   run->add_option("--duration", o->duration_s, "Override the run length, seconds (> 0)");
-  run->add_option("--out", o->out_dir, "Run folder (default: runs/<schedule name>)");
+  run->add_option("--out", o->out_dir,
+                  "Run folder (default: runs/<schedule name>). The files a run writes are "
+                  "removed from it first; a folder holding other files is refused");
+  run->add_flag("--force", o->force,
+                "Run in a --out folder that holds files a run does not write (they are kept)");
   run->add_option("--set", o->sets,
                   "Set a task parameter: task.key=value (repeatable; key may be dotted)")
       ->allow_extra_args(false);

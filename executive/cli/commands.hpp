@@ -15,5 +15,6 @@ Command add_scene_command(CLI::App& app);        // cmd_scene.cpp
 Command add_eval_command(CLI::App& app);         // cmd_eval.cpp
 Command add_model_check_command(CLI::App& app);  // cmd_model_check.cpp
 Command add_budget_command(CLI::App& app);       // cmd_budget.cpp
+Command add_params_command(CLI::App& app);       // cmd_params.cpp
 
 }  // namespace kestrel::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add(kestrel::cli::add_eval_command);
   add(kestrel::cli::add_model_check_command);
   add(kestrel::cli::add_budget_command);
+  add(kestrel::cli::add_params_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

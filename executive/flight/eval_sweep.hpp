@@ -36,6 +36,7 @@ struct EvalOptions {
   std::string scene_kind = "forest";
   double density_per_m2 = -1;  // < 0: the kind's default (forest: 1/25)
   double length_m = -1;        // course length; < 0: the kind's default (forest: 50 m)
+  // The default speeds of `kestrel eval`, written only here (its --help quotes them).
   std::vector<double> speeds_mps{2, 5, 7, 10, 12};
   int trials = 10;
   std::vector<std::string> ablations{"gt", "noisy", "no-edge", "single-frame", "single-nearest"};

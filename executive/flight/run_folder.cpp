@@ -1,6 +1,8 @@
 #include "executive/flight/run_folder.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -98,6 +100,46 @@ std::vector<HorizonPath> read_horizons_csv(const std::string& path) {
                                        r[static_cast<std::size_t>(pz)]);
   }
   return out;
+}
+
+const std::vector<std::string>& run_folder_files() {
+  static const std::vector<std::string> files{
+      "schedule.yaml", "timing.csv",   "timing.json", "summary.json", "trajectory.csv",
+      "commands.csv",  "horizons.csv", "scene.yaml",  "topdown.png",  "side.png"};
+  return files;
+}
+
+void clear_run_folder(const std::string& dir, bool force, const std::string& keep) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  const auto& ours = run_folder_files();
+  const fs::path kept = keep.empty() ? fs::path() : fs::weakly_canonical(keep, ec);
+  std::vector<fs::path> remove, foreign;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const bool our_file =
+        entry.is_regular_file() && std::find(ours.begin(), ours.end(), name) != ours.end();
+    if (!our_file) {
+      foreign.push_back(entry.path());
+    } else if (kept.empty() || fs::weakly_canonical(entry.path(), ec) != kept) {
+      remove.push_back(entry.path());
+    }
+  }
+  if (!foreign.empty() && !force) {
+    std::sort(foreign.begin(), foreign.end());
+    std::string names;
+    for (std::size_t i = 0; i < foreign.size() && i < 3; ++i)
+      names += (i == 0 ? "" : ", ") + foreign[i].filename().string();
+    if (foreign.size() > 3) names += ", ...";
+    throw ConfigError(dir + ": the run folder holds " + std::to_string(foreign.size()) +
+                      " file(s) a run does not write (" + names +
+                      "); choose another --out or add --force (they are kept)");
+  }
+  for (const auto& p : remove) {
+    fs::remove(p, ec);
+    if (ec) throw ConfigError(p.string() + ": cannot remove (" + ec.message() + ")");
+  }
 }
 
 }  // namespace kestrel::flight

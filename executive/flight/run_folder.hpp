@@ -25,4 +25,15 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path);
 // horizons.csv (t_s, k, px, py, pz, ...): rows grouped into one path per t_s.
 std::vector<HorizonPath> read_horizons_csv(const std::string& path);
 
+// The files `kestrel run` and its plugins write into a run folder.
+const std::vector<std::string>& run_folder_files();
+
+// Before a run into `dir`: removes the files of run_folder_files() from it, so no file of an
+// earlier flight (a topdown.png of another scene) sits beside the new ones. A folder that
+// also holds anything else (another file, a subfolder) is refused with a ConfigError naming
+// it, unless `force` (then only our files are removed; the others are left). `keep` (the
+// --scene file, which may be the folder's own scene.yaml) is never removed. A missing
+// folder is fine.
+void clear_run_folder(const std::string& dir, bool force, const std::string& keep);
+
 }  // namespace kestrel::flight

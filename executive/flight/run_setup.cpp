@@ -109,8 +109,11 @@ std::optional<FlightRun> prepare_flight(const FlightRunOptions& flight_options, 
   return f;
 }
 
-int finish_flight(const FlightRun& f, const RunResult& run) {
-  if (run.run_dir.empty()) return run.exit_code;  // no run folder to add to
+int finish_flight(const FlightRun& f, RunResult& run, std::FILE* report) {
+  if (run.run_dir.empty()) {  // no run folder to add to
+    if (report != nullptr) std::fprintf(report, "%s", format_run_report(run).c_str());
+    return run.exit_code;
+  }
   const std::string dir = run.run_dir;
   std::vector<TrajectorySample> trajectory;
   std::vector<HorizonPath> horizons;
@@ -120,7 +123,17 @@ int finish_flight(const FlightRun& f, const RunResult& run) {
     horizons = read_horizons_csv(dir + "/horizons.csv");
   const FlightSummary summary =
       summarize_flight(run, f.scene, trajectory, f.speed_mps, f.vehicle_radius_m);
+  // One outcome per run: the flight's (a run whose duration ran out is a timeout) is the
+  // run's, in summary.json, on the console and in the exit code.
+  run.outcome.name = summary.outcome;
+  run.outcome.exit_code = summary.exit_code;
+  run.outcome.detail = summary.detail;
+  run.exit_code = summary.exit_code;
   write_text_file(dir + "/summary.json", add_flight_section(run.summary_json(), summary));
+  if (report != nullptr) {
+    std::fprintf(report, "%s", format_run_report(run).c_str());
+    std::fflush(report);
+  }
 
   char title[160];
   std::snprintf(title, sizeof title, "%s, %.3g m/s: %s after %.1f s", f.scene_label.c_str(),
@@ -144,9 +157,7 @@ int finish_flight(const FlightRun& f, const RunResult& run) {
       summary.goal_distance_m, static_cast<long long>(summary.fallback_count));
   if (!pictures.empty()) std::printf("kestrel: pictures %s\n", pictures.c_str());
   std::fflush(stdout);
-  // The flight's outcome decides the exit code: a flight whose duration ran out (the
-  // run's "completed", exit 0) is a timeout and must fail.
-  return summary.exit_code;
+  return run.exit_code;
 }
 
 }  // namespace kestrel::flight

@@ -21,6 +21,7 @@
 // reached, 1 collision or timeout, 2 bad input. A run without a scene (not a flight) is
 // left alone: prepare_flight returns no FlightRun.
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -52,9 +53,11 @@ struct FlightRun {
 std::optional<FlightRun> prepare_flight(const FlightRunOptions& flight_options, Schedule& schedule,
                                         RunOptions& options);
 
-// After the run: the flight section, pictures and printed summary; returns the flight's
-// exit code (a run whose duration ran out, exit 0 "completed", is a timeout, exit 1). A run
-// that wrote no folder keeps its own exit code.
-int finish_flight(const FlightRun& flight, const RunResult& run);
+// After the run (run with print_table off): makes the flight's outcome the run's (a run
+// whose duration ran out, "completed" exit 0, is a "timeout", exit 1) in `run` and
+// summary.json, prints the run report (format_run_report) on `report` unless it is null,
+// then the flight section, pictures and summary line; returns the exit code. A run that
+// wrote no folder keeps its own outcome.
+int finish_flight(const FlightRun& flight, RunResult& run, std::FILE* report);
 
 }  // namespace kestrel::flight

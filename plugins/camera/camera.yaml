@@ -4,12 +4,12 @@
 # A lower resolution is a choice made here (width_px/height_px and the intrinsics), never
 # a silent default.
 
-width_px: 640
-height_px: 480
-fx_px: 320.0
-fy_px: 320.0
-cx_px: 320.0
-cy_px: 240.0
+width_px: 640         # image width (paper: 640)
+height_px: 480        # image height (paper: 480)
+fx_px: 320.0          # focal length along x (paper: 320)
+fy_px: 320.0          # focal length along y (paper: 320)
+cx_px: 320.0          # principal point x (paper: 320)
+cy_px: 240.0          # principal point y (paper: 240)
 # Every depth frame carries these intrinsics and this mount (msg::DepthFrame): perception
 # reads them from the frame, so they are set here only.
 # body <- camera: the columns are the camera axes in the body frame (FLU), written row-major:

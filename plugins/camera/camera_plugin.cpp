@@ -127,5 +127,6 @@ void CameraPlugin::report(Report& report) const {
 }
 
 KESTREL_REGISTER_PLUGIN("camera", CameraPlugin);
+KESTREL_REGISTER_PLUGIN_DEFAULTS("camera", kestrel_camera_yaml, "plugins/camera/camera.yaml");
 
 }  // namespace kestrel::camera

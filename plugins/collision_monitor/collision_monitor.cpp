@@ -150,5 +150,7 @@ void CollisionMonitorPlugin::report(Report& report) const {
 }
 
 KESTREL_REGISTER_PLUGIN("collision_monitor", CollisionMonitorPlugin);
+KESTREL_REGISTER_PLUGIN_DEFAULTS("collision_monitor", kestrel_collision_monitor_yaml,
+                                 "plugins/collision_monitor/collision_monitor.yaml");
 
 }  // namespace kestrel::collision_monitor

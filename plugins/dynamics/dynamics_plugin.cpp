@@ -173,5 +173,7 @@ void DynamicsPlugin::report(Report& report) const {
 }
 
 KESTREL_REGISTER_PLUGIN("dynamics", DynamicsPlugin);
+KESTREL_REGISTER_PLUGIN_DEFAULTS("dynamics", kestrel_dynamics_yaml,
+                                 "plugins/dynamics/dynamics.yaml");
 
 }  // namespace kestrel::dynamics

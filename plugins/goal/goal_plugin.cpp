@@ -81,5 +81,6 @@ void GoalPlugin::report(Report& report) const {
 }
 
 KESTREL_REGISTER_PLUGIN("goal", GoalPlugin);
+KESTREL_REGISTER_PLUGIN_DEFAULTS("goal", kestrel_goal_yaml, "plugins/goal/goal.yaml");
 
 }  // namespace kestrel::goal

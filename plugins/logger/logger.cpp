@@ -301,5 +301,7 @@ void Logger::report(Report& report) const {
 }
 
 KESTREL_REGISTER_PLUGIN("logger", Logger);
+KESTREL_REGISTER_PLUGIN_DEFAULTS("logger", kestrel_logger_defaults_yaml,
+                                 "plugins/logger/params/logger.yaml");
 
 }  // namespace kestrel::logger

@@ -368,5 +368,6 @@ void MavlinkLinkPlugin::report(Report& r) const {
 }
 
 KESTREL_REGISTER_PLUGIN("mavlink", MavlinkLinkPlugin);
+KESTREL_REGISTER_PLUGIN_DEFAULTS("mavlink", kestrel_mavlink_yaml, "plugins/mavlink/mavlink.yaml");
 
 }  // namespace kestrel::mavlink

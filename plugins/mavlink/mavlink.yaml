@@ -28,7 +28,7 @@ horizon_lookahead_steps: 1     # position mode: the plan's state this many MPC s
 hover_thrust: 0.345            # normalized thrust that hovers (PX4 MPC_THR_HOVER; 1 / 2.9)
 thrust_to_weight: 2.9          # paper VI-D: 1 / 0.35
 tilt_max_rad: 1.047            # 60 deg
-gravity_mps2: 9.81
+gravity_mps2: 9.81             # g, for the attitude-mode thrust
 brake_kp_per_s: 2.5            # attitude-mode brake a = -kp v + g e_z (the MPC's brake gain)
 # Offboard: never armed, never switched by us unless this is true; then MAV_CMD_DO_SET_MODE
 # (PX4 custom main mode OFFBOARD) once the setpoint stream has run request_offboard_after_s.

@@ -54,8 +54,8 @@ collision_speed_smoothing_mps: 0.5         # eps: smooths |v . n|; also a floor,
 
 # ---- input bounds (specific thrust INCLUDING gravity: hover = (0, 0, 9.81)) ---------
 accel_xy_max_mps2: 10.0      # |a_xy| <= 10 (reference)
-accel_z_min_mps2: 5.0
-accel_z_max_mps2: 15.0
+accel_z_min_mps2: 5.0        # a_z >= 5 (reference)
+accel_z_max_mps2: 15.0       # a_z <= 15 (reference)
 # false: the box |a_x|, |a_y| <= max in the NLP and the sent command clamped to the disc;
 # true: also the disc a_x^2 + a_y^2 <= max^2 as N inequality constraints (~2x the
 # iterations and time, docs/mpc.md).
@@ -100,20 +100,20 @@ warning_interval_s: 1.0      # rate limit of the fallback warning (also limited 
 ipopt:
   max_iter: 10               # paper: 10
   tol: 1.0e-4                # Ipopt scaled NLP error; 1e-6 takes 29 % more iterations for the same flight (docs/mpc.md)
-  acceptable_tol: 1.0e-3
+  acceptable_tol: 1.0e-3     # Ipopt acceptable_tol: stop at this error after acceptable_iter iterations
   mu_strategy: monotone      # monotone | adaptive
   mu_init: 1.0e-3            # barrier start when warm-started (cold starts use 0.1)
   warm_start: true           # shifted previous solution, primal AND dual
   warm_start_duals: true     # false: primal only (as the reference does), for comparison
-  warm_start_bound_push: 1.0e-6
-  warm_start_mult_bound_push: 1.0e-6
-  mumps_mem_percent: 5
+  warm_start_bound_push: 1.0e-6       # Ipopt: how far a warm start is pushed inside the bounds
+  warm_start_mult_bound_push: 1.0e-6  # Ipopt: the same for the bound multipliers
+  mumps_mem_percent: 5       # MUMPS workspace increase on a pivot shortfall
   mumps_pivot_order: 5       # 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto
   mumps_scaling: 0           # 0: no scaling (the reference scaling 77 costs time on this tiny dense KKT)
-  print_level: 0
+  print_level: 0             # Ipopt console output (0 silent .. 12)
   mumps_permuting_scaling: 0 # 0: no maximum-transversal permutation/scaling (measured, docs/mpc.md)
   min_refinement_steps: 0    # iterative refinement only when the residual asks for it
-  max_refinement_steps: 10
+  max_refinement_steps: 10   # iterative refinement steps at most
   reoptimize: true           # ReOptimizeTNLP after the first solve (same structure, reuses setup)
   # With reoptimize: Ipopt's warm_start_same_structure on the re-solves, so MUMPS keeps its
   # analysis from the first solve instead of redoing it per solve (docs/mpc.md). NOT the

@@ -22,6 +22,8 @@
 #include "plugins/mpc/map_source.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
 
+extern const char kestrel_mpc_yaml[];  // the embedded plugins/mpc/mpc.yaml
+
 namespace kestrel::mpc {
 namespace {
 
@@ -203,5 +205,6 @@ class MpcPlugin final : public Plugin {
 }  // namespace
 
 KESTREL_REGISTER_PLUGIN("mpc", MpcPlugin);
+KESTREL_REGISTER_PLUGIN_DEFAULTS("mpc", kestrel_mpc_yaml, "plugins/mpc/mpc.yaml");
 
 }  // namespace kestrel::mpc

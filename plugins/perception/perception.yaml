@@ -11,7 +11,7 @@ depth_min_m: 0.1          # nearer is invalid (too close for the sensor)
 depth_max_m: 20.0         # farther is free space seen, not an obstacle
 
 downsample_width_px: 64   # paper: 64 x 48
-downsample_height_px: 48
+downsample_height_px: 48  # paper: 64 x 48
 
 # Dilation kernel, eq. (1): r = 2 floor(0.5 d_s / (v_f dt) f_pix) + 1, f_pix in
 # downsampled pixels: the frame's fx_px * downsample_width_px / its width_px (32 for the

@@ -17,6 +17,8 @@
 #include "plugins/messages/messages.hpp"
 #include "plugins/perception/depth_processor.hpp"
 
+extern const char kestrel_perception_yaml[];  // the embedded plugins/perception/perception.yaml
+
 namespace kestrel::perception {
 namespace {
 
@@ -125,5 +127,7 @@ class PerceptionPlugin final : public Plugin {
 }  // namespace
 
 KESTREL_REGISTER_PLUGIN("perception", PerceptionPlugin);
+KESTREL_REGISTER_PLUGIN_DEFAULTS("perception", kestrel_perception_yaml,
+                                 "plugins/perception/perception.yaml");
 
 }  // namespace kestrel::perception
