@@ -128,8 +128,8 @@ TEST(RunnerErrors, MessagesNameWhatAndWhere) {
   EXPECT_EQ(run_error(kSchedule, with_sets({"sinkx"})),
             "--set: expected task.key=value (got 'sinkx')");
   EXPECT_EQ(run_error(kSchedule, with_sets({"sink.reed=pop"})),
-            "task 'sink' (plugin checksum_sink): r.yaml: sink.reed: unknown parameter (not in the "
-            "plugin's defaults)");
+            "task 'sink' (plugin checksum_sink): command line (--set sink.reed=pop): sink.reed: "
+            "unknown parameter (not in the plugin's defaults)");
   EXPECT_EQ(run_error(kSchedule, zero_workers), "--workers: must be >= 1 (got 0)");
   EXPECT_EQ(run_error(kSchedule, bad_shared), "--shared: expected key=value (got '=3')");
   const std::string type_mismatch = R"(duration_s: 1
