@@ -26,6 +26,10 @@ namespace kestrel {
 
 // The program's version (the CMake project version).
 const char* kestrel_version();
+// The git commit the build was configured from: `git describe --always --dirty --tags`
+// and the full hash, "unknown" when not built from a checkout (build_info.cpp.in).
+const char* kestrel_git_describe();
+const char* kestrel_git_commit();
 
 // Command-line style changes to a schedule.
 struct ScheduleOverrides {
@@ -66,6 +70,11 @@ struct RunResult {
   std::vector<std::pair<std::string, Report>> reports;  // per task, schedule order
   std::int64_t deadline_misses = 0, skipped_releases = 0, overflows = 0;
   std::vector<FaultStats> faults;  // each injected fault and how often it fired
+  std::int64_t over_budget = 0;    // jobs over budget, all tasks
+
+  // The tasks whose execution p99 exceeds their budget (TaskTiming::within_budget), the
+  // verdict `kestrel budget` gives.
+  std::vector<std::string> over_budget_tasks() const;
 
   // A plugin's report field (JSON text) or nullptr.
   const std::string* report_field(const std::string& task, const std::string& key) const;
@@ -78,6 +87,10 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options);
 // "3 deadline misses > limits.max_deadline_misses 0", "task 'dynamics' ran 71 of 4580
 // releases (0.016 < limits.min_job_fraction 0.9)".
 std::string degraded_reason(const RunResult& run, const RunLimits& limits);
+
+// What `print_table` prints: the timing table, the outcome line
+// ("kestrel: NAME: OUTCOME (exit N)...") and the run folder.
+std::string format_run_report(const RunResult& result);
 
 // Writes `text` to `path` (creating parent folders) atomically: a temporary file in the
 // same folder, then rename(), so a reader (or a kill) never sees half a file. Throws

@@ -17,5 +17,6 @@ Command add_model_check_command(CLI::App& app);  // cmd_model_check.cpp
 Command add_budget_command(CLI::App& app);       // cmd_budget.cpp
 Command add_ulog_command(CLI::App& app);         // cmd_ulog.cpp
 Command add_export_command(CLI::App& app);       // cmd_export.cpp
+Command add_params_command(CLI::App& app);       // cmd_params.cpp
 
 }  // namespace kestrel::cli
