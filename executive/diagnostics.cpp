@@ -1,6 +1,7 @@
 #include "executive/diagnostics.hpp"
 
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -33,7 +34,9 @@ void copy_truncated(char* dst, std::size_t size, std::string_view src) {
 }  // namespace
 
 RateLimitedDiagnostics::RateLimitedDiagnostics(std::FILE* out, Nanoseconds interval_ns)
-    : out_(out), interval_ns_(interval_ns) {
+    : out_(out),
+      out_is_terminal_(out != nullptr && isatty(fileno(out)) != 0),
+      interval_ns_(interval_ns) {
   for (std::size_t i = 0; i < kQueue; ++i) cells_[i].sequence.store(i, std::memory_order_relaxed);
 }
 
@@ -104,7 +107,8 @@ void RateLimitedDiagnostics::print_line(const std::string& line) {
   if (out_ == nullptr) {
     captured_.push_back(line);
   } else {
-    std::fprintf(out_, "%s\n", line.c_str());
+    // On a terminal, first erase the line: it may hold the run's progress line (runner.hpp).
+    std::fprintf(out_, "%s%s\n", out_is_terminal_ ? "\r\033[K" : "", line.c_str());
     std::fflush(out_);
   }
 }

@@ -76,6 +76,7 @@ class RateLimitedDiagnostics final : public Diagnostics {
   void print_line(const std::string& line);
 
   std::FILE* out_;
+  bool out_is_terminal_;
   Nanoseconds interval_ns_;
   Topic topics_[kTopics];
   Cell cells_[kQueue];

@@ -1,5 +1,6 @@
 #include "executive/runner.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -153,19 +154,37 @@ std::string degraded_reason(const RunResult& run, const RunLimits& limits) {
 
 namespace {
 
-// Rewrites summary.json (outcome "running") every interval while the scheduler runs.
+// Rewrites summary.json (outcome "running") every interval while the scheduler runs, and
+// the progress line on a terminal every 0.5 s (<= 2 Hz). Its own thread: the scheduler's
+// threads never do this I/O.
 class ProgressWriter {
  public:
+  static constexpr double kTerminalInterval_s = 0.5;
+
   ProgressWriter(const RunResult& base, const Scheduler& scheduler, std::string path,
-                 double interval_s)
-      : base_(base), scheduler_(scheduler), path_(std::move(path)) {
-    write();
-    if (interval_s > 0)
-      thread_ = std::thread([this, interval_s] {
-        const auto interval = std::chrono::duration<double>(interval_s);
-        std::unique_lock<std::mutex> lock(mutex_);
-        while (!cv_.wait_for(lock, interval, [this] { return done_; })) write();
-      });
+                 double interval_s, std::FILE* terminal)
+      : base_(base), scheduler_(scheduler), path_(std::move(path)), terminal_(terminal) {
+    if (!path_.empty()) write_summary();
+    write_terminal_line();
+    const bool summary_updates = !path_.empty() && interval_s > 0;
+    if (!summary_updates && terminal_ == nullptr) return;
+    const double tick_s = terminal_ == nullptr ? interval_s
+                          : summary_updates    ? std::min(interval_s, kTerminalInterval_s)
+                                               : kTerminalInterval_s;
+    thread_ = std::thread([this, tick_s, interval_s, summary_updates] {
+      const auto tick = std::chrono::duration<double>(tick_s);
+      auto last_summary = std::chrono::steady_clock::now();
+      std::unique_lock<std::mutex> lock(mutex_);
+      while (!cv_.wait_for(lock, tick, [this] { return done_; })) {
+        write_terminal_line();
+        const auto now = std::chrono::steady_clock::now();
+        if (summary_updates &&
+            std::chrono::duration<double>(now - last_summary).count() >= interval_s - 1e-3) {
+          write_summary();
+          last_summary = now;
+        }
+      }
+    });
   }
   ~ProgressWriter() {
     {
@@ -174,17 +193,23 @@ class ProgressWriter {
     }
     cv_.notify_all();
     if (thread_.joinable()) thread_.join();
+    if (terminal_ != nullptr) {
+      std::fputs("\r\033[K", terminal_);  // erase the line: the report follows
+      std::fflush(terminal_);
+    }
   }
 
  private:
-  void write() {
+  double wall_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  void write_summary() {
     RunResult r = base_;
     const Scheduler::Progress p = scheduler_.progress();
     r.outcome = {"running", 1, "the run has not ended (a run killed before its end stays so)"};
     r.exit_code = 1;
     r.sim_time_ns = p.now_ns;
-    r.wall_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    r.wall_time_s = wall_s();
     r.deadline_misses = p.deadline_misses;
     r.skipped_releases = p.skipped_releases;
     try {
@@ -193,9 +218,24 @@ class ProgressWriter {
       std::fprintf(stderr, "kestrel: warning: %s\n", e.what());
     }
   }
+  // "kestrel: forest: 3.5 / 20.0 s simulated, 5.8x real time, 0 deadline misses".
+  void write_terminal_line() {
+    if (terminal_ == nullptr) return;
+    const Scheduler::Progress p = scheduler_.progress();
+    const double sim_s = to_seconds(p.now_ns);
+    const double wall = wall_s();
+    char factor[32] = "-";
+    if (wall > 0.05) std::snprintf(factor, sizeof factor, "%.1fx", sim_s / wall);
+    std::fprintf(terminal_,
+                 "\r\033[Kkestrel: %s: %.1f / %.1f s simulated, %s real time, %lld deadline misses",
+                 base_.schedule.name.c_str(), sim_s, to_seconds(base_.schedule.duration_ns), factor,
+                 static_cast<long long>(p.deadline_misses));
+    std::fflush(terminal_);
+  }
   const RunResult& base_;
   const Scheduler& scheduler_;
-  std::string path_;
+  std::string path_;  // summary.json; empty: none
+  std::FILE* terminal_;
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::mutex mutex_;
   std::condition_variable cv_;
@@ -399,10 +439,11 @@ RunResult run_schedule(const Schedule& schedule, const RunOptions& options) {
   SchedulerResult r;
   {
     std::optional<ProgressWriter> progress;
-    if (options.write_run_folder) {
-      write_text_file(run_dir + "/schedule.yaml", s.text);
-      progress.emplace(result, scheduler, run_dir + "/summary.json", options.progress_interval_s);
-    }
+    if (options.write_run_folder) write_text_file(run_dir + "/schedule.yaml", s.text);
+    if (options.write_run_folder || options.progress_stream != nullptr)
+      progress.emplace(result, scheduler,
+                       options.write_run_folder ? run_dir + "/summary.json" : std::string(),
+                       options.progress_interval_s, options.progress_stream);
     r = scheduler.run();
   }
   result.reports = scheduler.reports();

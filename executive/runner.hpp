@@ -30,6 +30,9 @@ const char* kestrel_version();
 // and the full hash, "unknown" when not built from a checkout (build_info.cpp.in).
 const char* kestrel_git_describe();
 const char* kestrel_git_commit();
+// The build's CMAKE_BUILD_TYPE ("Release") and compiler ("GNU 12.2.0").
+const char* kestrel_build_type();
+const char* kestrel_compiler();
 
 // Command-line style changes to a schedule.
 struct ScheduleOverrides {
@@ -56,6 +59,10 @@ struct RunOptions {
   // summary.json is written at the start (outcome "running") and rewritten this often
   // during the run, so a killed run still has one; <= 0: only at the start and the end.
   double progress_interval_s = 1.0;
+  // A terminal for the progress line (simulated seconds, real-time factor), rewritten in
+  // place at most twice a second by the same non-realtime thread, erased at the end;
+  // nullptr: none (the commands pass stderr only when it is a terminal).
+  std::FILE* progress_stream = nullptr;
 };
 
 struct RunResult {

@@ -3,9 +3,11 @@
 // executive/flight/budget.hpp for the method. Also the whole perception + MPC cycle.
 //
 //   kestrel budget executive/examples/forest.yaml [--forest-seed N | --scene FILE]
-//                  [--speed V] [--duration S] [--set task.key=value] [--json] [--out DIR]
+//                  [--speed V] [--duration S] [--set task.key=value] [--json] [-q] [--out DIR]
 //
 // Exit 0 when every p99 is within its budget, 1 when any exceeds it, 2 on bad input.
+#include <unistd.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -21,6 +23,7 @@ namespace kestrel::cli {
 Command add_budget_command(CLI::App& app) {
   auto o = std::make_shared<flight::BudgetOptions>();
   auto as_json = std::make_shared<bool>(false);
+  auto quiet = std::make_shared<bool>(false);
   CLI::App* budget = app.add_subcommand("budget",
                                         "Timing budget: each task's p99 execution time vs its "
                                         "deadline, from a short recorded flight");
@@ -34,13 +37,19 @@ Command add_budget_command(CLI::App& app) {
                      "Simulated seconds to record (default: 8 for a flight, else the schedule's)");
   budget->add_option("--set", o->sets, "Set a task parameter: task.key=value (repeatable)");
   budget->add_flag("--json", *as_json, "Print the JSON report instead of the table");
+  budget->add_flag("--quiet,-q", *quiet,
+                   "Print nothing (no progress line, no table); the exit code and budget.json "
+                   "give the verdict");
   budget->add_option("--out", o->out, "Run folder (also gets budget.json and budget.txt)")
       ->capture_default_str();
-  return [o, as_json] {
+  return [o, as_json, quiet] {
     if (o->duration_s && !(*o->duration_s > 0 && *o->duration_s <= kMaxSpanS))
       throw ConfigError("--duration: must be > 0 and <= 1e7 s (got " +
                         std::to_string(*o->duration_s) + ")");
+    // The progress line only on a terminal: a pipe or a log file gets the report alone.
+    if (!*quiet && isatty(STDERR_FILENO) != 0) o->progress_stream = stderr;
     const flight::BudgetReport report = flight::run_budget(*o);
+    if (*quiet) return report.all_within() ? 0 : 1;
     if (*as_json) {
       std::printf("%s", report.json().c_str());
     } else {

@@ -1,10 +1,10 @@
 // `kestrel eval`: success-rate sweeps over procedural scenes (paper section VI).
 //
-//   kestrel eval [--scene-kind forest] [--density D] [--length L] [--speeds 2,5,7,10,12] [--trials
-//   10]
-//                [--ablations gt,noisy,no-edge,single-frame,single-nearest] [--seed S]
-//                [--jobs N] [--shard K/N] [--set task.key=value] [--summaries-only] [--schedule
-//                FILE] [--out DIR]
+//   kestrel eval [--scene-kind KIND [--density D] [--length L] | --scene FILE... | --scenes DIR...]
+//                [--speeds V,...] [--trials N] [--ablations A,...] [--seed S] [--jobs N]
+//                [--shard K/N] [--set task.key=value] [--summaries-only] [--schedule FILE]
+//                [--out DIR]
+// The defaults are EvalOptions' (executive/flight/eval_sweep.hpp); --help prints them.
 //   kestrel eval merge DIR... --out DIR
 //
 // Exit: 0 the sweep ran (whatever its success rate), 2 bad options or a flight that could
@@ -28,11 +28,13 @@ using flight::ablation_by_name;
 using flight::default_flight_schedule;
 using flight::EvalOptions;
 
-// The default speeds as --speeds takes them, from the one place they are written
-// (EvalOptions::speeds_mps), so --help, README and docs quote the same list.
+// The defaults as the options take them, from the one place they are written
+// (EvalOptions), so --help, README and docs quote the same values.
+const EvalOptions kDefaults;
+
 std::string default_speeds_text() {
   std::string out;
-  for (const double v : EvalOptions().speeds_mps) {
+  for (const double v : kDefaults.speeds_mps) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%g", v);
     out += (out.empty() ? "" : ",") + std::string(buf);
@@ -40,22 +42,32 @@ std::string default_speeds_text() {
   return out;
 }
 
+std::string default_ablations_text() {
+  std::string out;
+  for (const auto& a : kDefaults.ablations) out += (out.empty() ? "" : ",") + a;
+  return out;
+}
+
 struct EvalArgs {
-  std::string scene_kind = "forest";
+  std::vector<std::string> scene_files;
+  std::vector<std::string> scene_dirs;
+  std::string scene_kind = kDefaults.scene_kind;
   double density = -1;
   double length = -1;
   std::string speeds = default_speeds_text();
-  int trials = 10;
-  std::string ablations = "gt,noisy,no-edge,single-frame,single-nearest";
-  std::uint64_t seed = 1;
-  int jobs = 1;
+  int trials = kDefaults.trials;
+  std::string ablations = default_ablations_text();
+  std::uint64_t seed = kDefaults.seed;
+  int jobs = kDefaults.jobs;
   std::vector<std::string> sets;
-  std::string shard = "1/1";
-  bool summaries_only = false;
+  std::string shard =
+      std::to_string(kDefaults.shard_index) + "/" + std::to_string(kDefaults.shard_count);
+  bool summaries_only = kDefaults.summaries_only;
   std::string schedule;
-  std::string out = "runs/eval";
+  std::string out = kDefaults.out;
   std::vector<std::string> merge_dirs;
   std::string merge_out = "runs/eval-merged";
+  bool procedural_options_given = false;  // --scene-kind, --density or --length
 };
 
 std::vector<std::string> split_list(const std::string& text) {
@@ -68,6 +80,13 @@ std::vector<std::string> split_list(const std::string& text) {
 
 EvalOptions to_options(const EvalArgs& a) {
   EvalOptions o;
+  if (!a.scene_files.empty() || !a.scene_dirs.empty()) {
+    if (a.procedural_options_given)
+      throw ConfigError(
+          "--scene / --scenes fly the given worlds: --scene-kind, --density and --length do not "
+          "apply");
+    o.scene_files = flight::collect_scene_files(a.scene_files, a.scene_dirs);
+  }
   o.scene_kind = a.scene_kind;
   o.density_per_m2 = a.density;
   o.length_m = a.length;
@@ -103,17 +122,29 @@ Command add_eval_command(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* eval = app.add_subcommand(
       "eval", "Success-rate sweeps: ablations x speeds x trials (paper Table I)");
-  eval->add_option(
-          "--scene-kind", args->scene_kind,
-          "forest | blocks | rings | pillars | corridor | wall | canopy | dead_end | overhang")
-      ->capture_default_str();
-  eval->add_option("--density", args->density,
-                   "obstacles per m^2 (default: the kind's, forest 1/25)");
-  eval->add_option("--length", args->length,
-                   "course length in m (default: the kind's, forest 50 m)");
+  CLI::Option* kind =
+      eval->add_option(
+              "--scene-kind", args->scene_kind,
+              "procedural worlds, one per trial: forest | blocks | rings | pillars | corridor | "
+              "wall | canopy | dead_end | overhang")
+          ->capture_default_str();
+  CLI::Option* density = eval->add_option("--density", args->density,
+                                          "obstacles per m^2 (default: the kind's, forest 1/25)");
+  CLI::Option* length = eval->add_option("--length", args->length,
+                                         "course length in m (default: the kind's, forest 50 m)");
+  eval->add_option("--scene", args->scene_files,
+                   "fly this scene file (repeatable) instead of procedural worlds: every "
+                   "ablation, speed and trial on each; trials differ only by the flight's random "
+                   "inputs (stereo noise ...), one trial when it has none")
+      ->allow_extra_args(false);
+  eval->add_option("--scenes", args->scene_dirs,
+                   "fly every scene file (*.yaml) of this folder, sorted by name (repeatable)")
+      ->allow_extra_args(false);
   eval->add_option("--speeds", args->speeds, "target speeds in m/s, comma separated")
       ->capture_default_str();
-  eval->add_option("--trials", args->trials, "trials per speed and ablation")
+  eval->add_option("--trials", args->trials,
+                   "trials per speed and ablation (on a scene file: per speed, ablation and "
+                   "scene, when the flight has random inputs)")
       ->capture_default_str();
   eval->add_option("--ablations", args->ablations, "comma separated")->capture_default_str();
   eval->add_option("--seed", args->seed, "sweep seed: scenes and noise derive from it")
@@ -133,7 +164,7 @@ Command add_eval_command(CLI::App& app) {
       eval->add_subcommand("merge", "Join the result files of shards (--shard K/N) into one sweep");
   merge->add_option("dirs", args->merge_dirs, "sweep folders of the shards")->required();
   merge->add_option("--out", args->merge_out, "joined sweep folder")->capture_default_str();
-  return [args, merge]() -> int {
+  return [args, merge, kind, density, length]() -> int {
     if (merge->parsed()) {
       const auto results = flight::merge_sweeps(args->merge_dirs, args->merge_out);
       std::printf("kestrel eval merge: %zu trials -> %s/results.md\n", results.size(),
@@ -146,6 +177,8 @@ Command add_eval_command(CLI::App& app) {
     if (args->trials < 1 || args->trials > 100000)
       throw ConfigError("--trials: must be in [1, 100000] (got " + std::to_string(args->trials) +
                         ")");
+    args->procedural_options_given =
+        kind->count() > 0 || density->count() > 0 || length->count() > 0;
     const EvalOptions options = to_options(*args);
     const auto results = flight::run_sweep(options);
     int ok = 0, errors = 0;

@@ -3,6 +3,8 @@
 // ends the run chooses, e.g. 1 for a collision), 2 for a bad schedule or option.
 // A flight (a scene or --forest-seed) is prepared and finished by the flight tools
 // (executive/flight/run_setup.hpp).
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -62,6 +64,8 @@ RunOptions make_run_options(const RunCommandOptions& o) {
   if (o.seed) r.overrides.shared.push_back("seed=" + std::to_string(*o.seed));
   r.out_dir = o.out_dir;
   r.print_table = !o.quiet;
+  // The progress line only on a terminal: a pipe or a log file gets the report alone.
+  if (!o.quiet && isatty(STDERR_FILENO) != 0) r.progress_stream = stderr;
   return r;
 }
 
@@ -120,7 +124,8 @@ Command add_run_command(CLI::App& app) {
   run->add_option("--noise", o->noise, "Sensor noise: none or stereo (alias of --shared noise=...)")
       ->check(CLI::IsMember({"none", "stereo"}));
   run->add_option("--seed", o->seed, "Random seed (alias of --shared seed=N)");
-  run->add_flag("--quiet,-q", o->quiet, "Do not print the timing table and the outcome line");
+  run->add_flag("--quiet,-q", o->quiet,
+                "Do not print the progress line, the timing table and the outcome line");
   run->add_option("--forest-seed", o->flight.forest_seed,
                   "Fly a fresh procedural forest (paper density 1/25 per m^2) from this seed; "
                   "it is written "

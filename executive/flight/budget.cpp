@@ -1,11 +1,14 @@
 #include "executive/flight/budget.hpp"
 
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 
@@ -66,6 +69,33 @@ std::vector<double> to_ms(const std::vector<Nanoseconds>& v) {
 
 }  // namespace
 
+MachineContext read_machine_context() {
+  MachineContext c;
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) == 0) c.host_name = host;
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);) {
+    if (line.rfind("model name", 0) != 0) continue;
+    const auto colon = line.find(':');
+    if (colon != std::string::npos)
+      c.cpu_model = line.substr(line.find_first_not_of(" \t", colon + 1));
+    break;
+  }
+  c.num_cpus = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
+  if (getloadavg(c.load_avg, 3) != 3) c.load_avg[0] = c.load_avg[1] = c.load_avg[2] = -1;
+  c.compiler = kestrel_compiler();
+  c.build_type = kestrel_build_type();
+  c.git_describe = kestrel_git_describe();
+  c.git_commit = kestrel_git_commit();
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  c.date = date;
+  return c;
+}
+
 static double nearest_rank(std::vector<double> s, double q) {
   if (s.empty()) return 0.0;
   std::sort(s.begin(), s.end());
@@ -123,7 +153,23 @@ std::string BudgetReport::json() const {
                         .num("cpu_p99_ms", r.cpu_p99_ms)
                         .boolean("within_budget", r.within())
                         .text());
+  const MachineContext& c = context;
+  const std::string context_json =
+      json::Object()
+          .str("host_name", c.host_name)
+          .str("cpu_model", c.cpu_model)
+          .integer("num_cpus", c.num_cpus)
+          .raw("load_avg", json::array({json::number(c.load_avg[0]), json::number(c.load_avg[1]),
+                                        json::number(c.load_avg[2])}))
+          .str("compiler", c.compiler)
+          .str("build_type", c.build_type)
+          .str("kestrel_version", kestrel_version())
+          .str("git_describe", c.git_describe)
+          .str("git_commit", c.git_commit)
+          .str("date", c.date)
+          .text();
   return json::Object()
+             .raw("context", context_json)
              .str("method",
                   "each task's step() timed per job (CLOCK_MONOTONIC) during a lockstep-sim "
                   "recorded flight")
@@ -148,6 +194,7 @@ BudgetReport run_budget(const BudgetOptions& o) {
   run.overrides.sets = o.sets;
   run.out_dir = o.out;
   run.print_table = false;
+  run.progress_stream = o.progress_stream;
   std::filesystem::create_directories(o.out);
   if (flight) {
     std::string scene = o.scene_file;
@@ -164,6 +211,8 @@ BudgetReport run_budget(const BudgetOptions& o) {
     run.overrides.shared.push_back(std::string("speed_mps=") + speed);
   }
 
+  BudgetReport report;
+  report.context = read_machine_context();
   // Every task's plugin, wrapped under a name of its own for this run.
   std::map<std::string, std::unique_ptr<JobTimes>> times;
   auto& registry = PluginRegistry::instance();
@@ -185,7 +234,6 @@ BudgetReport run_budget(const BudgetOptions& o) {
   }
   const RunResult result = run_schedule(schedule, run);
 
-  BudgetReport report;
   report.sim_time_s = to_seconds(result.sim_time_ns);
   report.wall_time_s = result.wall_time_s;
   report.outcome = result.outcome.name;

@@ -15,6 +15,7 @@
 // machine wall time includes preemption by other processes, CPU time does not, so the two
 // together tell slow work from a busy machine.
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,8 +29,9 @@ struct BudgetOptions {
   double speed_mps = 7.0;
   std::optional<double>
       duration_s;  // simulated seconds; default 8 for a flight, else the schedule's
-  std::string out = "runs/budget";  // run folder (+ budget.json, budget.md)
-  std::vector<std::string> sets;    // --set task.key=value
+  std::string out = "runs/budget";       // run folder (+ budget.json, budget.md)
+  std::vector<std::string> sets;         // --set task.key=value
+  std::FILE* progress_stream = nullptr;  // a terminal for the run's progress line (RunOptions)
 };
 
 struct BudgetRow {
@@ -42,7 +44,23 @@ struct BudgetRow {
   bool within() const { return p99_ms <= budget_ms; }
 };
 
+// Where a report was measured: budget.json's "context", named as in Google Benchmark's
+// context block (host_name, num_cpus, load_avg, date) plus what that block lacks, so a
+// `make bench` folder from another machine can be told apart (tools/bench_compare.py).
+struct MachineContext {
+  std::string host_name;
+  std::string cpu_model;           // /proc/cpuinfo "model name"
+  int num_cpus = 0;                // online CPUs
+  double load_avg[3] = {0, 0, 0};  // 1, 5, 15 min, when the measurement started
+  std::string compiler;            // of this build: "GNU 12.2.0"
+  std::string build_type;          // CMAKE_BUILD_TYPE
+  std::string git_describe, git_commit;
+  std::string date;  // UTC, ISO 8601
+};
+MachineContext read_machine_context();
+
 struct BudgetReport {
+  MachineContext context;
   std::vector<BudgetRow> rows;
   double sim_time_s = 0;
   double wall_time_s = 0;

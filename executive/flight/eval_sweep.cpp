@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -17,6 +18,8 @@
 #include "executive/base/error.hpp"
 #include "executive/base/json.hpp"
 #include "executive/flight/eval_plots.hpp"
+#include "executive/param_catalog.hpp"
+#include "executive/runner.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
 
@@ -83,6 +86,72 @@ Ablation ablation_by_name(const std::string& name) {
                     "' (known: " + join(ablation_names(), ", ") + ")");
 }
 
+std::string scene_name(const std::string& scene_file) {
+  return fs::path(scene_file).stem().string();
+}
+
+std::vector<std::string> collect_scene_files(const std::vector<std::string>& files,
+                                             const std::vector<std::string>& dirs) {
+  std::vector<std::pair<std::string, std::string>> found;  // file, the option that gave it
+  for (const auto& file : files) found.emplace_back(file, "--scene");
+  for (const auto& dir : dirs) {
+    const std::string option = "--scenes " + dir;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw ConfigError(option + ": not a folder");
+    std::vector<std::string> in_dir;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      const std::string ext = entry.path().extension().string();
+      if (entry.is_regular_file() && (ext == ".yaml" || ext == ".yml"))
+        in_dir.push_back(entry.path().string());
+    }
+    if (in_dir.empty()) throw ConfigError(option + ": no scene file (*.yaml) in it");
+    std::sort(in_dir.begin(), in_dir.end());
+    for (const auto& file : in_dir) found.emplace_back(file, option);
+  }
+  std::vector<std::string> out;
+  std::map<std::string, std::string> by_name;
+  for (const auto& [file, option] : found) {
+    try {
+      models::load_scene(file);
+    } catch (const std::exception& e) {
+      throw ConfigError(option + ": not a scene: " + e.what());
+    }
+    const auto [it, fresh] = by_name.emplace(scene_name(file), file);
+    if (!fresh)
+      throw ConfigError(option + ": " + file + ": a second scene named '" + it->first + "' (" +
+                        it->second + "): the sweep names scenes by file name");
+    out.push_back(file);
+  }
+  return out;
+}
+
+std::vector<std::string> random_inputs(const EvalOptions& o, const Ablation& a) {
+  Schedule schedule = load_schedule(o.schedule);
+  ScheduleOverrides overrides;
+  overrides.sets = o.sets;
+  overrides.sets.insert(overrides.sets.end(), a.sets.begin(), a.sets.end());
+  overrides.shared = {"noise=" + a.noise};
+  apply_overrides(schedule, overrides);
+  std::vector<std::string> out;
+  const auto add = [&](const std::string& what) {
+    if (std::find(out.begin(), out.end(), what) == out.end()) out.push_back(what);
+  };
+  for (const auto& task : schedule.tasks) {
+    const Params p = effective_task_params(task, schedule.shared_params);
+    if (task.plugin == "camera") {
+      const std::string noise = p.get_string("noise", "none");
+      if (noise == "stereo") add("stereo depth noise");
+      if (noise == "dropouts") add("pixel dropouts");
+    }
+    if (task.plugin == "dynamics") {
+      if (p.get_bool("noise_enabled", false) || p.get_string("noise", "none") == "stereo")
+        add("position noise");
+      if (p.get_bool("plant.wind_enabled", false)) add("gusts");
+    }
+  }
+  return out;
+}
+
 std::vector<PlannedTrial> plan_sweep(const EvalOptions& o) {
   if (o.trials < 1)
     throw ConfigError("--trials: must be >= 1 (got " + std::to_string(o.trials) + ")");
@@ -92,22 +161,39 @@ std::vector<PlannedTrial> plan_sweep(const EvalOptions& o) {
   if (o.shard_count < 1 || o.shard_index < 1 || o.shard_index > o.shard_count)
     throw ConfigError("--shard: K/N needs 1 <= K <= N (got " + std::to_string(o.shard_index) + "/" +
                       std::to_string(o.shard_count) + ")");
+  // Procedural: one world per trial number. Scene files: each world every trial.
+  const bool files = !o.scene_files.empty();
+  const std::vector<std::string> worlds = files ? o.scene_files : std::vector<std::string>{""};
   std::vector<PlannedTrial> plan;
   int index = 0;
   for (const auto& name : o.ablations) {
     const Ablation ablation = ablation_by_name(name);
-    for (double v : o.speeds_mps) {
-      for (int t = 0; t < o.trials; ++t, ++index) {
-        if (index % o.shard_count != o.shard_index - 1) continue;
-        PlannedTrial p;
-        p.index = index;
-        p.ablation = ablation;
-        p.speed_mps = v;
-        p.trial = t;
-        p.scene_seed = o.seed * 1000 + static_cast<std::uint64_t>(t);
-        p.run_dir = "runs/" + name + "/v" + speed_label(v) + "/trial_" + std::to_string(t);
-        p.scene_file = "scenes/" + o.scene_kind + "_seed" + std::to_string(p.scene_seed) + ".yaml";
-        plan.push_back(std::move(p));
+    const auto known = o.random_inputs.find(name);
+    const bool random = known != o.random_inputs.end() ? !known->second.empty()
+                                                       : !random_inputs(o, ablation).empty();
+    const int trials = !files || random ? o.trials : 1;
+    for (const auto& world : worlds) {
+      for (double v : o.speeds_mps) {
+        for (int t = 0; t < trials; ++t, ++index) {
+          if (index % o.shard_count != o.shard_index - 1) continue;
+          PlannedTrial p;
+          p.index = index;
+          p.ablation = ablation;
+          p.speed_mps = v;
+          p.trial = t;
+          p.scene_seed = o.seed * 1000 + static_cast<std::uint64_t>(t);
+          const std::string cell = name + "/v" + speed_label(v) + "/trial_" + std::to_string(t);
+          if (files) {
+            p.scene = scene_name(world);
+            p.scene_file = fs::absolute(world).lexically_normal().string();
+            p.run_dir = "runs/" + p.scene + "/" + cell;
+          } else {
+            p.scene = o.scene_kind + "_seed" + std::to_string(p.scene_seed);
+            p.scene_file = "scenes/" + p.scene + ".yaml";
+            p.run_dir = "runs/" + cell;
+          }
+          plan.push_back(std::move(p));
+        }
       }
     }
   }
@@ -217,15 +303,18 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
   if (o.schedule.empty() || !fs::exists(o.schedule))
     throw ConfigError("kestrel eval: flight schedule '" + o.schedule +
                       "' not found (give --schedule FILE)");
+  if (!o.scene_files.empty())
+    for (const auto& name : o.ablations)
+      o.random_inputs[name] = random_inputs(o, ablation_by_name(name));
   const std::vector<PlannedTrial> plan = plan_sweep(o);
   const fs::path out(o.out);
   fs::create_directories(out / "scenes");
   fs::create_directories(out / "logs");
 
-  // The scenes first (one per trial number, shared by every ablation and speed).
+  // The procedural scenes first (one per trial number, shared by every ablation and speed).
   std::set<std::string> written;
   for (const auto& t : plan) {
-    if (!written.insert(t.scene_file).second) continue;
+    if (!o.scene_files.empty() || !written.insert(t.scene_file).second) continue;
     models::ProceduralOptions po;
     po.kind = o.scene_kind;
     po.seed = t.scene_seed;
@@ -255,9 +344,10 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
     } else {
       std::fprintf(
           stderr,
-          "kestrel eval: %zu/%zu %s %s m/s trial %d: %s (%.1f s flight, %.1f s wall), ETA %s\n",
-          done, plan.size(), t.ablation.name.c_str(), speed_label(t.speed_mps).c_str(), t.trial,
-          r.outcome.c_str(), r.time_s, r.wall_s, format_duration(eta).c_str());
+          "kestrel eval: %zu/%zu %s %s %s m/s trial %d: %s (%.1f s flight, %.1f s wall), ETA %s\n",
+          done, plan.size(), t.scene.c_str(), t.ablation.name.c_str(),
+          speed_label(t.speed_mps).c_str(), t.trial, r.outcome.c_str(), r.time_s, r.wall_s,
+          format_duration(eta).c_str());
     }
     std::fflush(stderr);
   };
@@ -282,6 +372,7 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
     if (it == running.end()) continue;
     const PlannedTrial& t = plan[it->plan_index];
     TrialResult r = read_trial_summary((out / t.run_dir / "summary.json").string());
+    r.scene = t.scene;
     r.ablation = t.ablation.name;
     r.speed_mps = t.speed_mps;
     r.trial = t.trial;
@@ -318,66 +409,124 @@ std::string trial_json(const TrialResult& r) {
     << ", \"max_speed_mps\": " << num(r.max_speed_mps)
     << ", \"min_clearance_m\": " << num(r.min_clearance_m)
     << ", \"goal_distance_m\": " << num(r.goal_distance_m) << ", \"fallbacks\": " << r.fallbacks
-    << ", \"run_dir\": " << json::quote(r.run_dir) << "}";
+    << ", \"run_dir\": " << json::quote(r.run_dir) << ", \"scene\": " << json::quote(r.scene)
+    << "}";
   return s.str();
 }
 
-struct Cell {
-  int n = 0, ok = 0;
-};
+using Trials = std::vector<const TrialResult*>;
 
-// Outcome counts per speed and ablation: reached / no passage / collision / other (timeout,
-// error): the hard worlds' table (docs/results.md "Hard worlds").
-std::string outcome_table(const std::vector<TrialResult>& results, const EvalOptions& o) {
+// A results.md table: columns the ablations; rows the speeds, in one block of rows per scene
+// when the sweep flies scene files (first column the scene). `cell` gives the text of one
+// cell from the trials of its scene, speed and ablation.
+std::string speed_ablation_table(const EvalOptions& o, const std::vector<TrialResult>& results,
+                                 const std::function<std::string(const Trials&)>& cell) {
+  const bool by_scene = !o.scene_files.empty();
+  std::vector<std::string> scenes;
+  for (const auto& f : o.scene_files) scenes.push_back(scene_name(f));
+  if (!by_scene) scenes.push_back("");
   std::ostringstream s;
-  s << "\n## Outcomes (reached / no passage / collision / timeout or error)\n\n| speed (m/s) |";
+  s << (by_scene ? "| scene | speed (m/s) |" : "| speed (m/s) |");
   for (const auto& a : o.ablations) s << " " << a << " |";
-  s << "\n|---|";
+  s << (by_scene ? "\n|---|---|" : "\n|---|");
   for (std::size_t i = 0; i < o.ablations.size(); ++i) s << "---|";
   s << "\n";
-  for (double v : o.speeds_mps) {
-    s << "| " << speed_label(v) << " |";
-    for (const auto& a : o.ablations) {
-      int n[4] = {0, 0, 0, 0};
-      for (const auto& r : results) {
-        if (r.ablation != a || r.speed_mps != v) continue;
-        ++n[r.success() ? 0 : r.outcome == "no_passage" ? 1 : r.outcome == "collision" ? 2 : 3];
+  for (const auto& scene : scenes) {
+    for (double v : o.speeds_mps) {
+      s << "| " << (by_scene ? scene + " | " : "") << speed_label(v) << " |";
+      for (const auto& a : o.ablations) {
+        Trials trials;
+        for (const auto& r : results)
+          if (r.ablation == a && r.speed_mps == v && (!by_scene || r.scene == scene))
+            trials.push_back(&r);
+        s << " " << cell(trials) << " |";
       }
-      s << " " << n[0] << " / " << n[1] << " / " << n[2] << " / " << n[3] << " |";
+      s << "\n";
     }
-    s << "\n";
   }
   return s.str();
 }
 
-Cell cell(const std::vector<TrialResult>& results, const std::string& ablation, double v) {
-  Cell c;
-  for (const auto& r : results)
-    if (r.ablation == ablation && r.speed_mps == v) {
-      ++c.n;
-      c.ok += r.success();
+// Success % with n/N: the paper's Table I cell.
+std::string success_cell(const Trials& trials) {
+  if (trials.empty()) return "-";
+  int ok = 0;
+  for (const auto* r : trials) ok += r->success();
+  const int n = static_cast<int>(trials.size());
+  return num(100.0 * ok / n, "%.0f") + " (" + std::to_string(ok) + "/" + std::to_string(n) + ")";
+}
+
+// Mean forward speed over the reached trials.
+std::string speed_cell(const Trials& trials) {
+  double sum = 0;
+  int n = 0;
+  for (const auto* r : trials)
+    if (r->success()) {
+      sum += r->forward_speed_mean_mps;
+      ++n;
     }
-  return c;
+  return n ? num(sum / n, "%.2f") : std::string("-");
+}
+
+// Reached / no passage / collision / other (timeout, error): the hard worlds' table
+// (docs/results.md "Hard worlds").
+std::string outcome_cell(const Trials& trials) {
+  int n[4] = {0, 0, 0, 0};
+  for (const auto* r : trials)
+    ++n[r->success() ? 0 : r->outcome == "no_passage" ? 1 : r->outcome == "collision" ? 2 : 3];
+  return std::to_string(n[0]) + " / " + std::to_string(n[1]) + " / " + std::to_string(n[2]) +
+         " / " + std::to_string(n[3]);
+}
+
+// How many trials a cell holds and why: on scene files, by the ablations' random inputs.
+std::string trials_text(const EvalOptions& o) {
+  if (o.scene_files.empty()) return std::to_string(o.trials) + " trials per cell";
+  std::string random, fixed;
+  for (const auto& a : o.ablations) {
+    const auto it = o.random_inputs.find(a);
+    const std::vector<std::string> inputs =
+        it == o.random_inputs.end() ? std::vector<std::string>{} : it->second;
+    if (inputs.empty())
+      fixed += (fixed.empty() ? "" : ", ") + a;
+    else
+      random += (random.empty() ? "" : "; ") + a + " (" + join(inputs, ", ") + ")";
+  }
+  std::string text = "on each scene the trials differ only by what is random in the flight (seed " +
+                     std::to_string(o.seed) + " * 1000 + trial): ";
+  if (!random.empty()) text += std::to_string(o.trials) + " trials per cell for " + random;
+  if (!random.empty() && !fixed.empty()) text += "; ";
+  if (!fixed.empty()) text += "1 trial per speed for " + fixed + " (nothing random)";
+  return text;
 }
 
 }  // namespace
 
 void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& unsorted) {
   std::vector<TrialResult> results = unsorted;
-  // A fixed order whatever the order of completion or of the shards.
+  // A fixed order whatever the order of completion or of the shards: the plan's.
   const auto rank = [&](const std::string& a) {
     return std::find(o.ablations.begin(), o.ablations.end(), a) - o.ablations.begin();
   };
+  std::map<std::string, std::size_t> scene_rank;
+  for (std::size_t i = 0; i < o.scene_files.size(); ++i)
+    scene_rank[scene_name(o.scene_files[i])] = i;
+  const auto rank_of_scene = [&](const std::string& scene) {
+    const auto it = scene_rank.find(scene);
+    return it == scene_rank.end() ? std::size_t{0} : it->second;
+  };
   std::sort(results.begin(), results.end(), [&](const TrialResult& a, const TrialResult& b) {
     if (a.ablation != b.ablation) return rank(a.ablation) < rank(b.ablation);
+    if (rank_of_scene(a.scene) != rank_of_scene(b.scene))
+      return rank_of_scene(a.scene) < rank_of_scene(b.scene);
     if (a.speed_mps != b.speed_mps) return a.speed_mps < b.speed_mps;
     return a.trial < b.trial;
   });
   const fs::path out(o.out);
   fs::create_directories(out);
-  std::vector<std::string> speed_strings, ablation_strings;
+  std::vector<std::string> speed_strings, ablation_strings, scene_strings;
   for (double v : o.speeds_mps) speed_strings.push_back(num(v));
   for (const auto& a : o.ablations) ablation_strings.push_back(json::quote(a));
+  for (const auto& f : o.scene_files) scene_strings.push_back(json::quote(f));
   const std::string density = o.density_per_m2 > 0 ? num(o.density_per_m2) : std::string("null");
   const std::string length = o.length_m > 0 ? num(o.length_m) : std::string("null");
 
@@ -389,6 +538,17 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
       << ", \"speeds_mps\": [" << join(speed_strings, ", ") << "], \"trials\": " << o.trials
       << ", \"ablations\": [" << join(ablation_strings, ", ") << "], \"seed\": " << o.seed
       << ", \"shard\": \"" << o.shard_index << "/" << o.shard_count << "\"";
+    if (!scene_strings.empty()) {
+      s << ", \"scene_files\": [" << join(scene_strings, ", ") << "], \"random_inputs\": {";
+      for (std::size_t i = 0; i < o.ablations.size(); ++i) {
+        std::vector<std::string> items;
+        const auto it = o.random_inputs.find(o.ablations[i]);
+        if (it != o.random_inputs.end())
+          for (const auto& x : it->second) items.push_back(json::quote(x));
+        s << (i ? ", " : "") << json::quote(o.ablations[i]) << ": [" << join(items, ", ") << "]";
+      }
+      s << "}";
+    }
     std::vector<std::string> sets;
     for (const auto& x : o.sets) sets.push_back(json::quote(x));
     if (!sets.empty()) s << ", \"sets\": [" << join(sets, ", ") << "]";
@@ -403,84 +563,64 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
     std::ostringstream s;
     s << "ablation,speed_mps,trial,scene_seed,outcome,exit_code,time_s,distance_m,forward_speed_"
          "mean_mps,"
-         "forward_speed_std_mps,max_speed_mps,min_clearance_m,goal_distance_m,fallbacks,run_dir\n";
+         "forward_speed_std_mps,max_speed_mps,min_clearance_m,goal_distance_m,fallbacks,run_dir,"
+         "scene\n";
     for (const auto& r : results)
       s << r.ablation << "," << num(r.speed_mps) << "," << r.trial << "," << r.scene_seed << ","
         << r.outcome << "," << r.exit_code << "," << num(r.time_s) << "," << num(r.distance_m)
         << "," << num(r.forward_speed_mean_mps) << "," << num(r.forward_speed_std_mps) << ","
         << num(r.max_speed_mps) << "," << num(r.min_clearance_m) << "," << num(r.goal_distance_m)
-        << "," << r.fallbacks << "," << r.run_dir << "\n";
+        << "," << r.fallbacks << "," << r.run_dir << "," << r.scene << "\n";
     write_text(out / "results.csv", s.str());
   }
   // timing.csv: wall-clock numbers (differ from run to run).
   {
     std::ostringstream s;
-    s << "ablation,speed_mps,trial,wall_s,solve_ms_median,solve_ms_p99\n";
+    s << "ablation,speed_mps,trial,wall_s,solve_ms_median,solve_ms_p99,scene\n";
     for (const auto& r : results)
       s << r.ablation << "," << num(r.speed_mps) << "," << r.trial << "," << num(r.wall_s, "%.3f")
-        << "," << num(r.solve_ms_median, "%.3f") << "," << num(r.solve_ms_p99, "%.3f") << "\n";
+        << "," << num(r.solve_ms_median, "%.3f") << "," << num(r.solve_ms_p99, "%.3f") << ","
+        << r.scene << "\n";
     write_text(out / "timing.csv", s.str());
   }
   // results.md: the paper's Table I layout (rows speeds, columns ablations).
   {
     std::ostringstream s;
-    s << "# Success rate (%), " << o.scene_kind
-      << (o.density_per_m2 > 0 ? ", density " + num(o.density_per_m2) : "")
-      << (o.length_m > 0 ? ", course " + num(o.length_m) + " m" : "") << ", " << o.trials
-      << " trials per cell, seed " << o.seed;
+    s << "# Success rate (%), ";
+    if (o.scene_files.empty()) {
+      s << o.scene_kind << (o.density_per_m2 > 0 ? ", density " + num(o.density_per_m2) : "")
+        << (o.length_m > 0 ? ", course " + num(o.length_m) + " m" : "") << ", " << trials_text(o);
+    } else {
+      s << o.scene_files.size() << " scene" << (o.scene_files.size() == 1 ? "" : "s") << " ("
+        << join(o.scene_files, ", ") << ")";
+    }
+    s << ", seed " << o.seed;
     if (o.shard_count > 1) s << ", shard " << o.shard_index << "/" << o.shard_count;
     for (const auto& x : o.sets) s << ", --set " << x;
-    s << "\n\nSuccess: within 5 m of the goal, no contact (the paper's criterion).\n\n| speed "
-         "(m/s) |";
-    for (const auto& a : o.ablations) s << " " << a << " |";
-    s << "\n|---|";
-    for (std::size_t i = 0; i < o.ablations.size(); ++i) s << "---|";
-    s << "\n";
-    for (double v : o.speeds_mps) {
-      s << "| " << speed_label(v) << " |";
-      for (const auto& a : o.ablations) {
-        const Cell c = cell(results, a, v);
-        if (c.n == 0)
-          s << " - |";
-        else
-          s << " " << num(100.0 * c.ok / c.n, "%.0f") << " (" << c.ok << "/" << c.n << ") |";
-      }
-      s << "\n";
-    }
-    s << "\n## Mean forward speed (m/s) over the reached trials\n\n| speed (m/s) |";
-    for (const auto& a : o.ablations) s << " " << a << " |";
-    s << "\n|---|";
-    for (std::size_t i = 0; i < o.ablations.size(); ++i) s << "---|";
-    s << "\n";
-    for (double v : o.speeds_mps) {
-      s << "| " << speed_label(v) << " |";
-      for (const auto& a : o.ablations) {
-        double sum = 0;
-        int n = 0;
-        for (const auto& r : results)
-          if (r.ablation == a && r.speed_mps == v && r.success()) {
-            sum += r.forward_speed_mean_mps;
-            ++n;
-          }
-        s << " " << (n ? num(sum / n, "%.2f") : std::string("-")) << " |";
-      }
-      s << "\n";
-    }
+    if (!o.scene_files.empty()) s << "\n\nTrials: " << trials_text(o) << ".";
+    s << "\n\nSuccess: within 5 m of the goal, no contact (the paper's criterion).\n\n";
+    s << speed_ablation_table(o, results, success_cell);
+    s << "\n## Mean forward speed (m/s) over the reached trials\n\n";
+    s << speed_ablation_table(o, results, speed_cell);
     s << "\n## Failures\n\n";
     int failures = 0;
     for (const auto& r : results) {
       if (r.success()) continue;
       ++failures;
-      s << "- " << r.ablation << " " << speed_label(r.speed_mps) << " m/s trial " << r.trial
-        << " (scene seed " << r.scene_seed << "): " << r.outcome << " after "
-        << num(r.time_s, "%.2f") << " s, " << num(r.goal_distance_m, "%.1f")
-        << " m from the goal, min clearance " << num(r.min_clearance_m, "%.3f") << " m, "
-        << r.fallbacks << " fallbacks (" << r.run_dir << ")\n";
+      s << "- " << (o.scene_files.empty() ? "" : r.scene + " ") << r.ablation << " "
+        << speed_label(r.speed_mps) << " m/s trial " << r.trial
+        << (o.scene_files.empty() ? " (scene seed " : " (seed ") << r.scene_seed
+        << "): " << r.outcome << " after " << num(r.time_s, "%.2f") << " s, "
+        << num(r.goal_distance_m, "%.1f") << " m from the goal, min clearance "
+        << num(r.min_clearance_m, "%.3f") << " m, " << r.fallbacks << " fallbacks (" << r.run_dir
+        << ")\n";
     }
     if (failures == 0) s << "None.\n";
-    s << outcome_table(results, o);
+    s << "\n## Outcomes (reached / no passage / collision / timeout or error)\n\n";
+    s << speed_ablation_table(o, results, outcome_cell);
     write_text(out / "results.md", s.str());
   }
+  // The plots pool the scenes: per ablation and speed, every trial of every scene.
   draw_success_plot(o.ablations, o.speeds_mps, results, (out / "success.png").string());
   draw_speed_plot(o.ablations, o.speeds_mps, results, (out / "speed.png").string());
 }
@@ -490,7 +630,7 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
   if (dirs.empty()) throw ConfigError("kestrel eval merge: give the sweep folders to join");
   EvalOptions merged;
   std::vector<TrialResult> results;
-  std::set<std::tuple<std::string, double, int>> seen;
+  std::set<std::tuple<std::string, std::string, double, int>> seen;
   std::string sweep_key;
   for (const auto& dir : dirs) {
     const fs::path path = fs::path(dir) / "results.json";
@@ -516,6 +656,12 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
         merged.trials = sweep->at("trials").get<int>();
         merged.ablations = sweep->at("ablations").get<std::vector<std::string>>();
         merged.seed = sweep->at("seed").get<std::uint64_t>();
+        if (sweep->contains("scene_files"))
+          merged.scene_files = sweep->at("scene_files").get<std::vector<std::string>>();
+        if (sweep->contains("random_inputs"))
+          for (const auto& a : merged.ablations)
+            merged.random_inputs[a] =
+                sweep->at("random_inputs").at(a).get<std::vector<std::string>>();
         if (sweep->contains("sets"))
           merged.sets = sweep->at("sets").get<std::vector<std::string>>();
       } else if (sweep_key != key.dump()) {
@@ -543,6 +689,7 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
         r.min_clearance_m = d("min_clearance_m");
         r.goal_distance_m = d("goal_distance_m");
         r.fallbacks = t.at("fallbacks").get<std::int64_t>();
+        r.scene = t.contains("scene") ? t.at("scene").get<std::string>() : std::string();
         r.run_dir = fs::absolute(fs::path(dir) / t.at("run_dir").get<std::string>())
                         .lexically_normal()
                         .lexically_relative(fs::absolute(out).lexically_normal())
@@ -550,9 +697,10 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
       } catch (const json::Value::exception& e) {
         throw ConfigError(path.string() + ": trials: " + e.what());
       }
-      if (!seen.insert({r.ablation, r.speed_mps, r.trial}).second)
-        throw ConfigError(path.string() + ": trial " + r.ablation + " " + speed_label(r.speed_mps) +
-                          " m/s #" + std::to_string(r.trial) + " is also in another shard");
+      if (!seen.insert({r.scene, r.ablation, r.speed_mps, r.trial}).second)
+        throw ConfigError(path.string() + ": trial " + r.scene + " " + r.ablation + " " +
+                          speed_label(r.speed_mps) + " m/s #" + std::to_string(r.trial) +
+                          " is also in another shard");
       results.push_back(r);
     }
   }

@@ -3,15 +3,20 @@
 //
 // A sweep is the cross product ablation x target speed x trial. Trial t of every
 // ablation and speed flies the same procedural scene (seed = sweep seed * 1000 + t), so
-// the ablations are compared on identical worlds. Each flight is `kestrel run` of this
-// same binary (/proc/self/exe) in its own process, in lockstep simulated time, so the
-// results depend only on the seed, never on --jobs or the machine's load.
+// the ablations are compared on identical worlds. With scene files (`--scene`, `--scenes`)
+// it is ablation x scene x speed x trial: every trial flies the same world and differs
+// only by what is random in the flight, drawn from the flight's seed (seed * 1000 + t):
+// stereo depth noise, position noise, pixel dropouts, gusts (random_inputs()). An ablation
+// with none of them flies one trial per speed, the same flight every trial would fly. Each flight
+// is `kestrel run` of this same binary (/proc/self/exe) in its own process, in lockstep simulated
+// time, so the results depend only on the seed, never on --jobs or the machine's load.
 //
 // Files (docs/file-formats.md, "Evaluation folder"): OUT/results.{md,csv,json},
 // OUT/success.png, OUT/speed.png, OUT/timing.csv (wall-clock solve times: the only
 // output that differs between two runs of the same sweep), OUT/scenes/, OUT/runs/.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -31,12 +36,17 @@ struct Ablation {
 Ablation ablation_by_name(const std::string& name);
 const std::vector<std::string>& ablation_names();
 
+// The defaults of `kestrel eval`, written only here: its --help quotes them from here, and
+// README.md, docs/flight.md and docs/results.md quote --help (tests/cli/
+// eval_default_speeds.sh checks they agree).
 struct EvalOptions {
   std::string schedule;  // the flight schedule (forest.yaml)
+  // The user's worlds: every ablation, speed and trial flies each of them, in this order
+  // (collect_scene_files()); empty: procedural scenes of scene_kind, one per trial.
+  std::vector<std::string> scene_files;
   std::string scene_kind = "forest";
   double density_per_m2 = -1;  // < 0: the kind's default (forest: 1/25)
   double length_m = -1;        // course length; < 0: the kind's default (forest: 50 m)
-  // The default speeds of `kestrel eval`, written only here (its --help quotes them).
   std::vector<double> speeds_mps{2, 5, 7, 10, 12};
   int trials = 10;
   std::vector<std::string> ablations{"gt", "noisy", "no-edge", "single-frame", "single-nearest"};
@@ -49,16 +59,35 @@ struct EvalOptions {
   bool summaries_only = false;
   std::string out = "runs/eval";
   std::string program = "/proc/self/exe";  // what runs one flight (`PROGRAM run ...`)
-  bool progress_bar = false;               // a terminal: one updating line with ETA
+  // On scene files, each ablation's random_inputs(): filled by run_sweep, kept in
+  // results.json (merge reads it back), quoted by results.md.
+  std::map<std::string, std::vector<std::string>> random_inputs;
+  bool progress_bar = false;  // a terminal: one updating line with ETA
 };
+
+// The scene files of `--scene FILE` (each) and `--scenes DIR` (every *.yaml / *.yml in it,
+// sorted by name), in that order. Each is loaded: a file that is not a scene, a folder
+// without scenes, or two scenes of the same name (file stem) is a ConfigError naming it.
+std::vector<std::string> collect_scene_files(const std::vector<std::string>& files,
+                                             const std::vector<std::string>& dirs);
+// A scene file's name in the sweep: its stem ("worlds/gap.yaml" -> "gap").
+std::string scene_name(const std::string& scene_file);
+
+// What is random in one flight of `ablation` on a fixed scene (the flight's seed draws
+// it), from the parameters the schedule's tasks would run with (--set and the ablation
+// applied): "stereo depth noise", "pixel dropouts", "position noise", "gusts". Empty:
+// nothing is random, every trial would fly the same flight. Throws ConfigError on a bad
+// schedule or --set.
+std::vector<std::string> random_inputs(const EvalOptions& options, const Ablation& ablation);
 
 // One flight of the sweep and what came of it (read from its summary.json).
 struct TrialResult {
+  std::string scene;  // scene name: the file's stem (procedural: "forest_seed1000")
   std::string ablation;
   double speed_mps = 0;
   int trial = 0;
-  std::uint64_t scene_seed = 0;
-  std::string outcome;  // reached | collision | timeout | error
+  std::uint64_t scene_seed = 0;  // the flight's seed (--seed); of a procedural scene too
+  std::string outcome;           // reached | collision | timeout | error
   int exit_code = 0;
   double time_s = 0;
   double distance_m = 0;
@@ -77,16 +106,18 @@ struct TrialResult {
 };
 
 struct PlannedTrial {
-  int index = 0;  // position in the whole sweep (before sharding)
+  int index = 0;      // position in the whole sweep (before sharding)
+  std::string scene;  // scene name (TrialResult::scene)
   Ablation ablation;
   double speed_mps = 0;
   int trial = 0;
   std::uint64_t scene_seed = 0;
   std::string run_dir;     // relative to OUT
-  std::string scene_file;  // relative to OUT
+  std::string scene_file;  // relative to OUT (procedural) or absolute (a scene file)
 };
 
-// Every trial of the sweep in a fixed order (ablation, speed, trial), this shard's only.
+// Every trial of the sweep in a fixed order (ablation, [scene,] speed, trial), this
+// shard's only. On scene files an ablation without random inputs gets one trial.
 std::vector<PlannedTrial> plan_sweep(const EvalOptions& options);
 // The arguments of `kestrel run` for one trial (without the program name).
 std::vector<std::string> flight_arguments(const EvalOptions& options, const PlannedTrial& trial);

@@ -6,7 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
 #include <string>
+#include <tuple>
 
 #include "executive/base/json.hpp"
 #include "executive/flight/eval_sweep.hpp"
@@ -80,6 +83,69 @@ TEST(EvalResults, MergedResultsJsonGivesBackTrialsAndOptions) {
   const json::Value merged = json::load_file(merged_dir + "/results.json");
   EXPECT_EQ(merged["sweep"]["sets"][0].get<std::string>(), kNastySet);
   EXPECT_EQ(merged["sweep"]["ablations"].get<std::vector<std::string>>(), o.ablations);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+// A sweep of scene files: one row block per scene in the given order, the trials' scenes
+// and each ablation's random inputs kept through results.json and merge.
+TEST(EvalResults, SceneFileSweepHasOneRowBlockPerSceneAndMergesBack) {
+  EvalOptions o;
+  o.scene_files = {"worlds/gap.yaml", "worlds/arch.yaml"};  // not sorted: the given order
+  o.speeds_mps = {3, 5};
+  o.trials = 2;
+  o.ablations = {"gt", "noisy"};
+  o.random_inputs = {{"gt", {}}, {"noisy", {"position noise", "stereo depth noise"}}};
+  o.out = fresh_dir("scenes").string();
+  std::vector<TrialResult> written;
+  for (const std::string scene : {"arch", "gap"})
+    for (double v : o.speeds_mps) {
+      TrialResult gt = trial("gt", v, 0, scene == "gap" && v == 5 ? "collision" : "reached");
+      gt.scene = scene;
+      written.push_back(gt);
+      for (int t = 0; t < 2; ++t) {
+        TrialResult noisy = trial("noisy", v, t, t == 1 && scene == "arch" ? "timeout" : "reached");
+        noisy.scene = scene;
+        written.push_back(noisy);
+      }
+    }
+  write_sweep_results(o, written);
+  const std::string md = read_text(o.out + "/results.md");
+  const std::string table =
+      "| scene | speed (m/s) | gt | noisy |\n"
+      "|---|---|---|---|\n"
+      "| gap | 3 | 100 (1/1) | 100 (2/2) |\n"
+      "| gap | 5 | 0 (0/1) | 100 (2/2) |\n"
+      "| arch | 3 | 100 (1/1) | 50 (1/2) |\n"
+      "| arch | 5 | 100 (1/1) | 50 (1/2) |\n";
+  EXPECT_NE(md.find(table), std::string::npos) << md;
+  EXPECT_NE(md.find("2 trials per cell for noisy (position noise, stereo depth noise); 1 trial "
+                    "per speed for gt (nothing random)"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("- gap gt 5 m/s trial 0 (seed 1000): collision"), std::string::npos) << md;
+  EXPECT_NE(read_text(o.out + "/results.csv").find(",runs/gt/v5/trial_0,gap\n"), std::string::npos);
+
+  const std::string merged_dir = fresh_dir("scenes_merged").string();
+  const std::vector<TrialResult> read = merge_sweeps({o.out}, merged_dir);
+  ASSERT_EQ(read.size(), written.size());
+  // In the plan's order (ablation, scene as given, speed, trial), each with its scene.
+  const auto key = [](const TrialResult& r) {
+    return std::make_tuple(r.scene, r.ablation, r.speed_mps, r.trial, r.outcome);
+  };
+  std::set<std::tuple<std::string, std::string, double, int, std::string>> want, got;
+  for (const auto& r : written) want.insert(key(r));
+  for (const auto& r : read) got.insert(key(r));
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(read[0].scene, "gap");
+  EXPECT_EQ(read[0].ablation, "gt");
+  EXPECT_EQ(read[2].scene, "arch");
+  EXPECT_NE(read_text(merged_dir + "/results.md").find(table), std::string::npos);
+  // Two shards holding the same trial of the same scene are refused; of two scenes, not.
+  EXPECT_THROW(merge_sweeps({o.out, o.out}, fresh_dir("scenes_twice").string()), ConfigError);
 }
 
 TEST(EvalResults, MergeRefusesAFolderWithoutValidJson) {

@@ -23,9 +23,16 @@ if(TARGET kestrel AND TARGET kestrel_flight)
            $<TARGET_FILE:kestrel> ${CMAKE_CURRENT_LIST_DIR}/budget ${CMAKE_CURRENT_BINARY_DIR}/timing_verdict)
   set_tests_properties(cli_run_timing_verdict PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "timing verdict test: OK")
 endif()
-# The default eval speeds: --help, README and docs quote one list.
+# The eval defaults (speeds, trials, ablations, seed): --help, README and docs quote one set.
 if(TARGET kestrel)
   add_test(NAME cli_eval_default_speeds COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/eval_default_speeds.sh
            $<TARGET_FILE:kestrel> ${KESTREL_ROOT})
   set_tests_properties(cli_eval_default_speeds PROPERTIES PASS_REGULAR_EXPRESSION "eval default speeds test: OK")
+endif()
+# The progress line of run and budget: on a pseudo-terminal only, <= 2 Hz, quiet with -q.
+if(TARGET kestrel)
+  add_test(NAME cli_progress COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/progress.sh $<TARGET_FILE:kestrel>
+           ${KESTREL_ROOT} ${CMAKE_CURRENT_BINARY_DIR}/progress)
+  set_tests_properties(cli_progress PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+                       PASS_REGULAR_EXPRESSION "progress test: OK")
 endif()

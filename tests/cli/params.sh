@@ -9,20 +9,7 @@ SCHEDULE=$2
 OUT=$3
 rm -rf "$OUT"
 mkdir -p "$OUT"
-failures=0
-fail() {
-  echo "FAIL: $*"
-  failures=$((failures + 1))
-}
-expect() {
-  want=$1
-  shift
-  "$@" >"$OUT/log" 2>&1
-  got=$?
-  [ "$got" -eq "$want" ] || { cat "$OUT/log"; fail "expected exit $want, got $got: $*"; }
-}
-expect_log() { grep -qF -- "$1" "$OUT/log" || { cat "$OUT/log"; fail "output lacks: $1"; }; }
-reject_log() { grep -qF -- "$1" "$OUT/log" && { cat "$OUT/log"; fail "output has: $1"; }; }
+. "$(dirname "$0")/expect.sh"
 
 expect 0 "$KESTREL" params
 for p in camera collision_monitor dynamics goal logger mavlink mpc perception; do

@@ -8,26 +8,7 @@ OUT=$3
 EXAMPLE=$ROOT/executive/examples/counter_30hz_500hz.yaml
 rm -rf "$OUT"
 mkdir -p "$OUT"
-failures=0
-
-fail() {
-  echo "FAIL: $*"
-  failures=$((failures + 1))
-}
-# expect CODE command...: runs it, output in $OUT/log
-expect() {
-  want=$1
-  shift
-  "$@" >"$OUT/log" 2>&1
-  got=$?
-  if [ "$got" -ne "$want" ]; then
-    cat "$OUT/log"
-    fail "expected exit $want, got $got: $*"
-  fi
-}
-expect_log() {
-  grep -qF -- "$1" "$OUT/log" || { cat "$OUT/log"; fail "output lacks: $1"; }
-}
+. "$ROOT/tests/cli/expect.sh"
 
 expect 0 "$KESTREL" run --help
 expect_log "--set"

@@ -20,24 +20,7 @@ LOG=$DATA/sample_px4_events.ulg
 [ -f "$LOG" ] || { echo "$LOG not found: skipped"; exit 77; }
 rm -rf "$OUT"
 mkdir -p "$OUT"
-failures=0
-fail() {
-  echo "FAIL: $*"
-  failures=$((failures + 1))
-}
-expect() {
-  want=$1
-  shift
-  "$@" >"$OUT/log" 2>&1
-  got=$?
-  if [ "$got" -ne "$want" ]; then
-    cat "$OUT/log"
-    fail "expected exit $want, got $got: $*"
-  fi
-}
-expect_log() {
-  grep -qF -- "$1" "$OUT/log" || { cat "$OUT/log"; fail "output lacks: $1"; }
-}
+. "$HERE/../expect.sh"
 
 expect 0 "$KESTREL" verify "$LOG" --scene "$HERE/plate_above.yaml"
 expect_log "(ulog, 313 samples"
