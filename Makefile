@@ -16,6 +16,7 @@ FUZZ_PACKAGES := clang-14 libclang-rt-14-dev
 
 BUILD      ?= build
 BUILD_TSAN ?= build-tsan
+BENCH_OUT  ?= bench/out
 JOBS       ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
@@ -63,10 +64,12 @@ test: build test-tsan
 demo: build
 	./tools/demo.sh $(BUILD)
 
+# Every suite's Google Benchmark JSON + budget.json, with machine, load, compiler, build
+# type and commit, into BENCH_OUT; tools/bench_compare.py OLD NEW compares two such folders.
 bench: deps
 	cmake -S . -B $(BUILD) $(CMAKE_FLAGS) -DKESTREL_BENCHMARKS=ON
 	cmake --build $(BUILD) -j $(JOBS)
-	./tools/bench.sh $(BUILD)
+	./tools/bench.sh $(BUILD) $(BENCH_OUT)
 
 # libFuzzer targets for every reader (tests/fuzz, docs/fuzzing.md), ASan + UBSan, each
 # run to 10 M executions or 1 hour (FUZZ_RUNS, FUZZ_SECONDS); `make test` replays their

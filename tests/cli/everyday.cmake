@@ -36,3 +36,7 @@ if(TARGET kestrel)
   set_tests_properties(cli_progress PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
                        PASS_REGULAR_EXPRESSION "progress test: OK")
 endif()
+# tools/bench_compare.py: two `make bench` folders compared, exact output on tiny files.
+add_test(NAME cli_bench_compare COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/bench_compare.sh ${KESTREL_ROOT}
+         ${CMAKE_CURRENT_BINARY_DIR}/bench_compare)
+set_tests_properties(cli_bench_compare PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "bench compare test: OK")
