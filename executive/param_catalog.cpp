@@ -205,6 +205,26 @@ std::vector<ParamDoc> document_params(const std::string& yaml_text, const std::s
   return docs;
 }
 
+Params plugin_default_params(const PluginDefaults& defaults, const std::string& scope) {
+  Params params = Params::from_text(defaults.text == nullptr ? "{}" : defaults.text,
+                                    defaults.source, scope);
+  YAML::Node root = params.node();  // a handle: this fills `params` itself
+  for (const auto& n : defaults.nested)
+    root[n.key] = Params::from_text(n.text, n.source, scope).node();
+  return params;
+}
+
+std::vector<ParamDoc> document_plugin_params(const PluginDefaults& defaults) {
+  std::vector<ParamDoc> docs =
+      document_params(defaults.text == nullptr ? "{}" : defaults.text, defaults.source);
+  for (const auto& n : defaults.nested)
+    for (auto d : document_params(n.text, n.source)) {
+      d.key = n.key + "." + d.key;
+      docs.push_back(std::move(d));
+    }
+  return docs;
+}
+
 int edit_distance(const std::string& a, const std::string& b) {
   std::vector<int> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = static_cast<int>(j);
@@ -252,10 +272,9 @@ void check_command_line_keys(const Schedule& s, const std::vector<std::string>& 
     const PluginDefaults* defaults = registry.find(task->plugin);
     if (defaults == nullptr) continue;
     const std::string key = set.substr(dot + 1, eq - dot - 1);
-    const Params parsed = Params::from_text(defaults->text, defaults->source);
+    const Params parsed = plugin_default_params(*defaults);
     if (known_leaf(parsed.node(), key)) continue;
-    const auto near =
-        closest_names(key, keys_of(document_params(defaults->text, defaults->source)));
+    const auto near = closest_names(key, keys_of(document_plugin_params(*defaults)));
     throw ConfigError("command line: --set " + task->name + "." + key +
                       ": unknown parameter of plugin '" + task->plugin + "'" +
                       suggestion_text(near, task->name + ".") + " (`kestrel params " +
@@ -267,8 +286,8 @@ void check_command_line_keys(const Schedule& s, const std::vector<std::string>& 
   for (const auto& t : s.tasks) {
     const PluginDefaults* defaults = registry.find(t.plugin);
     if (defaults == nullptr) return;  // a plugin we cannot see into may read any key
-    all_defaults.push_back(Params::from_text(defaults->text, defaults->source));
-    for (const auto& d : document_params(defaults->text, defaults->source))
+    all_defaults.push_back(plugin_default_params(*defaults));
+    for (const auto& d : document_plugin_params(*defaults))
       if (d.key.find('.') == std::string::npos) known.push_back(d.key);
   }
   for (const auto& kv : shared) {
@@ -289,7 +308,7 @@ void check_command_line_keys(const Schedule& s, const std::vector<std::string>& 
 Params effective_task_params(const TaskSpec& task, const Params& shared_params) {
   const PluginDefaults* defaults = PluginDefaultsRegistry::instance().find(task.plugin);
   if (defaults == nullptr) return task.params;
-  const Params base = Params::from_text(defaults->text, defaults->source, task.name);
+  const Params base = plugin_default_params(*defaults, task.name);
   return Params::overlay(Params::overlay_known(base, shared_params), task.params, false);
 }
 

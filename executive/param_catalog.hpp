@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "executive/plugin.hpp"
 #include "executive/schedule.hpp"
 
 namespace kestrel {
@@ -28,6 +29,13 @@ struct ParamDoc {
 // Every leaf key of a defaults file (maps are walked, not listed), in file order.
 // Throws ConfigError on bad YAML.
 std::vector<ParamDoc> document_params(const std::string& yaml_text, const std::string& source);
+
+// A plugin's defaults as one tree: its own file, with each nested map's file (NestedDefaults)
+// under its key.
+Params plugin_default_params(const PluginDefaults& defaults, const std::string& scope = "");
+
+// document_params() of a plugin: its own keys, then each nested map's keys as `KEY.key`.
+std::vector<ParamDoc> document_plugin_params(const PluginDefaults& defaults);
 
 // The unit the rule above gives a key name and comment ("" when none).
 std::string unit_of(const std::string& key, const std::string& comment);

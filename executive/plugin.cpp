@@ -43,9 +43,18 @@ void PluginDefaultsRegistry::add(const char* plugin, const char* text, const cha
       return;
     }
   }
-  entries_.push_back(PluginDefaults{plugin, text, source});
+  entries_.push_back(PluginDefaults{plugin, text, source, {}});
   std::sort(entries_.begin(), entries_.end(),
             [](const PluginDefaults& a, const PluginDefaults& b) { return a.plugin < b.plugin; });
+}
+
+void PluginDefaultsRegistry::add_nested(const char* plugin, const char* key, const char* text,
+                                        const char* source) {
+  // Static initialisation order across files is unspecified: the plugin's own entry may
+  // come later (add() then fills in its text).
+  if (find(plugin) == nullptr) add(plugin, nullptr, "");
+  for (auto& e : entries_)
+    if (e.plugin == plugin) e.nested.push_back(NestedDefaults{key, text, source});
 }
 
 const PluginDefaults* PluginDefaultsRegistry::find(const std::string& plugin) const {

@@ -209,15 +209,25 @@ struct PluginRegistrar {
 // A built-in plugin's parameter defaults: the text of its embedded YAML file (the same text
 // its configure() parses) and that file's path in the repo. `kestrel params`, the checks of
 // --set / --shared and summary.json's effective parameters read them from here.
+// A map-valued parameter whose defaults live in a file of their own (the dynamics task's
+// `plant:` map, models/params/quadrotor.yaml): `kestrel params` lists its keys as
+// `plant.KEY` and `--set task.plant.KEY=V` is checked against them.
+struct NestedDefaults {
+  std::string key;
+  const char* text = nullptr;
+  std::string source;
+};
 struct PluginDefaults {
   std::string plugin;
   const char* text = nullptr;
   std::string source;
+  std::vector<NestedDefaults> nested;
 };
 class PluginDefaultsRegistry {
  public:
   static PluginDefaultsRegistry& instance();
   void add(const char* plugin, const char* text, const char* source);
+  void add_nested(const char* plugin, const char* key, const char* text, const char* source);
   const PluginDefaults* find(const std::string& plugin) const;         // nullptr when unknown
   const std::vector<PluginDefaults>& all() const { return entries_; }  // sorted by plugin
 
@@ -233,6 +243,19 @@ struct PluginDefaultsRegistrar {
 #define KESTREL_REGISTER_PLUGIN_DEFAULTS(NAME, TEXT, SOURCE)                               \
   namespace {                                                                              \
   const ::kestrel::PluginDefaultsRegistrar kestrel_defaults_registrar(NAME, TEXT, SOURCE); \
+  }
+
+struct NestedDefaultsRegistrar {
+  NestedDefaultsRegistrar(const char* plugin, const char* key, const char* text,
+                          const char* source) {
+    PluginDefaultsRegistry::instance().add_nested(plugin, key, text, source);
+  }
+};
+// At most once per plugin, beside KESTREL_REGISTER_PLUGIN_DEFAULTS.
+#define KESTREL_REGISTER_NESTED_PLUGIN_DEFAULTS(NAME, KEY, TEXT, SOURCE)                       \
+  namespace {                                                                                 \
+  const ::kestrel::NestedDefaultsRegistrar kestrel_nested_defaults_registrar(NAME, KEY, TEXT, \
+                                                                             SOURCE);         \
   }
 
 #define KESTREL_REGISTER_PLUGIN(NAME, TYPE)                         \

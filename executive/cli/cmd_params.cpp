@@ -21,7 +21,7 @@ struct ParamsCommandOptions {
 };
 
 void print_plugin(const PluginDefaults& defaults, bool full) {
-  const auto docs = document_params(defaults.text, defaults.source);
+  const auto docs = document_plugin_params(defaults);
   std::size_t key_width = 3, default_width = 7, unit_width = 4;
   for (const auto& d : docs) {
     key_width = std::max(key_width, d.key.size());

@@ -4,7 +4,7 @@
 # the command arrives late. Units are in the names. Overridable per run with
 #   --set dynamics.plant.<key>=<value>
 mass_kg: 0.73                   # paper VI-D: the real platform weighs 0.73 kg. Informational: the model is per unit mass (specific thrust)
-gravity_mps2: 9.81
+gravity_mps2: 9.81             # standard gravity
 thrust_to_weight: 2.9           # paper VI-D: gravity-to-maximum-thrust ratio 0.35 -> 1 / 0.35 = 2.86, rounded as in DESIGN.md
 min_thrust_to_weight: 0.05      # assumed: idling motors keep a small floor of thrust (never zero, never negative)
 tau_attitude_s: 0.06            # assumed, issue 3 range 50-80 ms: attitude loop of a small racing-class quadrotor (Betaflight angle mode)

@@ -217,5 +217,7 @@ void DynamicsPlugin::report(Report& report) const {
 KESTREL_REGISTER_PLUGIN("dynamics", DynamicsPlugin);
 KESTREL_REGISTER_PLUGIN_DEFAULTS("dynamics", kestrel_dynamics_yaml,
                                  "plugins/dynamics/dynamics.yaml");
+KESTREL_REGISTER_NESTED_PLUGIN_DEFAULTS("dynamics", "plant", models::quadrotor_default_yaml(),
+                                        "models/params/quadrotor.yaml");
 
 }  // namespace kestrel::dynamics

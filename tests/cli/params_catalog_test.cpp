@@ -100,14 +100,14 @@ TEST(ParamCatalog, EveryKeyOfEveryBuiltInPluginIsDescribed) {
                         "mpc", "perception"})
     EXPECT_TRUE(plugins.count(p)) << p << " registers no defaults";
   for (const auto& e : all) {
-    const auto docs = document_params(e.text, e.source);
+    const auto docs = document_plugin_params(e);
     std::set<std::string> documented;
     for (const auto& d : docs) {
       documented.insert(d.key);
       EXPECT_FALSE(d.description.empty())
           << e.source << ":" << d.line << ": " << d.key << ": no comment describes it";
     }
-    const Params parsed = Params::from_text(e.text, e.source);
+    const Params parsed = plugin_default_params(e);
     EXPECT_EQ(documented, leaf_keys(parsed.node(), "")) << e.source;
   }
 }
