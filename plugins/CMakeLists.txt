@@ -7,7 +7,7 @@ target_link_libraries(kestrel_messages INTERFACE kestrel_executive Eigen3::Eigen
 kestrel_install_library(kestrel_messages EXPORT_NAME messages
   HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/messages/messages.hpp)
 
-foreach(sub camera collision_monitor dynamics goal logger mavlink mpc perception ros test_plugins)
+foreach(sub camera collision_monitor dynamics goal logger mavlink mpc perception ros sequence test_plugins)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -3,7 +3,7 @@
 # (executive/flight/); plugins are linked, never included.
 add_executable(kestrel
   main.cpp cmd_run.cpp cmd_verify.cpp cmd_scene.cpp cmd_eval.cpp cmd_model_check.cpp
-  cmd_budget.cpp cmd_ulog.cpp cmd_export.cpp cmd_params.cpp)
+  cmd_budget.cpp cmd_ulog.cpp cmd_export.cpp cmd_params.cpp cmd_replay.cpp)
 target_compile_options(kestrel PRIVATE ${KESTREL_WARNINGS})
 target_include_directories(kestrel PRIVATE ${KESTREL_ROOT})
 target_include_directories(kestrel SYSTEM PRIVATE ${CLI11_INCLUDE_DIR})

@@ -36,6 +36,7 @@ struct RunCommandOptions {
   std::optional<std::int64_t> seed;
   bool quiet = false;
   bool force = false;
+  std::string record_bag;  // --record: the `ros` task's record_bag (plugins/ros/ros.yaml)
   flight::FlightRunOptions flight;
 };
 
@@ -65,6 +66,26 @@ RunOptions make_run_options(const RunCommandOptions& o) {
   return r;
 }
 
+// --record FILE.bag: every task of plugin `ros` records to the bag (its ROS thread writes it,
+// docs/ros.md "Bags"); a schedule without one is refused.
+void add_record_bag(const Schedule& schedule, const std::string& bag, RunOptions& options) {
+  std::string quoted = "\"";
+  for (char c : std::filesystem::absolute(bag).lexically_normal().string()) {
+    if (c == '"' || c == '\\') quoted += '\\';
+    quoted += c;
+  }
+  quoted += '"';
+  bool found = false;
+  for (const TaskSpec& task : schedule.tasks) {
+    if (task.plugin != "ros") continue;
+    options.overrides.sets.push_back(task.name + ".record_bag=" + quoted);
+    found = true;
+  }
+  if (!found)
+    throw ConfigError("--record " + bag + ": schedule '" + schedule.name +
+                      "' has no task of plugin `ros` (docs/ros.md)");
+}
+
 int run_command(const RunCommandOptions& o) {
   // Bounded here, before any thread is made or a time turns into nanoseconds.
   if (o.workers && (*o.workers < 1 || *o.workers > 256))
@@ -73,6 +94,7 @@ int run_command(const RunCommandOptions& o) {
     throw ConfigError("--duration: must be > 0 and <= 1e7 s (got " + to_text(*o.duration_s) + ")");
   Schedule schedule = load_schedule(o.schedule_path);
   RunOptions options = make_run_options(o);
+  if (!o.record_bag.empty()) add_record_bag(schedule, o.record_bag, options);
   if (options.out_dir.empty()) options.out_dir = "runs/" + schedule.name;
   flight::clear_run_folder(options.out_dir, o.force, o.scene_file);
   const std::optional<flight::FlightRun> flight =
@@ -126,6 +148,9 @@ Command add_run_command(CLI::App& app) {
                   "it is written "
                   "to the run folder as scene.yaml");
   run->add_flag("--no-pictures", o->flight.no_pictures, "Do not draw topdown.png and side.png");
+  run->add_option("--record", o->record_bag,
+                  "Record the ROS inputs and outputs of the schedule's `ros` task to FILE.bag "
+                  "(docs/ros.md, \"Bags\")");
   return [o] { return run_command(*o); };
 }
 

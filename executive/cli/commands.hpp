@@ -18,5 +18,6 @@ Command add_budget_command(CLI::App& app);       // cmd_budget.cpp
 Command add_ulog_command(CLI::App& app);         // cmd_ulog.cpp
 Command add_export_command(CLI::App& app);       // cmd_export.cpp
 Command add_params_command(CLI::App& app);       // cmd_params.cpp
+Command add_replay_command(CLI::App& app);       // cmd_replay.cpp
 
 }  // namespace kestrel::cli

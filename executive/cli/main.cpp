@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   add(kestrel::cli::add_ulog_command);
   add(kestrel::cli::add_export_command);
   add(kestrel::cli::add_params_command);
+  add(kestrel::cli::add_replay_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

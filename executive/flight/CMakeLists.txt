@@ -5,6 +5,6 @@
 # models/, never a plugin header (plugins/messages/ aside). Tests link it without the program.
 kestrel_library(kestrel_flight
   SOURCES run_folder.cpp summary.cpp pictures.cpp png_writer.cpp run_setup.cpp
-          eval_sweep.cpp eval_plots.cpp budget.cpp
-  DEPS kestrel_executive kestrel_scene kestrel_opencv ZLIB::ZLIB yaml-cpp Eigen3::Eigen)
+          eval_sweep.cpp eval_plots.cpp budget.cpp replay_setup.cpp
+  DEPS kestrel_executive kestrel_scene kestrel_sequence kestrel_opencv ZLIB::ZLIB yaml-cpp Eigen3::Eigen)
 target_compile_definitions(kestrel_flight PRIVATE KESTREL_SOURCE_DIR="${KESTREL_ROOT}")

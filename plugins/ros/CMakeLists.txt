@@ -25,8 +25,9 @@ target_link_libraries(kestrel_ros_msgs_cpp INTERFACE kestrel_ros_deps)
 add_dependencies(kestrel_ros_msgs_cpp kestrel_ros_msgs)
 
 kestrel_plugin(kestrel_ros_plugin
-  SOURCES ros_plugin.cpp ros_link.cpp ros_types.cpp
-  DEPS kestrel_messages kestrel_obstacle_map kestrel_ros_msgs_cpp)
+  SOURCES ros_plugin.cpp ros_link.cpp ros_types.cpp bag_sequence.cpp
+  DEPS kestrel_messages kestrel_obstacle_map kestrel_ros_msgs_cpp kestrel_sequence
+       kestrel_rosbag_trajectory)
 kestrel_embed_text(kestrel_ros_plugin ${CMAKE_CURRENT_SOURCE_DIR}/ros.yaml kestrel_ros_yaml)
 
 # kestrel_tum_to_bag: writes a TUM RGB-D / 7-Scenes sequence as a ROS bag (librosbag_storage)
@@ -36,8 +37,8 @@ target_compile_options(kestrel_tum_to_bag PRIVATE ${KESTREL_WARNINGS})
 target_include_directories(kestrel_tum_to_bag PRIVATE ${KESTREL_ROOT})
 target_link_libraries(kestrel_tum_to_bag PRIVATE kestrel_ros_deps kestrel_opencv_imgcodecs Eigen3::Eigen)
 set_target_properties(kestrel_tum_to_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-# ROS 1's generated messages use std::allocator<void>::rebind, gone in C++20: the two files
-# that include ROS headers are compiled as C++17 (they include only C++17-clean headers of
-# ours; ros_link.hpp keeps every ROS type out of its interface).
-set_source_files_properties(ros_link.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+# ROS 1's generated messages use std::allocator<void>::rebind, gone in C++20: the files
+# that include ROS headers (ros_link.cpp, bag_sequence.cpp) are compiled as C++17 (they include
+# only C++17-clean headers of ours; ros_link.hpp keeps every ROS type out of its interface).
+set_source_files_properties(ros_link.cpp bag_sequence.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 set_target_properties(kestrel_tum_to_bag PROPERTIES CXX_STANDARD 17)

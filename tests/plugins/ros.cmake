@@ -23,4 +23,9 @@ if(KESTREL_HAVE_ROS)
            COMMAND ${KESTREL_ROOT}/tests/plugins/ros/verify_bag_test.sh ${CMAKE_BINARY_DIR}
                    ${KESTREL_DATA_DIR})
   set_tests_properties(ros_verify_bag PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77 LABELS ros)
+  # `kestrel replay FLIGHT.bag --depth T --pose T` against the direct replay (docs/replay.md).
+  add_test(NAME ros_replay_bag
+           COMMAND ${KESTREL_ROOT}/tests/plugins/ros/replay_bag_test.sh ${CMAKE_BINARY_DIR}
+                   ${KESTREL_DATA_DIR})
+  set_tests_properties(ros_replay_bag PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77 LABELS ros)
 endif()

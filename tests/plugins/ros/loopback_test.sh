@@ -60,11 +60,9 @@ sets=()
 if [ "$scenario" != tum ]; then  # the 7-Scenes Kinect: fx = fy = 585, cx = 320, cy = 240
   for k in fx_px=585 fy_px=585 cx_px=320 cy_px=240; do sets+=(--set "ros.expected_$k"); done
 fi
-# With KESTREL_ROS_RECORD=1, tum also records the run (kestrel run --record), checked below.
-# Off in ctest: with recording on, the run does not end within the test's 60 s (a known
-# defect of --record, docs/ros.md).
+# tum also records the run (kestrel run --record): its inputs and outputs, checked below.
 record=0
-[ "$scenario" = tum ] && [ "${KESTREL_ROS_RECORD:-0}" = 1 ] && record=1
+[ "$scenario" = tum ] && record=1
 [ $record = 1 ] && sets+=(--record "$tmp/record.bag")
 # Tracking is required from the TUM bag (100 Hz odometry over 1.8 s); from the shorter 30 Hz
 # 7-Scenes bag a loaded machine may brake throughout (stale inputs, correctly), so there the
@@ -93,7 +91,10 @@ kestrel=$!
 pids+=($kestrel)
 
 # Both nodes registered with the master (the setpoint topic has our publisher and the checker).
+# A run that already ended (a bad option, no master) fails here at once, not after the loop.
 for _ in $(seq 100); do
+  kill -0 $kestrel 2>/dev/null ||
+    { echo "loopback_test: kestrel run ended before its node registered:"; cat "$tmp/kestrel.log"; exit 1; }
   [ -e "$tmp/check.json.ready" ] &&
     rostopic info /mavros/setpoint_raw/local 2>/dev/null | grep -q kestrel_checker &&
     rostopic info /mavros/setpoint_raw/local 2>/dev/null | grep -q '/kestrel ' && break
