@@ -4,4 +4,5 @@
 set(KESTREL_REPLAY_TEST_PLUGINS kestrel_sequence_plugin kestrel_perception_plugin
     kestrel_mpc_plugin kestrel_logger_plugin)
 kestrel_test(replay_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/replay_test.cpp
-             DEPS ${KESTREL_REPLAY_TEST_PLUGINS} kestrel_sequence kestrel_messages TIMEOUT 120)
+             DEPS ${KESTREL_REPLAY_TEST_PLUGINS} kestrel_sequence kestrel_messages
+                  kestrel_opencv_imgcodecs TIMEOUT 120)

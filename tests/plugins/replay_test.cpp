@@ -10,6 +10,9 @@
 //    point of that cloud. The frame a plan used follows from the schedule's LET timing: the
 //    MPC released at t reads the snapshot of the newest frame recorded at or before t - 8 ms
 //    (player at 0 ms of the 33 ms frame, perception at 4 ms, MPC at 8 ms).
+//  - bad input brakes as in flight: all-zero depth frames make blind snapshots (MPC fallback
+//    blind), a gap in the frames a stale snapshot (stale_snapshot), and planning resumes
+//    after them.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -19,6 +22,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -180,4 +185,78 @@ TEST(Replay, SevenScenesPlansKeepTheRadiusFromEveryFullResolutionPoint) {
   EXPECT_GE(c.commands, 38);
   EXPECT_GT(c.plans, 0);
   EXPECT_EQ(c.violations, 0);
+}
+
+TEST(Replay, ZeroDepthAndAGapBrakeAsInFlight) {
+  const std::string real = kData + "/tum_fr1_rpy_48";
+  if (!fs::exists(real)) GTEST_SKIP() << "no data at " << real;
+  // A TUM folder ("fr1": the Freiburg1 camera): real frames at 0..0.1 s, two all-zero frames
+  // at 0.133 and 0.167 s, nothing until 0.6 s (a gap), real frames again at 0.6..0.7 s; the
+  // real ground truth, shifted to these times, at 100 Hz throughout.
+  const fs::path dir =
+      fs::temp_directory_path() / ("kestrel-replay-fr1-bad-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "depth");
+  const cv::Mat frame = cv::imread(real + "/depth/1305031233.534161.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat zeros = cv::Mat::zeros(frame.rows, frame.cols, CV_16UC1);
+  std::ofstream depth(dir / "depth.txt");
+  const double t0 = 100.0;
+  const double times[] = {0.0, 0.0333, 0.0667, 0.1, 0.1333, 0.1667, 0.6, 0.6333, 0.6667, 0.7};
+  for (int i = 0; i < 10; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "depth/%d.png", i);
+    cv::imwrite((dir / name).string(), i == 4 || i == 5 ? zeros : frame);
+    char line[128];
+    std::snprintf(line, sizeof line, "%.4f %s\n", t0 + times[i], name);
+    depth << line;
+  }
+  depth.close();
+  std::ifstream gt_in(real + "/groundtruth.txt");
+  std::ofstream gt(dir / "groundtruth.txt");
+  std::string row;
+  int n = 0;
+  while (std::getline(gt_in, row) && n < 90) {
+    if (row.empty() || row[0] == '#') continue;
+    std::istringstream in(row);
+    double t;
+    in >> t;
+    std::string rest;
+    std::getline(in, rest);
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "%.4f", t0 - 0.05 + 0.01 * n++);
+    gt << stamp << rest << "\n";
+  }
+  gt.close();
+
+  kestrel::Schedule schedule =
+      kestrel::load_schedule(std::string(KESTREL_SOURCE_DIR) + "/executive/examples/replay.yaml");
+  kestrel::RunOptions options;
+  options.out_dir = (dir / "run").string();
+  options.print_table = false;
+  options.overrides.sets = {"player.source=" + dir.string()};
+  const kestrel::RunResult r = kestrel::run_schedule(schedule, options);
+  EXPECT_EQ(r.exit_code, 0) << r.outcome.name << " " << r.outcome.detail;
+  std::vector<std::string> fallback;
+  const auto rows = read_csv(options.out_dir + "/commands.csv", &fallback, 10);
+  int mpc_before = 0, blind = 0, stale = 0, mpc_after = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double t = rows[i][0];
+    if (t < 0.13 && fallback[i] == "none") ++mpc_before;
+    if (t > 0.13 && t < 0.25 && fallback[i] == "blind") ++blind;
+    if (t > 0.3 && t < 0.6 && fallback[i] == "stale_snapshot") ++stale;
+    if (t > 0.6 && fallback[i] == "none") ++mpc_after;
+    for (int k = 1; k <= 4; ++k) EXPECT_TRUE(std::isfinite(rows[i][k])) << "row " << i;
+  }
+  std::printf(
+      "replay zero depth + gap: %d plans before, %d blind brakes, %d stale_snapshot "
+      "brakes in the gap, %d plans after\n",
+      mpc_before, blind, stale, mpc_after);
+  EXPECT_GE(mpc_before, 3);
+  EXPECT_GE(blind, 1);
+  EXPECT_GE(stale, 5);
+  EXPECT_GE(mpc_after, 2);
+  const std::string* warnings = r.report_field("player", "sequence.warnings");
+  ASSERT_NE(warnings, nullptr);
+  EXPECT_EQ(*warnings, "1");  // the gap
+  fs::remove_all(dir);
 }
