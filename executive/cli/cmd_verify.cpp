@@ -18,6 +18,7 @@
 #include "executive/base/input_limits.hpp"
 #include "executive/base/json.hpp"
 #include "executive/cli/commands.hpp"
+#include "executive/flight/pictures.hpp"
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
 #include "models/scene/scene.hpp"
@@ -45,6 +46,7 @@ struct VerifyOptions {
   std::optional<double> t_start_s, t_end_s;
   bool json = false;
   int closest = 5;
+  std::string plot;  // --plot FILE.png
 };
 
 km::Scene load_scene_file(const std::string& path) {
@@ -266,6 +268,8 @@ int run_verify(const VerifyOptions& o) {
   }
   const km::PathVerification result =
       km::verify_path(world, t_ns, positions, o.radius_m, o.closest);
+  if (!o.plot.empty())
+    flight::draw_verify_plot(scene, world, t_ns, positions, result, trajectory_path, o.plot);
   if (o.json)
     print_json(o, trajectory_path, scene_path, trajectory, scene, world, result);
   else
@@ -309,6 +313,9 @@ Command add_verify_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--closest", options->closest, "How many nearest obstacles to list (default 5)");
   sub->add_flag("--json", options->json, "Print the report as JSON");
+  sub->add_option("--plot", options->plot,
+                  "Draw FILE.png: top and side views with insets zoomed on the closest approach "
+                  "and each contact, the obstacle named");
   return [options] { return run_verify(*options); };
 }
 

@@ -481,8 +481,9 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
     s << outcome_table(results, o);
     write_text(out / "results.md", s.str());
   }
-  draw_success_plot(o.ablations, o.speeds_mps, results, (out / "success.png").string());
-  draw_speed_plot(o.ablations, o.speeds_mps, results, (out / "speed.png").string());
+  draw_success_plot(o.ablations, o.speeds_mps, results, (out / "success.png").string(),
+                    o.scene_kind);
+  draw_speed_plot(o.ablations, o.speeds_mps, results, (out / "speed.png").string(), o.scene_kind);
 }
 
 std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,

@@ -142,7 +142,10 @@ int finish_flight(const FlightRun& f, RunResult& run, std::FILE* report) {
   if (f.pictures) {
     FlightPictureMarks marks;
     marks.title = title;
-    marks.contact_m = summary.contact_m;
+    marks.vehicle_radius_m = f.vehicle_radius_m;
+    marks.focus = focus_of_flight(f.scene, trajectory, f.vehicle_radius_m,
+                                  picture_settings().max_insets, &marks.contacts_not_shown);
+    marks.escapes = read_escape_log(dir + "/summary.json");
     const auto paths = draw_flight_pictures(f.scene, trajectory, horizons, marks, dir);
     pictures = paths.topdown + ", " + paths.side;
   }

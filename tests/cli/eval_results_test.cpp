@@ -9,6 +9,7 @@
 #include <string>
 
 #include "executive/base/json.hpp"
+#include "executive/flight/eval_plots.hpp"
 #include "executive/flight/eval_sweep.hpp"
 
 namespace kestrel::flight {
@@ -118,6 +119,48 @@ TEST(EvalResults, TrialSummaryIsReadFromTheFlightSection) {
   std::ofstream(dir / "cut.json") << "{\"flight\": {\"outcome\": \"reac";
   EXPECT_EQ(read_trial_summary((dir / "cut.json").string()).outcome, "error");
   EXPECT_EQ(read_trial_summary((dir / "missing.json").string()).outcome, "error");
+}
+
+// success.png: every point's n is counted (all outcomes flown, "reached" reached), a 100 %
+// point lies inside the frame (not drawn on it), and the n table is drawn under the axis.
+TEST(EvalPlots, SuccessPlotCountsEveryPointAndKeepsTheDataOffTheFrame) {
+  std::vector<TrialResult> results = {
+      trial("gt", 5, 0, "reached"), trial("gt", 5, 1, "reached"), trial("gt", 7, 0, "collision"),
+      trial("gt", 7, 1, "reached"), trial("gt", 7, 2, "error"),   trial("noisy", 5, 0, "timeout")};
+  const std::vector<std::string> ablations = {"gt", "noisy"};
+  const std::vector<double> speeds = {5, 7};
+  const auto counts = success_counts(ablations, speeds, results);
+  EXPECT_EQ(counts[0][0].ok, 2);
+  EXPECT_EQ(counts[0][0].n, 2);
+  EXPECT_EQ(counts[0][1].ok, 1);
+  EXPECT_EQ(counts[0][1].n, 3) << "an error is a flown trial that did not reach";
+  EXPECT_EQ(counts[1][0].n, 1);
+  EXPECT_EQ(counts[1][1].n, 0);
+
+  const EvalPlot plot = success_plot(ablations, speeds, results, "wall");
+  const cv::Point full = plot.at(5, 100), none = plot.at(5, 0);
+  EXPECT_GT(full.y, plot.frame.y + 10) << "100 % lies below the frame's top edge";
+  EXPECT_LT(none.y, plot.frame.br().y - 10) << "0 % lies above the frame's bottom edge";
+  // The gt point at 5 m/s (100 %) is drawn in gt's colour, inside the frame.
+  const cv::Scalar gt = ablation_colour(0);
+  bool found = false;
+  for (int dv = -4; dv <= 4 && !found; ++dv) {
+    const cv::Vec3b c = plot.image.at<cv::Vec3b>(full + cv::Point(0, dv));
+    found =
+        std::abs(c[0] - gt[0]) < 30 && std::abs(c[1] - gt[1]) < 30 && std::abs(c[2] - gt[2]) < 30;
+  }
+  EXPECT_TRUE(found) << "the 100 % point";
+  // The table: one row per ablation under the axis label, with text in every row.
+  ASSERT_GT(plot.counts_table.height, 0);
+  EXPECT_GE(plot.counts_table.y, plot.frame.br().y + 40);
+  EXPECT_LE(plot.counts_table.br().y, plot.image.rows);
+  for (int row = 1; row <= 2; ++row) {
+    int ink = 0;
+    for (int v = plot.counts_table.y + 18 * row; v < plot.counts_table.y + 18 * (row + 1); ++v)
+      for (int u = plot.at(5, 0).x - 20; u < plot.at(5, 0).x + 20; ++u)
+        ink += plot.image.at<cv::Vec3b>(v, u) != cv::Vec3b(255, 255, 255);
+    EXPECT_GT(ink, 10) << "the count of row " << row << " at 5 m/s";
+  }
 }
 
 }  // namespace
