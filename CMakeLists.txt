@@ -61,10 +61,10 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
 # libopencv-dev); those packages ship no CMake config, so we import them by hand.
 # kestrel_opencv (core, imgproc) is what the program and the plugins link.
-# libopencv_imgcodecs loads ~150 shared libraries (GDAL, GDCM, ...), ~0.2 s at every
-# process start, so the program writes its PNGs itself (executive/flight/png_writer.cpp,
-# zlib) and only tests and benchmarks that read image files link
-# kestrel_opencv_imgcodecs (cv::imread).
+# libopencv_imgcodecs loads many more shared libraries (GDAL, GDCM, ...) at every process
+# start (figures and their command: docs/build.md), so the program writes its PNGs itself
+# (executive/flight/png_writer.cpp, zlib) and only tests and benchmarks that read image
+# files link kestrel_opencv_imgcodecs (cv::imread).
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
 foreach(m core imgproc imgcodecs)
   find_library(OPENCV_${m}_LIBRARY opencv_${m} REQUIRED)

@@ -293,8 +293,10 @@ void draw_ticks(cv::Mat& image, const Frame& f, const std::string& x_label,
   const int bottom = f.area.y + f.area.height;
   for (double x = std::ceil(f.lo.x() / sx) * sx; x <= f.hi.x(); x += sx)
     text(image, format("%g", x + 0.0), {f.global(Vec2(x, 0)).x + 2, bottom + 14}, 0.4);
-  for (double y = std::ceil(f.lo.y() / sy) * sy; y <= f.hi.y(); y += sy)
-    text(image, format("%g", y + 0.0), {f.area.x + 2, f.global(Vec2(0, y)).y - 2}, 0.4);
+  for (double y = std::ceil(f.lo.y() / sy) * sy; y <= f.hi.y(); y += sy) {
+    const int v = f.global(Vec2(0, y)).y;
+    if (v > f.area.y + 12) text(image, format("%g", y + 0.0), {f.area.x + 2, v - 2}, 0.4);
+  }
   char axes[160];
   std::snprintf(axes, sizeof axes, "%s / %s [m], grid %g / %g m", x_label.c_str(), y_label.c_str(),
                 sx, sy);
@@ -869,12 +871,14 @@ void draw_verify_plot(const models::Scene& scene, const models::CollisionWorld& 
   marks.vehicle_radius_m = verification.radius_m;
   marks.focus =
       focus_from_verification(scene, world, verification, s.max_insets, &marks.contacts_not_shown);
-  marks.title = title + ": " +
-                (verification.clean()
-                     ? std::string("clean")
-                     : "CONTACT (" + std::to_string(verification.contacts.size()) + " intervals)") +
-                format(", min clearance %+.3f m",
-                       verification.has_minimum ? verification.minimum.distance_m : NAN);
+  marks.title =
+      title + ": " +
+      (verification.clean()
+           ? std::string("clean")
+           : "CONTACT, " + std::to_string(verification.contacts.size()) +
+                 (verification.contacts.size() == 1 ? " contact interval" : " contact intervals")) +
+      format(", min clearance %+.3f m",
+             verification.has_minimum ? verification.minimum.distance_m : NAN);
   const FlightView top = draw_top_view(scene, track, {}, marks, s);
   const FlightView side = draw_side_view(scene, track, {}, marks, track_axis(track), s);
   const int width = std::max(top.image.cols, side.image.cols);

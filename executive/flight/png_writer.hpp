@@ -1,10 +1,10 @@
 #pragma once
 // A small PNG writer for the program's pictures (flight pictures, eval plots), so the
-// `kestrel` binary does not link libopencv_imgcodecs: that library drags in ~150 shared
-// libraries (GDAL, GDCM, libde265, ...) whose loading and static initialisation cost
-// ~0.2 s at every process start, i.e. at every flight of a sweep. zlib does the deflate;
-// the file is standard PNG (8-bit grey, RGB or RGBA, not interlaced), so cv::imread and
-// every viewer read it.
+// `kestrel` binary does not link libopencv_imgcodecs, whose many dependencies (GDAL,
+// GDCM, libde265, ...) would be loaded and initialised at every process start, i.e. at
+// every flight of a sweep (measured, with the command: docs/build.md). zlib does the
+// deflate; the file is standard PNG (8-bit grey, RGB or RGBA, not interlaced), so
+// cv::imread and every viewer read it.
 #include <opencv2/core.hpp>
 #include <string>
 

@@ -33,6 +33,11 @@ if(TARGET kestrel AND TARGET kestrel_scene)
     ERR "no such run folder or trajectory file")
   kestrel_verify_cli_test(bad_format_name 2 "verify|${_vd}/hit.tum|--scene|${_vd}/post.yaml|--format|csv"
     ERR "--format: must be auto, kestrel, tum, euroc or ulog")
+  # --plot: the picture is written beside the report (its content: flight_pictures_test).
+  add_test(NAME cli_verify_plot
+           COMMAND sh -c "rm -f \"$3\"; \"$1\" verify \"$2/hit.tum\" --scene \"$2/post.yaml\" --plot \"$3\" > /dev/null; rc=$?; [ $rc -eq 1 ] && head -c 4 \"$3\" | grep -q PNG && echo 'verify plot: OK'"
+                   sh ${CMAKE_BINARY_DIR}/kestrel ${_vd} ${CMAKE_BINARY_DIR}/test_verify_plot.png)
+  set_tests_properties(cli_verify_plot PROPERTIES TIMEOUT 60 LABELS cli PASS_REGULAR_EXPRESSION "verify plot: OK")
   kestrel_verify_cli_test(wrong_forced_format 2 "verify|${_vd}/hit.tum|--scene|${_vd}/post.yaml|--format|euroc"
     ERR "hit\\.tum:2: expected at least 8 comma-separated values")
 endif()
