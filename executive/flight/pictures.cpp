@@ -32,6 +32,7 @@ const cv::Scalar kStart(40, 160, 40);
 const cv::Scalar kGoal(40, 40, 220);
 const cv::Scalar kContact(0, 0, 255);
 const cv::Scalar kEscape(0, 140, 255);
+const cv::Scalar kEscapeText(0, 90, 190);  // the escapes' reasons: darker, to read on white
 const cv::Scalar kInsetFrame(40, 40, 40);
 const cv::Scalar kText(30, 30, 30);
 const cv::Scalar kGround(60, 110, 60);
@@ -524,6 +525,7 @@ FlightView draw_view(const std::string& title, const std::string& subtitle, Fram
   draw_contacts(roi, main, marks, project);
 
   // The insets and their frames on the plot.
+  std::vector<cv::Point> frame_labels;
   for (std::size_t k = 0; k < marks.focus.size(); ++k) {
     const PictureFocus& focus = marks.focus[k];
     const Vec2 c = project(focus.position_m);
@@ -558,7 +560,18 @@ FlightView draw_view(const std::string& title, const std::string& subtitle, Fram
                          main.global(Vec2(inset.hi.x(), inset.lo.y())));
     cv::Mat plot_roi = view.image(main.area);
     cv::rectangle(plot_roi, frame - main.area.tl(), kInsetFrame, 1);
-    text(plot_roi, number, frame.tl() - main.area.tl() + cv::Point(2, -3), 0.45, kInsetFrame);
+    // Frames of nearby insets coincide: their numbers go side by side.
+    cv::Point label = frame.tl() - main.area.tl() + cv::Point(2, -3);
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const cv::Point& other : frame_labels)
+        if (std::abs(other.x - label.x) < 12 && std::abs(other.y - label.y) < 12) {
+          label.x = other.x + 12;
+          moved = true;
+        }
+    }
+    frame_labels.push_back(label);
+    text(plot_roi, number, label, 0.45, kInsetFrame);
     view.inset_frames.push_back(frame);
   }
   if (marks.contacts_not_shown > 0)
@@ -575,7 +588,7 @@ FlightView draw_view(const std::string& title, const std::string& subtitle, Fram
     const auto& m = marks.escapes[e];
     text(view.image,
          "E" + std::to_string(e + 1) + format(" t = %.2f s ", m.t_s) + m.phase + ": " + m.reason,
-         {10, l.escapes_y + 18 * static_cast<int>(e)}, 0.4, kEscape);
+         {10, l.escapes_y + 18 * static_cast<int>(e)}, 0.4, kEscapeText);
   }
   return view;
 }
