@@ -621,8 +621,9 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
     write_text(out / "results.md", s.str());
   }
   // The plots pool the scenes: per ablation and speed, every trial of every scene.
-  draw_success_plot(o.ablations, o.speeds_mps, results, (out / "success.png").string());
-  draw_speed_plot(o.ablations, o.speeds_mps, results, (out / "speed.png").string());
+  const std::string title = o.scene_files.empty() ? o.scene_kind : std::string("scene files");
+  draw_success_plot(o.ablations, o.speeds_mps, results, (out / "success.png").string(), title);
+  draw_speed_plot(o.ablations, o.speeds_mps, results, (out / "speed.png").string(), title);
 }
 
 std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
