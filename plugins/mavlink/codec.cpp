@@ -5,34 +5,33 @@
 namespace kestrel::mavlink {
 namespace {
 
-// CRC_EXTRA and lengths from the message definitions (codec_test.cpp recomputes every
-// CRC_EXTRA from the field list, node-mavlink cross-checks them on the wire).
+// CRC_EXTRA from the message definitions (codec_test.cpp recomputes every CRC_EXTRA from
+// the definitions' field lists, node-mavlink cross-checks them on the wire); the lengths
+// from each message's fields().
+template <typename M>
+constexpr MessageInfo info(const char* name, std::uint8_t crc_extra) {
+  constexpr PayloadLengths l = payload_lengths<M>();
+  static_assert(l.max <= kMaxPayloadBytes);
+  return {message_id<M>(), name, crc_extra, static_cast<std::uint8_t>(l.min),
+          static_cast<std::uint8_t>(l.max)};
+}
 constexpr MessageInfo kMessages[] = {
-    {kHeartbeat, "HEARTBEAT", 50, 9, 9},
-    {kAttitudeQuaternion, "ATTITUDE_QUATERNION", 246, 32, 48},
-    {kLocalPositionNed, "LOCAL_POSITION_NED", 185, 28, 28},
-    {kCommandLong, "COMMAND_LONG", 152, 33, 33},
-    {kSetAttitudeTarget, "SET_ATTITUDE_TARGET", 49, 39, 51},
-    {kSetPositionTargetLocalNed, "SET_POSITION_TARGET_LOCAL_NED", 143, 53, 53},
-    {kOdometry, "ODOMETRY", 91, 230, 233},
+    info<Heartbeat>("HEARTBEAT", 50),
+    info<AttitudeQuaternion>("ATTITUDE_QUATERNION", 246),
+    info<LocalPositionNed>("LOCAL_POSITION_NED", 185),
+    info<CommandLong>("COMMAND_LONG", 152),
+    info<SetAttitudeTarget>("SET_ATTITUDE_TARGET", 49),
+    info<SetPositionTargetLocalNed>("SET_POSITION_TARGET_LOCAL_NED", 143),
+    info<Odometry>("ODOMETRY", 91),
 };
-
-template <typename T>
-void put(std::uint8_t* p, std::size_t offset, const T& value) {
-  std::memcpy(p + offset, &value, sizeof(T));
-}
-template <typename T, std::size_t N>
-void put(std::uint8_t* p, std::size_t offset, const std::array<T, N>& value) {
-  std::memcpy(p + offset, value.data(), sizeof(T) * N);
-}
-template <typename T>
-void get(const std::uint8_t* p, std::size_t offset, T& value) {
-  std::memcpy(&value, p + offset, sizeof(T));
-}
-template <typename T, std::size_t N>
-void get(const std::uint8_t* p, std::size_t offset, std::array<T, N>& value) {
-  std::memcpy(value.data(), p + offset, sizeof(T) * N);
-}
+// The lengths the definitions give (common.xml / minimal.xml): the field lists add up.
+static_assert(kMessages[0].min_length == 9 && kMessages[0].max_length == 9);
+static_assert(kMessages[1].min_length == 32 && kMessages[1].max_length == 48);
+static_assert(kMessages[2].min_length == 28 && kMessages[2].max_length == 28);
+static_assert(kMessages[3].min_length == 33 && kMessages[3].max_length == 33);
+static_assert(kMessages[4].min_length == 39 && kMessages[4].max_length == 51);
+static_assert(kMessages[5].min_length == 53 && kMessages[5].max_length == 53);
+static_assert(kMessages[6].min_length == 230 && kMessages[6].max_length == 233);
 
 // Slice-by-4 tables of CRC-16/MCRF4XX: kCrcTable[0] is the byte-wise table, kCrcTable[k]
 // advances a byte through k more zero bytes.
@@ -72,223 +71,73 @@ const MessageInfo* known_messages(std::size_t& count) {
   return kMessages;
 }
 
-// ---- payloads: offsets are the wire order (by type size, extensions last) --------------
-std::size_t encode_payload(const Heartbeat& m, std::uint8_t* p) {
-  put(p, 0, m.custom_mode);
-  put(p, 4, m.type);
-  put(p, 5, m.autopilot);
-  put(p, 6, m.base_mode);
-  put(p, 7, m.system_status);
-  put(p, 8, m.mavlink_version);
-  return 9;
+// ---- payloads: every message's fields() in wire order -----------------------------------
+namespace {
+
+// Writes the fields one after another (the full payload, extensions included).
+struct FieldWriter {
+  std::uint8_t* p;
+  std::size_t at = 0;
+  template <typename T>
+  void operator()(const T& field) {
+    std::memcpy(p + at, &field, sizeof(T));
+    at += sizeof(T);
+  }
+  void extensions() {}
+};
+
+// Reads them back from a received, zero-extended payload.
+struct FieldReader {
+  const std::uint8_t* p;
+  std::size_t at = 0;
+  template <typename T>
+  void operator()(T& field) {
+    std::memcpy(&field, p + at, sizeof(T));
+    at += sizeof(T);
+  }
+  void extensions() {}
+};
+
+template <typename M>
+std::size_t write_fields(const M& m, std::uint8_t* p) {
+  FieldWriter w{p};
+  M::fields(m, w);
+  return w.at;
 }
-bool decode(const Frame& f, Heartbeat& m) {
-  if (f.msgid != kHeartbeat) return false;
-  const std::uint8_t* p = f.payload.data();
-  get(p, 0, m.custom_mode);
-  get(p, 4, m.type);
-  get(p, 5, m.autopilot);
-  get(p, 6, m.base_mode);
-  get(p, 7, m.system_status);
-  get(p, 8, m.mavlink_version);
+
+template <typename M>
+bool read_fields(const Frame& f, M& m) {
+  if (f.msgid != message_id<M>()) return false;
+  FieldReader r{f.payload.data()};
+  M::fields(m, r);
   return true;
 }
 
+}  // namespace
+
+std::size_t encode_payload(const Heartbeat& m, std::uint8_t* p) { return write_fields(m, p); }
 std::size_t encode_payload(const AttitudeQuaternion& m, std::uint8_t* p) {
-  put(p, 0, m.time_boot_ms);
-  put(p, 4, m.q1);
-  put(p, 8, m.q2);
-  put(p, 12, m.q3);
-  put(p, 16, m.q4);
-  put(p, 20, m.rollspeed);
-  put(p, 24, m.pitchspeed);
-  put(p, 28, m.yawspeed);
-  put(p, 32, m.repr_offset_q);
-  return 48;
+  return write_fields(m, p);
 }
-bool decode(const Frame& f, AttitudeQuaternion& m) {
-  if (f.msgid != kAttitudeQuaternion) return false;
-  const std::uint8_t* p = f.payload.data();
-  get(p, 0, m.time_boot_ms);
-  get(p, 4, m.q1);
-  get(p, 8, m.q2);
-  get(p, 12, m.q3);
-  get(p, 16, m.q4);
-  get(p, 20, m.rollspeed);
-  get(p, 24, m.pitchspeed);
-  get(p, 28, m.yawspeed);
-  get(p, 32, m.repr_offset_q);
-  return true;
-}
-
 std::size_t encode_payload(const LocalPositionNed& m, std::uint8_t* p) {
-  put(p, 0, m.time_boot_ms);
-  put(p, 4, m.x);
-  put(p, 8, m.y);
-  put(p, 12, m.z);
-  put(p, 16, m.vx);
-  put(p, 20, m.vy);
-  put(p, 24, m.vz);
-  return 28;
+  return write_fields(m, p);
 }
-bool decode(const Frame& f, LocalPositionNed& m) {
-  if (f.msgid != kLocalPositionNed) return false;
-  const std::uint8_t* p = f.payload.data();
-  get(p, 0, m.time_boot_ms);
-  get(p, 4, m.x);
-  get(p, 8, m.y);
-  get(p, 12, m.z);
-  get(p, 16, m.vx);
-  get(p, 20, m.vy);
-  get(p, 24, m.vz);
-  return true;
-}
-
-std::size_t encode_payload(const CommandLong& m, std::uint8_t* p) {
-  put(p, 0, m.param1);
-  put(p, 4, m.param2);
-  put(p, 8, m.param3);
-  put(p, 12, m.param4);
-  put(p, 16, m.param5);
-  put(p, 20, m.param6);
-  put(p, 24, m.param7);
-  put(p, 28, m.command);
-  put(p, 30, m.target_system);
-  put(p, 31, m.target_component);
-  put(p, 32, m.confirmation);
-  return 33;
-}
-bool decode(const Frame& f, CommandLong& m) {
-  if (f.msgid != kCommandLong) return false;
-  const std::uint8_t* p = f.payload.data();
-  get(p, 0, m.param1);
-  get(p, 4, m.param2);
-  get(p, 8, m.param3);
-  get(p, 12, m.param4);
-  get(p, 16, m.param5);
-  get(p, 20, m.param6);
-  get(p, 24, m.param7);
-  get(p, 28, m.command);
-  get(p, 30, m.target_system);
-  get(p, 31, m.target_component);
-  get(p, 32, m.confirmation);
-  return true;
-}
-
+std::size_t encode_payload(const CommandLong& m, std::uint8_t* p) { return write_fields(m, p); }
 std::size_t encode_payload(const SetAttitudeTarget& m, std::uint8_t* p) {
-  put(p, 0, m.time_boot_ms);
-  put(p, 4, m.q);
-  put(p, 20, m.body_roll_rate);
-  put(p, 24, m.body_pitch_rate);
-  put(p, 28, m.body_yaw_rate);
-  put(p, 32, m.thrust);
-  put(p, 36, m.target_system);
-  put(p, 37, m.target_component);
-  put(p, 38, m.type_mask);
-  put(p, 39, m.thrust_body);
-  return 51;
+  return write_fields(m, p);
 }
-bool decode(const Frame& f, SetAttitudeTarget& m) {
-  if (f.msgid != kSetAttitudeTarget) return false;
-  const std::uint8_t* p = f.payload.data();
-  get(p, 0, m.time_boot_ms);
-  get(p, 4, m.q);
-  get(p, 20, m.body_roll_rate);
-  get(p, 24, m.body_pitch_rate);
-  get(p, 28, m.body_yaw_rate);
-  get(p, 32, m.thrust);
-  get(p, 36, m.target_system);
-  get(p, 37, m.target_component);
-  get(p, 38, m.type_mask);
-  get(p, 39, m.thrust_body);
-  return true;
-}
-
 std::size_t encode_payload(const SetPositionTargetLocalNed& m, std::uint8_t* p) {
-  put(p, 0, m.time_boot_ms);
-  put(p, 4, m.x);
-  put(p, 8, m.y);
-  put(p, 12, m.z);
-  put(p, 16, m.vx);
-  put(p, 20, m.vy);
-  put(p, 24, m.vz);
-  put(p, 28, m.afx);
-  put(p, 32, m.afy);
-  put(p, 36, m.afz);
-  put(p, 40, m.yaw);
-  put(p, 44, m.yaw_rate);
-  put(p, 48, m.type_mask);
-  put(p, 50, m.target_system);
-  put(p, 51, m.target_component);
-  put(p, 52, m.coordinate_frame);
-  return 53;
+  return write_fields(m, p);
 }
-bool decode(const Frame& f, SetPositionTargetLocalNed& m) {
-  if (f.msgid != kSetPositionTargetLocalNed) return false;
-  const std::uint8_t* p = f.payload.data();
-  get(p, 0, m.time_boot_ms);
-  get(p, 4, m.x);
-  get(p, 8, m.y);
-  get(p, 12, m.z);
-  get(p, 16, m.vx);
-  get(p, 20, m.vy);
-  get(p, 24, m.vz);
-  get(p, 28, m.afx);
-  get(p, 32, m.afy);
-  get(p, 36, m.afz);
-  get(p, 40, m.yaw);
-  get(p, 44, m.yaw_rate);
-  get(p, 48, m.type_mask);
-  get(p, 50, m.target_system);
-  get(p, 51, m.target_component);
-  get(p, 52, m.coordinate_frame);
-  return true;
-}
+std::size_t encode_payload(const Odometry& m, std::uint8_t* p) { return write_fields(m, p); }
 
-std::size_t encode_payload(const Odometry& m, std::uint8_t* p) {
-  put(p, 0, m.time_usec);
-  put(p, 8, m.x);
-  put(p, 12, m.y);
-  put(p, 16, m.z);
-  put(p, 20, m.q);
-  put(p, 36, m.vx);
-  put(p, 40, m.vy);
-  put(p, 44, m.vz);
-  put(p, 48, m.rollspeed);
-  put(p, 52, m.pitchspeed);
-  put(p, 56, m.yawspeed);
-  put(p, 60, m.pose_covariance);
-  put(p, 144, m.velocity_covariance);
-  put(p, 228, m.frame_id);
-  put(p, 229, m.child_frame_id);
-  put(p, 230, m.reset_counter);
-  put(p, 231, m.estimator_type);
-  put(p, 232, m.quality);
-  return 233;
-}
-bool decode(const Frame& f, Odometry& m) {
-  if (f.msgid != kOdometry) return false;
-  const std::uint8_t* p = f.payload.data();
-  get(p, 0, m.time_usec);
-  get(p, 8, m.x);
-  get(p, 12, m.y);
-  get(p, 16, m.z);
-  get(p, 20, m.q);
-  get(p, 36, m.vx);
-  get(p, 40, m.vy);
-  get(p, 44, m.vz);
-  get(p, 48, m.rollspeed);
-  get(p, 52, m.pitchspeed);
-  get(p, 56, m.yawspeed);
-  get(p, 60, m.pose_covariance);
-  get(p, 144, m.velocity_covariance);
-  get(p, 228, m.frame_id);
-  get(p, 229, m.child_frame_id);
-  get(p, 230, m.reset_counter);
-  get(p, 231, m.estimator_type);
-  get(p, 232, m.quality);
-  return true;
-}
+bool decode(const Frame& f, Heartbeat& m) { return read_fields(f, m); }
+bool decode(const Frame& f, AttitudeQuaternion& m) { return read_fields(f, m); }
+bool decode(const Frame& f, LocalPositionNed& m) { return read_fields(f, m); }
+bool decode(const Frame& f, CommandLong& m) { return read_fields(f, m); }
+bool decode(const Frame& f, SetAttitudeTarget& m) { return read_fields(f, m); }
+bool decode(const Frame& f, SetPositionTargetLocalNed& m) { return read_fields(f, m); }
+bool decode(const Frame& f, Odometry& m) { return read_fields(f, m); }
 
 // ---- framing ---------------------------------------------------------------------------
 std::size_t frame_v2(std::uint32_t msgid, const std::uint8_t* payload, std::size_t length,

@@ -86,6 +86,10 @@ constexpr std::uint8_t kMavCompIdOnboardComputer = 191;
 constexpr std::uint8_t kMavCompIdAutopilot1 = 1;
 
 // ---- messages (field names as in the definitions; units in the comments) ---------------
+// Each message lists its fields once, in `fields(m, v)`: in wire order (sorted by type
+// size, 8-byte first, stable; the extension fields last, after v.extensions()). Encoding,
+// decoding and the payload lengths (MessageInfo) are all made from that one list, so they
+// cannot disagree. A visitor is called as v(field) for each field in turn.
 struct Heartbeat {  // 0
   std::uint32_t custom_mode = 0;
   std::uint8_t type = 0;       // MAV_TYPE
@@ -93,6 +97,15 @@ struct Heartbeat {  // 0
   std::uint8_t base_mode = 0;  // MAV_MODE_FLAG bits
   std::uint8_t system_status = 0;
   std::uint8_t mavlink_version = 3;
+  template <typename Self, typename V>
+  static constexpr void fields(Self& m, V& v) {
+    v(m.custom_mode);
+    v(m.type);
+    v(m.autopilot);
+    v(m.base_mode);
+    v(m.system_status);
+    v(m.mavlink_version);
+  }
 };
 
 struct AttitudeQuaternion {  // 31
@@ -100,12 +113,35 @@ struct AttitudeQuaternion {  // 31
   float q1 = 1, q2 = 0, q3 = 0, q4 = 0;               // w x y z, body FRD -> local NED
   float rollspeed = 0, pitchspeed = 0, yawspeed = 0;  // rad/s, body FRD
   std::array<float, 4> repr_offset_q{};               // extension
+  template <typename Self, typename V>
+  static constexpr void fields(Self& m, V& v) {
+    v(m.time_boot_ms);
+    v(m.q1);
+    v(m.q2);
+    v(m.q3);
+    v(m.q4);
+    v(m.rollspeed);
+    v(m.pitchspeed);
+    v(m.yawspeed);
+    v.extensions();
+    v(m.repr_offset_q);
+  }
 };
 
 struct LocalPositionNed {  // 32
   std::uint32_t time_boot_ms = 0;
   float x = 0, y = 0, z = 0;     // m, local NED
   float vx = 0, vy = 0, vz = 0;  // m/s, local NED
+  template <typename Self, typename V>
+  static constexpr void fields(Self& m, V& v) {
+    v(m.time_boot_ms);
+    v(m.x);
+    v(m.y);
+    v(m.z);
+    v(m.vx);
+    v(m.vy);
+    v(m.vz);
+  }
 };
 
 struct CommandLong {  // 76
@@ -114,6 +150,20 @@ struct CommandLong {  // 76
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
   std::uint8_t confirmation = 0;
+  template <typename Self, typename V>
+  static constexpr void fields(Self& m, V& v) {
+    v(m.param1);
+    v(m.param2);
+    v(m.param3);
+    v(m.param4);
+    v(m.param5);
+    v(m.param6);
+    v(m.param7);
+    v(m.command);
+    v(m.target_system);
+    v(m.target_component);
+    v(m.confirmation);
+  }
 };
 
 struct SetAttitudeTarget {  // 82
@@ -125,6 +175,20 @@ struct SetAttitudeTarget {  // 82
   std::uint8_t target_component = 0;
   std::uint8_t type_mask = 0;          // bit 0/1/2: ignore body roll/pitch/yaw rate
   std::array<float, 3> thrust_body{};  // extension
+  template <typename Self, typename V>
+  static constexpr void fields(Self& m, V& v) {
+    v(m.time_boot_ms);
+    v(m.q);
+    v(m.body_roll_rate);
+    v(m.body_pitch_rate);
+    v(m.body_yaw_rate);
+    v(m.thrust);
+    v(m.target_system);
+    v(m.target_component);
+    v(m.type_mask);
+    v.extensions();
+    v(m.thrust_body);
+  }
 };
 
 struct SetPositionTargetLocalNed {  // 84
@@ -138,6 +202,25 @@ struct SetPositionTargetLocalNed {  // 84
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
   std::uint8_t coordinate_frame = kMavFrameLocalNed;
+  template <typename Self, typename V>
+  static constexpr void fields(Self& m, V& v) {
+    v(m.time_boot_ms);
+    v(m.x);
+    v(m.y);
+    v(m.z);
+    v(m.vx);
+    v(m.vy);
+    v(m.vz);
+    v(m.afx);
+    v(m.afy);
+    v(m.afz);
+    v(m.yaw);
+    v(m.yaw_rate);
+    v(m.type_mask);
+    v(m.target_system);
+    v(m.target_component);
+    v(m.coordinate_frame);
+  }
 };
 // POSITION_TARGET_TYPEMASK bits.
 constexpr std::uint16_t kIgnorePosition = 0x0007;
@@ -159,7 +242,55 @@ struct Odometry {  // 331
   std::uint8_t reset_counter = 0;   // extension
   std::uint8_t estimator_type = 0;  // extension
   std::int8_t quality = 0;          // extension, %
+  template <typename Self, typename V>
+  static constexpr void fields(Self& m, V& v) {
+    v(m.time_usec);
+    v(m.x);
+    v(m.y);
+    v(m.z);
+    v(m.q);
+    v(m.vx);
+    v(m.vy);
+    v(m.vz);
+    v(m.rollspeed);
+    v(m.pitchspeed);
+    v(m.yawspeed);
+    v(m.pose_covariance);
+    v(m.velocity_covariance);
+    v(m.frame_id);
+    v(m.child_frame_id);
+    v.extensions();
+    v(m.reset_counter);
+    v(m.estimator_type);
+    v(m.quality);
+  }
 };
+
+// A message's payload lengths from its fields(): without and with the extension fields.
+struct PayloadLengths {
+  std::size_t min = 0;
+  std::size_t max = 0;
+};
+// The visitor payload_lengths() runs over a message's fields.
+struct FieldCounter {
+  std::size_t bytes = 0, before_extensions = 0;
+  bool extended = false;
+  template <typename T>
+  constexpr void operator()(const T&) {
+    bytes += sizeof(T);
+  }
+  constexpr void extensions() {
+    before_extensions = bytes;
+    extended = true;
+  }
+};
+template <typename M>
+constexpr PayloadLengths payload_lengths() {
+  FieldCounter count;
+  const M m{};
+  M::fields(m, count);
+  return {count.extended ? count.before_extensions : count.bytes, count.bytes};
+}
 
 // What the codec knows of a message: its id, CRC_EXTRA and payload lengths (without and
 // with the extension fields).
@@ -188,8 +319,9 @@ struct Frame {
   std::array<std::uint8_t, kMaxPayloadBytes> payload{};
 };
 
-// Payload (de)serialization: encode_payload writes the full (untrimmed) payload and returns
-// its length; decode reads a received frame (false when the id differs).
+// Payload (de)serialization, both from the message's fields(): encode_payload writes the
+// full (untrimmed) payload and returns its length; decode reads a received frame (false
+// when the id differs).
 std::size_t encode_payload(const Heartbeat& m, std::uint8_t* p);
 std::size_t encode_payload(const AttitudeQuaternion& m, std::uint8_t* p);
 std::size_t encode_payload(const LocalPositionNed& m, std::uint8_t* p);
