@@ -73,9 +73,15 @@ class Report {
   // `json` must already be valid JSON (an object or an array).
   void add_json(const std::string& key, const std::string& json);
   const std::vector<std::pair<std::string, std::string>>& fields() const { return fields_; }
+  // One line for the run's console report, printed under the timing table as
+  // "kestrel: TASK: LINE" (the counts an operator must see without opening summary.json;
+  // they are fields too). Empty: nothing printed.
+  void set_console_line(std::string line) { console_line_ = std::move(line); }
+  const std::string& console_line() const { return console_line_; }
 
  private:
   std::vector<std::pair<std::string, std::string>> fields_;  // key -> JSON text
+  std::string console_line_;
 };
 
 // Given to configure(): the task's identity, its parameters, and the port factory.

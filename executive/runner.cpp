@@ -329,6 +329,9 @@ std::string RunResult::summary_json() const {
 std::string format_run_report(const RunResult& result) {
   const Schedule& s = result.schedule;
   std::string text = format_timing_table(result.timing);
+  for (const auto& [task, report] : result.reports)
+    if (!report.console_line().empty())
+      text += "kestrel: " + task + ": " + report.console_line() + "\n";
   std::string over;
   for (const auto& name : result.over_budget_tasks()) over += (over.empty() ? "" : ", ") + name;
   char line[1024];

@@ -19,9 +19,16 @@ workers: 1
 #             (0-4, 4-8, 8-33 ms of each frame) do not overlap, so one thread runs them
 #             back to back without delaying any of them.
 # Real clock only: SCHED_FIFO priorities per worker (the dispatcher runs one above the
-# highest); without CAP_SYS_NICE / an rtprio limit the run says so once and goes on.
+# highest), the plant loop's worker above the frame chain's (its 2 ms deadlines preempt a
+# solve wherever the two threads meet on a core: other load, fewer free cores), and
+# mlockall so no page of the process is faulted in (or out) during the flight. Without
+# CAP_SYS_NICE / an rtprio limit (CAP_IPC_LOCK / a memlock limit) the run says so once and
+# goes on. Left unpinned: the kernel's real-time balancing puts a woken worker on whichever
+# core runs lower-priority work, where a pinned one could only wait for its own core
+# (an interrupt, the dispatcher).
 realtime:
   worker_priorities: [80, 70]
+  mlockall: true
 # A run past these ends "degraded" (exit 1), never "reached": under the real clock a
 # miss or a skipped release means the run was not the deterministic one.
 limits: {max_deadline_misses: 0, max_skipped_releases: 0, min_job_fraction: 0.9}

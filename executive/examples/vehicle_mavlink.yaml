@@ -10,22 +10,35 @@
 # On the vehicle a camera driver publishing msg::DepthFrame takes the camera task's place
 # (the depth-source contract, docs/vehicle.md).
 #
-# Frame (33 ms): camera renders at 0 (deadline 6 ms), perception builds the KD-trees from
-# it (offset 6, deadline 6), the MPC plans (offset 12, deadline 21), so frame -> command
-# is one frame as in forest.yaml. The link runs at 200 Hz (its step takes microseconds):
-# the newest vehicle state every 5 ms, the MPC's command sent once per command (30 Hz),
-# brake setpoints every 5 ms when a safety check fails. State in -> setpoint out is then
-# the state's wait for the MPC's release (<= 5 ms + 1), the MPC's deadline (21 ms) and
-# the wait for the link's next release (<= 5 ms).
+# Frame: the link runs at 300 Hz and the 30 Hz frame is exactly 10 link periods
+# (period_ms 33.33333 = 10 x 3.333333 ms; rate_hz 30 would be 33 333 333 ns and drift 3 ns a
+# frame off the link), so the chain meets the link on its releases:
+#   camera renders at 1 ms (deadline 5), perception builds the KD-trees at 6 (deadline
+#   4.5); the link job at 10 ms publishes the newest vehicle state, visible at its 0.5 ms
+#   deadline; the MPC releases then, at 10.5 ms, and its command becomes visible at its
+#   deadline, 33.33333 ms: the instant of the next frame's first link release, which
+#   (commits before releases) sends the setpoint in that same job.
+# State in -> setpoint out is then the state's age at the 10 ms link release (at most one
+# autopilot stream period), 0.5 ms to the MPC's release, the MPC's 22.83 ms, and the I/O
+# thread's wake (<= io_poll_ms 1 ms): within one MPC period + 5 ms (docs/vehicle.md).
+# The link's step takes microseconds; brake setpoints go out every link period.
 #
 # Workers on the N100's 4 cores: 0 the link (and the dispatcher), 1 camera + perception,
-# 2 the MPC, 3 the monitors and the logger. SCHED_FIFO 80 and mlockall when the process
+# 2 the MPC, 3 the monitors and the logger. SCHED_FIFO priorities deadline-monotonic (the
+# shorter the deadline, the higher), so where workers share a core (fewer cores than
+# workers, or other load) the link's 0.5 ms job preempts a 22 ms MPC solve instead of
+# waiting behind it: link 90 (dispatcher 91), its I/O thread 89 (it does the sending),
+# camera + perception 80, monitors + logger 75, MPC 70. With mlockall, when the process
 # may (`setcap cap_sys_nice,cap_ipc_lock+ep kestrel`, or root); without the privilege the
 # run warns once and goes on.
 name: vehicle_mavlink
 clock: real
 workers: 4
-realtime: {fifo_priority: 80, mlockall: true, cpu_affinity: [0, 1, 2, 3], dispatcher_cpu: 0}
+realtime:
+  worker_priorities: [90, 80, 70, 75]
+  mlockall: true
+  cpu_affinity: [0, 1, 2, 3]
+  dispatcher_cpu: 0
 duration_s: 60
 shared_params:
   scene_file: ""          # set by --scene (the HIL scene the camera renders)
@@ -36,32 +49,33 @@ shared_params:
 tasks:
   - name: mavlink
     plugin: mavlink
-    rate_hz: 200
-    deadline_ms: 1
+    period_ms: 3.333333   # 300 Hz: 3 333 333 ns
+    deadline_ms: 0.5
     priority: 10
     worker: 0
-    params: {}            # plugins/mavlink/mavlink.yaml: transport, ports, output mode, safety
+    params:               # plugins/mavlink/mavlink.yaml: transport, ports, output mode, safety
+      io_fifo_priority: 89
   - name: camera
     plugin: camera
-    rate_hz: 30
-    offset_ms: 0
-    deadline_ms: 6
+    period_ms: 33.33333   # 30 Hz frame = 10 link periods exactly
+    offset_ms: 1
+    deadline_ms: 5
     priority: 5
     worker: 1
     params: {}
   - name: perception
     plugin: perception
-    rate_hz: 30
+    period_ms: 33.33333
     offset_ms: 6
-    deadline_ms: 6
+    deadline_ms: 4.5
     priority: 5
     worker: 1
     params: {}
   - name: mpc
     plugin: mpc
-    rate_hz: 30
-    offset_ms: 12
-    deadline_ms: 21
+    period_ms: 33.33333
+    offset_ms: 10.5
+    deadline_ms: 22.83333  # ends at 33.33333 ms: the next frame's first link release
     priority: 5
     worker: 2
     params: {}

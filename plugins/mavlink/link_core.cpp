@@ -83,7 +83,7 @@ void Inbound::check_reboot(const Frame& f, Nanoseconds now_ns) {
 
 void Inbound::publish_state(const Eigen::Vector3d& p_ned, const Eigen::Vector3d& v_ned,
                             const Eigen::Quaterniond& q_ned_frd, const Eigen::Vector3d& omega_frd,
-                            Nanoseconds now_ns) {
+                            std::uint64_t time_us, Nanoseconds now_ns) {
   msg::VehicleState& s = snapshot_.state;
   s.position_m = enu_from_ned(p_ned);
   s.velocity_mps = enu_from_ned(v_ned);
@@ -94,6 +94,7 @@ void Inbound::publish_state(const Eigen::Vector3d& p_ned, const Eigen::Vector3d&
   snapshot_.have_state = true;
   snapshot_.nonfinite_pending = false;
   snapshot_.state_rx_ns = now_ns;
+  snapshot_.state_time_us = time_us;
   ++snapshot_.state_count;
 }
 
@@ -143,7 +144,8 @@ bool Inbound::on_frame(const Frame& f, Nanoseconds now_ns) {
       boot_time(o.time_usec, true, now_ns);
       have_odometry_ = true;
       odometry_rx_ns_ = now_ns;
-      publish_state({o.x, o.y, o.z}, v, q, {o.rollspeed, o.pitchspeed, o.yawspeed}, now_ns);
+      publish_state({o.x, o.y, o.z}, v, q, {o.rollspeed, o.pitchspeed, o.yawspeed}, o.time_usec,
+                    now_ns);
       return false;
     }
     case kAttitudeQuaternion: {
@@ -175,7 +177,8 @@ bool Inbound::on_frame(const Frame& f, Nanoseconds now_ns) {
       const Eigen::Quaterniond q =
           Eigen::Quaterniond(attitude_.q1, attitude_.q2, attitude_.q3, attitude_.q4).normalized();
       publish_state({l.x, l.y, l.z}, {l.vx, l.vy, l.vz}, q,
-                    {attitude_.rollspeed, attitude_.pitchspeed, attitude_.yawspeed}, now_ns);
+                    {attitude_.rollspeed, attitude_.pitchspeed, attitude_.yawspeed},
+                    static_cast<std::uint64_t>(l.time_boot_ms) * 1000, now_ns);
       return false;
     }
     default: return false;

@@ -19,8 +19,12 @@ namespace kestrel::mavlink {
 // What the I/O thread knows of the autopilot; handed to step() whole through a Mailbox.
 struct LinkSnapshot {
   bool have_state = false;
-  msg::VehicleState state;        // world ENU, body FLU; t_ns not set (see state_rx_ns)
-  Nanoseconds state_rx_ns = 0;    // monotonic receive time of `state`
+  msg::VehicleState state;      // world ENU, body FLU; t_ns not set (see state_rx_ns)
+  Nanoseconds state_rx_ns = 0;  // monotonic receive time of `state`
+  // The autopilot's own timestamp of `state` (ODOMETRY time_usec, or LOCAL_POSITION_NED
+  // time_boot_ms), in microseconds since its boot: the setpoints made from this state carry
+  // it back (their time_boot_ms), so the autopilot side can measure state -> setpoint.
+  std::uint64_t state_time_us = 0;
   std::uint64_t state_count = 0;  // states assembled so far (a new one: count changed)
   bool have_heartbeat = false;
   Nanoseconds heartbeat_rx_ns = 0;  // monotonic receive time of the newest autopilot HEARTBEAT
@@ -61,7 +65,7 @@ class Inbound {
   void boot_time(std::uint64_t boot_us, bool epoch_source, Nanoseconds now_ns);
   void publish_state(const Eigen::Vector3d& p_ned, const Eigen::Vector3d& v_ned,
                      const Eigen::Quaterniond& q_ned_frd, const Eigen::Vector3d& omega_frd,
-                     Nanoseconds now_ns);
+                     std::uint64_t time_us, Nanoseconds now_ns);
   void nonfinite(Nanoseconds now_ns);
 
   InboundSettings settings_;

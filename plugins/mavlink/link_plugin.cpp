@@ -1,12 +1,17 @@
 #include "plugins/mavlink/link_plugin.hpp"
 
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 
 #include "executive/base/error.hpp"
+#include "models/scene/scene.hpp"
 #include "plugins/mavlink/frames.hpp"
 
 extern const char kestrel_mavlink_yaml[];
@@ -80,6 +85,7 @@ void MavlinkLinkPlugin::configure(PluginContext& ctx) {
   target_component_ = id("target_component", 0);
   heartbeat_period_ns_ = static_cast<Nanoseconds>(1e9 / p.get_positive("heartbeat_rate_hz"));
   poll_ms_ = static_cast<int>(p.get_in_range("io_poll_ms", 1, 100));
+  io_fifo_priority_ = static_cast<int>(p.get_in_range("io_fifo_priority", 0, 98));
   request_offboard_ = p.get_bool("request_offboard");
   offboard_after_ns_ = ms(1000.0 * p.get_in_range("request_offboard_after_s", 0, 600));
 
@@ -96,8 +102,21 @@ void MavlinkLinkPlugin::configure(PluginContext& ctx) {
   } else if (transport == "serial") {
     transport_ = std::make_unique<SerialTransport>(p.get_string("serial_device"),
                                                    static_cast<int>(p.get_int("serial_baud")));
+  } else if (transport == "loopback") {
+    LoopbackSettings ls;
+    ls.stream_rate_hz = p.get_in_range("loopback_stream_rate_hz", 1, 1000);
+    ls.hover_thrust = attitude_settings_.hover_thrust;
+    ls.gravity_mps2 = attitude_settings_.gravity_mps2;
+    const Params& shared = ctx.shared_params();
+    if (shared.has("scene_file") && !shared.get_string("scene_file").empty()) {
+      const models::Scene scene = models::load_scene(shared.get_string("scene_file"));
+      ls.start_enu_m = scene.start;
+      ls.start_yaw_enu_rad = scene.start_yaw_rad;
+    }
+    loopback_ = std::make_unique<LoopbackAutopilot>(ls);
   } else {
-    throw ConfigError(p.where("transport") + ": must be udp or serial (got '" + transport + "')");
+    throw ConfigError(p.where("transport") + ": must be udp, serial or loopback (got '" +
+                      transport + "')");
   }
   encoder_ = std::make_unique<Encoder>(id("system_id", 1), id("component_id", 1));
   inbound_ = std::make_unique<Inbound>(inbound_settings_);
@@ -109,7 +128,7 @@ void MavlinkLinkPlugin::configure(PluginContext& ctx) {
   depth_in_ = &ctx.input<msg::DepthFrame>("depth");
   state_out_ = &ctx.output<msg::VehicleState>("state");
 
-  io_thread_ = std::thread([this] { io_loop(); });
+  if (!loopback_) io_thread_ = std::thread([this] { io_loop(); });
 }
 
 int MavlinkLinkPlugin::bound_port() const {
@@ -119,18 +138,22 @@ int MavlinkLinkPlugin::bound_port() const {
 
 // ---- step (real-time) ------------------------------------------------------------------
 
-Nanoseconds MavlinkLinkPlugin::plan_state_rx(Nanoseconds command_t_ns) const {
+const MavlinkLinkPlugin::Published* MavlinkLinkPlugin::plan_state(Nanoseconds command_t_ns) const {
   // The newest state visible to the MPC at its release (the command's t_ns).
-  Nanoseconds best_visible = -1, rx = 0;
+  const Published* best = nullptr;
   for (const Published& p : published_)
-    if (p.rx_ns != 0 && p.visible_ns <= command_t_ns && p.visible_ns > best_visible) {
-      best_visible = p.visible_ns;
-      rx = p.rx_ns;
-    }
-  return rx;
+    if (p.rx_ns != 0 && p.visible_ns <= command_t_ns &&
+        (best == nullptr || p.visible_ns > best->visible_ns))
+      best = &p;
+  return best;
 }
 
 void MavlinkLinkPlugin::queue(const Outbound& out) {
+  if (loopback_) {
+    ++setpoints_queued_;
+    loopback_send(out);
+    return;
+  }
   if (outbound_->try_push(out)) {
     ++setpoints_queued_;
   } else {
@@ -139,11 +162,19 @@ void MavlinkLinkPlugin::queue(const Outbound& out) {
 }
 
 void MavlinkLinkPlugin::step(const StepContext& ctx) {
-  snapshot_box_.refresh();
-  const LinkSnapshot* link = snapshot_box_.front();
+  const LinkSnapshot* link = nullptr;
+  Nanoseconds now = 0;
+  if (loopback_) {
+    now = ctx.release_ns;  // the loopback autopilot lives on the executive's clock
+    loopback_receive(now);
+    link = &inbound_->snapshot();
+  } else {
+    snapshot_box_.refresh();
+    link = snapshot_box_.front();
+    now = clock_();
+  }
   static const LinkSnapshot kEmpty;
   if (link == nullptr) link = &kEmpty;
-  const Nanoseconds now = clock_();
 
   const msg::AccelerationCommand* command = command_in_->latest();
   const msg::DepthFrame* depth = depth_in_->latest();
@@ -155,7 +186,7 @@ void MavlinkLinkPlugin::step(const StepContext& ctx) {
     s.t_ns = ctx.release_ns - std::max<Nanoseconds>(0, now - link->state_rx_ns);
     if (have_sent_command_) s.thrust_accel_mps2 = last_sent_command_.accel_mps2;
     state_out_->publish(s);
-    published_[published_next_] = {ctx.deadline_ns, link->state_rx_ns};
+    published_[published_next_] = {ctx.deadline_ns, link->state_rx_ns, link->state_time_us};
     published_next_ = (published_next_ + 1) % kStateRing;
     ++states_published_;
   }
@@ -183,7 +214,10 @@ void MavlinkLinkPlugin::step(const StepContext& ctx) {
     last_command_t_ns_ = command->t_ns;
     last_sent_command_ = *command;
     have_sent_command_ = true;
-    out.state_rx_ns = plan_state_rx(command->t_ns);
+    if (const Published* from = plan_state(command->t_ns)) {
+      out.state_rx_ns = from->rx_ns;
+      out.state_time_ms = static_cast<std::uint32_t>(from->time_us / 1000);
+    }
     if (mode_ == OutputMode::kPosition) {
       const msg::PredictedHorizon* h = horizon_in_->latest();
       const bool plan = h != nullptr && h->t_ns == command->t_ns && h->steps >= lookahead_steps_;
@@ -202,6 +236,7 @@ void MavlinkLinkPlugin::step(const StepContext& ctx) {
   ++braked_[static_cast<int>(reason)];
   // Nothing to brake against before the autopilot has been heard.
   if (reason == BrakeReason::kNoLink || reason == BrakeReason::kNoState) return;
+  out.state_time_ms = static_cast<std::uint32_t>(link->state_time_us / 1000);
   if (reason == BrakeReason::kPlannerBrake && mode_ == OutputMode::kAttitude) {
     // The MPC's own brake command is fresh: fly it (it knows the obstacles).
     out.attitude = true;
@@ -242,31 +277,61 @@ void MavlinkLinkPlugin::io_send_heartbeat() {
   if (io_send(hb)) ++heartbeats_sent_;
 }
 
-void MavlinkLinkPlugin::io_send_outbound(Nanoseconds now) {
+std::size_t MavlinkLinkPlugin::encode_outbound(Outbound& out, std::uint8_t target_system,
+                                               std::uint8_t* buf) {
+  if (out.attitude) {
+    out.attitude_target.target_system = target_system;
+    out.attitude_target.target_component = target_component_;
+    out.attitude_target.time_boot_ms = out.state_time_ms;
+    return encoder_->encode(out.attitude_target, buf);
+  }
+  out.position.target_system = target_system;
+  out.position.target_component = target_component_;
+  out.position.time_boot_ms = out.state_time_ms;
+  return encoder_->encode(out.position, buf);
+}
+
+void MavlinkLinkPlugin::record_sent(const Outbound& out, Nanoseconds now) {
+  ++setpoints_sent_;
+  if (stream_start_ns_ < 0 || now - last_setpoint_sent_ns_ > safety_.link_timeout_ns)
+    stream_start_ns_ = now;
+  last_setpoint_sent_ns_ = now;
+  if (out.state_rx_ns != 0 && latencies_ns_.size() < latencies_ns_.capacity())
+    latencies_ns_.push_back(now - out.state_rx_ns);
+}
+
+void MavlinkLinkPlugin::io_send_outbound(Nanoseconds) {
   Outbound out;
   const LinkSnapshot& s = inbound_->snapshot();
   const std::uint8_t system = target_system_ != 0 ? target_system_ : s.autopilot_sysid;
+  std::uint8_t buf[kMaxFrameBytes];
   while (outbound_->try_pop(out)) {
-    bool sent;
-    if (out.attitude) {
-      out.attitude_target.target_system = system;
-      out.attitude_target.target_component = target_component_;
-      out.attitude_target.time_boot_ms = static_cast<std::uint32_t>(now / 1'000'000);
-      sent = io_send(out.attitude_target);
-    } else {
-      out.position.target_system = system;
-      out.position.target_component = target_component_;
-      out.position.time_boot_ms = static_cast<std::uint32_t>(now / 1'000'000);
-      sent = io_send(out.position);
+    const std::size_t n = encode_outbound(out, system, buf);
+    if (!transport_->send(buf, n)) {
+      send_failures_.fetch_add(1, std::memory_order_relaxed);
+      continue;
     }
-    if (!sent) continue;
-    ++setpoints_sent_;
-    if (stream_start_ns_ < 0 || now - last_setpoint_sent_ns_ > safety_.link_timeout_ns)
-      stream_start_ns_ = now;
-    last_setpoint_sent_ns_ = now;
-    if (out.state_rx_ns != 0 && latencies_ns_.size() < latencies_ns_.capacity())
-      latencies_ns_.push_back(clock_() - out.state_rx_ns);
+    frames_sent_.fetch_add(1, std::memory_order_relaxed);
+    record_sent(out, clock_());
   }
+}
+
+void MavlinkLinkPlugin::loopback_receive(Nanoseconds now) {
+  loopback_now_ = now;
+  loopback_->advance(now, [&](const std::uint8_t* bytes, std::size_t n, Nanoseconds sent_at) {
+    parser_.feed(bytes, n, [&](const Frame& f) { inbound_->on_frame(f, sent_at); });
+  });
+  inbound_->snapshot().parser = parser_.counters();
+}
+
+void MavlinkLinkPlugin::loopback_send(Outbound out) {
+  const LinkSnapshot& s = inbound_->snapshot();
+  std::uint8_t buf[kMaxFrameBytes];
+  const std::size_t n =
+      encode_outbound(out, target_system_ != 0 ? target_system_ : s.autopilot_sysid, buf);
+  loopback_->receive(buf, n, loopback_now_);
+  frames_sent_.fetch_add(1, std::memory_order_relaxed);
+  record_sent(out, loopback_now_);
 }
 
 void MavlinkLinkPlugin::io_request_offboard(Nanoseconds now) {
@@ -288,6 +353,19 @@ void MavlinkLinkPlugin::io_request_offboard(Nanoseconds now) {
 }
 
 void MavlinkLinkPlugin::io_loop() {
+  if (io_fifo_priority_ > 0) {
+    sched_param param{};
+    param.sched_priority = io_fifo_priority_;
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+    if (rc == 0) {
+      io_priority_granted_.store(io_fifo_priority_);
+    } else {
+      std::fprintf(stderr,
+                   "kestrel: warning: mavlink: io_fifo_priority %d not granted (%s); the I/O "
+                   "thread runs at normal priority\n",
+                   io_fifo_priority_, std::strerror(rc));
+    }
+  }
   std::uint8_t buf[2048];
   pollfd pfd{transport_->fd(), POLLIN, 0};
   next_heartbeat_ns_ = clock_();
@@ -321,7 +399,13 @@ void MavlinkLinkPlugin::io_loop() {
 }
 
 void MavlinkLinkPlugin::stop() {
-  if (stopped_ || !io_thread_.joinable()) return;
+  if (stopped_) return;
+  if (loopback_) {
+    stopped_ = true;
+    final_snapshot_ = inbound_->snapshot();
+    return;
+  }
+  if (!io_thread_.joinable()) return;
   stopped_ = true;
   stop_io_.store(true, std::memory_order_release);
   io_thread_.join();
@@ -329,7 +413,9 @@ void MavlinkLinkPlugin::stop() {
 
 void MavlinkLinkPlugin::report(Report& r) const {
   const LinkSnapshot& s = final_snapshot_;
-  r.add("mavlink_transport", transport_ ? transport_->describe() : std::string("none"));
+  r.add("mavlink_transport", transport_  ? transport_->describe()
+                             : loopback_ ? std::string("loopback (an autopilot inside the link)")
+                                         : std::string("none"));
   r.add("mavlink_frames_received", static_cast<std::int64_t>(s.parser.frames));
   r.add("mavlink_unknown_frames", static_cast<std::int64_t>(s.parser.unknown));
   r.add("mavlink_bad_crc_frames", static_cast<std::int64_t>(s.parser.bad_crc));
@@ -347,6 +433,7 @@ void MavlinkLinkPlugin::report(Report& r) const {
   r.add("mavlink_send_failures", static_cast<std::int64_t>(send_failures_.load()));
   r.add("mavlink_outbound_dropped", static_cast<std::int64_t>(outbound_dropped_.load()));
   r.add("mavlink_offboard_requests", static_cast<std::int64_t>(offboard_requests_));
+  r.add("mavlink_io_fifo_priority", static_cast<std::int64_t>(io_priority_granted_.load()));
   for (int i = 1; i < kBrakeReasons; ++i) {
     const std::string name = to_string(static_cast<BrakeReason>(i));
     r.add("mavlink_brake_steps_" + name, braked_[i]);
@@ -354,6 +441,7 @@ void MavlinkLinkPlugin::report(Report& r) const {
   }
   std::vector<Nanoseconds> l = latencies_ns_;
   r.add("mavlink_latency_samples", static_cast<std::int64_t>(l.size()));
+  double median_ms = 0, p99_ms = 0;
   if (!l.empty()) {
     std::sort(l.begin(), l.end());
     const auto at = [&](double q) {
@@ -361,10 +449,38 @@ void MavlinkLinkPlugin::report(Report& r) const {
                  l[std::min(l.size() - 1, static_cast<std::size_t>(q * l.size()))]) *
              1e-6;
     };
-    r.add("mavlink_latency_state_to_setpoint_median_ms", at(0.5));
-    r.add("mavlink_latency_state_to_setpoint_p99_ms", at(0.99));
+    median_ms = at(0.5);
+    p99_ms = at(0.99);
+    r.add("mavlink_latency_state_to_setpoint_median_ms", median_ms);
+    r.add("mavlink_latency_state_to_setpoint_p99_ms", p99_ms);
     r.add("mavlink_latency_state_to_setpoint_max_ms", static_cast<double>(l.back()) * 1e-6);
   }
+
+  // The console line: every safety count of the link (all of them are fields above too).
+  char text[512];
+  std::snprintf(text, sizeof text,
+                "%llu states in, %llu setpoints sent (%llu send failures); frames %llu good, %llu "
+                "unknown, %llu bad CRC, %llu incompatible, %llu junk bytes; %llu NaN/inf "
+                "dropped, %llu autopilot reboots; latency state->setpoint median %.1f ms, p99 "
+                "%.1f ms (%zu)",
+                static_cast<unsigned long long>(s.state_count),
+                static_cast<unsigned long long>(setpoints_sent_),
+                static_cast<unsigned long long>(send_failures_.load()),
+                static_cast<unsigned long long>(s.parser.frames),
+                static_cast<unsigned long long>(s.parser.unknown),
+                static_cast<unsigned long long>(s.parser.bad_crc),
+                static_cast<unsigned long long>(s.parser.incompatible),
+                static_cast<unsigned long long>(s.parser.junk_bytes),
+                static_cast<unsigned long long>(s.nonfinite_dropped),
+                static_cast<unsigned long long>(s.reboots), median_ms, p99_ms, l.size());
+  std::string line = text;
+  line += "; brakes (times/steps):";
+  for (int i = 1; i < kBrakeReasons; ++i) {
+    std::snprintf(text, sizeof text, " %s %lld/%lld", to_string(static_cast<BrakeReason>(i)),
+                  static_cast<long long>(brake_events_[i]), static_cast<long long>(braked_[i]));
+    line += text;
+  }
+  r.set_console_line(line);
 }
 
 KESTREL_REGISTER_PLUGIN("mavlink", MavlinkLinkPlugin);

@@ -39,6 +39,7 @@
 #include "plugins/mavlink/attitude_target.hpp"
 #include "plugins/mavlink/codec.hpp"
 #include "plugins/mavlink/link_core.hpp"
+#include "plugins/mavlink/loopback.hpp"
 #include "plugins/mavlink/transport.hpp"
 #include "plugins/messages/messages.hpp"
 
@@ -71,6 +72,8 @@ class MavlinkLinkPlugin final : public Plugin {
   std::uint64_t frames_sent() const { return frames_sent_.load(); }
   std::uint64_t datagrams_received() const { return reads_.load(); }
   const LinkSnapshot* snapshot() const { return snapshot_box_.front(); }
+  // transport loopback: the autopilot inside the link (nullptr otherwise).
+  const LoopbackAutopilot* loopback() const { return loopback_.get(); }
 
  private:
   struct Outbound {
@@ -78,6 +81,9 @@ class MavlinkLinkPlugin final : public Plugin {
     SetPositionTargetLocalNed position;
     SetAttitudeTarget attitude_target;
     Nanoseconds state_rx_ns = 0;  // receive time of the state the plan started from (0: n/a)
+    // The autopilot's time (ms since its boot) of the state this setpoint was made from:
+    // the plan's starting state, or for a brake the newest state. Sent as time_boot_ms.
+    std::uint32_t state_time_ms = 0;
   };
   void io_loop();
   void io_send_outbound(Nanoseconds now);
@@ -86,7 +92,14 @@ class MavlinkLinkPlugin final : public Plugin {
   template <typename T>
   bool io_send(const T& message);
   void queue(const Outbound& out);
-  Nanoseconds plan_state_rx(Nanoseconds command_t_ns) const;
+  // Fills the autopilot's ids and the time stamp, encodes; returns the frame length.
+  std::size_t encode_outbound(Outbound& out, std::uint8_t target_system, std::uint8_t* buf);
+  void record_sent(const Outbound& out, Nanoseconds now);
+  // transport loopback: the autopilot inside the link, on the executive's clock.
+  void loopback_receive(Nanoseconds now);
+  void loopback_send(Outbound out);
+  struct Published;
+  const Published* plan_state(Nanoseconds command_t_ns) const;
 
   // Ports.
   InputPort<msg::AccelerationCommand>* command_in_ = nullptr;
@@ -104,12 +117,16 @@ class MavlinkLinkPlugin final : public Plugin {
   std::uint8_t target_system_ = 0, target_component_ = 1;
   Nanoseconds heartbeat_period_ns_ = 1'000'000'000;
   int poll_ms_ = 1;
+  int io_fifo_priority_ = 0;  // SCHED_FIFO priority of the I/O thread; 0 = normal
+  std::atomic<int> io_priority_granted_{0};
   bool request_offboard_ = false;
   Nanoseconds offboard_after_ns_ = 1'000'000'000;
   MonotonicClock clock_ = &monotonic_now;
 
   // The I/O thread and what it shares with step().
   std::unique_ptr<Transport> transport_;
+  std::unique_ptr<LoopbackAutopilot> loopback_;  // transport loopback (then no I/O thread)
+  Nanoseconds loopback_now_ = 0;
   std::unique_ptr<Encoder> encoder_;
   std::unique_ptr<Inbound> inbound_;
   Parser parser_;
@@ -135,11 +152,13 @@ class MavlinkLinkPlugin final : public Plugin {
   std::int64_t braked_[kBrakeReasons] = {};
   std::int64_t brake_events_[kBrakeReasons] = {};
   std::int64_t setpoints_queued_ = 0, states_published_ = 0;
-  // The states published, for the plan latency: (visible at, receive time), a ring.
+  // The states published, for the plan latency: (visible at, receive time, the
+  // autopilot's time of the state), a ring.
   static constexpr int kStateRing = 64;
   struct Published {
     Nanoseconds visible_ns = 0;
     Nanoseconds rx_ns = 0;
+    std::uint64_t time_us = 0;
   };
   Published published_[kStateRing] = {};
   int published_next_ = 0;

@@ -3,14 +3,18 @@
 # schedule's `params:` and `--set mavlink.key=value` overlay them. Units are in the names.
 
 # ---- transport -----------------------------------------------------------------------
-transport: udp                 # udp | serial
+transport: udp                 # udp | serial | loopback (an autopilot inside the link, stepped on the
+                               # executive's clock: runs without a vehicle, --clock sim, kestrel budget)
 udp_bind_address: 0.0.0.0      # where we listen (tests: 127.0.0.1)
 udp_port: 14540                # PX4's offboard / onboard-API port (PX4 sends from 14580 to it)
 remote_address: ""             # the autopilot's address; "" = learned from its HEARTBEAT
 remote_port: 0                 # with remote_address; 0 = learned
 serial_device: /dev/ttyACM0    # transport serial: the TELEM port (MAV_x_CONFIG) or USB
 serial_baud: 921600            # 9600 .. 3000000 (PX4 TELEM2 default 921600)
+loopback_stream_rate_hz: 100   # transport loopback: its ODOMETRY rate (PX4 stream rate)
 io_poll_ms: 1                  # the I/O thread wakes at least this often to send (ms)
+io_fifo_priority: 0            # SCHED_FIFO priority of the I/O thread (1..98; 0 = normal); when
+                               # the process may not, one warning and it runs at normal priority
 
 # ---- identity ------------------------------------------------------------------------
 system_id: 1                   # ours; a companion computer shares the autopilot's system id

@@ -51,3 +51,15 @@ if(TARGET kestrel AND KESTREL_NODE AND kestrel_linked_plugins MATCHES "kestrel_m
                          PASS_REGULAR_EXPRESSION "vehicle flight \\(${mode}\\): OK")
   endforeach()
 endif()
+
+# The N100 schedule's budget, flown through the link's loopback autopilot
+# (tests/plugins/mavlink/budget_vehicle.sh; skipped only when the host is overloaded).
+if(TARGET kestrel AND kestrel_linked_plugins MATCHES "kestrel_mavlink_plugin"
+   AND kestrel_linked_plugins MATCHES "kestrel_camera_plugin")
+  add_test(NAME cli_budget_vehicle_mavlink
+           COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/mavlink/budget_vehicle.sh $<TARGET_FILE:kestrel>
+                   ${KESTREL_ROOT}/executive/examples/vehicle_mavlink.yaml
+                   ${CMAKE_BINARY_DIR}/test_budget_vehicle)
+  set_tests_properties(cli_budget_vehicle_mavlink PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+                       RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "budget test: OK")
+endif()

@@ -510,5 +510,106 @@ TEST_F(LinkTest, OffboardRequestedOnlyWhenAllowedAfterTheStatedTime) {
   EXPECT_EQ(total, 1);
 }
 
+// Each setpoint names the state it was made from (time_boot_ms = that state's ODOMETRY
+// time_usec / 1000): for a plan, the newest state visible at the MPC's release, not a
+// newer one the link received since (the autopilot side measures the latency with it).
+TEST_F(LinkTest, SetpointNamesTheStateThePlanStartedFrom) {
+  start();
+  heartbeat();
+  state({1, 2, -3}, 5'000'000);
+  step(100 * kMs, false);  // publishes the 5 s state, visible at 110 ms; no command: brake
+  auto sps = setpoints();
+  ASSERT_EQ(sps.size(), 1u);
+  EXPECT_TRUE(is_brake(sps[0]));
+  EXPECT_EQ(sps[0].time_boot_ms, 5000u);  // a brake: the newest state
+  state({1, 2, -3}, 6'000'000);
+  step(120 * kMs);  // the MPC released at 120 ms saw the 5 s state, not the 6 s one
+  sps = setpoints();
+  ASSERT_EQ(sps.size(), 1u);
+  ASSERT_TRUE(is_plan(sps[0]));
+  EXPECT_EQ(sps[0].time_boot_ms, 5000u);
+}
+
+// The loopback autopilot: PX4's stream and its offboard behaviour, in MAVLink bytes.
+TEST(LoopbackAutopilot, StreamsOdometryAndHeartbeatAndFliesTheSetpoint) {
+  LoopbackSettings ls;
+  ls.start_enu_m = Eigen::Vector3d(1, 2, 1.5);  // NED (2, 1, -1.5)
+  LoopbackAutopilot ap(ls);
+  Parser parser;
+  int heartbeats = 0, odometries = 0;
+  Odometry last;
+  const auto collect = [&](const std::uint8_t* b, std::size_t n, Nanoseconds sent_at) {
+    parser.feed(b, n, [&](const Frame& f) {
+      Heartbeat hb;
+      if (decode(f, hb)) {
+        ++heartbeats;
+        EXPECT_EQ(hb.autopilot, kMavAutopilotPx4);
+      }
+      if (decode(f, last)) {
+        EXPECT_EQ(static_cast<Nanoseconds>(last.time_usec) * 1000, sent_at);
+        EXPECT_EQ(sent_at, 10 * kMs * odometries);  // 100 Hz from 0
+        ++odometries;
+      }
+    });
+  };
+  ap.advance(100 * kMs, collect);
+  EXPECT_EQ(heartbeats, 1);
+  EXPECT_EQ(odometries, 10);
+  EXPECT_NEAR(last.x, 2.0, 1e-6);
+  EXPECT_NEAR(last.y, 1.0, 1e-6);
+  EXPECT_NEAR(last.z, -1.5, 1e-6);
+  EXPECT_EQ(parser.counters().bad_crc, 0u);
+
+  // A position setpoint 5 m north, repeated at 30 Hz as the link does: it gets there.
+  Encoder link(1, kMavCompIdOnboardComputer);
+  SetPositionTargetLocalNed sp;
+  sp.x = 7;
+  sp.y = 1;
+  sp.z = -1.5;
+  sp.type_mask = kIgnoreAcceleration | kIgnoreYawRate;
+  std::uint8_t frame[kMaxFrameBytes];
+  for (Nanoseconds t = 100 * kMs; t < 10'000 * kMs; t += 33 * kMs) {
+    ap.receive(frame, link.encode(sp, frame), t);
+    ap.advance(t + 33 * kMs, collect);
+  }
+  EXPECT_EQ(ap.setpoints_received(), 300u);
+  EXPECT_NEAR(last.x, 7.0, 0.05);
+  EXPECT_NEAR(last.y, 1.0, 0.05);
+  EXPECT_NEAR(last.z, -1.5, 0.05);
+}
+
+// transport loopback: the link runs on the executive's clock with no socket; the state
+// comes back from the autopilot inside it and the plan's setpoint reaches it.
+TEST(LoopbackLink, StateInAndSetpointOutOnTheExecutiveClock) {
+  MavlinkLinkPlugin plugin;
+  PluginContext ctx("mavlink", Params::from_text("transport: loopback\n", "test"), 10 * kMs);
+  plugin.configure(ctx);
+  testing::Feed<msg::AccelerationCommand> command;
+  testing::Feed<msg::PredictedHorizon> horizon;
+  ctx.find_input<msg::AccelerationCommand>("command")->bind(&command);
+  ctx.find_input<msg::PredictedHorizon>("horizon")->bind(&horizon);
+  ASSERT_NE(plugin.loopback(), nullptr);
+  EXPECT_EQ(plugin.bound_port(), -1);
+  auto* out = ctx.find_output<msg::VehicleState>("state");
+  plugin.step(testing::step_at(20 * kMs, 10 * kMs));  // states at 0 and 10 ms: the newest
+  EXPECT_EQ(plugin.last_reason(), BrakeReason::kNoCommand);
+  EXPECT_EQ(plugin.loopback()->setpoints_received(), 1u);  // the brake
+  ASSERT_EQ(out->staged().size(), 1u);
+  EXPECT_EQ(out->staged()[0].t_ns, 10 * kMs);  // its send time on the executive's clock
+  EXPECT_NEAR((out->staged()[0].position_m - Eigen::Vector3d(0, 0, 1)).norm(), 0, 1e-6);
+  msg::AccelerationCommand c;
+  c.t_ns = 40 * kMs;
+  c.source = msg::CommandSource::kMpc;
+  command.push(c);
+  out->clear_staged();
+  plugin.step(testing::step_at(40 * kMs, 10 * kMs));
+  EXPECT_EQ(plugin.last_reason(), BrakeReason::kNone);
+  EXPECT_EQ(plugin.loopback()->setpoints_received(), 2u);  // and the plan
+  plugin.stop();
+  Report r;
+  plugin.report(r);
+  EXPECT_NE(r.console_line().find("2 setpoints sent"), std::string::npos) << r.console_line();
+}
+
 }  // namespace
 }  // namespace kestrel::mavlink

@@ -14,11 +14,18 @@
 // vehicle's sphere ever comes within the radius of one, or of the ground.
 // SET_ATTITUDE_TARGET (Kestrel's attitude output mode) is flown as thrust along the body
 // axis (thrust / --hover-thrust * g) minus gravity, with the same acceleration lag.
-// Modes: --silent-at-s stops sending at T (still listening) and requires a brake
+// Modes (T counts from Kestrel's first setpoint): --silent-at-s stops sending at T (still
+// listening) and requires a brake
 // setpoint (velocity 0, position and acceleration masked) within --brake-within-ms of its
 // last message; --restart-at-s goes silent 300 ms, then comes back from a new socket with
 // sequence numbers and boot time from zero (a rebooted autopilot); --garbage-at-s floods
-// the link with junk and truncated frames for 1 s.
+// the link with junk and truncated frames for 1 s, and every 100 ms of it sends one
+// well-formed ODOMETRY with NaN in its position (Kestrel must drop and count it).
+// Latency, measured here on the stand-in's own clock: each setpoint's time_boot_ms names
+// the state it was made from (Kestrel echoes that state's ODOMETRY time_usec / 1000), so
+// state -> setpoint is the receive time of the setpoint (the datagram's arrival) minus the
+// send time of that state. Brake setpoints (position mode: velocity 0, position and
+// acceleration masked) are not made from a plan and are left out.
 // It ends when Kestrel has been quiet for 1.5 s after flying (or at --timeout-s) and
 // writes a JSON result.
 import { createRequire } from 'node:module';
@@ -130,7 +137,12 @@ let bootT0 = 0;  // boot time origin (s)
 let socket = null;
 const result = { setpoints: 0, brakes: 0, heartbeats_from_kestrel: 0, min_clearance_m: 1e9,
                  collision: false, reached_within_m: null, brake_after_silence_ms: null,
-                 restarted: false, garbage_bytes: 0, other_messages: [], failures: [] };
+                 restarted: false, garbage_bytes: 0, nan_states_sent: 0, other_messages: [],
+                 failures: [],
+                 latency_state_to_setpoint_ms: null };
+const stateSentAt = new Map();  // ODOMETRY time_usec / 1000 (ms since our boot) -> send time (s)
+const latencies = [];           // ms
+let datagramAt = 0;             // arrival of the datagram being parsed (s)
 
 function send(buf) { if (socket) socket.send(buf, kestrelPort, '127.0.0.1'); }
 function sendMessage(msg) { send(protocol.serialize(msg, seq++ & 0xff)); }
@@ -161,7 +173,14 @@ function odometry(now) {
   o.poseCovariance = Array(21).fill(0); o.poseCovariance[0] = NaN;
   o.velocityCovariance = Array(21).fill(0); o.velocityCovariance[0] = NaN;
   o.resetCounter = 0; o.estimatorType = 0; o.quality = 100;
+  const stamp = Number(o.timeUsec / 1000n);  // what Kestrel echoes (time_usec / 1000)
+  stateSentAt.set(stamp, clock());
+  if (stateSentAt.size > 500) stateSentAt.delete(stateSentAt.keys().next().value);
   sendMessage(o);
+}
+function latencyOf(timeBootMs) {  // the state this setpoint was made from, if it is ours
+  if (timeBootMs === 0 || !stateSentAt.has(timeBootMs)) return;
+  latencies.push((datagramAt - stateSentAt.get(timeBootMs)) * 1000);
 }
 
 let lastRx = -1;
@@ -184,18 +203,20 @@ function openSocket() {
       const brake = (data.typeMask & 0x7) === 0x7 && (data.typeMask & 0x1c0) === 0x1c0 &&
                     data.vx === 0 && data.vy === 0 && data.vz === 0;
       if (brake) result.brakes++;
+      else latencyOf(data.timeBootMs);
       if (brake && silentSince >= 0 && result.brake_after_silence_ms === null)
         result.brake_after_silence_ms = (now - silentSince) * 1000;
     } else if (packet.header.msgid === 82) {
       att = data; attTime = now;
       result.setpoints++;
+      latencyOf(data.timeBootMs);
     } else if (packet.header.msgid === 0) {
       result.heartbeats_from_kestrel++;
     } else if (!result.other_messages.includes(packet.header.msgid)) {
       result.other_messages.push(packet.header.msgid);  // Kestrel must not arm or switch modes
     }
   });
-  socket.on('message', (buf) => splitter.write(buf));
+  socket.on('message', (buf) => { datagramAt = clock(); splitter.write(buf); });
 }
 
 const t0 = process.hrtime.bigint();
@@ -205,6 +226,7 @@ openSocket();
 let simT = 0;
 let nextHeartbeat = 0;
 let flying = false;
+let flyingSince = -1;  // when the first setpoint came (s)
 let done = false;
 let restartState = 0;  // 0 before, 1 silent, 2 back
 let garbageSeed = 99;
@@ -220,6 +242,19 @@ function garbage() {
   send(cut);
   result.garbage_bytes += junk.length + cut.length;
 }
+let nextNan = 0;
+function nanOdometry(now) {
+  if (now < nextNan) return;
+  nextNan = now + 0.1;
+  const o = new common.Odometry();
+  o.timeUsec = BigInt(Math.round((now - bootT0) * 1e6));
+  o.frameId = 1; o.childFrameId = 12;
+  o.x = NaN; o.y = p[1]; o.z = p[2];
+  o.q = [1, 0, 0, 0];
+  o.poseCovariance = Array(21).fill(0); o.velocityCovariance = Array(21).fill(0);
+  sendMessage(o);
+  result.nan_states_sent++;
+}
 
 function finish() {
   if (done) return;
@@ -229,6 +264,13 @@ function finish() {
   result.final_position_enu = [p[1], p[0], -p[2]];
   if (result.collision) result.failures.push('the vehicle hit an obstacle');
   if (result.other_messages.length > 0) result.failures.push(`Kestrel sent messages ${result.other_messages} (only HEARTBEAT and setpoints allowed)`);
+  if (latencies.length > 0) {
+    const l = [...latencies].sort((x, y) => x - y);
+    const at = (q) => l[Math.min(l.length - 1, Math.ceil(q * l.length) - 1)];
+    result.latency_state_to_setpoint_ms = { samples: l.length, median: at(0.5), p90: at(0.9),
+                                            p99: at(0.99), max: l[l.length - 1] };
+    result.latency_samples_ms = latencies.map((x) => Math.round(x * 1000) / 1000);
+  }
   if (silentAt >= 0 && (result.brake_after_silence_ms === null || result.brake_after_silence_ms > brakeWithinMs))
     result.failures.push(`no brake setpoint within ${brakeWithinMs} ms of going silent (got ${result.brake_after_silence_ms})`);
   writeFileSync(args.result, JSON.stringify(result, null, 1));
@@ -253,25 +295,36 @@ setInterval(() => {
       result.collision_at_enu = pEnu;
     }
   }
-  if (result.setpoints > 0) flying = true;
-  const silent = silentAt >= 0 && now >= silentAt;
+  if (result.setpoints > 0 && !flying) { flying = true; flyingSince = now; }
+  // The fault modes' times count from Kestrel's first setpoint (its start-up time varies).
+  const sinceFlying = flying ? now - flyingSince : -1;
+  const silent = silentAt >= 0 && flying && sinceFlying >= silentAt;
   if (silent && silentSince < 0) silentSince = now;
-  if (restartAt >= 0 && restartState === 0 && now >= restartAt) {
+  if (restartAt >= 0 && restartState === 0 && flying && sinceFlying >= restartAt) {
     restartState = 1;
     socket.close(); socket = null;  // the autopilot process dies
     setTimeout(() => {              // ... and a new one boots: new socket, sequence, boot time
       protocol = new MavLinkProtocolV2(1, 1);
       seq = 0;
       bootT0 = clock();
+      stateSentAt.clear();  // the new boot's stamps start from zero again
       openSocket();
       restartState = 2;
       result.restarted = true;
     }, 300);
   }
   if (!silent && socket) {
-    if (now >= nextStream) { odometry(now); nextStream = now + period; }
+    if (now >= nextStream) {
+      odometry(now);
+      // A steady rateHz on the 2 ms tick (never behind by more than one period).
+      nextStream += period;
+      if (nextStream <= now) nextStream = now + period;
+    }
     if (now >= nextHeartbeat) { heartbeat(); nextHeartbeat = now + 1.0; }
-    if (garbageAt >= 0 && now >= garbageAt && now < garbageAt + 1) garbage();
+    if (garbageAt >= 0 && flying && sinceFlying >= garbageAt && sinceFlying < garbageAt + 1) {
+      garbage();
+      nanOdometry(now);
+    }
   }
   if (now > timeoutS) finish();
   if (flying && lastRx >= 0 && now - lastRx > 1.5) finish();

@@ -1,0 +1,45 @@
+#!/bin/sh
+# The N100 schedule's budget holds here: `kestrel budget executive/examples/vehicle_mavlink.yaml`
+# at the schedule's 4 m/s with the link's loopback autopilot (a flight in lockstep simulated
+# time through the whole
+# codec; docs/vehicle.md, "Its budget") must say "every p99 within its budget" (exit 0).
+# The budget's times are wall-clock step() times, so where the process may it runs at
+# SCHED_FIFO 50, as the schedule's workers run: other processes' load then does not
+# stretch them. Over budget on a visibly overloaded host (1-minute load average above the
+# number of cores, before or after) is skipped with that reason (exit 77); otherwise over
+# budget fails, as does any other exit.
+# Usage: budget_vehicle.sh KESTREL SCHEDULE WORKDIR
+set -u
+KESTREL=$1
+SCHEDULE=$2
+WORK=$3
+rm -rf "$WORK"
+mkdir -p "$WORK"
+cores=$(nproc)
+load() { cut -d' ' -f1 /proc/loadavg; }
+overloaded() { awk -v l="$1" -v c="$cores" 'BEGIN { exit !(l > c) }'; }
+RT=""
+chrt -f 50 true 2> /dev/null && RT="chrt -f 50"
+before=$(load)
+# shellcheck disable=SC2086
+$RT "$KESTREL" budget "$SCHEDULE" --speed 4 --set mavlink.transport=loopback --out "$WORK/budget" \
+  > "$WORK/budget.log" 2>&1
+code=$?
+after=$(load)
+grep -v "warning" "$WORK/budget.log"
+flight=$(sed -n 's/.*"flight_outcome": "\([a-z_]*\)".*/\1/p' "$WORK/budget/budget.json")
+echo "budget: exit $code, flight $flight (${RT:-normal priority}; load $before -> $after, $cores cores)"
+# The loopback flight must have flown: reached the goal or still flying at the 8 s end.
+case $flight in reached | completed | timeout) ;; *) echo "budget test: FAIL: the loopback flight ended '$flight'"; exit 1 ;; esac
+grep -q '"mavlink_setpoints_sent": [1-9]' "$WORK/budget/summary.json" \
+  || { echo "budget test: FAIL: the link sent no setpoint (nothing was flown)"; exit 1; }
+case $code in
+  0) echo "budget test: OK (every p99 within its budget)"; exit 0 ;;
+  1)
+    if overloaded "$before" || overloaded "$after"; then
+      echo "budget test: SKIP: a p99 over its budget on an overloaded host (load $before -> $after on $cores cores)"
+      exit 77
+    fi
+    echo "budget test: FAIL: a p99 over its budget on an unloaded host"; exit 1 ;;
+  *) echo "budget test: FAIL: kestrel budget exited $code"; exit 1 ;;
+esac
