@@ -8,7 +8,10 @@
 #   kestrel run executive/examples/vehicle_mavlink.yaml --scene course.yaml --speed 4 \
 #       --clock real
 # On the vehicle a camera driver publishing msg::DepthFrame takes the camera task's place
-# (the depth-source contract, docs/vehicle.md).
+# (the depth-source contract, docs/vehicle.md). Without an autopilot, the link's own
+# loopback autopilot flies it in simulated time (the budget of this schedule):
+#   kestrel budget executive/examples/vehicle_mavlink.yaml --speed 4 \
+#       --set mavlink.transport=loopback
 #
 # Frame: the link runs at 300 Hz and the 30 Hz frame is exactly 10 link periods
 # (period_ms 33.33333 = 10 x 3.333333 ms; rate_hz 30 would be 33 333 333 ns and drift 3 ns a

@@ -23,7 +23,12 @@
 // depth age, plan age), and queues either the plan's setpoint (once per new MPC command:
 // the MPC's rate) or a brake setpoint (every step) with the reason counted and warned.
 // Never arms, never changes the mode, unless request_offboard asks for OFFBOARD once the
-// stream has run request_offboard_after_s.
+// stream has run request_offboard_after_s. Each setpoint's time_boot_ms is the autopilot's
+// time of the state it was made from (the plan's starting state; for a brake the newest).
+// The I/O thread runs at SCHED_FIFO io_fifo_priority where the process may.
+// transport loopback: no socket and no I/O thread; step() exchanges MAVLink bytes with a
+// LoopbackAutopilot (loopback.hpp) on the executive's clock (sim runs, kestrel budget).
+// report() adds every counter to summary.json and a console line with the safety counts.
 //
 // step(): no allocation, locking or I/O (it reads CLOCK_MONOTONIC to age the snapshot).
 #include <atomic>

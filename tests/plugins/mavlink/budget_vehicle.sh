@@ -7,7 +7,8 @@
 # SCHED_FIFO 50, as the schedule's workers run: other processes' load then does not
 # stretch them. Over budget on a visibly overloaded host (1-minute load average above the
 # number of cores, before or after) is skipped with that reason (exit 77); otherwise over
-# budget fails, as does any other exit.
+# budget fails, as does any other exit. The same flight checks the schedule's latency bound
+# in simulated time (exact).
 # Usage: budget_vehicle.sh KESTREL SCHEDULE WORKDIR
 set -u
 KESTREL=$1
@@ -33,6 +34,14 @@ echo "budget: exit $code, flight $flight (${RT:-normal priority}; load $before -
 case $flight in reached | completed | timeout) ;; *) echo "budget test: FAIL: the loopback flight ended '$flight'"; exit 1 ;; esac
 grep -q '"mavlink_setpoints_sent": [1-9]' "$WORK/budget/summary.json" \
   || { echo "budget test: FAIL: the link sent no setpoint (nothing was flown)"; exit 1; }
+# The schedule's own latency, in simulated time (so exact, whatever the host): state sent by
+# the autopilot -> setpoint made from it, at most one stream period (10 ms) + 0.5 ms to the
+# MPC's release + its 22.83 ms; the docs' bound with the I/O thread's 1 ms is 34.3 ms. A
+# setpoint that waited for a later link release than the MPC's deadline would exceed it.
+latency=$(sed -n 's/.*"mavlink_latency_state_to_setpoint_max_ms": \([0-9.e+-]*\).*/\1/p' "$WORK/budget/summary.json")
+echo "budget: state -> setpoint latency in simulated time, max ${latency:-none} ms"
+awk -v l="${latency:-1e9}" 'BEGIN { exit !(l <= 34.3) }' \
+  || { echo "budget test: FAIL: state -> setpoint max ${latency:-none} ms > 34.3 ms in simulated time"; exit 1; }
 case $code in
   0) echo "budget test: OK (every p99 within its budget)"; exit 0 ;;
   1)
