@@ -2,7 +2,7 @@
 # limits. Depends on nothing of ours (yaml-cpp, nlohmann-json, Eigen only); executive/,
 # models/ and plugins/ all build on it.
 find_package(nlohmann_json 3.10 REQUIRED)
-kestrel_library(kestrel_base SOURCES params.cpp strict_yaml.cpp input_limits.cpp
+kestrel_library(kestrel_base SOURCES params.cpp strict_yaml.cpp input_limits.cpp time_format.cpp printable.cpp
                 DEPS yaml-cpp nlohmann_json::nlohmann_json Eigen3::Eigen)
 # Its users (plugin modules built against the installed package too) compile as C++20.
 target_compile_features(kestrel_base PUBLIC cxx_std_20)

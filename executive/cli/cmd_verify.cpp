@@ -17,9 +17,11 @@
 #include "executive/base/error.hpp"
 #include "executive/base/input_limits.hpp"
 #include "executive/base/json.hpp"
+#include "executive/base/time_format.hpp"
 #include "executive/cli/commands.hpp"
 #include "models/collision/collision_world.hpp"
 #include "models/collision/path_verification.hpp"
+#include "models/collision/track_placement.hpp"
 #include "models/scene/scene.hpp"
 #include "models/trajectory/plausibility.hpp"
 #include "models/trajectory/trajectory.hpp"
@@ -49,7 +51,7 @@ struct VerifyOptions {
 
 km::Scene load_scene_file(const std::string& path) {
 #ifdef KESTREL_HAVE_SCENE_LOADER
-  return km::load_scene(path);
+  return km::load_scene(path, km::SceneUse::kVerify);  // start and goal may be left out
 #else
   throw ConfigError(path + ": this kestrel was built without the scene loader (models/scene)");
 #endif
@@ -66,6 +68,9 @@ std::string obstacle_label(const km::CollisionWorld& world, const km::Scene& sce
   if (!scene.obstacles[index].name.empty()) s += ", " + scene.obstacles[index].name;
   return s + ")";
 }
+
+// Relative and file-clock time, as `kestrel run` shows its contact (time_format.hpp).
+std::string shown_time(const km::PathPoint& p) { return event_time(p.t_rel_ns, p.t_ns); }
 
 std::string shown_number(double v) {  // "inf", "nan" as given, for messages
   char buf[40];
@@ -169,25 +174,26 @@ void print_table(const VerifyOptions& o, const std::string& trajectory_path,
               o.radius_m);
   if (r.has_minimum) {
     const auto& m = r.minimum;
-    std::printf("  min clearance  %+.4f m at t = %.3f s, (%.3f, %.3f, %.3f), %s\n", m.distance_m,
-                m.where.t_rel_s, m.where.position_m.x(), m.where.position_m.y(),
+    std::printf("  min clearance  %+.4f m at %s, (%.3f, %.3f, %.3f), %s\n", m.distance_m,
+                shown_time(m.where).c_str(), m.where.position_m.x(), m.where.position_m.y(),
                 m.where.position_m.z(), obstacle_label(world, scene, m.body).c_str());
   } else {
     std::printf("  min clearance  none (the scene has no obstacles and no ground)\n");
   }
   if (!r.contacts.empty()) {
     const auto& c = r.contacts.front();
-    std::printf("  first contact  t = %.6f s (file clock %.6f s), (%.3f, %.3f, %.3f), %s\n",
-                c.begin.t_rel_s, c.begin.t_s, c.begin.position_m.x(), c.begin.position_m.y(),
-                c.begin.position_m.z(), obstacle_label(world, scene, c.first_body).c_str());
+    std::printf("  first contact  %s, (%.3f, %.3f, %.3f), %s\n", shown_time(c.begin).c_str(),
+                c.begin.position_m.x(), c.begin.position_m.y(), c.begin.position_m.z(),
+                obstacle_label(world, scene, c.first_body).c_str());
     std::printf("\ncontact intervals (%zu):\n", r.contacts.size());
     std::printf("  %4s  %11s  %11s  %9s  %10s  %s\n", "#", "begin [s]", "end [s]", "for [s]",
                 "deepest [m]", "obstacle");
     for (std::size_t i = 0; i < r.contacts.size(); ++i) {
       const auto& k = r.contacts[i];
       std::printf(
-          "  %4zu  %11.6f  %11.6f  %9.6f  %+10.4f  %s%s\n", i + 1, k.begin.t_rel_s, k.end.t_rel_s,
-          k.end.t_rel_s - k.begin.t_rel_s, k.deepest_m,
+          "  %4zu  %11s  %11s  %9s  %+10.4f  %s%s\n", i + 1,
+          shown_seconds(k.begin.t_rel_ns).c_str(), shown_seconds(k.end.t_rel_ns).c_str(),
+          shown_seconds(k.end.t_rel_ns - k.begin.t_rel_ns).c_str(), k.deepest_m,
           obstacle_label(world, scene, k.first_body).c_str(),
           k.body_count > 1 ? (" and " + std::to_string(k.body_count - 1) + " more").c_str() : "");
     }
@@ -196,8 +202,9 @@ void print_table(const VerifyOptions& o, const std::string& trajectory_path,
     std::printf("\nclosest approach (nearest %zu):\n", r.closest.size());
     std::printf("  %13s  %10s  %26s  %s\n", "clearance [m]", "t [s]", "position [m]", "obstacle");
     for (const auto& a : r.closest)
-      std::printf("  %+13.4f  %10.3f  (%7.3f, %7.3f, %7.3f)  %s\n", a.distance_m, a.where.t_rel_s,
-                  a.where.position_m.x(), a.where.position_m.y(), a.where.position_m.z(),
+      std::printf("  %+13.4f  %10s  (%7.3f, %7.3f, %7.3f)  %s\n", a.distance_m,
+                  shown_seconds(a.where.t_rel_ns).c_str(), a.where.position_m.x(),
+                  a.where.position_m.y(), a.where.position_m.z(),
                   obstacle_label(world, scene, a.body).c_str());
   }
   std::printf("\nexit %d (%s)\n", r.clean() ? 0 : 1, r.clean() ? "clean" : "contact");
@@ -264,6 +271,7 @@ int run_verify(const VerifyOptions& o) {
     t_ns.push_back(s.t_ns);
     positions.push_back(s.position_m);
   }
+  km::check_track_placement(scene, world, t_ns, positions, o.radius_m, trajectory_path, scene_path);
   const km::PathVerification result =
       km::verify_path(world, t_ns, positions, o.radius_m, o.closest);
   if (o.json)

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "executive/base/error.hpp"
+#include "executive/base/printable.hpp"
 #include "executive/cli/commands.hpp"
 
 int main(int argc, char** argv) {
@@ -31,17 +32,20 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // CLI11 echoes the bad argument: print it escaped (a terminal escape stays inert).
+    std::fprintf(stderr, "%s\nRun with --help for more information.\n",
+                 kestrel::printable(e.what()).c_str());
+    return 2;
   }
   try {
     for (auto& [sub, run] : commands)
       if (sub != nullptr && sub->parsed()) return run();
   } catch (const kestrel::ConfigError& e) {
-    std::fprintf(stderr, "kestrel: %s\n", e.what());
+    std::fprintf(stderr, "kestrel: %s\n", kestrel::printable(e.what()).c_str());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "kestrel: error: %s\n", e.what());
+    std::fprintf(stderr, "kestrel: error: %s\n", kestrel::printable(e.what()).c_str());
     return 2;
   }
   return 2;

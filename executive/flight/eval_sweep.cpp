@@ -16,6 +16,7 @@
 
 #include "executive/base/error.hpp"
 #include "executive/base/json.hpp"
+#include "executive/base/time_format.hpp"
 #include "executive/flight/eval_plots.hpp"
 #include "models/scene/procedural.hpp"
 #include "models/scene/scene.hpp"
@@ -33,6 +34,10 @@ std::string num(double v, const char* format = "%.9g") {
 }
 
 std::string speed_label(double v) { return num(v, "%g"); }
+// A flight's time as every command shows times (time_format.hpp); "-" when unknown.
+std::string shown_flight_time(double s) {
+  return std::isfinite(s) && std::abs(s) < 1e9 ? shown_seconds(from_seconds(s)) : "-";
+}
 
 std::string join(const std::vector<std::string>& items, const std::string& sep) {
   std::string out;
@@ -153,6 +158,8 @@ TrialResult read_trial_summary(const std::string& summary_path) {
   const auto outcome = f.find("outcome");
   r.outcome = outcome != f.end() && outcome->is_string() ? outcome->get<std::string>() : "error";
   r.exit_code = static_cast<int>(get("exit_code", 2));
+  const auto detail = f.find("detail");
+  if (detail != f.end() && detail->is_string()) r.detail = detail->get<std::string>();
   r.time_s = get("time_s", NAN);
   r.distance_m = get("distance_m", NAN);
   r.forward_speed_mean_mps = get("forward_speed_mean_mps", NAN);
@@ -255,9 +262,10 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
     } else {
       std::fprintf(
           stderr,
-          "kestrel eval: %zu/%zu %s %s m/s trial %d: %s (%.1f s flight, %.1f s wall), ETA %s\n",
-          done, plan.size(), t.ablation.name.c_str(), speed_label(t.speed_mps).c_str(), t.trial,
-          r.outcome.c_str(), r.time_s, r.wall_s, format_duration(eta).c_str());
+          "kestrel eval: %zu/%zu %s %s m/s trial %d: %s (%s s flight, %.1f s wall), ETA %s\n", done,
+          plan.size(), t.ablation.name.c_str(), speed_label(t.speed_mps).c_str(), t.trial,
+          r.outcome.c_str(), shown_flight_time(r.time_s).c_str(), r.wall_s,
+          format_duration(eta).c_str());
     }
     std::fflush(stderr);
   };
@@ -318,7 +326,8 @@ std::string trial_json(const TrialResult& r) {
     << ", \"max_speed_mps\": " << num(r.max_speed_mps)
     << ", \"min_clearance_m\": " << num(r.min_clearance_m)
     << ", \"goal_distance_m\": " << num(r.goal_distance_m) << ", \"fallbacks\": " << r.fallbacks
-    << ", \"run_dir\": " << json::quote(r.run_dir) << "}";
+    << ", \"detail\": " << json::quote(r.detail) << ", \"run_dir\": " << json::quote(r.run_dir)
+    << "}";
   return s.str();
 }
 
@@ -473,9 +482,11 @@ void write_sweep_results(const EvalOptions& o, const std::vector<TrialResult>& u
       ++failures;
       s << "- " << r.ablation << " " << speed_label(r.speed_mps) << " m/s trial " << r.trial
         << " (scene seed " << r.scene_seed << "): " << r.outcome << " after "
-        << num(r.time_s, "%.2f") << " s, " << num(r.goal_distance_m, "%.1f")
-        << " m from the goal, min clearance " << num(r.min_clearance_m, "%.3f") << " m, "
-        << r.fallbacks << " fallbacks (" << r.run_dir << ")\n";
+        << shown_flight_time(r.time_s) << " s"
+        << (r.detail.empty() ? std::string() : " (" + r.detail + ")") << ", "
+        << num(r.goal_distance_m, "%.1f") << " m from the goal, min clearance "
+        << num(r.min_clearance_m, "%.3f") << " m, " << r.fallbacks << " fallbacks (" << r.run_dir
+        << ")\n";
     }
     if (failures == 0) s << "None.\n";
     s << outcome_table(results, o);
@@ -534,6 +545,8 @@ std::vector<TrialResult> merge_sweeps(const std::vector<std::string>& dirs,
         r.scene_seed = t.at("scene_seed").get<std::uint64_t>();
         r.outcome = t.at("outcome").get<std::string>();
         r.exit_code = t.at("exit_code").get<int>();
+        if (t.contains("detail") && t.at("detail").is_string())
+          r.detail = t.at("detail").get<std::string>();
         const auto d = [&](const char* k) { return json::number_or(t, k, NAN); };
         r.time_s = d("time_s");
         r.distance_m = d("distance_m");

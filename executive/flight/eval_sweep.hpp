@@ -59,6 +59,7 @@ struct TrialResult {
   int trial = 0;
   std::uint64_t scene_seed = 0;
   std::string outcome;  // reached | collision | timeout | error
+  std::string detail;   // the flight's outcome detail (where and when it hit, ...)
   int exit_code = 0;
   double time_s = 0;
   double distance_m = 0;

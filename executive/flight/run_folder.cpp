@@ -66,7 +66,91 @@ Csv read_csv(const std::string& path) {
   return csv;
 }
 
+// Rows of text cells, for files with text columns; the same tolerance of a cut last line.
+struct TextCsv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<int> lines;  // file line of each row
+  std::size_t column(const std::string& path, const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return i;
+    throw ConfigError(path + ":1: missing column '" + name + "'");
+  }
+};
+
+TextCsv read_text_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot read");
+  TextCsv csv;
+  std::string line;
+  if (!std::getline(in, line)) throw ConfigError(path + ": empty file (no header)");
+  csv.header = split(line);
+  int line_no = 1;
+  int bad_line = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    if (bad_line != 0)
+      throw ConfigError(path + ":" + std::to_string(bad_line) + ": malformed row (" +
+                        std::to_string(split(line).size()) + " cells)");
+    auto cells = split(line);
+    if (cells.size() != csv.header.size()) {
+      bad_line = line_no;
+      continue;
+    }
+    csv.rows.push_back(std::move(cells));
+    csv.lines.push_back(line_no);
+  }
+  return csv;
+}
+
+double number_cell(const std::string& path, int line, const std::string& cell,
+                   const std::string& column) {
+  char* end = nullptr;
+  const double v = std::strtod(cell.c_str(), &end);
+  if (cell.empty() || end == cell.c_str() || *end != '\0')
+    throw ConfigError(path + ":" + std::to_string(line) + ": column '" + column +
+                      "': not a number (got '" + cell + "')");
+  return v;
+}
+
 }  // namespace
+
+std::vector<CommandRow> read_commands_csv(const std::string& path) {
+  const TextCsv csv = read_text_csv(path);
+  const char* numeric[] = {"t_s", "ax", "ay", "az", "yaw_rad"};
+  std::vector<std::size_t> col;
+  for (const char* name : numeric) col.push_back(csv.column(path, name));
+  const std::size_t source = csv.column(path, "source"),
+                    iterations = csv.column(path, "iterations"),
+                    rounds = csv.column(path, "rounds"), solve = csv.column(path, "solve_ms"),
+                    clearance = csv.column(path, "predicted_clearance_m"),
+                    fallback = csv.column(path, "fallback"),
+                    status = csv.column(path, "solver_status");
+  std::vector<CommandRow> out;
+  out.reserve(csv.rows.size());
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
+    const auto& r = csv.rows[i];
+    const int line = csv.lines[i];
+    const auto num = [&](std::size_t c) { return number_cell(path, line, r[c], csv.header[c]); };
+    CommandRow c;
+    c.t_s = num(col[0]);
+    c.accel_mps2 = {num(col[1]), num(col[2]), num(col[3])};
+    c.yaw_rad = num(col[4]);
+    c.source = r[source];
+    c.has_status = !r[iterations].empty();
+    if (c.has_status) {
+      c.iterations = static_cast<int>(num(iterations));
+      c.rounds = static_cast<int>(num(rounds));
+      c.solve_ms = num(solve);
+      c.predicted_clearance_m = num(clearance);
+      c.fallback = r[fallback];
+      c.solver_status = static_cast<int>(num(status));
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
 
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path) {
   const Csv csv = read_csv(path);

@@ -25,6 +25,27 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path);
 // horizons.csv (t_s, k, px, py, pz, ...): rows grouped into one path per t_s.
 std::vector<HorizonPath> read_horizons_csv(const std::string& path);
 
+// One row of commands.csv: the command sent, and the MPC status that made it (when the
+// row has one; a brake or hold before the first solve has none).
+struct CommandRow {
+  double t_s = 0.0;
+  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  std::string source;  // mpc | brake | hold
+  bool has_status = false;
+  int iterations = 0;
+  int rounds = 0;
+  double solve_ms = 0.0;
+  double predicted_clearance_m = 0.0;
+  std::string fallback;
+  int solver_status = 0;
+};
+
+// commands.csv (t_s, ax, ay, az, yaw_rad, source, iterations, rounds, solve_ms,
+// predicted_clearance_m, fallback, solver_status), by column name; a last line cut short is
+// skipped. Throws ConfigError naming the file and line.
+std::vector<CommandRow> read_commands_csv(const std::string& path);
+
 // The files `kestrel run` and its plugins write into a run folder.
 const std::vector<std::string>& run_folder_files();
 

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "executive/base/time_format.hpp"
 #include "executive/flight/pictures.hpp"
 #include "executive/flight/run_folder.hpp"
 #include "executive/flight/summary.hpp"
@@ -147,10 +148,11 @@ int finish_flight(const FlightRun& f, RunResult& run, std::FILE* report) {
     pictures = paths.topdown + ", " + paths.side;
   }
   std::printf(
-      "kestrel: flight %s: %s after %.2f s (%s); %.1f m flown, forward speed %.2f +- %.2f m/s "
+      "kestrel: flight %s: %s after %s s (%s); %.1f m flown, forward speed %.2f +- %.2f m/s "
       "(target %.3g), "
       "max %.2f m/s; min clearance %.3f m (%s); %.1f m from the goal; %lld MPC fallbacks\n",
-      f.scene_label.c_str(), summary.outcome.c_str(), summary.time_s,
+      f.scene_label.c_str(), summary.outcome.c_str(),
+      shown_seconds(from_seconds(summary.time_s)).c_str(),
       summary.detail.empty() ? "-" : summary.detail.c_str(), summary.distance_m,
       summary.forward_speed_mean_mps, summary.forward_speed_std_mps, f.speed_mps,
       summary.max_speed_mps, summary.min_clearance_m, summary.min_clearance_source.c_str(),

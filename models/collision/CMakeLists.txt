@@ -1,7 +1,7 @@
 # FCL geometry of a scene and the collision/clearance queries of `kestrel verify` and the
 # collision monitor.
 kestrel_library(kestrel_collision
-  SOURCES collision_world.cpp clearance_sweep.cpp path_verification.cpp
+  SOURCES collision_world.cpp clearance_sweep.cpp path_verification.cpp track_placement.cpp
   DEPS kestrel_base Eigen3::Eigen fcl)
 
 # What `kestrel verify` links (executive/cli/CMakeLists.txt picks `kestrel_verify` up by

@@ -1,6 +1,7 @@
 #include "models/collision/path_verification.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "executive/base/error.hpp"
 #include "executive/base/input_limits.hpp"
@@ -40,6 +41,9 @@ PathVerification verify_path(CollisionWorld& world, const std::vector<std::int64
     const double dt_ns = static_cast<double>(t_ns[k] - t_ns[prev]);
     p.t_rel_s = 1e-9 * (static_cast<double>(t_ns[prev] - t0) + fraction * dt_ns);
     p.t_s = 1e-9 * static_cast<double>(t0) + p.t_rel_s;
+    // Rounded as the collision monitor rounds its contact instant, so both show alike.
+    p.t_rel_ns = (t_ns[prev] - t0) + static_cast<std::int64_t>(std::llround(fraction * dt_ns));
+    p.t_ns = t0 + p.t_rel_ns;
     p.position_m = positions_m[prev] + fraction * (positions_m[k] - positions_m[prev]);
     return p;
   };

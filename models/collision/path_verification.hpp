@@ -21,6 +21,8 @@ struct PathPoint {
   double fraction = 0.0;     // 0 = previous sample, 1 = `sample`
   double t_s = 0.0;          // file clock
   double t_rel_s = 0.0;      // since the first sample
+  std::int64_t t_ns = 0;     // the same two, rounded to the nanosecond (for display)
+  std::int64_t t_rel_ns = 0;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
 };
 

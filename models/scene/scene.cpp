@@ -429,7 +429,7 @@ void place_mesh(TriangleMesh* mesh, const std::vector<Eigen::Vector3d>& file_ver
     mesh->vertices[i] = mesh->position + R * mesh->scale.cwiseProduct(file_vertices[i]);
 }
 
-Scene parse_scene(const std::string& yaml_text, const std::string& path) {
+Scene parse_scene(const std::string& yaml_text, const std::string& path, SceneUse use) {
   const YAML::Node root = load_yaml_strict(yaml_text, path);
   if (!root.IsMap())
     throw ConfigError(path + ":1: a scene file must be a YAML map (start, goal, obstacles, ...)");
@@ -439,8 +439,15 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
   Scene scene;
   if (top.has("name")) scene.name = top.text("name");
   if (top.has("description")) scene.description = top.text("description");
-  scene.start = top.vec3("start");
-  scene.goal = top.vec3("goal");
+  for (const char* key : {"start", "goal"})
+    if (!top.has(key) && use == SceneUse::kFlight)
+      top.fail(key,
+               "is missing: a scene to fly (kestrel run, kestrel eval) needs 'start' and "
+               "'goal'; only a scene for kestrel verify may leave them out");
+  scene.has_start = top.has("start");
+  scene.has_goal = top.has("goal");
+  if (scene.has_start) scene.start = top.vec3("start");
+  if (scene.has_goal) scene.goal = top.vec3("goal");
   scene.start_yaw_rad = top.number("start_yaw_rad", 0.0);
   scene.ground_plane = top.boolean("ground_plane", true);
   scene.ground_z_m = top.number("ground_z_m", 0.0);
@@ -457,6 +464,8 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
     const YAML::Node a = root["goal_arc"];
     if (!a.IsMap())
       top.fail_value("goal_arc", "must be a map {center_m: [x, y], turn: left|right}");
+    if (!scene.has_start || !scene.has_goal)
+      top.fail("goal_arc", "needs 'start' and 'goal' (the arc runs from one to the other)");
     MapReader ar(path, a, -1, "");
     ar.only_keys({"center_m", "turn"});
     GoalArc arc;
@@ -486,8 +495,8 @@ Scene parse_scene(const std::string& yaml_text, const std::string& path) {
   return scene;
 }
 
-Scene load_scene(const std::string& path) {
-  return parse_scene(read_file_limited(path, kMaxConfigFileBytes, "scene file"), path);
+Scene load_scene(const std::string& path, SceneUse use) {
+  return parse_scene(read_file_limited(path, kMaxConfigFileBytes, "scene file"), path, use);
 }
 
 std::string scene_to_text(const Scene& scene, const std::string& path) {
@@ -498,9 +507,9 @@ std::string scene_to_text(const Scene& scene, const std::string& path) {
          "ENU.\n";
   if (!scene.name.empty()) out << "name: " << yaml_quoted(scene.name) << "\n";
   if (!scene.description.empty()) out << "description: " << yaml_quoted(scene.description) << "\n";
-  out << "start: " << vec(scene.start) << "\n";
+  if (scene.has_start) out << "start: " << vec(scene.start) << "\n";
   out << "start_yaw_rad: " << num(scene.start_yaw_rad) << "\n";
-  out << "goal: " << vec(scene.goal) << "\n";
+  if (scene.has_goal) out << "goal: " << vec(scene.goal) << "\n";
   if (scene.goal_arc)
     out << "goal_arc: {center_m: [" << num(scene.goal_arc->center_m.x()) << ", "
         << num(scene.goal_arc->center_m.y())

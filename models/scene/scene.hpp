@@ -70,6 +70,10 @@ struct Scene {
   std::vector<Obstacle> obstacles;
   Eigen::Vector3d start = Eigen::Vector3d(0, 0, 1);
   Eigen::Vector3d goal = Eigen::Vector3d(10, 0, 1);
+  // False only in a scene loaded for verification that leaves them out (SceneUse::kVerify);
+  // start and goal then keep their defaults above and mean nothing.
+  bool has_start = true;
+  bool has_goal = true;
   double start_yaw_rad = 0.0;
   Eigen::AlignedBox3d bounds{Eigen::Vector3d(-100, -100, -1), Eigen::Vector3d(100, 100, 20)};
   bool ground_plane = true;
@@ -78,13 +82,19 @@ struct Scene {
   std::optional<GoalArc> goal_arc;  // only for a goal that moves along an arc
 };
 
+// What a scene is read for. A flight (kestrel run, eval, every plugin) needs `start` and
+// `goal`; a scene written only to check logged runs against (kestrel verify) may leave
+// them out (and then cannot have a goal_arc).
+enum class SceneUse { kFlight, kVerify };
+
 // Loads a scene file (YAML, strict: executive/base/strict_yaml.hpp); meshes are read
 // relative to the file. Every number must lie within +-kMaxCoordinateM
 // (executive/base/input_limits.hpp), lengths >= 1e-6 m, mesh vertices within it after
 // placement. Throws ConfigError.
-Scene load_scene(const std::string& path);
+Scene load_scene(const std::string& path, SceneUse use = SceneUse::kFlight);
 // Parses scene text; `path` is used for messages and to resolve mesh paths.
-Scene parse_scene(const std::string& yaml_text, const std::string& path);
+Scene parse_scene(const std::string& yaml_text, const std::string& path,
+                  SceneUse use = SceneUse::kFlight);
 // Writes a scene file that load_scene() reads back to the same scene (meshes by path).
 void save_scene(const Scene& scene, const std::string& path);
 // The text save_scene() writes (mesh paths made relative to `path`'s folder). Numbers are

@@ -57,6 +57,7 @@ void CollisionMonitorPlugin::check(const msg::VehicleState& s, const StepContext
   if (sweep_->has_minimum() && sweep_->minimum().sample == states_)
     min_t_ns_ = t_prev + static_cast<Nanoseconds>(std::llround(
                              sweep_->minimum().fraction * static_cast<double>(s.t_ns - t_prev)));
+  if (states_ == 0) first_t_ns_ = s.t_ns;
   ++states_;
   last_t_ns_ = s.t_ns;
 
@@ -84,16 +85,18 @@ void CollisionMonitorPlugin::check(const msg::VehicleState& s, const StepContext
     contact_.t_ns = t_prev + static_cast<Nanoseconds>(
                                  std::llround(first_u * static_cast<double>(s.t_ns - t_prev)));
     const int index = world_->body_scene_index(first_body);
-    std::snprintf(detail_.data(), detail_.size(),
-                  "contact with %s %d at t = %.3f s, (%.2f, %.2f, %.2f)",
-                  world_->body_kind(first_body), index, 1e-9 * static_cast<double>(contact_.t_ns),
+    char when[kEventTimeChars];
+    std::snprintf(detail_.data(), detail_.size(), "contact with %s %d at %s, (%.2f, %.2f, %.2f)",
+                  world_->body_kind(first_body), index,
+                  format_event_time(contact_.t_ns - first_t_ns_, contact_.t_ns, when, sizeof when),
                   contact_.position_m.x(), contact_.position_m.y(), contact_.position_m.z());
     stop_once(ctx, "collision", 1);
   }
   if (!contact_.happened && outcome_[0] == '\0' &&
       (s.position_m - scene_.goal).norm() <= goal_radius_m_) {
-    std::snprintf(detail_.data(), detail_.size(), "within %.1f m of the goal at t = %.3f s",
-                  goal_radius_m_, 1e-9 * static_cast<double>(s.t_ns));
+    char when[kEventTimeChars];
+    std::snprintf(detail_.data(), detail_.size(), "within %.1f m of the goal at %s", goal_radius_m_,
+                  format_event_time(s.t_ns - first_t_ns_, s.t_ns, when, sizeof when));
     stop_once(ctx, "reached", 0);
   }
   previous_ = s;
@@ -104,8 +107,9 @@ void CollisionMonitorPlugin::step(const StepContext& ctx) {
   msg::VehicleState s;
   while (state_in_->pop(s)) check(s, ctx);
   if (outcome_[0] == '\0' && ctx.release_ns >= timeout_ns_) {
-    std::snprintf(detail_.data(), detail_.size(), "goal not reached after %.1f s",
-                  1e-9 * static_cast<double>(timeout_ns_));
+    char when[kShownSecondsChars];
+    std::snprintf(detail_.data(), detail_.size(), "goal not reached after %s s",
+                  format_shown_seconds(timeout_ns_, when, sizeof when));
     stop_once(ctx, "timeout", 1);
   }
 }

@@ -31,6 +31,7 @@
 #include <memory>
 #include <string>
 
+#include "executive/base/time_format.hpp"
 #include "executive/plugin.hpp"
 #include "models/collision/clearance_sweep.hpp"
 #include "models/collision/collision_world.hpp"
@@ -80,6 +81,7 @@ class CollisionMonitorPlugin final : public Plugin {
   std::int64_t states_ = 0;
   Nanoseconds min_t_ns_ = 0;  // time of the minimum clearance
   Nanoseconds last_t_ns_ = 0;
+  Nanoseconds first_t_ns_ = 0;  // the first state's: times are shown relative to it too
   Contact contact_;
   const char* outcome_ = "";
   Nanoseconds outcome_ns_ = 0;

@@ -20,6 +20,20 @@ if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT)
            ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_flight)
   set_tests_properties(cli_flight_run PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "flight test: OK")
 endif()
+# A run's contact time and its verify's print the same digits (executive/base/time_format.hpp).
+if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT)
+  add_test(NAME cli_contact_time COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/contact_time.sh ${CMAKE_BINARY_DIR}/kestrel
+           ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_contact_time)
+  set_tests_properties(cli_contact_time PROPERTIES TIMEOUT 120 LABELS cli)
+endif()
+# MCAP export of a short flight, read back with @mcap/core (npm) against the run folder.
+find_program(KESTREL_NODE node)
+if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT AND KESTREL_NODE)
+  add_test(NAME cli_export_mcap COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/export_mcap.sh ${CMAKE_BINARY_DIR}/kestrel
+           ${KESTREL_ROOT}/executive/examples/forest.yaml ${KESTREL_ROOT}/tests/node/mcap_readback.mjs
+           ${CMAKE_BINARY_DIR}/test_export_mcap)
+  set_tests_properties(cli_export_mcap PROPERTIES TIMEOUT 120 LABELS cli SKIP_RETURN_CODE 77)
+endif()
 # The corridor with its moving goal (plugins/goal added by `kestrel run` for a goal_arc scene).
 if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT AND TARGET kestrel_goal_plugin)
   add_test(NAME cli_corridor_flight COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/corridor_flight.sh ${CMAKE_BINARY_DIR}/kestrel

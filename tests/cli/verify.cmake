@@ -16,9 +16,9 @@ if(TARGET kestrel AND TARGET kestrel_scene)
   endfunction()
 
   kestrel_verify_cli_test(run_dir_clean 0 "verify|${_vd}/run_clean"
-    OUT "CLEAN - no contact.*min clearance  \\+1\\.4000 m at t = 1\\.000 s.*obstacle 0 \\(cylinder, line 8\\)")
+    OUT "CLEAN - no contact.*min clearance  \\+1\\.4000 m at t = 1\\.0000 s \\(file clock 1\\.0000 s\\).*obstacle 0 \\(cylinder, line 8\\)")
   kestrel_verify_cli_test(tum_contact 1 "verify|${_vd}/hit.tum|--scene|${_vd}/post.yaml"
-    OUT "CONTACT.*note: 21 rows have up to 1 columns after qw.*first contact  t = 0\\.940000 s.*obstacle 0 \\(cylinder.*contact intervals \\(1\\).*1\\.060000.*-0\\.6000")
+    OUT "CONTACT.*note: 21 rows have up to 1 columns after qw.*first contact  t = 0\\.9400 s \\(file clock 100\\.9400 s\\).*obstacle 0 \\(cylinder.*contact intervals \\(1\\).*0\\.9400  *1\\.0600  *0\\.1200.*-0\\.6000")
   kestrel_verify_cli_test(euroc_json 0 "verify|${_vd}/beside.euroc.csv|--scene|${_vd}/post.yaml|--json"
     OUT "\"result\": \"clean\".*\"format\": \"euroc\".*\"min_clearance_m\": 0\\.6[,0]")
   kestrel_verify_cli_test(json_contact 1 "verify|${_vd}/hit.tum|--scene|${_vd}/post.yaml|--json|--format|tum"
@@ -35,4 +35,12 @@ if(TARGET kestrel AND TARGET kestrel_scene)
     ERR "--format: must be auto, kestrel, tum, euroc or ulog")
   kestrel_verify_cli_test(wrong_forced_format 2 "verify|${_vd}/hit.tum|--scene|${_vd}/post.yaml|--format|euroc"
     ERR "hit\\.tum:2: expected at least 8 comma-separated values")
+
+  # Scenes for verification only and the placement checks, on the real UZH-FPV and EuRoC
+  # logs against hand-written scenes; the headerless PX4 CSV; no raw bytes in any message.
+  set(_vs ${CMAKE_CURRENT_LIST_DIR}/verify_scenes)
+  add_test(NAME cli_verify_scenes
+           COMMAND sh ${_vs}/verify_scenes.sh ${CMAKE_BINARY_DIR}/kestrel ${KESTREL_DATA_DIR} ${_vs}
+                   ${CMAKE_CURRENT_BINARY_DIR}/verify_scenes ${KESTREL_ROOT}/executive/examples/forest.yaml)
+  set_tests_properties(cli_verify_scenes PROPERTIES TIMEOUT 120 LABELS cli SKIP_RETURN_CODE 77)
 endif()
