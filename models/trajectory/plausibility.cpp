@@ -6,6 +6,7 @@
 
 #include "executive/base/error.hpp"
 #include "executive/base/params.hpp"
+#include "executive/base/time_format.hpp"
 
 extern const char kestrel_trajectory_plausibility_yaml[];
 
@@ -75,9 +76,8 @@ void check_plausible_flight(const Trajectory& t, const PlausibilityLimits& limit
     const double speed = (s[i].position_m - s[i - 1].position_m).norm() / step_s;
     if (speed > limits.max_speed_mps)
       throw ConfigError(where + "sample " + std::to_string(i + 1) + " (file clock " +
-                        number("%.6f", 1e-9 * static_cast<double>(s[i].t_ns)) +
-                        " s): implied speed " + number("%.6g", speed) + " m/s from sample " +
-                        std::to_string(i) + " exceeds max_speed_mps " +
+                        shown_seconds(s[i].t_ns) + " s): implied speed " + number("%.6g", speed) +
+                        " m/s from sample " + std::to_string(i) + " exceeds max_speed_mps " +
                         number("%g", limits.max_speed_mps) + position_hint());
   }
 }

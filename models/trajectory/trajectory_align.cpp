@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "executive/base/error.hpp"
+#include "executive/base/time_format.hpp"
 #include "models/ulog/ulog.hpp"
 
 namespace kestrel::models {
@@ -107,8 +108,7 @@ void align_trajectory(Trajectory& t, const TrajectoryAlignment& a) {
                         " s and --t-end " + number(hi) + " s (the track lasts " +
                         number(t.duration_s()) + " s)");
     t.samples = std::move(kept);
-    char clock[40];
-    std::snprintf(clock, sizeof clock, "%.6f", 1e-9 * static_cast<double>(t.samples.front().t_ns));
+    const std::string clock = shown_seconds(t.samples.front().t_ns);
     t.notes.push_back("time window [" + number(lo) + ", " + number(hi) +
                       "] s since the file's first sample: " + std::to_string(t.samples.size()) +
                       " of " + std::to_string(before) +

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "executive/base/error.hpp"
+#include "executive/base/time_format.hpp"
 
 namespace kestrel::models {
 namespace {
@@ -36,12 +37,6 @@ Eigen::Quaterniond frd_ned_to_flu_enu(const Eigen::Quaterniond& q_ned_frd) {
   static const Eigen::Quaterniond q_enu_ned(0.0, h, h, 0.0);      // 180 deg about (1, 1, 0)
   static const Eigen::Quaterniond q_frd_flu(0.0, 1.0, 0.0, 0.0);  // 180 deg about x
   return (q_enu_ned * q_ned_frd * q_frd_flu).normalized();
-}
-
-std::string seconds_text(double s) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", s);
-  return buf;
 }
 
 }  // namespace
@@ -169,10 +164,10 @@ Trajectory ulog_trajectory(const UlogFile& log, const TrajectoryReadOptions& opt
       total += d.duration_ms;
       if (d.duration_ms > longest->duration_ms) longest = &d;
     }
-    out.notes.push_back(std::to_string(log.dropouts.size()) + " logging dropout(s), " +
-                        std::to_string(total) + " ms in total, longest " +
-                        std::to_string(longest->duration_ms) + " ms after file clock " +
-                        seconds_text(1e-6 * static_cast<double>(longest->timestamp_us)) + " s");
+    out.notes.push_back(
+        std::to_string(log.dropouts.size()) + " logging dropout(s), " + std::to_string(total) +
+        " ms in total, longest " + std::to_string(longest->duration_ms) + " ms after file clock " +
+        shown_seconds(static_cast<Nanoseconds>(longest->timestamp_us) * 1000) + " s");
   }
   for (const auto& d : log.damage)
     out.notes.push_back("log damaged at byte " + std::to_string(d.offset) + ": " + d.what +

@@ -13,6 +13,7 @@ if(TARGET kestrel_flight)
 endif()
 if(TARGET kestrel_flight)
   kestrel_test(flight_summary_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/flight_summary_test.cpp DEPS kestrel_flight)
+  kestrel_test(mcap_writer_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mcap_writer_test.cpp DEPS kestrel_flight)
 endif()
 # The whole flight (needs every flight plugin in the program, camera included).
 if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT)

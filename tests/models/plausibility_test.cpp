@@ -57,7 +57,7 @@ TEST(Plausibility, ImpliedSpeedAboveTheBoundIsRefusedNamingTheSample) {
   t.samples[20].position_m.x() += 2.0;  // 2 m in 10 ms: 200 m/s
   const std::string why = refusal(t, km::plausibility_limits());
   EXPECT_NE(why.find("track.txt: not a plausible flight"), std::string::npos) << why;
-  EXPECT_NE(why.find("sample 21 (file clock 1.200000 s): implied speed 205 m/s"), std::string::npos)
+  EXPECT_NE(why.find("sample 21 (file clock 1.2000 s): implied speed 205 m/s"), std::string::npos)
       << why;
   EXPECT_NE(why.find("exceeds max_speed_mps 100"), std::string::npos) << why;
   km::PlausibilityLimits generous = km::plausibility_limits();

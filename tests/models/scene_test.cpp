@@ -332,4 +332,42 @@ TEST(SceneBounds, BoxesContainSurfaceSamples) {
   EXPECT_NEAR((bb.max() - seen_b.max()).norm(), 0, 1e-12);
 }
 
+// A scene for verification only: start and goal may be left out; a flight needs both.
+TEST(SceneUse, VerificationScenesNeedNoStartOrGoal) {
+  const std::string text =
+      "name: room\nground_z_m: 0.5\nobstacles:\n  - {type: sphere, center: [1, 2, 3], radius: "
+      "0.5}\n";
+  const Scene s = parse_scene(text, "room.yaml", SceneUse::kVerify);
+  EXPECT_FALSE(s.has_start);
+  EXPECT_FALSE(s.has_goal);
+  EXPECT_EQ(s.obstacles.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.ground_z_m, 0.5);
+  // Saved without them, it reads back the same way (and still is no flight scene).
+  const std::string saved = scene_to_text(s, "room.yaml");
+  EXPECT_EQ(saved.find("start:"), std::string::npos);
+  EXPECT_EQ(saved.find("goal:"), std::string::npos);
+  EXPECT_EQ(scene_to_text(parse_scene(saved, "room.yaml", SceneUse::kVerify), "room.yaml"), saved);
+
+  try {
+    parse_scene(text, "room.yaml");  // a flight scene (the default)
+    FAIL() << "a flight scene without start was accepted";
+  } catch (const kestrel::ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "room.yaml:1: 'start' is missing: a scene to fly (kestrel run, kestrel eval) "
+                 "needs 'start' and 'goal'; only a scene for kestrel verify may leave them out");
+  }
+  try {
+    parse_scene("start: [0, 0, 1]\n", "s.yaml");
+    FAIL() << "a flight scene without goal was accepted";
+  } catch (const kestrel::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("'goal' is missing"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_scene("goal_arc: {center_m: [0, 30]}\n", "arc.yaml", SceneUse::kVerify),
+               kestrel::ConfigError);
+  const Scene full =
+      parse_scene("start: [0, 0, 1]\ngoal: [9, 0, 1]\n", "f.yaml", SceneUse::kVerify);
+  EXPECT_TRUE(full.has_start && full.has_goal);
+  EXPECT_DOUBLE_EQ(full.goal.x(), 9.0);
+}
+
 }  // namespace

@@ -67,7 +67,7 @@ expect 0 "$KESTREL" export "$OUT/hop.csv" --format csv -o "$OUT/hop_kestrel.csv"
 expect 0 "$KESTREL" export "$OUT/hop_kestrel.csv" --format tum -o "$OUT/hop2.tum"
 cmp -s "$OUT/hop.tum" "$OUT/hop2.tum" || fail "tum -> euroc -> csv -> tum changed the file"
 expect 2 "$KESTREL" export "$LOG" --format mcap
-expect_log "--format must be tum, euroc or csv"
+expect_log "--format mcap exports a run folder"
 
 # Frames and windows: before the hop (t < 15 s) nothing touches the plate; 1 m lower it
 # clears it; the TUM copy read as NED flies downwards; a ULog is NED already.
