@@ -13,14 +13,16 @@ fail() { echo "verify_bag_test: FAIL: $*"; exit 1; }
 
 "$build/kestrel_tum_to_bag" --tum "$data" --out "$tmp/flight.bag"
 odom=/mavros/local_position/odom
-# The camera hovers near (1.3, 0.6, 1.6) in fr1_rpy (groundtruth.txt): a sphere there is hit,
+# The camera hovers near (1.3, 0.6, 1.6) in fr1_rpy (groundtruth.txt), starting at (1.291,
+# 0.638, 1.532): a sphere whose surface passes 2 cm from the start is hit (one around the
+# start would be refused as a frame mismatch, docs/verify.md),
 # one 5 m away is not.
 cat >"$tmp/hit.yaml" <<'EOF'
 start: [0, 0, 1.5]
 goal: [5, 0, 1.5]
 ground_plane: false
 obstacles:
-  - {type: sphere, center: [1.3, 0.6, 1.6], radius: 0.5}
+  - {type: sphere, center: [1.3, 0.6, 2.05], radius: 0.5}
 EOF
 cat >"$tmp/clear.yaml" <<'EOF'
 start: [0, 0, 1.5]
