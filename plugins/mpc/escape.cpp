@@ -33,6 +33,9 @@ EscapeSettings load_escape_settings(const Params& p) {
            "must be > escape_altitude_min_m (got " + std::to_string(s.altitude_max_m) + ")");
   s.tried_radius_m = p.get_positive("escape_tried_radius_m");
   s.sample_m = p.get_positive("escape_sample_m");
+  s.backoff_growth = p.get_in_range("escape_backoff_growth", 1.0, 10.0);
+  s.max_time_s = p.get_positive("escape_max_time_s");
+  s.give_up_margin_s = p.get_in_range("escape_give_up_margin_s", 0.0, 1e6);
   return s;
 }
 
@@ -85,11 +88,19 @@ bool StuckEscape::tried(const Eigen::Vector3d& through) const {
 
 bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
                              const ObstacleSource& obstacles, Eigen::Vector3d* approach,
-                             Eigen::Vector3d* through, double* lateral_m, double* climb_m) {
+                             Eigen::Vector3d* through, double* lateral_m, double* climb_m,
+                             double best_goal_distance_m) {
   Eigen::Vector3d dir = goal - p;
   dir.z() = 0;
-  if (dir.norm() < 1e-6) return false;
-  dir.normalize();
+  const double horizontal = dir.norm();
+  if (horizontal < 1e-6) return false;
+  dir /= horizontal;
+  // Past the best goal distance: a way back into the pocket the vehicle was stuck in ends
+  // at the same wall, so it is not free.
+  double run = s_.attempt_m;
+  if (best_goal_distance_m >= 0)
+    run = std::max(run, (goal - p).norm() - best_goal_distance_m + s_.attempt_m);
+  run = std::min(run, horizontal);
   const Eigen::Vector3d left(-dir.y(), dir.x(), 0);
   // Next to an obstacle already, a way counts as free when it keeps the present distance.
   const double here = obstacles.nearest_distance_within(p, s_.clearance_m + 0.05);
@@ -99,7 +110,7 @@ bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& go
     const double z = p.z() + k.climb_m;
     if (k.climb_m > s_.climb_m + 1e-9 || z < s_.altitude_min_m || z > s_.altitude_max_m) continue;
     const Eigen::Vector3d a = p + k.lateral_m * left + Eigen::Vector3d(0, 0, k.climb_m);
-    const Eigen::Vector3d b = a + s_.attempt_m * dir;
+    const Eigen::Vector3d b = a + run * dir;
     if (tried(b)) continue;
     if (!segment_free(a, b, s_.clearance_m, obstacles) || !segment_free(p, a, clearance, obstacles))
       continue;
@@ -123,10 +134,10 @@ void StuckEscape::drop_breadcrumb(const Eigen::Vector3d& p) {
   crumb_count_ = std::min(crumb_count_ + 1, kMaxBreadcrumbs);
 }
 
-Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p) const {
+Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const {
   // Walk the breadcrumbs back from the newest to the one dropped when the best goal
   // distance was reached (sliding along a wall moves away from the opening it met), then
-  // escape_backoff_m further back.
+  // beyond_best_m further back.
   Eigen::Vector3d at = p;
   double covered = 0;
   const std::int64_t since_best = crumbs_dropped_ - best_crumb_;
@@ -140,9 +151,25 @@ Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p) const {
     }
     covered += (c - at).norm();
     at = c;
-    if (covered >= s_.backoff_m) break;
+    if (covered >= beyond_best_m) break;
   }
   return at;
+}
+
+double StuckEscape::backoff_distance_m() const {
+  return s_.backoff_m * std::pow(s_.backoff_growth, backoffs_);
+}
+
+void StuckEscape::start_backoff(double t_s, const Eigen::Vector3d& p) {
+  phase_ = EscapePhase::kBackOff;
+  target_ = backoff_point(p, backoff_distance_m());
+  ++backoffs_;
+  attempt_deadline_s_ = t_s + s_.backoff_timeout_s + (target_ - p).norm() / s_.speed_mps;
+}
+
+bool StuckEscape::out_of_time(double t_s) const {
+  return (stuck_t_s_ >= 0 && t_s - stuck_t_s_ >= s_.max_time_s) ||
+         t_s >= time_limit_s_ - s_.give_up_margin_s;
 }
 
 void StuckEscape::resume(double t_s, double goal_distance_m) {
@@ -165,22 +192,40 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
     best_goal_distance_m_ = dist;
     best_t_s_ = t_s;
     best_crumb_ = crumbs_dropped_;
-    phase_ = EscapePhase::kNone;  // progress ends any escape
+    phase_ = EscapePhase::kNone;  // progress ends any escape; the next one starts afresh
+    attempts_ = 0;
+    backoffs_ = 0;
+    stuck_t_s_ = -1;
+  }
+  if ((phase_ == EscapePhase::kBackOff || phase_ == EscapePhase::kAttempt) && out_of_time(t_s)) {
+    phase_ = EscapePhase::kNoPassage;
+    std::snprintf(reason_.data(), reason_.size(),
+                  "mpc: no passage found: escape out of time after %d attempts (%.1f s since "
+                  "stuck, %.1f m from the goal at t = %.1f s)",
+                  attempts_, t_s - stuck_t_s_, dist, t_s);
+    phase_t_s_ = t_s;
+    *started = true;
+    return phase_;
   }
   switch (phase_) {
     case EscapePhase::kNone:
       drop_breadcrumb(p);
       if (t_s - best_t_s_ < s_.stuck_window_s) break;
-      if (attempts_ >= s_.max_attempts) {
+      if (stuck_t_s_ < 0) stuck_t_s_ = t_s;
+      if (out_of_time(t_s)) {
+        phase_ = EscapePhase::kNoPassage;
+        std::snprintf(reason_.data(), reason_.size(),
+                      "mpc: no passage found: stuck with no time left for an escape (%d "
+                      "attempts, %.1f m from the goal at t = %.1f s)",
+                      attempts_, dist, t_s);
+      } else if (attempts_ >= s_.max_attempts) {
         phase_ = EscapePhase::kNoPassage;
         std::snprintf(reason_.data(), reason_.size(),
                       "mpc: no passage found: still no progress after %d escape attempts (%.1f m "
                       "from the goal at t = %.1f s)",
                       attempts_, dist, t_s);
       } else {
-        phase_ = EscapePhase::kBackOff;
-        target_ = backoff_point(p);
-        attempt_deadline_s_ = t_s + s_.backoff_timeout_s + (target_ - p).norm() / s_.speed_mps;
+        start_backoff(t_s, p);
         std::snprintf(reason_.data(), reason_.size(),
                       "mpc: stuck: goal distance %.1f m not below %.1f m for %.1f s; backing off "
                       "%.1f m along the flown path",
@@ -193,7 +238,21 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
     case EscapePhase::kBackOff: {
       if ((p - target_).norm() > 0.5 && t_s < attempt_deadline_s_) break;
       double lateral = 0, climb = 0;
-      if (!choose_way(p, goal, obstacles, &target_, &through_, &lateral, &climb)) {
+      if (!choose_way(p, goal, obstacles, &target_, &through_, &lateral, &climb,
+                      best_goal_distance_m_)) {
+        // Nothing free from here (inside a pocket): further back along the flown path while
+        // there is one.
+        const double further = backoff_distance_m();
+        if ((backoff_point(p, further) - p).norm() > 1.0) {
+          start_backoff(t_s, p);
+          std::snprintf(reason_.data(), reason_.size(),
+                        "mpc: stuck: no untried free way here; backing off %.1f m along the "
+                        "flown path (%.1f m past the best point)",
+                        (target_ - p).norm(), further);
+          phase_t_s_ = t_s;
+          *started = true;
+          break;
+        }
         phase_ = EscapePhase::kNoPassage;
         std::snprintf(reason_.data(), reason_.size(),
                       "mpc: no passage found: no untried free sidestep or height within %.1f m / "
@@ -201,15 +260,16 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
                       s_.lateral_max_m, s_.climb_m, attempts_, dist, t_s);
       } else {
         ++attempts_;
+        ++total_attempts_;
         if (tried_count_ < kMaxTried) tried_[tried_count_++] = through_;
         phase_ = EscapePhase::kAttempt;
         at_approach_ = false;
-        attempt_deadline_s_ =
-            t_s + s_.attempt_timeout_s + ((target_ - p).norm() + s_.attempt_m) / s_.speed_mps;
+        attempt_deadline_s_ = t_s + s_.attempt_timeout_s +
+                              ((target_ - p).norm() + (through_ - target_).norm()) / s_.speed_mps;
         std::snprintf(reason_.data(), reason_.size(),
                       "mpc: escape attempt %d of %d: sidestep %+.1f m (+ = left), height %+.1f m, "
                       "then %.1f m toward the goal",
-                      attempts_, s_.max_attempts, lateral, climb, s_.attempt_m);
+                      attempts_, s_.max_attempts, lateral, climb, (through_ - target_).norm());
       }
       phase_t_s_ = t_s;
       *started = true;

@@ -17,9 +17,15 @@
 //      tried ways (their B) are remembered and skipped. The MPC flies to A, then to B
 //      (given the path at escape_speed_mps plus escape_attempt_timeout_s);
 //   3. B reached: normal flight again with a fresh window; not reached in time: the next
-//      attempt at once (back off first). Progress at any time ends the escape.
-// After escape_max_attempts attempts, or when no untried candidate is free, the outcome is
-// "no passage found": the MPC brakes and the run ends (exit 1). The target is flown by the
+//      attempt at once (back off first, escape_backoff_growth times further each time, so a
+//      pocket deeper than the first back-off is left). Progress at any time ends the
+//      escape, and a fresh escape (after new progress) starts with a fresh attempt count.
+// The straight run of an attempt reaches escape_attempt_m past the best goal distance
+// (not only past the point it starts from), so a way back into a known dead end is not
+// "free". After escape_max_attempts attempts, when no untried candidate is free, after
+// escape_max_time_s since the stuck detection, or escape_give_up_margin_s before the
+// flight's time limit (set_time_limit()), the outcome is "no passage found": the MPC
+// brakes and the run ends (exit 1), before the flight would time out. The target is flown by the
 // ordinary MPC (its collision terms, its fallbacks), at escape_speed_mps, detour off.
 //
 // Nothing changes while the vehicle makes progress: flights that never get stuck are the
@@ -53,6 +59,9 @@ struct EscapeSettings {
   double altitude_max_m = 5.5;
   double tried_radius_m = 1.5;
   double sample_m = 0.2;
+  double backoff_growth = 2.0;    // each further attempt backs off this many times further
+  double max_time_s = 24.0;       // from the stuck detection to "no passage" at the latest
+  double give_up_margin_s = 1.0;  // "no passage" this long before the flight's time limit
 };
 
 // Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws
@@ -74,6 +83,9 @@ class StuckEscape {
   // The ceiling (m): the lower of escape_altitude_max_m and this (the scene bounds' top
   // minus a margin).
   void limit_ceiling(double z_max_m) { s_.altitude_max_m = std::min(s_.altitude_max_m, z_max_m); }
+  // The flight ends (timeout) at t_s = limit_s: an escape still running at limit_s -
+  // escape_give_up_margin_s ends in "no passage" instead. Default: no limit.
+  void set_time_limit(double limit_s) { time_limit_s_ = limit_s; }
 
   // One step at time t_s at position p toward `goal`. Returns the phase; in kBackOff and
   // kAttempt, target() is where to fly instead of the goal. *started is set true on the
@@ -84,22 +96,32 @@ class StuckEscape {
   EscapePhase phase() const { return phase_; }
   const Eigen::Vector3d& target() const { return target_; }
   double speed_mps() const { return s_.speed_mps; }
+  // Attempts of the present escape (reset by progress) and of the whole flight.
   int attempts() const { return attempts_; }
+  int total_attempts() const { return total_attempts_; }
   // Why the current phase began (fixed buffer; stays valid until the next phase).
   const char* reason() const { return reason_.data(); }
   const EscapeSettings& settings() const { return s_; }
 
   // The candidate search, public for tests: the cheapest untried free way from p toward
   // goal (false: none); *approach = A, *through = B, *lateral_m (+ = left), *climb_m.
+  // The straight run is escape_attempt_m long, or reaches escape_attempt_m past the goal
+  // distance `best_goal_distance_m` when that is longer (never past the goal).
   bool choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
                   const ObstacleSource& obstacles, Eigen::Vector3d* approach,
-                  Eigen::Vector3d* through, double* lateral_m, double* climb_m);
+                  Eigen::Vector3d* through, double* lateral_m, double* climb_m,
+                  double best_goal_distance_m = -1);
   bool segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double clearance_m,
                     const ObstacleSource& obstacles) const;
 
  private:
   void drop_breadcrumb(const Eigen::Vector3d& p);
-  Eigen::Vector3d backoff_point(const Eigen::Vector3d& p) const;
+  Eigen::Vector3d backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const;
+  // escape_backoff_m x escape_backoff_growth ^ (back-offs so far in this escape).
+  double backoff_distance_m() const;
+  void start_backoff(double t_s, const Eigen::Vector3d& p);
+  // Out of time (escape_max_time_s since the stuck detection, or the flight's limit).
+  bool out_of_time(double t_s) const;
   bool tried(const Eigen::Vector3d& target) const;
   void resume(double t_s, double goal_distance_m);
 
@@ -111,6 +133,10 @@ class StuckEscape {
   double phase_t_s_ = 0;
   double attempt_deadline_s_ = 0;  // the phase's timeout + its path at escape speed
   int attempts_ = 0;
+  int total_attempts_ = 0;
+  int backoffs_ = 0;       // back-offs of the present escape
+  double stuck_t_s_ = -1;  // the present escape's stuck detection; -1: none
+  double time_limit_s_ = 1e300;
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d through_ = Eigen::Vector3d::Zero();
   bool at_approach_ = false;

@@ -86,6 +86,18 @@ detour_step_rad: 0.0873           # candidate heading spacing (rad; 5 deg)
 detour_max_rad: 1.22              # largest deviation from the goal heading (rad; 70 deg)
 detour_switch_penalty_rad: 0.35   # hysteresis: the other side must be this much closer to the goal heading (rad; 20 deg)
 detour_sample_m: 0.2              # spacing of the corridor test points along a heading (m)
+# 3-D detour: after detour_pitch_blocked_steps steps in a row without any free horizontal
+# heading up to detour_max_rad (a beam or a wall across the course, close ahead), the
+# cheapest free climb or descent (pitch k * step up to max, with a heading offset as above;
+# cost |pitch| + |offset|, climbing first at equal cost) whose corridor ends within
+# escape_altitude_min_m .. escape_altitude_max_m (and the scene bounds' top - 0.5 m); the
+# choice is held while nothing is free. Not sooner: the camera sees little above and below
+# the line, so climbing corridors look free of what was seen (with "free heading deviates
+# more than 10 deg" as the trigger, 4 of 7 reference forest flights changed; with 6 steps
+# s2_v5_stereo did, with 15 none). 0 = horizontal only.
+detour_pitch_step_rad: 0.1745     # (rad; 10 deg)
+detour_pitch_max_rad: 0.785       # (rad; 45 deg: over a beam 1.5 m ahead)
+detour_pitch_blocked_steps: 15    # (MPC steps; 0.5 s at 30 Hz)
 
 # ---- rotor drag feed-forward (not in the paper's MPC; docs/mpc.md "Drag feed-forward") ---
 # The condensed NLP needs the drag-free (affine) model; the plant has rotor drag
@@ -154,3 +166,10 @@ escape_altitude_min_m: 0.6        # lowest approach height (m)
 escape_altitude_max_m: 5.5        # highest (m); also <= the scene bounds' top - 0.5 m
 escape_tried_radius_m: 1.5        # a way whose end lies this close to a tried one's is tried (m)
 escape_sample_m: 0.2              # test point spacing along a way (m)
+escape_backoff_growth: 2.0        # each further back-off of one escape goes this many times further (out of a pocket)
+escape_max_time_s: 24.0           # stuck detection -> "no passage" at the latest (s)
+escape_give_up_margin_s: 1.0      # "no passage" this long before the flight's time limit (s)
+# The flight's time limit, as the collision monitor derives it (its timeout_factor and
+# timeout_margin_s: keep them equal): |goal - start| / speed_mps * factor + margin.
+escape_flight_limit_factor: 3.0
+escape_flight_limit_margin_s: 10.0  # (s)

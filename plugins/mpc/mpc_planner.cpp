@@ -218,6 +218,8 @@ double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3
                                     std::max(settings_.collision_distance_m(), here - kHereSlack));
   if (corridor_free(p0, dir, length, clearance, obstacles)) {
     detour_offset_rad_ = 0;
+    detour_pitch_rad_ = 0;
+    blocked_steps_ = 0;
     return 0;  // the side is remembered for the next blockage
   }
   const int steps =
@@ -230,18 +232,66 @@ double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3
     if (right < 0 && corridor_free(p0, turned_about_z(dir, -off), length, clearance, obstacles))
       right = off;
   }
-  if (left < 0 && right < 0) return detour_offset_rad_;  // nothing free: hold the last choice
-  const double penalty = settings_.detour_switch_penalty_rad;
-  const double cost_left = left < 0 ? 1e9 : left + (detour_side_ == -1 ? penalty : 0.0);
-  const double cost_right = right < 0 ? 1e9 : right + (detour_side_ == 1 ? penalty : 0.0);
-  if (cost_left <= cost_right) {
-    detour_side_ = 1;
-    detour_offset_rad_ = left;
-  } else {
-    detour_side_ = -1;
-    detour_offset_rad_ = -right;
+  const bool have_horizontal = left >= 0 || right >= 0;
+  double choice = detour_offset_rad_;  // nothing free: hold the last choice
+  if (have_horizontal) {
+    const double penalty = settings_.detour_switch_penalty_rad;
+    const double cost_left = left < 0 ? 1e9 : left + (detour_side_ == -1 ? penalty : 0.0);
+    const double cost_right = right < 0 ? 1e9 : right + (detour_side_ == 1 ? penalty : 0.0);
+    choice = cost_left <= cost_right ? left : -right;
   }
+  // 3-D: after detour_pitch_blocked_steps steps in a row without a free horizontal heading
+  // (a beam or a wall across the course, close ahead), the cheapest free climb or descent.
+  // Not sooner: the camera sees little above and below, so a climbing corridor is often
+  // "free" of what was seen, and a forest trunk is passed in the horizontal.
+  blocked_steps_ = have_horizontal ? 0 : blocked_steps_ + 1;
+  double offset = 0, pitch = 0;
+  if (settings_.detour_pitch_max_rad > 0 &&
+      blocked_steps_ >= settings_.detour_pitch_blocked_steps &&
+      choose_climb(p0, dir, length, clearance, 1e9, obstacles, &offset, &pitch)) {
+    detour_offset_rad_ = offset;
+    detour_pitch_rad_ = pitch;
+    if (offset != 0) detour_side_ = offset > 0 ? 1 : -1;
+    return detour_offset_rad_;
+  }
+  if (!have_horizontal) return detour_offset_rad_;  // hold the last choice, climb included
+  detour_pitch_rad_ = 0;
+  detour_side_ = choice > 0 ? 1 : -1;
+  detour_offset_rad_ = choice;
   return detour_offset_rad_;
+}
+
+bool MpcPlanner::choose_climb(const Eigen::Vector3d& p0, const Eigen::Vector3d& dir, double length,
+                              double clearance, double max_cost_rad,
+                              const ObstacleSource& obstacles, double* offset, double* pitch) {
+  Eigen::Vector3d horizontal(dir.x(), dir.y(), 0);
+  if (horizontal.norm() < 1e-9) return false;
+  horizontal.normalize();
+  const double ps = settings_.detour_pitch_step_rad, ys = settings_.detour_step_rad;
+  const int pitches = static_cast<int>(std::floor(settings_.detour_pitch_max_rad / ps + 1e-9));
+  const int yaws = static_cast<int>(std::floor(settings_.detour_max_rad / ys + 1e-9));
+  double best = max_cost_rad;  // cost |pitch| + |heading offset|, strictly below this
+  bool found = false;
+  for (int k = 1; k <= pitches; ++k)
+    for (const double up : {1.0, -1.0}) {  // climbing first at equal cost (the ground is near)
+      const double pt = up * k * ps;
+      const double end_z = p0.z() + length * std::sin(pt);
+      if (end_z > altitude_max_m_ || end_z < altitude_min_m_) continue;
+      for (int j = 0; j <= yaws && k * ps + j * ys < best - 1e-9; ++j)
+        for (const double side : {1.0, -1.0}) {
+          if (j == 0 && side < 0) continue;
+          const double off = side * j * ys;
+          const Eigen::Vector3d d = std::cos(pt) * turned_about_z(horizontal, off) +
+                                    std::sin(pt) * Eigen::Vector3d::UnitZ();
+          if (!corridor_free(p0, d, length, clearance, obstacles)) continue;
+          best = k * ps + j * ys;
+          *offset = off;
+          *pitch = pt;
+          found = true;
+          break;  // the other side costs the same: the first side found wins
+        }
+    }
+  return found;
 }
 
 void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, double speed,
@@ -268,13 +318,27 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
     path = turned_about_z(dir, detour);
     heading += detour;
   }
+  // 3-D detour: the same heading, climbing or descending (detour_pitch_rad_ != 0 only
+  // while no horizontal heading is free).
+  const double pitch = settings_.detour_enabled ? detour_pitch_rad_ : 0.0;
+  if (pitch != 0) {
+    Eigen::Vector3d h(path.x(), path.y(), 0);
+    if (h.norm() > 1e-9)
+      path = std::cos(pitch) * h.normalized() + std::sin(pitch) * Eigen::Vector3d::UnitZ();
+  }
+  const bool detouring = detour != 0 || pitch != 0;
   pr.x0 = x0;
   pr.heading_rad = heading;
-  pr.yaw_ref_rad = yaw0 + models::wrap_angle(heading - yaw0);
+  double look = heading;
+  if (look_at_set_) {
+    const Eigen::Vector3d to = look_at_ - p0;
+    if (to.head<2>().norm() > 1e-6) look = std::atan2(to.y(), to.x());
+  }
+  pr.yaw_ref_rad = yaw0 + models::wrap_angle(look - yaw0);
   const double step = speed * settings_.dt_s;
   for (int k = 1; k <= n; ++k) {
     const double s = k * step;
-    const bool reached = detour == 0 && s >= dist;
+    const bool reached = !detouring && s >= dist;
     pr.waypoint_position_m[k] = reached ? goal : Eigen::Vector3d(p0 + s * path);
     pr.waypoint_velocity_mps[k] = reached ? Eigen::Vector3d::Zero() : Eigen::Vector3d(speed * path);
   }

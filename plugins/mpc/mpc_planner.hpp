@@ -12,7 +12,8 @@
 //      to the previous round's plan, which is checked the same way).
 // Two additions that are not in the paper (docs/mpc.md):
 //   - detour heading: when the corridor toward the goal is blocked, step 1 lays the
-//     waypoints along the nearest free heading, keeping the side of the last detour;
+//     waypoints along the nearest free heading, keeping the side of the last detour; when
+//     no horizontal heading is free, along the smallest free climb or descent (3-D);
 //   - drag feed-forward: the plant's rotor drag estimate is added to the sent command and
 //     taken out of the measured thrust before planning (the NLP's model has no drag).
 //
@@ -122,6 +123,16 @@ class MpcPlanner {
   // The side of the last detour: +1 left, -1 right, 0 none yet.
   int detour_side() const { return detour_side_; }
   double detour_offset_rad() const { return detour_offset_rad_; }
+  // The 3-D detour's climb (rad, + = up) of the last choice, 0 for a horizontal one. Set by
+  // choose_detour() after detour_pitch_blocked_steps steps in a row without a free
+  // horizontal heading, when a climb or descent is free; held while nothing is free.
+  double detour_pitch_rad() const { return detour_pitch_rad_; }
+  // Heights (m) the 3-D detour's corridors must end within (the plugin sets the escape's
+  // altitude limits, cut to the scene's ceiling).
+  void set_altitude_limits(double z_min_m, double z_max_m) {
+    altitude_min_m_ = z_min_m;
+    altitude_max_m_ = z_max_m;
+  }
   // True when every test point p0 + s d (s = sample, 2 sample, .., length) is at least
   // `clearance_m` from the obstacle points. Tests first the s at which the last blocked
   // corridor was blocked (the neighbouring heading is usually blocked by the same trunk):
@@ -140,6 +151,14 @@ class MpcPlanner {
   void set_edge_adjustment(bool on) { settings_.edge_adjustment = on; }
   // The stuck escape flies its own targets with the detour heading off.
   void set_detour(bool on) { settings_.detour_enabled = on; }
+  // The reference yaw looks at `point` instead of along the path while set (the escape:
+  // backing off and sidestepping with the camera on the obstacle, so the keyframes keep
+  // it); the waypoints are unchanged.
+  void set_look_at(const Eigen::Vector3d& point) {
+    look_at_ = point;
+    look_at_set_ = true;
+  }
+  void clear_look_at() { look_at_set_ = false; }
 
  private:
   void build_references(const models::State& x0, const Eigen::Vector3d& goal, double speed_mps,
@@ -148,6 +167,11 @@ class MpcPlanner {
   // true when any stage's set differs from the problem's current one.
   bool query_stages(const ObstacleSource& obstacles, const Eigen::Vector3d* positions);
   void prepare_start();
+  // The 3-D detour's search: the cheapest (|pitch| + |heading offset| < max_cost_rad) climb
+  // or descent whose corridor is free and ends within the altitude limits. False: none.
+  bool choose_climb(const Eigen::Vector3d& p0, const Eigen::Vector3d& dir, double length_m,
+                    double clearance_m, double max_cost_rad, const ObstacleSource& obstacles,
+                    double* offset_rad, double* pitch_rad);
 
   MpcSettings settings_;
   Ipopt::SmartPtr<CondensedMpcNlp> nlp_;
@@ -157,6 +181,11 @@ class MpcPlanner {
   bool have_previous_ = false;
   int detour_side_ = 0;
   double detour_offset_rad_ = 0;
+  double detour_pitch_rad_ = 0;
+  int blocked_steps_ = 0;  // consecutive steps without a free horizontal heading
+  Eigen::Vector3d look_at_ = Eigen::Vector3d::Zero();
+  bool look_at_set_ = false;
+  double altitude_min_m_ = 0.6, altitude_max_m_ = 5.5;  // mpc.yaml's escape_altitude_*
   double corridor_blocked_at_m_ = -1;  // s of the last blocked corridor test; -1: none
   NlpIterate previous_;
   std::array<Eigen::Vector3d, kMaxStages + 1> positions_{};

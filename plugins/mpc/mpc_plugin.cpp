@@ -173,7 +173,7 @@ class MpcPlugin final : public Plugin {
 
   void report(Report& r) const override {
     if (escape_ && escape_log_count_ > 0) {
-      r.add("mpc_escape_attempts", static_cast<std::int64_t>(escape_->attempts()));
+      r.add("mpc_escape_attempts", static_cast<std::int64_t>(escape_->total_attempts()));
       std::string log = "[";
       for (int i = 0; i < escape_log_count_; ++i) {
         const EscapeLogEntry& e = escape_log_[i];
@@ -206,11 +206,21 @@ class MpcPlugin final : public Plugin {
     std::array<char, 200> reason{};
   };
 
-  // The scene's ceiling (its bounds' top, less a margin) caps the escape's climbs.
+  // The scene's ceiling (its bounds' top, less a margin) caps the escape's climbs and the
+  // detour's; its course and the speed give the flight's time limit, before which an
+  // escape ends in "no passage".
   void configure_escape(const Params& params, const models::Scene* scene) {
     escape_settings_ = load_escape_settings(params);
     escape_ = std::make_unique<StuckEscape>(escape_settings_);
-    if (scene != nullptr) escape_->limit_ceiling(scene->bounds.max().z() - 0.5);
+    if (scene != nullptr) {
+      escape_->limit_ceiling(scene->bounds.max().z() - 0.5);
+      const double course_m = (scene->goal - scene->start).norm();
+      escape_->set_time_limit(course_m / settings_.speed_mps *
+                                  params.get_positive("escape_flight_limit_factor") +
+                              params.get_in_range("escape_flight_limit_margin_s", 0.0, 1e7));
+    }
+    planner_->set_altitude_limits(escape_->settings().altitude_min_m,
+                                  escape_->settings().altitude_max_m);
   }
 
   // The stuck escape's step: replaces the goal and speed while it runs, logs each phase it
@@ -237,8 +247,11 @@ class MpcPlugin final : public Plugin {
     const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;
     planner_->set_detour(escaping ? false : settings_.detour_enabled);
     if (escaping) {
+      planner_->set_look_at(*goal);  // the camera stays on what stopped the vehicle
       *goal = escape_->target();
       *speed = std::min(*speed, escape_->speed_mps());
+    } else {
+      planner_->clear_look_at();
     }
     return phase;
   }

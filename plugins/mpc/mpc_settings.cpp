@@ -87,6 +87,10 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.detour_max_rad = p.get_in_range("detour_max_rad", 0.0, 3.1);
   s.detour_switch_penalty_rad = nonnegative(p, "detour_switch_penalty_rad");
   s.detour_sample_m = p.get_positive("detour_sample_m");
+  s.detour_pitch_step_rad = p.get_positive("detour_pitch_step_rad");
+  s.detour_pitch_max_rad = p.get_in_range("detour_pitch_max_rad", 0.0, 1.4);
+  s.detour_pitch_blocked_steps =
+      static_cast<int>(p.get_in_range("detour_pitch_blocked_steps", 1, 1000));
   s.drag_compensation_per_s = nonnegative_vec3(p, "drag_compensation_per_s");
 
   s.ipopt.max_iter = static_cast<int>(p.get_in_range("ipopt.max_iter", 1, 10000));

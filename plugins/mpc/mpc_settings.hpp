@@ -88,6 +88,11 @@ struct MpcSettings {
   double detour_max_rad = 1.22;     // largest deviation from the goal heading (70 deg)
   double detour_switch_penalty_rad = 0.35;
   double detour_sample_m = 0.2;  // spacing of the corridor test points
+  // 3-D detour: when no horizontal heading is free, climbing / descending headings (pitch
+  // +- k * step up to max) within the altitude limits (MpcPlanner::set_altitude_limits).
+  double detour_pitch_step_rad = 0.1745;  // 10 deg
+  double detour_pitch_max_rad = 0.785;    // 45 deg; 0 = horizontal only
+  int detour_pitch_blocked_steps = 15;    // consecutive all-blocked steps before it engages
 
   // Feed-forward of the plant's rotor drag R D R^T v (body-frame D), added to the sent
   // command and taken out of the measured thrust before planning; zero = off.

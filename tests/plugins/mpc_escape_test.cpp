@@ -113,6 +113,7 @@ TEST(StuckEscape, ClimbsOrDescendsWithinTheAltitudeLimits) {
 // bounded attempts, each a way not tried before, then "no passage" (and it stays there).
 TEST(StuckEscape, UnpassableWallEndsInNoPassageAfterBoundedDifferentAttempts) {
   EscapeSettings s = settings_from_yaml();
+  s.max_time_s = 1e6;  // the attempt count ends it here (the time budget: below)
   StuckEscape e(s);
   const PointListSource closed;
   bool started = false;
@@ -140,6 +141,81 @@ TEST(StuckEscape, UnpassableWallEndsInNoPassageAfterBoundedDifferentAttempts) {
     for (std::size_t j = 0; j < i; ++j) EXPECT_GT((targets[i] - targets[j]).norm(), 1e-6);
   EXPECT_EQ(e.update(t, p, kGoal, closed, &started), EscapePhase::kNoPassage);
   EXPECT_FALSE(started);
+}
+
+// The vehicle of the tests below: toward `to` at 2 m/s, but never closer than 0.3 m to an
+// obstacle point (it stops instead, as the MPC's brake does).
+Eigen::Vector3d fly_toward(const Eigen::Vector3d& p, const Eigen::Vector3d& to,
+                           const PointListSource& obstacles) {
+  Eigen::Vector3d step = to - p;
+  if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
+  return obstacles.nearest_distance(p + step) < 0.3 ? p : Eigen::Vector3d(p + step);
+}
+
+// A U pocket open toward the start (inner y -2..2, x 4..10, walls to z = 6, above the
+// ceiling): the first back-off is still inside it, every way from there ends at a wall, so
+// the escape backs off further (escape_backoff_growth) until outside, then goes around it
+// (not back in: a way must reach past the best goal distance), and the vehicle gets past.
+TEST(StuckEscape, DeadEndPocketIsLeftAndPassed) {
+  std::vector<Eigen::Vector3d> pts;
+  for (double z = 0; z <= 6 + 1e-9; z += 0.15) {
+    for (double x = 4; x <= 10 + 1e-9; x += 0.15) {
+      pts.emplace_back(x, -2, z);
+      pts.emplace_back(x, 2, z);
+    }
+    for (double y = -2; y <= 2 + 1e-9; y += 0.15) pts.emplace_back(10, y, z);
+  }
+  const PointListSource pocket(pts, {});
+  const EscapeSettings s = settings_from_yaml();
+  StuckEscape e(s);
+  bool started = false;
+  Eigen::Vector3d p(0, 0, 1.5);
+  EscapePhase phase = EscapePhase::kNone;
+  int backoffs = 0;
+  double t = 0;
+  for (; t < 60 && phase != EscapePhase::kNoPassage && p.x() < 12; t += 1.0 / 30) {
+    p = fly_toward(p, phase == EscapePhase::kNone ? kGoal : e.target(), pocket);
+    phase = e.update(t, p, kGoal, pocket, &started);
+    if (started && phase == EscapePhase::kBackOff) ++backoffs;
+    if (started && phase == EscapePhase::kAttempt) {
+      // A way around: its approach point is outside the pocket's mouth, beside a side wall.
+      EXPECT_GE(std::abs(e.target().y()), 2.0 + s.clearance_m - 1e-9) << e.reason();
+      EXPECT_LT(e.target().x(), 4.0) << e.reason();
+    }
+  }
+  EXPECT_NE(phase, EscapePhase::kNoPassage) << e.reason();
+  EXPECT_GE(p.x(), 12.0) << "stuck at " << p.transpose();
+  EXPECT_GE(backoffs, 2);  // the first back-off (2 m) was still inside the pocket
+  EXPECT_LE(t, 3 + s.max_time_s + 10);
+}
+
+// The time budget: "no passage" at the latest escape_max_time_s after the stuck detection,
+// and escape_give_up_margin_s before the flight's limit when that comes first.
+TEST(StuckEscape, EndsInNoPassageWithinItsTimeBudgetAndBeforeTheFlightLimit) {
+  const EscapeSettings s = settings_from_yaml();
+  const PointListSource closed;  // the wall the map does not show: every way fails
+  for (const double limit : {1e9, 20.0}) {
+    StuckEscape e(s);
+    e.set_time_limit(limit);
+    bool started = false;
+    double t = 0, stuck_t = -1;
+    Eigen::Vector3d p(0, 0, 1.5);
+    EscapePhase phase = EscapePhase::kNone;
+    for (; t < 300 && phase != EscapePhase::kNoPassage; t += 1.0 / 30) {
+      Eigen::Vector3d to = phase == EscapePhase::kNone ? kGoal : e.target();
+      Eigen::Vector3d step = to - p;
+      if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
+      p += step;
+      p.x() = std::min(p.x(), 4.4);
+      phase = e.update(t, p, kGoal, closed, &started);
+      if (started && stuck_t < 0) stuck_t = t;
+    }
+    ASSERT_EQ(phase, EscapePhase::kNoPassage) << limit;
+    EXPECT_NE(std::string(e.reason()).find("out of time"), std::string::npos) << e.reason();
+    EXPECT_LE(t, std::min(stuck_t + s.max_time_s, limit - s.give_up_margin_s) + 0.1) << limit;
+    EXPECT_GE(t, std::min(stuck_t + s.max_time_s, limit - s.give_up_margin_s) - 0.1) << limit;
+    EXPECT_LT(e.attempts(), s.max_attempts);  // the budget, not the count, ended it
+  }
 }
 
 TEST(StuckEscape, BadParametersAreRefused) {

@@ -359,6 +359,57 @@ TEST(MpcPlanner, DetourPicksTheFreeSideAndKeepsIt) {
   EXPECT_EQ(planner.choose_detour(p0, dir, 3.0, 40, trunk(3.0)), 0.0);
 }
 
+// A beam across the whole course at the flight height, 1.5 m ahead (no horizontal heading
+// up to 70 deg is free):
+// after detour_pitch_blocked_steps steps the detour climbs or descends, the corridor it
+// picks is free (checked against the points independently) and ends within the altitude
+// limits; with limits that allow neither, the heading stays horizontal.
+TEST(MpcPlanner, DetourClimbsOrDescendsPastABeamWithinTheAltitudeLimits) {
+  const MpcSettings s = test::default_settings();
+  std::vector<Eigen::Vector3d> pts;  // beam at x = 4, z 0.8..1.2, y -15..15, every 0.1 m
+  for (double y = -15; y <= 15 + 1e-9; y += 0.1)
+    for (double z = 0.8; z <= 1.2 + 1e-9; z += 0.1) pts.emplace_back(4, y, z);
+  const PointListSource beam(pts, {});
+  const Eigen::Vector3d p0(2.5, 0, 1), dir(1, 0, 0);
+  MpcPlanner planner(s);
+  planner.set_altitude_limits(0.6, 5.5);
+  for (int i = 1; i < s.detour_pitch_blocked_steps; ++i) {
+    planner.choose_detour(p0, dir, 3.0, 40, beam);
+    EXPECT_EQ(planner.detour_pitch_rad(), 0.0) << "step " << i;
+    EXPECT_EQ(planner.detour_offset_rad(), 0.0) << "nothing horizontal is free";
+  }
+  const double offset = planner.choose_detour(p0, dir, 3.0, 40, beam);
+  const double pitch = planner.detour_pitch_rad();
+  ASSERT_NE(pitch, 0.0);
+  EXPECT_GT(pitch, 0.0);  // under the beam is below the altitude floor here
+  EXPECT_LE(std::abs(pitch), s.detour_pitch_max_rad + 1e-9);
+  const double length = s.detour_min_lookahead_m;
+  const Eigen::Vector3d d(std::cos(pitch) * std::cos(offset), std::cos(pitch) * std::sin(offset),
+                          std::sin(pitch));
+  for (double t = s.detour_sample_m; t <= length + 1e-9; t += s.detour_sample_m)
+    EXPECT_GE(beam.nearest_distance(p0 + t * d), s.detour_clearance_m - 1e-9) << t;
+  EXPECT_LE(p0.z() + length * std::sin(pitch), 5.5);
+  // The next smaller climb is blocked (the smallest free one was taken).
+  if (pitch - s.detour_pitch_step_rad > 1e-9) {
+    const double q = pitch - s.detour_pitch_step_rad;
+    bool blocked = false;
+    for (double t = s.detour_sample_m; t <= length + 1e-9; t += s.detour_sample_m)
+      blocked =
+          blocked || beam.nearest_distance(p0 + t * Eigen::Vector3d(std::cos(q), 0, std::sin(q))) <
+                         s.detour_clearance_m;
+    EXPECT_TRUE(blocked);
+  }
+  // A ceiling at 1.5 m and a floor at 0.9 m: no climb or descent ends inside; horizontal.
+  MpcPlanner low(s);
+  low.set_altitude_limits(0.9, 1.5);
+  for (int i = 0; i < 2 * s.detour_pitch_blocked_steps; ++i)
+    low.choose_detour(p0, dir, 3.0, 40, beam);
+  EXPECT_EQ(low.detour_pitch_rad(), 0.0);
+  // Once the line is free again the detour is horizontal and straight.
+  EXPECT_EQ(planner.choose_detour(p0, dir, 3.0, 40, PointListSource()), 0.0);
+  EXPECT_EQ(planner.detour_pitch_rad(), 0.0);
+}
+
 // In front of a trunk on the line at low speed the vehicle gets past it (no hovering in the
 // local minimum of repulsion vs goal pull) and keeps the clearance, edge points or not.
 TEST(MpcPlanner, TrunkOnTheLineIsPassedAtLowSpeed) {
