@@ -4,6 +4,9 @@
 //     100 warm-up solves then 200 timed warm-started solves of the same NLP).
 //   Forest/*: closed-loop flight through a pillar field with M = 1, 3, 5 nearest points,
 //     with and without edge adjustment (the paper's Fig. 9), one plan() per step.
+//   HardStep/*: closed loop into a wall with a 1.6 m window (the stuck escape: back off,
+//     attempts) and at a beam across the course (the 3-D detour), the MPC plugin's step
+//     (escape update + plan()); counters for all steps and for the escape / 3-D ones.
 // Each benchmark runs its whole sequence once and reports median / p90 / p99 (ms) and
 // iterations as counters; google-benchmark's own time column is the whole sequence.
 #include <benchmark/benchmark.h>
@@ -21,6 +24,7 @@
 #include "bench/multiple_shooting_nlp.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
 #include "models/point_mass/point_mass.hpp"
+#include "plugins/mpc/escape.hpp"
 #include "plugins/mpc/map_source.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
 
@@ -300,6 +304,87 @@ BENCHMARK(BM_Forest)
     ->ArgsProduct({{1, 3, 5}, {1, 0}, {1}})
     ->Args({3, 1, 0})  // primal-only warm start (the reference's way), for comparison
     ->ArgNames({"M", "edge", "duals"})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+// A wall across at x = 6 with a 1.6 m window centred (y 0.6, z 1.5) (world 0), or a beam
+// across at x = 6, z 0.8..1.2 (world 1); points every 0.1 m; flown from (0, 0, 1) toward
+// (30, 0, 1) at 5 m/s with the plugin's step: the escape's update, then plan() toward its
+// target when it runs (detour off, 2 m/s, camera on the goal).
+void BM_HardStep(benchmark::State& st) {
+  const bool beam = st.range(0) != 0;
+  const MpcSettings s = settings_from("");
+  std::vector<Eigen::Vector3d> obstacles;
+  for (double y = -10; y <= 10 + 1e-9; y += 0.1)
+    for (double z = 0; z <= 6 + 1e-9; z += 0.1) {
+      const bool in_window = std::abs(y - 0.6) < 0.8 && std::abs(z - 1.5) < 0.8;
+      if (beam ? (z >= 0.8 - 1e-9 && z <= 1.2 + 1e-9) : !in_window) obstacles.emplace_back(6, y, z);
+    }
+  models::ObstacleMap map;
+  map.build_from_points(obstacles, {});
+  const MapSource src(&map);
+  const EscapeSettings es = load_escape_settings(mpc_default_params());
+  std::vector<double> ms, special_ms, iters, wall, escape_ms, solve_ms;
+  double min_clear = 1e9, final_x = 0;
+  int fallbacks = 0, special = 0, attempts = 0;
+  for (auto _ : st) {
+    MpcPlanner planner(s);
+    StuckEscape escape(es);
+    planner.set_altitude_limits(es.altitude_min_m, es.altitude_max_m);
+    State x = rest_at({0, 0, 1});
+    const Eigen::Vector3d goal(30, 0, 1);
+    PlanResult r;
+    for (int i = 0; i < 900; ++i) {  // 30 s
+      const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_cpu_ms();
+      bool started = false;
+      const Eigen::Vector3d p = x.segment<3>(models::kPx);
+      const EscapePhase phase = escape.update(i * s.dt_s, p, goal, src, &started);
+      escape_ms.push_back(thread_cpu_ms() - c0);
+      const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;
+      if (phase == EscapePhase::kNoPassage) break;
+      planner.set_detour(!escaping);
+      if (escaping)
+        planner.set_look_at(goal);
+      else
+        planner.clear_look_at();
+      planner.plan(x, escaping ? escape.target() : goal, escaping ? es.speed_mps : 5.0, src, r);
+      const double c = thread_cpu_ms() - c0;
+      ms.push_back(c);
+      if (escaping || planner.detour_pitch_rad() != 0) {
+        special_ms.push_back(c);
+        ++special;
+      }
+      wall.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      iters.push_back(r.iterations);
+      solve_ms.push_back(1e3 * r.solve_s);
+      fallbacks += r.fallback != msg::MpcFallback::kNone;
+      x = models::rk4_step(x, r.command, s.dt_s, s.rk4_substeps, s.model);
+      min_clear = std::min(min_clear, src.nearest_distance(x.segment<3>(models::kPx)));
+      if (x(models::kPx) > 12) break;  // through
+    }
+    final_x = x(models::kPx);
+    attempts = escape.total_attempts();
+  }
+  report(st, ms, iters, wall);
+  st.counters["final_x_m"] = final_x;
+  st.counters["min_clearance_m"] = min_clear;
+  st.counters["fallbacks"] = fallbacks;
+  st.counters["special_steps"] = special;  // escaping, or climbing/descending (3-D detour)
+  st.counters["escape_attempts"] = attempts;
+  st.counters["escape_update_p99_ms"] = percentile(escape_ms, 0.99);  // CPU, in the step
+  st.counters["ipopt_wall_p99_ms"] = percentile(solve_ms, 0.99);      // wall, in the step
+  st.counters["iter_p99"] = percentile(iters, 0.99);
+  if (!special_ms.empty()) {
+    st.counters["special_median_ms"] = percentile(special_ms, 0.5);
+    st.counters["special_p99_ms"] = percentile(special_ms, 0.99);
+  }
+}
+BENCHMARK(BM_HardStep)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("beam")
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

@@ -197,6 +197,19 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
     backoffs_ = 0;
     stuck_t_s_ = -1;
   }
+  // After an escape the flight's limit ends in "no passage" too: the goal was not reached
+  // by any way tried (a timeout would hide that the vehicle had been stuck).
+  if (phase_ == EscapePhase::kNone && total_attempts_ > 0 &&
+      t_s >= time_limit_s_ - s_.give_up_margin_s) {
+    phase_ = EscapePhase::kNoPassage;
+    std::snprintf(reason_.data(), reason_.size(),
+                  "mpc: no passage found: %d escape attempts, the goal not reached before the "
+                  "flight's limit (%.1f m from the goal at t = %.1f s)",
+                  total_attempts_, dist, t_s);
+    phase_t_s_ = t_s;
+    *started = true;
+    return phase_;
+  }
   if ((phase_ == EscapePhase::kBackOff || phase_ == EscapePhase::kAttempt) && out_of_time(t_s)) {
     phase_ = EscapePhase::kNoPassage;
     std::snprintf(reason_.data(), reason_.size(),

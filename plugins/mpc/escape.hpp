@@ -25,7 +25,8 @@
 // "free". After escape_max_attempts attempts, when no untried candidate is free, after
 // escape_max_time_s since the stuck detection, or escape_give_up_margin_s before the
 // flight's time limit (set_time_limit()), the outcome is "no passage found": the MPC
-// brakes and the run ends (exit 1), before the flight would time out. The target is flown by the
+// brakes and the run ends (exit 1), before the flight would time out. So does a flight
+// that escaped at least once and is not at the goal by then. The target is flown by the
 // ordinary MPC (its collision terms, its fallbacks), at escape_speed_mps, detour off.
 //
 // Nothing changes while the vehicle makes progress: flights that never get stuck are the

@@ -218,6 +218,44 @@ TEST(StuckEscape, EndsInNoPassageWithinItsTimeBudgetAndBeforeTheFlightLimit) {
   }
 }
 
+// After an escape the vehicle creeps on (progress, never stuck again) but does not reach
+// the goal: "no passage" escape_give_up_margin_s before the flight's limit, not a timeout.
+// Without an escape in the flight the limit is left to the collision monitor.
+TEST(StuckEscape, AFlightThatEscapedEndsInNoPassageBeforeItsLimit) {
+  const EscapeSettings s = settings_from_yaml();
+  const PointListSource none;
+  for (const bool gets_stuck : {true, false}) {
+    StuckEscape e(s);
+    const double limit = 40.0;
+    e.set_time_limit(limit);
+    bool started = false, released = !gets_stuck;
+    Eigen::Vector3d p(0, 0, 1.5);
+    EscapePhase phase = EscapePhase::kNone;
+    double t = 0;
+    for (; t < limit && phase != EscapePhase::kNoPassage; t += 1.0 / 30) {
+      if (released) {
+        p.x() += 0.4 / 30;  // 1 m per 2.5 s: progress within every 3 s window
+      } else {
+        Eigen::Vector3d to = phase == EscapePhase::kNone ? kGoal : e.target();
+        Eigen::Vector3d step = to - p;
+        if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
+        p += step;
+        p.x() = std::min(p.x(), 4.4);
+      }
+      phase = e.update(t, p, kGoal, none, &started);
+      if (started && phase == EscapePhase::kAttempt) released = true;
+    }
+    if (gets_stuck) {
+      EXPECT_EQ(phase, EscapePhase::kNoPassage);
+      EXPECT_NEAR(t, limit - s.give_up_margin_s, 0.1);
+      EXPECT_NE(std::string(e.reason()).find("flight's limit"), std::string::npos) << e.reason();
+    } else {
+      EXPECT_EQ(phase, EscapePhase::kNone);
+      EXPECT_EQ(e.total_attempts(), 0);
+    }
+  }
+}
+
 TEST(StuckEscape, BadParametersAreRefused) {
   kestrel::Params p = kestrel::mpc::mpc_default_params();
   p = kestrel::Params::overlay(
