@@ -254,7 +254,12 @@ double MpcPlanner::choose_detour(const Eigen::Vector3d& p0, const Eigen::Vector3
     if (offset != 0) detour_side_ = offset > 0 ? 1 : -1;
     return detour_offset_rad_;
   }
-  if (!have_horizontal) return detour_offset_rad_;  // hold the last choice, climb included
+  if (!have_horizontal) {
+    // Hold the last choice, its climb included while that stays within the altitude limits.
+    const double end_z = p0.z() + length * std::sin(detour_pitch_rad_);
+    if (end_z > altitude_max_m_ || end_z < altitude_min_m_) detour_pitch_rad_ = 0;
+    return detour_offset_rad_;
+  }
   detour_pitch_rad_ = 0;
   detour_side_ = choice > 0 ? 1 : -1;
   detour_offset_rad_ = choice;
@@ -341,6 +346,17 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
     const bool reached = !detouring && s >= dist;
     pr.waypoint_position_m[k] = reached ? goal : Eigen::Vector3d(p0 + s * path);
     pr.waypoint_velocity_mps[k] = reached ? Eigen::Vector3d::Zero() : Eigen::Vector3d(speed * path);
+    // A climbing or descending detour's horizon reaches beyond its tested corridor: its
+    // waypoints stay within the altitude limits (level where they would leave them).
+    if (pitch != 0) {
+      Eigen::Vector3d& w = pr.waypoint_position_m[k];
+      const double z =
+          std::clamp(w.z(), std::min(altitude_min_m_, p0.z()), std::max(altitude_max_m_, p0.z()));
+      if (z != w.z()) {
+        w.z() = z;
+        pr.waypoint_velocity_mps[k].z() = 0;
+      }
+    }
   }
   if (settings_.edge_adjustment) {
     const double unsafe = settings_.collision_distance_m();

@@ -405,6 +405,20 @@ TEST(MpcPlanner, DetourClimbsOrDescendsPastABeamWithinTheAltitudeLimits) {
   for (int i = 0; i < 2 * s.detour_pitch_blocked_steps; ++i)
     low.choose_detour(p0, dir, 3.0, 40, beam);
   EXPECT_EQ(low.detour_pitch_rad(), 0.0);
+  // The horizon reaches beyond the tested corridor: its waypoints stay below the ceiling.
+  MpcPlanner capped(s);
+  capped.set_altitude_limits(0.6, 3.0);
+  models::State x = models::State::Zero();
+  x.segment<3>(models::kPx) = p0;
+  x(models::kAz) = 9.81;
+  PlanResult r;
+  for (int i = 0; i < s.detour_pitch_blocked_steps; ++i) capped.plan(x, {40, 0, 1}, 5.0, beam, r);
+  ASSERT_GT(capped.detour_pitch_rad(), 0.0);
+  double top = 0;
+  for (int k = 1; k <= capped.nlp().horizon(); ++k)
+    top = std::max(top, capped.nlp().problem().waypoint_position_m[k].z());
+  EXPECT_LE(top, 3.0 + 1e-9);
+  EXPECT_GT(top, 2.5);  // it does climb
   // Once the line is free again the detour is horizontal and straight.
   EXPECT_EQ(planner.choose_detour(p0, dir, 3.0, 40, PointListSource()), 0.0);
   EXPECT_EQ(planner.detour_pitch_rad(), 0.0);
