@@ -24,14 +24,17 @@
 // Payload lifetime: a fifo channel holds up to `capacity` values plus the consumer's copy
 // of the last value popped (for latest()); a latest channel holds up to three values.
 // Size Pool<T>s for that (a Handle in a channel keeps its slot in use).
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "executive/base/error.hpp"
+#include "executive/base/time.hpp"
 #include "executive/mailbox.hpp"
 #include "executive/ports.hpp"
 #include "executive/spsc_ring.hpp"
@@ -63,24 +66,33 @@ class ChannelBase {
   virtual const std::string& type_name() const = 0;
 
   // Fault injection (executive/fault.hpp). Producer side, instead of commit(): commits
-  // the staged values with NaN in their numeric fields (kestrel_poison(T&), found by ADL
-  // next to the message type). can_poison(): whether the type has one.
-  virtual void commit_poisoned() = 0;
+  // the staged values with `value` (NaN, or a huge number) in their numeric fields
+  // (kestrel_poison(T&, double), found by ADL next to the message type). can_poison():
+  // whether the type has one.
+  virtual void commit_poisoned(double value) = 0;
   virtual bool has_staged() const = 0;  // the producer's job staged something to commit
   virtual bool can_poison() const = 0;
   // Consumer side, at the consumer's release: a cut input reads nothing (latest() is
   // nullptr, pop() false) until it is restored.
   virtual void set_cut(bool cut) = 0;
+  // Fault `delay`, producer side. reserve_delay() at setup: room for `slots` held values
+  // (a value that finds the line full is dropped and counted in dropped()). Instead of
+  // commit(): commit_delayed() holds the staged values back until due_ns; commit_due()
+  // commits, in order, every held value due at or before now_ns (called at each of the
+  // producer's commits, before its own values).
+  virtual void reserve_delay(std::size_t slots) = 0;
+  virtual void commit_delayed(Nanoseconds due_ns) = 0;
+  virtual void commit_due(Nanoseconds now_ns) = 0;
 };
 
-// A message type opts in to the `nan` fault by a kestrel_poison(T&) found by ADL. A trait,
+// A message type opts in to the `nan` fault by a kestrel_poison(T&, double) found by ADL. A trait,
 // not a concept: the executive's headers stay C++17-clean for plugins that must build as
 // C++17 (ROS 1's message headers do not compile as C++20).
 template <typename T, typename = void>
 struct IsPoisonable : std::false_type {};
 template <typename T>
-struct IsPoisonable<T, std::void_t<decltype(kestrel_poison(std::declval<T&>()))>> : std::true_type {
-};
+struct IsPoisonable<T, std::void_t<decltype(kestrel_poison(std::declval<T&>(), 0.0))>>
+    : std::true_type {};
 template <typename T>
 inline constexpr bool Poisonable = IsPoisonable<T>::value;
 
@@ -111,16 +123,16 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
     committed_.fetch_add(staged.size(), std::memory_order_relaxed);
   }
 
-  void commit_poisoned() override {
+  void commit_poisoned(double fill) override {
     if constexpr (Poisonable<T>) {
       const auto& staged = from_.staged();
       if (staged.empty()) return;
       T value = staged.back();
-      kestrel_poison(value);
+      kestrel_poison(value, fill);
       if (ring_) {
         for (std::size_t i = 0; i < staged.size(); ++i) {
           T v = staged[i];
-          kestrel_poison(v);
+          kestrel_poison(v, fill);
           if (!ring_->try_push(v)) dropped_.fetch_add(1, std::memory_order_relaxed);
         }
       } else {
@@ -134,6 +146,38 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
   bool can_poison() const override { return Poisonable<T>; }
   bool has_staged() const override { return !from_.staged().empty(); }
   void set_cut(bool cut) override { cut_ = cut; }
+
+  void reserve_delay(std::size_t slots) override {
+    held_.assign(std::max<std::size_t>(slots, 1), {});
+    held_first_ = held_count_ = 0;
+  }
+  void commit_delayed(Nanoseconds due_ns) override {
+    const auto& staged = from_.staged();
+    if (staged.empty()) return;
+    // A latest channel passes only the newest of a job's values; a fifo all of them.
+    for (std::size_t i = ring_ ? 0 : staged.size() - 1; i < staged.size(); ++i) {
+      if (held_count_ == held_.size()) {
+        dropped_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      Held& h = held_[(held_first_ + held_count_++) % held_.size()];
+      h.due_ns = due_ns;
+      h.value = staged[i];
+    }
+  }
+  void commit_due(Nanoseconds now_ns) override {
+    while (held_count_ > 0 && held_[held_first_].due_ns <= now_ns) {
+      const T& value = held_[held_first_].value;
+      if (ring_) {
+        if (!ring_->try_push(value)) dropped_.fetch_add(1, std::memory_order_relaxed);
+      } else {
+        mailbox_->write(value);
+      }
+      committed_.fetch_add(1, std::memory_order_relaxed);
+      held_first_ = (held_first_ + 1) % held_.size();
+      --held_count_;
+    }
+  }
 
   void latch() override {
     if (ring_)
@@ -181,6 +225,13 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
   std::unique_ptr<Mailbox<T>> mailbox_;
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::uint64_t> committed_{0};
+  // Producer side: values held back by a `delay` fault, oldest at held_first_.
+  struct Held {
+    Nanoseconds due_ns = 0;
+    T value{};
+  };
+  std::vector<Held> held_;
+  std::size_t held_first_ = 0, held_count_ = 0;
   // Consumer side.
   std::uint64_t visible_end_ = 0;  // fifo: values [popped_, visible_end_) are visible
   std::uint64_t popped_ = 0;

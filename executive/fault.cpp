@@ -6,8 +6,9 @@
 namespace kestrel {
 namespace {
 
-const std::vector<std::string> kKeys = {"action",      "target", "at_s",  "from_s",    "until_s",
-                                        "probability", "seed",   "round", "overrun_ms"};
+const std::vector<std::string> kKeys = {"action",     "target",      "at_s", "from_s",
+                                        "until_s",    "probability", "seed", "round",
+                                        "overrun_ms", "delay_ms",    "value"};
 
 // Messages name the entry ("file:line: faults[i]" or "--fault SPEC") and the key.
 std::string line_where(const YAML::Node&, const std::string& where) { return where; }
@@ -41,7 +42,9 @@ Nanoseconds seconds(const YAML::Node& map, const std::string& where, const std::
 
 std::string FaultSpec::text() const { return action + "@" + target; }
 
-bool is_channel_fault(const std::string& a) { return a == "drop" || a == "freeze" || a == "nan"; }
+bool is_channel_fault(const std::string& a) {
+  return a == "drop" || a == "freeze" || a == "nan" || a == "delay";
+}
 bool is_executive_fault(const std::string& a) {
   return is_channel_fault(a) || a == "kill_input" || a == "overrun";
 }
@@ -117,6 +120,20 @@ FaultSpec parse_fault(const YAML::Node& map, const std::string& where) {
     f.overrun_ns = static_cast<Nanoseconds>(std::llround(ms * 1e6));
   } else if (map["overrun_ms"]) {
     fail(map["overrun_ms"], where, "overrun_ms", "only an overrun takes overrun_ms");
+  }
+  if (map["value"]) {
+    if (f.action != "nan") fail(map["value"], where, "value", "only a nan takes value");
+    f.value = number(map, where, "value");
+  }
+  if (f.action == "delay") {
+    if (!map["delay_ms"]) throw ConfigError(line_where(map, where) + ": delay needs delay_ms");
+    const double ms = number(map, where, "delay_ms");
+    if (!(ms > 0 && ms <= 1e4))
+      fail(map["delay_ms"], where, "delay_ms",
+           "must be in (0, 1e4] (got " + map["delay_ms"].Scalar() + ")");
+    f.delay_ns = static_cast<Nanoseconds>(std::llround(ms * 1e6));
+  } else if (map["delay_ms"]) {
+    fail(map["delay_ms"], where, "delay_ms", "only a delay takes delay_ms");
   }
   return f;
 }

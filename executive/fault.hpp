@@ -7,6 +7,7 @@
 //     - {action: drop, target: perception.obstacles, from_s: 1.05}   # silent perception
 //     - {action: solve_fail, target: mpc, round: 2, at_s: 3.0}       # a plugin's own fault
 //     - {action: overrun, target: mpc, overrun_ms: 40, probability: 0.1, seed: 7}
+//     - {action: delay, target: perception.obstacles, delay_ms: 150, from_s: 2.0}
 //   kestrel run ... --fault drop@perception.obstacles,from_s=1.05
 //                   --fault solve_fail@mpc,round=2,at_s=3.0
 //
@@ -20,8 +21,13 @@
 //   drop        (target task.port, an output): the job's values are not committed to
 //               the port's channels (the readers keep the previous value)
 //   freeze      (task.port): like drop, for ever from the first event on (from_s / at_s)
-//   nan         (task.port): the committed values get NaN in their numeric fields (needs
-//               a `kestrel_poison(T&)` for the message type, plugins/messages/messages.hpp)
+//   delay       (task.port, delay_ms): the job's values are held back and committed at the
+//               producer's first deadline at or after (this deadline + delay_ms), in
+//               order, ahead of that job's own values; a consumer sees them late (and
+//               its staleness check sees their stamps as old)
+//   nan         (task.port): the committed values get NaN in their numeric fields, or
+//               `value` (a finite number, e.g. 1e20) (needs a `kestrel_poison(T&, double)`
+//               for the message type, plugins/messages/messages.hpp)
 //   kill_input  (task.port, an input): the job reads nothing from it (latest() is null,
 //               pop() empty), as if the channel were cut
 //   overrun     (task): the job busy-waits overrun_ms after its step (real clock: a
@@ -49,15 +55,17 @@ struct FaultSpec {
   bool once = false;  // at_s: the first event at or after from_ns only
   double probability = 1.0;
   std::uint64_t seed = 0;
-  int round = 0;               // solve_fail
-  Nanoseconds overrun_ns = 0;  // overrun
-  std::string where;           // "file:line: faults[i]" or "--fault SPEC", for messages
+  int round = 0;                                            // solve_fail
+  Nanoseconds overrun_ns = 0;                               // overrun
+  Nanoseconds delay_ns = 0;                                 // delay
+  double value = std::numeric_limits<double>::quiet_NaN();  // nan: what the fields get
+  std::string where;  // "file:line: faults[i]" or "--fault SPEC", for messages
 
   std::string text() const;  // "drop@perception.obstacles" for logs and summaries
 };
 
 // The executive's own actions (the rest are plugin faults).
-bool is_channel_fault(const std::string& action);  // drop, freeze, nan
+bool is_channel_fault(const std::string& action);  // drop, freeze, nan, delay
 bool is_executive_fault(const std::string& action);
 
 // Parses one `faults:` entry (a YAML map) or one --fault string. ConfigError naming

@@ -24,6 +24,13 @@ namespace {
 
 constexpr Nanoseconds kNever = std::numeric_limits<Nanoseconds>::max();
 
+// An output fault's effect on one commit; when several fire, the larger wins (a drop over a
+// delay over a nan).
+constexpr std::uint8_t kFaultNan = 1, kFaultDelay = 2, kFaultDrop = 3;
+std::uint8_t fault_kind(const std::string& action) {
+  return action == "nan" ? kFaultNan : action == "delay" ? kFaultDelay : kFaultDrop;
+}
+
 // A task's job moves idle -> running -> done -> idle (committed by the dispatcher), or,
 // when the dispatcher reaches the deadline first (real clock), running -> late -> idle
 // (the worker commits when it finishes: publish late).
@@ -74,11 +81,13 @@ struct Task {
   // Faults (executive/fault.hpp). Out faults act on the channels of one output port.
   struct OutFault {
     FaultTrigger* trigger = nullptr;
-    bool poison = false;                // nan; else drop / freeze
+    std::uint8_t kind = 0;              // kFaultNan, kFaultDelay or kFaultDrop (drop, freeze)
     std::vector<std::size_t> channels;  // indices into out_channels
   };
   std::vector<OutFault> out_faults;
-  std::vector<std::uint8_t> channel_fault;  // per out channel, this commit: 0, kNan, kDrop
+  std::vector<std::uint8_t> channel_fault;  // per out channel, this commit: 0 or a kFault*
+  std::vector<Nanoseconds> channel_delay;   // per out channel: its delay fault's delay, or 0
+  std::vector<double> channel_fill;         // per out channel, this commit: a nan's value
   std::vector<std::pair<ChannelBase*, FaultTrigger*>> input_cuts;
   std::vector<FaultTrigger*> overruns;
   std::vector<PortBase*> outputs;
@@ -216,23 +225,28 @@ struct Scheduler::Impl {
     }
   }
 
-  static constexpr std::uint8_t kFaultNan = 1, kFaultDrop = 2;  // a drop wins over a nan
-
   void commit_with_faults(Task& task) {
     std::fill(task.channel_fault.begin(), task.channel_fault.end(), 0);
+    // Values a delay held back and now due go first: they are older than this job's.
+    for (std::size_t i = 0; i < task.out_channels.size(); ++i)
+      if (task.channel_delay[i] > 0) task.out_channels[i]->commit_due(task.job_deadline);
     for (auto& f : task.out_faults) {
       // A commit with nothing staged is no event: an `at_s` fault waits for a value.
       if (!task.out_channels[f.channels.front()]->has_staged()) continue;
       if (!f.trigger->fires(task.job_deadline, static_cast<std::uint64_t>(task.job_k))) continue;
-      for (std::size_t i : f.channels)
-        task.channel_fault[i] = std::max(task.channel_fault[i], f.poison ? kFaultNan : kFaultDrop);
+      for (std::size_t i : f.channels) {
+        task.channel_fault[i] = std::max(task.channel_fault[i], f.kind);
+        if (f.kind == kFaultNan) task.channel_fill[i] = f.trigger->spec().value;
+      }
     }
     for (std::size_t i = 0; i < task.out_channels.size(); ++i) {
-      if (task.channel_fault[i] == kFaultDrop) continue;
-      if (task.channel_fault[i] == kFaultNan)
-        task.out_channels[i]->commit_poisoned();
-      else
-        task.out_channels[i]->commit();
+      ChannelBase* channel = task.out_channels[i];
+      switch (task.channel_fault[i]) {
+        case kFaultDrop: break;
+        case kFaultDelay: channel->commit_delayed(task.job_deadline + task.channel_delay[i]); break;
+        case kFaultNan: channel->commit_poisoned(task.channel_fill[i]); break;
+        default: channel->commit(); break;
+      }
     }
   }
 
@@ -491,7 +505,7 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
     }
     for (const FaultTrigger* f : task->context->unclaimed_faults())
       throw ConfigError(f->spec().where + ": " + who + " implements no fault '" + f->spec().action +
-                        "' (the executive's: drop, freeze, nan, kill_input, overrun)");
+                        "' (the executive's: drop, freeze, nan, delay, kill_input, overrun)");
     for (const auto& port : task->context->ports())
       if (port->direction() == PortBase::Direction::kOutput) task->outputs.push_back(port.get());
     s.tasks.push_back(std::move(task));
@@ -535,6 +549,7 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
       throw ConfigError(where + ": " + e.what());
     }
     connected_inputs.push_back(&to);
+    Nanoseconds channel_delay = 0;
     for (auto& f : s.faults) {
       const FaultSpec& spec = f->spec();
       if (spec.action == "kill_input" && spec.target == c.to)
@@ -546,13 +561,25 @@ Scheduler::Scheduler(SchedulerOptions options, std::vector<TaskSetup> setups,
       auto it = std::find_if(from_task->out_faults.begin(), from_task->out_faults.end(),
                              [&](const Task::OutFault& o) { return o.trigger == f.get(); });
       if (it == from_task->out_faults.end()) {
-        from_task->out_faults.push_back({f.get(), spec.action == "nan", {}});
+        from_task->out_faults.push_back({f.get(), fault_kind(spec.action), {}});
         it = from_task->out_faults.end() - 1;
       }
       it->channels.push_back(from_task->out_channels.size());
+      if (spec.action == "delay") {
+        if (channel_delay > 0)
+          throw ConfigError(spec.where + ": " + c.from + " already has a delay fault (one each)");
+        channel_delay = spec.delay_ns;
+        // Room for every job the delay spans (a fifo: a ring's worth each), preallocated.
+        const std::size_t jobs =
+            static_cast<std::size_t>(spec.delay_ns / std::max<Nanoseconds>(from_task->period, 1)) +
+            2;
+        channel->reserve_delay(jobs * channel->capacity());
+      }
     }
     from_task->out_channels.push_back(channel.get());
     from_task->channel_fault.push_back(0);
+    from_task->channel_delay.push_back(channel_delay);
+    from_task->channel_fill.push_back(0.0);
     to_task->inputs.push_back(channel.get());
     s.channel_info.push_back({c.from, c.to, from.type_name(), c.kind, channel->capacity(), 0, 0});
     s.channels.push_back(std::move(channel));

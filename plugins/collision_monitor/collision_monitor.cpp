@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "executive/base/input_limits.hpp"
+
 extern const char kestrel_collision_monitor_yaml[];
 
 namespace kestrel::collision_monitor {
@@ -40,6 +42,7 @@ void CollisionMonitorPlugin::configure(PluginContext& ctx) {
   sweep_->reset();
   has_previous_ = false;
   states_ = 0;
+  unchecked_states_ = 0;
   contact_ = Contact{};
   outcome_ = "";
 }
@@ -52,6 +55,21 @@ void CollisionMonitorPlugin::stop_once(const StepContext& ctx, const char* name,
 }
 
 void CollisionMonitorPlugin::check(const msg::VehicleState& s, const StepContext& ctx) {
+  // FCL's answers are meaningless this far out (a position of 1e20 gave a false contact):
+  // such a state is not swept, and the run ends as diverged.
+  if (!(s.position_m.cwiseAbs().maxCoeff() <= kMaxCoordinateM)) {
+    if (unchecked_states_++ == 0) {
+      unchecked_t_ns_ = s.t_ns;
+      unchecked_position_m_ = s.position_m;
+      std::snprintf(detail_.data(), detail_.size(),
+                    "vehicle position (%.6g, %.6g, %.6g) at t = %.3f s is not finite or beyond "
+                    "+-%.0e m: the state cannot be checked",
+                    s.position_m.x(), s.position_m.y(), s.position_m.z(),
+                    1e-9 * static_cast<double>(s.t_ns), kMaxCoordinateM);
+      stop_once(ctx, "diverged", 1);
+    }
+    return;
+  }
   const models::SweepStep step = sweep_->add_sample(s.position_m);
   const Nanoseconds t_prev = has_previous_ ? previous_.t_ns : s.t_ns;
   if (sweep_->has_minimum() && sweep_->minimum().sample == states_)
@@ -139,6 +157,11 @@ void CollisionMonitorPlugin::report(Report& report) const {
     report.add("min_clearance_t_s", 1e-9 * static_cast<double>(min_t_ns_));
     report.add_json("min_clearance_position_m", vec(m.center_m));
     report.add("min_clearance_obstacle", body_label(m.body));
+  }
+  report.add("unchecked_states", unchecked_states_);
+  if (unchecked_states_ > 0) {
+    report.add("first_unchecked_t_s", 1e-9 * static_cast<double>(unchecked_t_ns_));
+    report.add_json("first_unchecked_position_m", vec(unchecked_position_m_));
   }
   report.add("contact", static_cast<std::int64_t>(contact_.happened ? 1 : 0));
   if (contact_.happened) {

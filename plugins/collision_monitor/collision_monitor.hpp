@@ -12,6 +12,9 @@
 //   contact                         -> request_stop("collision", 1, detail)
 //   within goal_radius_m (5) of the scene goal, no contact -> request_stop("reached", 0, ...)
 //   release >= timeout              -> request_stop("timeout", 1, ...)
+//   a position not finite or beyond +-1e6 m (executive/base/input_limits.hpp), where FCL's
+//   answers mean nothing          -> request_stop("diverged", 1, ...); such states are
+//                                    counted (unchecked_states), never swept
 // A stop is requested once; states after it are still swept (the clearance report covers
 // the whole run).
 //
@@ -26,7 +29,7 @@
 //
 // Report (summary.json): outcome, outcome_t_s, min_clearance_m with its time, position
 // and obstacle, contact time/position/obstacle/depth, distance_flown_m, states_checked,
-// fcl_queries.
+// fcl_queries, unchecked_states (with the first one's time and position).
 #include <array>
 #include <memory>
 #include <string>
@@ -54,6 +57,7 @@ class CollisionMonitorPlugin final : public Plugin {
   double timeout_s() const { return 1e-9 * static_cast<double>(timeout_ns_); }
   double distance_flown_m() const { return sweep_->path_length_m(); }
   std::int64_t states_checked() const { return states_; }
+  std::int64_t unchecked_states() const { return unchecked_states_; }
 
  private:
   struct Contact {
@@ -78,6 +82,9 @@ class CollisionMonitorPlugin final : public Plugin {
   bool has_previous_ = false;
   msg::VehicleState previous_;
   std::int64_t states_ = 0;
+  std::int64_t unchecked_states_ = 0;  // not finite or beyond the coordinate limit
+  Nanoseconds unchecked_t_ns_ = 0;
+  Eigen::Vector3d unchecked_position_m_ = Eigen::Vector3d::Zero();
   Nanoseconds min_t_ns_ = 0;  // time of the minimum clearance
   Nanoseconds last_t_ns_ = 0;
   Contact contact_;

@@ -156,27 +156,27 @@ struct MpcStatus {
   MpcEscape escape = MpcEscape::kNone;
 };
 
-// Fault injection `nan` (executive/fault.hpp): NaN in every floating-point field.
-inline void kestrel_poison(VehicleState& s) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  s.position_m.setConstant(nan);
-  s.orientation.coeffs().setConstant(nan);
-  s.velocity_mps.setConstant(nan);
-  s.thrust_accel_mps2.setConstant(nan);
-  s.angular_velocity_radps.setConstant(nan);
-  s.yaw_rad = nan;
+// Fault injection `nan` (executive/fault.hpp): `value` (NaN unless the fault gives one, e.g.
+// 1e20 for a huge finite number) in every floating-point field.
+inline void kestrel_poison(VehicleState& s, double value) {
+  s.position_m.setConstant(value);
+  s.orientation.coeffs().setConstant(value);
+  s.velocity_mps.setConstant(value);
+  s.thrust_accel_mps2.setConstant(value);
+  s.angular_velocity_radps.setConstant(value);
+  s.yaw_rad = value;
 }
-inline void kestrel_poison(AccelerationCommand& c) {
-  c.accel_mps2.setConstant(std::numeric_limits<double>::quiet_NaN());
-  c.yaw_rad = std::numeric_limits<double>::quiet_NaN();
+inline void kestrel_poison(AccelerationCommand& c, double value) {
+  c.accel_mps2.setConstant(value);
+  c.yaw_rad = value;
 }
-inline void kestrel_poison(DepthFrame& f) {
-  f.position_m.setConstant(std::numeric_limits<double>::quiet_NaN());
-  f.orientation.coeffs().setConstant(std::numeric_limits<double>::quiet_NaN());
+inline void kestrel_poison(DepthFrame& f, double value) {
+  f.position_m.setConstant(value);
+  f.orientation.coeffs().setConstant(value);
 }
-inline void kestrel_poison(Goal& g) {
-  g.position_m.setConstant(std::numeric_limits<double>::quiet_NaN());
-  g.desired_speed_mps = std::numeric_limits<double>::quiet_NaN();
+inline void kestrel_poison(Goal& g, double value) {
+  g.position_m.setConstant(value);
+  g.desired_speed_mps = value;
 }
 
 }  // namespace kestrel::msg

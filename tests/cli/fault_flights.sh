@@ -10,6 +10,12 @@
 #     (no fallback).
 #   nonfinite_solution once at 2 s: that one job brakes (solver_failed), the flight goes on.
 #   nan in the state estimate for 0.1 s: the MPC brakes on each NaN state (bad_state).
+#   delayed perception (150 ms, past the staleness limit): stale_snapshot brakes, hold;
+#     50 ms (within it): the flight goes on.
+#   delayed commands (150 ms): the plant's watchdog brakes to a hover.
+#   the MPC's obstacle input killed for 0.5 s: a no_snapshot brake on each of its jobs.
+#   the true state at 1e20 m or NaN once: the collision monitor ends the run as diverged
+#     (never a false contact).
 # Usage: fault_flights.sh KESTREL SCHEDULE WORKDIR
 set -u
 KESTREL=$1
@@ -135,6 +141,71 @@ bad=$(report $n mpc_fallback_bad_state)
 wrong=$(commands_where $n '$11 == "bad_state" && $6 != "brake"')
 [ "$wrong" -eq 0 ] || fail "$n: a bad_state command that is not a brake"
 echo "$n: reached; $bad bad_state brakes"
+
+# ---- perception's snapshots delayed 150 ms from 2 s (> max_snapshot_age_s 0.1): every one
+# reaches the MPC too old, it brakes on each and the vehicle holds ----
+n=delayed_perception
+fly $n --forest-seed 1 --speed 7 --duration 4 --fault delay@perception.obstacles,delay_ms=150,from_s=2.0
+[ "$(flight_outcome $n)" = timeout ] || fail "$n: outcome $(flight_outcome $n) (expected timeout: holding)"
+grep -A1 '"fault": "delay@perception.obstacles"' "$WORK/$n/summary.json" | grep -q '"fired": 60' \
+  || fail "$n: the delay did not fire at each of the 60 perception commits in [2, 4) s"
+stale=$(report $n mpc_fallback_stale_snapshot)
+# MPC releases from ~2.04 s (the last undelayed snapshot is then too old) to 4 s: ~59.
+[ "$stale" -ge 55 ] && [ "$stale" -le 60 ] || fail "$n: $stale stale_snapshot brakes (expected ~59)"
+late=$(commands_where $n '$1 > 2.1 && !($6 == "brake" && $11 == "stale_snapshot")')
+[ "$late" -eq 0 ] || fail "$n: $late commands after 2.1 s that are not a stale_snapshot brake"
+speed=$(last_speed $n)
+awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$n: still moving at the end ($speed m/s)"
+echo "$n: $stale stale_snapshot brakes, final speed $speed m/s"
+
+# ---- the same delay of 50 ms stays inside the limit: the flight goes on to the goal ----
+n=delayed_perception_50ms
+fly $n --forest-seed 1 --speed 7 --fault delay@perception.obstacles,delay_ms=50,from_s=2.0
+[ "$code" -eq 0 ] || fail "$n: exit $code (a 50 ms delay is within max_snapshot_age_s 0.1)"
+stale=$(report $n mpc_fallback_stale_snapshot)
+[ "$stale" -eq 0 ] || fail "$n: $stale stale_snapshot brakes (expected none)"
+echo "$n: reached, no stale snapshot"
+
+# ---- the MPC's commands delayed 150 ms from 2 s (> max_command_age_s 0.1): the plant's
+# watchdog treats each as none and brakes to a hover ----
+n=delayed_command
+fly $n --forest-seed 1 --speed 7 --duration 4 --fault delay@mpc.command,delay_ms=150,from_s=2.0
+[ "$(flight_outcome $n)" != collision ] || fail "$n: collided"
+timeouts=$(report $n command_timeouts)
+[ "$timeouts" -eq 1 ] || fail "$n: $timeouts command timeouts (expected 1 lapse)"
+failsafe=$(report $n failsafe_jobs)
+# 500 Hz from ~2.1 s (the last command on time plus 0.1 s) to 4 s: ~950 jobs.
+[ "$failsafe" -gt 900 ] && [ "$failsafe" -lt 980 ] || fail "$n: $failsafe failsafe jobs"
+speed=$(last_speed $n)
+awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$n: still moving at the end ($speed m/s)"
+echo "$n: $timeouts command timeout, $failsafe failsafe jobs, final speed $speed m/s"
+
+# ---- the MPC's obstacle input cut for 0.5 s: it brakes on each job (no_snapshot) ----
+n=killed_input
+fly $n --forest-seed 1 --speed 7 --fault kill_input@mpc.obstacles,from_s=2.0,until_s=2.5
+[ "$code" -eq 0 ] || fail "$n: exit $code (0.5 s of braking must not end the flight)"
+none=$(report $n mpc_fallback_no_snapshot)
+# MPC releases 2.008 + k / 30 s in [2.0, 2.5): 15.
+[ "$none" -eq 15 ] || fail "$n: $none no_snapshot fallbacks (expected 15)"
+wrong=$(commands_where $n '$11 == "no_snapshot" && $6 != "brake"')
+[ "$wrong" -eq 0 ] || fail "$n: a no_snapshot command that is not a brake"
+grep -A1 '"fault": "kill_input@mpc.obstacles"' "$WORK/$n/summary.json" | grep -q '"fired": 15' \
+  || fail "$n: summary.json does not count the 15 cut jobs"
+echo "$n: reached; $none no_snapshot brakes"
+
+# ---- the true state at 1e20 m (and NaN) once at 2 s: the collision monitor cannot check
+# it (FCL gave a false contact there) and ends the run as diverged, never as a collision ----
+for v in 1e20 nan; do
+  n=true_state_$v
+  if [ $v = nan ]; then value=; else value=,value=$v; fi
+  fly $n --forest-seed 1 --speed 7 --duration 4 --fault nan@dynamics.true_state,at_s=2.0$value
+  [ "$code" -eq 1 ] || fail "$n: exit $code (expected 1)"
+  [ "$(flight_outcome $n)" = diverged ] || fail "$n: outcome $(flight_outcome $n) (expected diverged)"
+  [ "$(report $n contact)" -eq 0 ] || fail "$n: a contact was reported"
+  [ "$(report $n unchecked_states)" -eq 1 ] || fail "$n: $(report $n unchecked_states) unchecked states (expected 1)"
+  grep -q '"first_unchecked_t_s": 2.00' "$WORK/$n/summary.json" || fail "$n: the unchecked state is not the one at 2 s"
+  echo "$n: diverged at 2 s, no contact"
+done
 
 # ---- bad fault specs: exit 2 with the spec named ----
 "$KESTREL" run "$SCHEDULE" --forest-seed 1 --out "$WORK/bad" -q --fault bogus@mpc > "$WORK/bad.log" 2>&1

@@ -55,6 +55,13 @@ TEST(FaultSpec, BadSpecsAreRefusedNamingTheKey) {
             std::string::npos);
   EXPECT_NE(error_of("drop@src.out,from_s=1,from_s=2").find("from_s given twice"),
             std::string::npos);
+  EXPECT_NE(error_of("delay@src.out").find("delay needs delay_ms"), std::string::npos);
+  EXPECT_NE(error_of("delay@src.out,delay_ms=0").find("delay_ms: must be in (0, 1e4] (got 0)"),
+            std::string::npos);
+  EXPECT_NE(error_of("drop@src.out,delay_ms=5").find("only a delay takes delay_ms"),
+            std::string::npos);
+  EXPECT_NE(error_of("delay@src,delay_ms=5").find("delay needs task.port"), std::string::npos);
+  EXPECT_EQ(parse_fault_string("delay@src.out,delay_ms=2.5").delay_ns, 2'500'000);
 }
 
 TEST(FaultTrigger, WindowOnceAndSeededProbability) {
@@ -119,6 +126,27 @@ TEST(FaultInjection, DropWindowLosesExactlyItsCommits) {
   // A freeze from 0.5 s keeps everything committed before it: 490 ms is the last.
   const RunResult frozen = run_with({"freeze@src.out,at_s=0.5"});
   EXPECT_EQ(frozen.channels.at(0).committed, 49u);
+}
+
+TEST(FaultInjection, DelayHoldsValuesBackAndDeliversEveryOneLate) {
+  const RunResult clean = run_with({});
+  // The commits at 200..390 ms are held 25 ms: each comes out at the first of the source's
+  // deadlines at or after it is due (230..420 ms), so the sink's jobs at 200, 210 and 220 ms
+  // get nothing and those at 400, 410, 420 ms two values each; none is lost.
+  const RunResult r = run_with({"delay@src.out,delay_ms=25,from_s=0.2,until_s=0.4"});
+  EXPECT_EQ(r.faults.at(0).fault, "delay@src.out");
+  EXPECT_EQ(r.faults.at(0).fired, 20u);
+  EXPECT_EQ(r.channels.at(0).committed, 100u);
+  EXPECT_EQ(r.channels.at(0).dropped, 0u);
+  EXPECT_EQ(*r.report_field("sink", "items"), *clean.report_field("sink", "items"));
+  EXPECT_EQ(std::stoi(*r.report_field("sink", "empty_jobs")),
+            std::stoi(*clean.report_field("sink", "empty_jobs")) + 3);
+  EXPECT_NE(*r.report_field("sink", "hash"), *clean.report_field("sink", "hash"));
+  // Held to the end of the run: the values of the last 9 commits never arrive.
+  const RunResult tail = run_with({"delay@src.out,delay_ms=85,from_s=0.9"});
+  EXPECT_EQ(tail.channels.at(0).committed, 91u);
+  // One delay per port.
+  EXPECT_THROW(run_with({"delay@src.out,delay_ms=5", "delay@src.out,delay_ms=7"}), ConfigError);
 }
 
 TEST(FaultInjection, ProbabilisticDropIsReproducible) {

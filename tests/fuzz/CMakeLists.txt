@@ -16,6 +16,7 @@ set(_deps_trajectory kestrel_trajectory kestrel_collision)
 set(_deps_urdf kestrel_scene kestrel_collision)
 set(_deps_sdf kestrel_scene)
 set(_deps_mesh kestrel_scene)
+set(_deps_ulog kestrel_ulog kestrel_trajectory)
 
 # The corpus of each reader: folders or files, read where they are (never copied).
 set(_corpus_scene ${_cli}/verify_data ${_cli}/hardening_data ${_cli}/verify_data/run_clean)
@@ -28,8 +29,9 @@ set(_corpus_trajectory ${_cli}/verify_data ${_cli}/hardening_data ${_data}/traj_
 set(_corpus_urdf ${_cli}/hardening_data ${_data}/env_forest/aerial_gym_trees)
 set(_corpus_sdf ${_data}/env_forest/px4_forest.sdf)
 set(_corpus_mesh ${_cli}/hardening_data)
+set(_corpus_ulog ${_data}/px4_ulog)
 
-set(KESTREL_FUZZ_READERS scene schedule params trajectory urdf sdf mesh)
+set(KESTREL_FUZZ_READERS scene schedule params trajectory urdf sdf mesh ulog)
 set(KESTREL_FUZZ_READERS ${KESTREL_FUZZ_READERS} PARENT_SCOPE)
 if(KESTREL_FUZZ)
   add_custom_target(kestrel_fuzz_targets)

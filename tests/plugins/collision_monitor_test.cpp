@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "executive/testing.hpp"
@@ -174,6 +175,34 @@ TEST(CollisionMonitor, TimesOutFromTheCourseLengthAndSpeed) {
   EXPECT_EQ(fixed.run.name, "timeout");
   EXPECT_EQ(fixed.run.exit_code, 1);
   EXPECT_EQ(fixed.now, 12'000'000);  // the job released at 10 ms stopped it
+}
+
+TEST(CollisionMonitor, AStateBeyondTheCoordinateLimitIsDivergedNeverAContact) {
+  // A post far off the path: nothing is near. A position of 1e20 m gave a false contact
+  // (FCL's distance is meaningless there); NaN likewise cannot be checked.
+  for (const double bad : {1e20, 2e6, std::numeric_limits<double>::quiet_NaN()}) {
+    Harness h(write_scene("far", {post({10, 30, 2}, 0.5)}));
+    h.fly_x(7.0, 10);
+    h.push({bad, 0, 1}, h.now);
+    h.step();
+    EXPECT_EQ(h.run.name, "diverged") << bad;
+    EXPECT_EQ(h.run.exit_code, 1);
+    EXPECT_NE(h.run.detail.find("cannot be checked"), std::string::npos) << h.run.detail;
+    EXPECT_FALSE(h.monitor.in_contact()) << bad;
+    EXPECT_EQ(h.monitor.unchecked_states(), 1);
+    EXPECT_EQ(h.monitor.states_checked(), 10);
+    // Later good states are checked again (the report covers the whole run).
+    h.push({0.2, 0, 1}, h.now);
+    h.step();
+    EXPECT_EQ(h.monitor.states_checked(), 11);
+    EXPECT_EQ(h.run.calls, 1);
+  }
+  // 1e6 m itself is within the limit: checked (and far from the goal, no stop).
+  Harness edge(write_scene("edge", {}));
+  edge.push({1e6, 0, 1}, 0);
+  edge.step();
+  EXPECT_EQ(edge.monitor.unchecked_states(), 0);
+  EXPECT_EQ(edge.run.calls, 0);
 }
 
 TEST(CollisionMonitor, NeedsASceneFile) {
