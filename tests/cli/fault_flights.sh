@@ -10,7 +10,8 @@
 #     (no fallback).
 #   nonfinite_solution once at 2 s: that one job brakes (solver_failed), the flight goes on.
 #   nan in the state estimate for 0.1 s: the MPC brakes on each NaN state (bad_state).
-#   delayed perception (150 ms, past the staleness limit): stale_snapshot brakes, hold;
+#   delayed perception (150 ms, past the staleness limit): a stale_snapshot brake at each
+#     MPC job, hold;
 #     50 ms (within it): the flight goes on.
 #   delayed commands (150 ms): the plant's watchdog brakes to a hover.
 #   the MPC's obstacle input killed for 0.5 s: a no_snapshot brake on each of its jobs.
@@ -143,17 +144,20 @@ wrong=$(commands_where $n '$11 == "bad_state" && $6 != "brake"')
 echo "$n: reached; $bad bad_state brakes"
 
 # ---- perception's snapshots delayed 150 ms from 2 s (> max_snapshot_age_s 0.1): every one
-# reaches the MPC too old, it brakes on each and the vehicle holds ----
+# reaches the MPC too old, it brakes on each and the vehicle holds. The held snapshots keep
+# their pool slots: a pool of 12 lets perception go on publishing every frame. ----
 n=delayed_perception
-fly $n --forest-seed 1 --speed 7 --duration 4 --fault delay@perception.obstacles,delay_ms=150,from_s=2.0
+fly $n --forest-seed 1 --speed 7 --duration 5 --set perception.map_pool_size=12 \
+  --fault delay@perception.obstacles,delay_ms=150,from_s=2.0
 [ "$(flight_outcome $n)" = timeout ] || fail "$n: outcome $(flight_outcome $n) (expected timeout: holding)"
-grep -A1 '"fault": "delay@perception.obstacles"' "$WORK/$n/summary.json" | grep -q '"fired": 60' \
-  || fail "$n: the delay did not fire at each of the 60 perception commits in [2, 4) s"
+grep -A1 '"fault": "delay@perception.obstacles"' "$WORK/$n/summary.json" | grep -q '"fired": 90' \
+  || fail "$n: the delay did not fire at each of the 90 perception commits in [2, 5) s"
 stale=$(report $n mpc_fallback_stale_snapshot)
-# MPC releases from ~2.04 s (the last undelayed snapshot is then too old) to 4 s: ~59.
-[ "$stale" -ge 55 ] && [ "$stale" -le 60 ] || fail "$n: $stale stale_snapshot brakes (expected ~59)"
-late=$(commands_where $n '$1 > 2.1 && !($6 == "brake" && $11 == "stale_snapshot")')
-[ "$late" -eq 0 ] || fail "$n: $late commands after 2.1 s that are not a stale_snapshot brake"
+# The MPC's releases 2.075 .. 4.975 s: the last snapshot on time (1.975 s) is then too old
+# and every later one arrives 150 ms late.
+[ "$stale" -eq 88 ] || fail "$n: $stale stale_snapshot brakes (expected 88)"
+late=$(commands_where $n '$1 > 2.05 && !($6 == "brake" && $11 == "stale_snapshot")')
+[ "$late" -eq 0 ] || fail "$n: $late commands after 2.05 s that are not a stale_snapshot brake"
 speed=$(last_speed $n)
 awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$n: still moving at the end ($speed m/s)"
 echo "$n: $stale stale_snapshot brakes, final speed $speed m/s"
@@ -184,14 +188,15 @@ echo "$n: $timeouts command timeout, $failsafe failsafe jobs, final speed $speed
 n=killed_input
 fly $n --forest-seed 1 --speed 7 --fault kill_input@mpc.obstacles,from_s=2.0,until_s=2.5
 [ "$code" -eq 0 ] || fail "$n: exit $code (0.5 s of braking must not end the flight)"
+# MPC releases 2.008 + k / 30 s in [2.0, 2.5): 15 (one more no_snapshot at 0.008 s, before
+# the first snapshot).
+cut=$(commands_where $n '$1 >= 2.0 && $1 < 2.5 && $11 == "no_snapshot" && $6 == "brake"')
+[ "$cut" -eq 15 ] || fail "$n: $cut no_snapshot brakes in [2, 2.5) s (expected 15)"
 none=$(report $n mpc_fallback_no_snapshot)
-# MPC releases 2.008 + k / 30 s in [2.0, 2.5): 15.
-[ "$none" -eq 15 ] || fail "$n: $none no_snapshot fallbacks (expected 15)"
-wrong=$(commands_where $n '$11 == "no_snapshot" && $6 != "brake"')
-[ "$wrong" -eq 0 ] || fail "$n: a no_snapshot command that is not a brake"
+[ "$none" -eq 16 ] || fail "$n: $none no_snapshot fallbacks counted (expected 15 + 1 at start)"
 grep -A1 '"fault": "kill_input@mpc.obstacles"' "$WORK/$n/summary.json" | grep -q '"fired": 15' \
   || fail "$n: summary.json does not count the 15 cut jobs"
-echo "$n: reached; $none no_snapshot brakes"
+echo "$n: reached; $cut no_snapshot brakes"
 
 # ---- the true state at 1e20 m (and NaN) once at 2 s: the collision monitor cannot check
 # it (FCL gave a false contact there) and ends the run as diverged, never as a collision ----
@@ -203,7 +208,7 @@ for v in 1e20 nan; do
   [ "$(flight_outcome $n)" = diverged ] || fail "$n: outcome $(flight_outcome $n) (expected diverged)"
   [ "$(report $n contact)" -eq 0 ] || fail "$n: a contact was reported"
   [ "$(report $n unchecked_states)" -eq 1 ] || fail "$n: $(report $n unchecked_states) unchecked states (expected 1)"
-  grep -q '"first_unchecked_t_s": 2.00' "$WORK/$n/summary.json" || fail "$n: the unchecked state is not the one at 2 s"
+  grep -Eq '"first_unchecked_t_s": 2(\.0*)?,' "$WORK/$n/summary.json" || fail "$n: the unchecked state is not the one at 2 s"
   echo "$n: diverged at 2 s, no contact"
 done
 
