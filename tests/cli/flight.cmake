@@ -43,7 +43,7 @@ if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
                        RUN_SERIAL TRUE)
 endif()
 # Every fallback path in flight, by injected faults (tests/cli/fault_flights.sh).
-if(TARGET kestrel AND TARGET kestrel_eval AND KESTREL_FLIGHT_PLUGINS_BUILT)
+if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT)
   add_test(NAME cli_fault_flights COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/fault_flights.sh
            ${CMAKE_BINARY_DIR}/kestrel ${KESTREL_ROOT}/executive/examples/forest.yaml
            ${CMAKE_BINARY_DIR}/test_fault_flights)
