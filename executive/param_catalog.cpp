@@ -206,8 +206,8 @@ std::vector<ParamDoc> document_params(const std::string& yaml_text, const std::s
 }
 
 Params plugin_default_params(const PluginDefaults& defaults, const std::string& scope) {
-  Params params = Params::from_text(defaults.text == nullptr ? "{}" : defaults.text,
-                                    defaults.source, scope);
+  Params params =
+      Params::from_text(defaults.text == nullptr ? "{}" : defaults.text, defaults.source, scope);
   YAML::Node root = params.node();  // a handle: this fills `params` itself
   for (const auto& n : defaults.nested)
     root[n.key] = Params::from_text(n.text, n.source, scope).node();

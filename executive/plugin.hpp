@@ -258,7 +258,7 @@ struct NestedDefaultsRegistrar {
   }
 };
 // At most once per plugin, beside KESTREL_REGISTER_PLUGIN_DEFAULTS.
-#define KESTREL_REGISTER_NESTED_PLUGIN_DEFAULTS(NAME, KEY, TEXT, SOURCE)                       \
+#define KESTREL_REGISTER_NESTED_PLUGIN_DEFAULTS(NAME, KEY, TEXT, SOURCE)                      \
   namespace {                                                                                 \
   const ::kestrel::NestedDefaultsRegistrar kestrel_nested_defaults_registrar(NAME, KEY, TEXT, \
                                                                              SOURCE);         \

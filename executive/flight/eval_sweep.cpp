@@ -354,8 +354,7 @@ std::vector<TrialResult> run_sweep(const EvalOptions& options) {
           "kestrel eval: %zu/%zu %s %s %s m/s trial %d: %s (%s s flight, %.1f s wall), ETA %s\n",
           done, plan.size(), t.scene.c_str(), t.ablation.name.c_str(),
           speed_label(t.speed_mps).c_str(), t.trial, r.outcome.c_str(),
-          shown_flight_time(r.time_s).c_str(), r.wall_s,
-          format_duration(eta).c_str());
+          shown_flight_time(r.time_s).c_str(), r.wall_s, format_duration(eta).c_str());
     }
     std::fflush(stderr);
   };
@@ -418,8 +417,7 @@ std::string trial_json(const TrialResult& r) {
     << ", \"min_clearance_m\": " << num(r.min_clearance_m)
     << ", \"goal_distance_m\": " << num(r.goal_distance_m) << ", \"fallbacks\": " << r.fallbacks
     << ", \"detail\": " << json::quote(r.detail) << ", \"run_dir\": " << json::quote(r.run_dir)
-    << ", \"scene\": " << json::quote(r.scene)
-    << "}";
+    << ", \"scene\": " << json::quote(r.scene) << "}";
   return s.str();
 }
 
