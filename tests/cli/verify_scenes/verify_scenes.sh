@@ -23,21 +23,7 @@ ULOG=$DATA/px4_ulog/sample_log_small.ulg
 for f in "$UZH" "$EUROC" "$ULOG"; do [ -f "$f" ] || { echo "$f not found: skipped"; exit 77; }; done
 rm -rf "$OUT"
 mkdir -p "$OUT"
-failures=0
-fail() {
-  echo "FAIL: $*"
-  failures=$((failures + 1))
-}
-expect() {
-  want=$1
-  shift
-  "$@" >"$OUT/log" 2>&1
-  got=$?
-  [ "$got" -eq "$want" ] || { cat "$OUT/log"; fail "expected exit $want, got $got: $*"; }
-}
-expect_log() {
-  grep -qF -- "$1" "$OUT/log" || { cat "$OUT/log"; fail "output lacks: $1"; }
-}
+. "$(dirname "$0")/../expect.sh"
 # The least z of a TUM / EuRoC file's position (column 4 / 4), minus the radius, as verify
 # prints a clearance.
 least_clearance() {  # FILE SEPARATOR OFFSET_M
