@@ -60,6 +60,29 @@ std::string float_repr(double value) {
   return out;
 }
 
+namespace {
+
+// One byte as Python's repr() writes it inside a quoted str or bytes literal: the named
+// escapes, \xNN for controls and bytes >= 0x7f, else the byte itself.
+void append_escaped_byte(std::string& out, unsigned char c, char quote) {
+  if (c == '\\')
+    out += "\\\\";
+  else if (c == static_cast<unsigned char>(quote))
+    out += std::string("\\") + quote;
+  else if (c == '\n')
+    out += "\\n";
+  else if (c == '\r')
+    out += "\\r";
+  else if (c == '\t')
+    out += "\\t";
+  else if (c < 0x20 || c >= 0x7f)
+    append_hex(out, c, 2, 'x');
+  else
+    out += static_cast<char>(c);
+}
+
+}  // namespace
+
 std::string str_repr(std::string_view utf8) {
   const char quote = quote_for(utf8);
   std::string out(1, quote);
@@ -67,20 +90,7 @@ std::string str_repr(std::string_view utf8) {
   while (i < utf8.size()) {
     const auto c = static_cast<unsigned char>(utf8[i]);
     if (c < 0x80) {
-      if (c == '\\')
-        out += "\\\\";
-      else if (c == static_cast<unsigned char>(quote))
-        out += std::string("\\") + quote;
-      else if (c == '\n')
-        out += "\\n";
-      else if (c == '\r')
-        out += "\\r";
-      else if (c == '\t')
-        out += "\\t";
-      else if (c < 0x20 || c == 0x7f)
-        append_hex(out, c, 2, 'x');
-      else
-        out += static_cast<char>(c);
+      append_escaped_byte(out, c, quote);
       ++i;
       continue;
     }
@@ -115,21 +125,7 @@ std::string bytes_repr(std::string_view bytes) {
   const char quote = quote_for(bytes);
   std::string out = std::string("b") + quote;
   for (const char ch : bytes) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '\\')
-      out += "\\\\";
-    else if (c == static_cast<unsigned char>(quote))
-      out += std::string("\\") + quote;
-    else if (c == '\n')
-      out += "\\n";
-    else if (c == '\r')
-      out += "\\r";
-    else if (c == '\t')
-      out += "\\t";
-    else if (c < 0x20 || c >= 0x7f)
-      append_hex(out, c, 2, 'x');
-    else
-      out += static_cast<char>(c);
+    append_escaped_byte(out, static_cast<unsigned char>(ch), quote);
   }
   return out + quote;
 }
