@@ -8,11 +8,17 @@
 # the sim run's byte for byte (LET: outputs become visible at deadlines, so which worker
 # ran a job, and when, cannot matter). Every run with a miss must end degraded (exit 1),
 # never reached. The zero-miss half is tried up to 3 times. When every try missed, the
-# test is skipped (exit 77, ctest's SKIP_RETURN_CODE) with the reason and the counts: an
-# overloaded host (1-minute load average above the number of cores), or an unloaded one
-# that still stalls the workers. On the 2-vCPU dev VM the plant loop's three tasks miss
-# their 2 ms deadlines together about once a second even at load 1 (docs/executive.md,
-# "Real clock on a virtual machine"); the zero-miss run was seen there in 1 of 13 tries.
+# host is measured before anything is excused:
+#   - overloaded (1-minute load average above the number of cores): skipped (exit 77,
+#     ctest's SKIP_RETURN_CODE) with the load and the counts;
+#   - otherwise cyclictest (rt-tests, the standard wake-up latency probe) runs one
+#     SCHED_FIFO thread per core at the plant worker's priority, woken every 2 ms, for
+#     PROBE_SECONDS. If it measures a wake-up later than the plant loop's 2 ms deadline,
+#     the host itself cannot hold the deadline (no Kestrel code runs in the probe):
+#     skipped with both figures. If the host holds it and Kestrel still missed, FAIL.
+# On the 2-vCPU dev VM, idle, cyclictest wakes up to 10.8 ms late, both threads together
+# (the whole VM is descheduled), about twice a second (docs/executive.md, "Real clock on a
+# virtual machine"); the zero-miss run was seen there in 1 of 13 tries.
 # Usage: realtime_flight.sh KESTREL SCHEDULE WORKDIR
 set -u
 KESTREL=$1
@@ -71,7 +77,21 @@ if [ -n "$busy" ]; then
   echo "realtime flight test: SKIP: the host is overloaded ($busy); every try missed deadlines"
   exit 77
 fi
-echo "realtime flight test: SKIP: 3 tries on an unloaded host, each with deadline misses" \
-  "(misses:$counts), each reported degraded; this host does not hold the 2 ms deadlines" \
-  "in real time (docs/executive.md, \"Real clock on a virtual machine\")"
-exit 77
+# The host, without Kestrel: the tightest deadline is the plant loop's 2 ms (500 Hz).
+deadline_us=2000
+probe_s=${PROBE_SECONDS:-20}
+command -v cyclictest >/dev/null 2>&1 \
+  || fail "every try missed (misses:$counts) and cyclictest (Debian rt-tests) is not installed to measure the host"
+cyclictest -q -m -t "$cores" -a "0-$((cores - 1))" -p 80 -i "$deadline_us" -d 0 -D "$probe_s" \
+  > "$WORK/cyclictest.txt" 2>&1 || { cat "$WORK/cyclictest.txt"; fail "cyclictest failed"; }
+worst_us=$(sed -n 's/^T:.* Max: *\([0-9]*\).*/\1/p' "$WORK/cyclictest.txt" | sort -n | tail -1)
+[ -n "$worst_us" ] || { cat "$WORK/cyclictest.txt"; fail "no Max latency in cyclictest's output"; }
+if [ "$worst_us" -gt "$deadline_us" ]; then
+  echo "realtime flight test: SKIP: 3 tries on an unloaded host, each with deadline misses" \
+    "(misses:$counts), each reported degraded; the host itself wakes a SCHED_FIFO thread up to" \
+    "$worst_us us late (cyclictest, $cores threads, 2 ms period, $probe_s s) against the 2 ms" \
+    "deadline (docs/executive.md, \"Real clock on a virtual machine\")"
+  exit 77
+fi
+fail "every try missed deadlines (misses:$counts) on a host whose worst wake-up latency is" \
+  "$worst_us us (cyclictest, $probe_s s), within the 2 ms deadline"
