@@ -6,9 +6,11 @@
 #include <time.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <thread>
 
 #include "executive/base/error.hpp"
 #include "models/scene/scene.hpp"
@@ -85,6 +87,7 @@ void MavlinkLinkPlugin::configure(PluginContext& ctx) {
   target_component_ = id("target_component", 0);
   heartbeat_period_ns_ = static_cast<Nanoseconds>(1e9 / p.get_positive("heartbeat_rate_hz"));
   poll_ms_ = static_cast<int>(p.get_in_range("io_poll_ms", 1, 100));
+  max_reads_per_wake_ = static_cast<int>(p.get_in_range("io_max_reads_per_wake", 1, 100000));
   io_fifo_priority_ = static_cast<int>(p.get_in_range("io_fifo_priority", 0, 98));
   request_offboard_ = p.get_bool("request_offboard");
   offboard_after_ns_ = ms(1000.0 * p.get_in_range("request_offboard_after_s", 0, 600));
@@ -352,6 +355,10 @@ void MavlinkLinkPlugin::io_request_offboard(Nanoseconds now) {
   next_offboard_try_ns_ = now + 1'000'000'000;
 }
 
+namespace {
+bool input_waiting(pollfd pfd) { return ::poll(&pfd, 1, 0) > 0 && (pfd.revents & POLLIN) != 0; }
+}  // namespace
+
 void MavlinkLinkPlugin::io_loop() {
   if (io_fifo_priority_ > 0) {
     sched_param param{};
@@ -372,7 +379,8 @@ void MavlinkLinkPlugin::io_loop() {
   while (!stop_io_.load(std::memory_order_acquire)) {
     ::poll(&pfd, 1, poll_ms_);
     bool changed = false;
-    for (int reads = 0; reads < 64; ++reads) {
+    int reads = 0;
+    for (; reads < max_reads_per_wake_; ++reads) {
       const long n = transport_->receive(buf, sizeof buf);
       if (n <= 0) break;
       const Nanoseconds now = clock_();
@@ -393,6 +401,11 @@ void MavlinkLinkPlugin::io_loop() {
       next_heartbeat_ns_ = now + heartbeat_period_ns_;
     }
     io_request_offboard(now);
+    if (reads == max_reads_per_wake_ && input_waiting(pfd)) {
+      // More than the budget in one wake: a flood, not an autopilot. Yield the core.
+      read_budget_hits_.fetch_add(1, std::memory_order_relaxed);
+      std::this_thread::sleep_for(std::chrono::milliseconds(poll_ms_));
+    }
   }
   inbound_->snapshot().parser = parser_.counters();
   final_snapshot_ = inbound_->snapshot();
@@ -431,6 +444,7 @@ void MavlinkLinkPlugin::report(Report& r) const {
   r.add("mavlink_setpoints_sent", static_cast<std::int64_t>(setpoints_sent_));
   r.add("mavlink_heartbeats_sent", static_cast<std::int64_t>(heartbeats_sent_));
   r.add("mavlink_send_failures", static_cast<std::int64_t>(send_failures_.load()));
+  r.add("mavlink_read_budget_hits", static_cast<std::int64_t>(read_budget_hits_.load()));
   r.add("mavlink_outbound_dropped", static_cast<std::int64_t>(outbound_dropped_.load()));
   r.add("mavlink_offboard_requests", static_cast<std::int64_t>(offboard_requests_));
   r.add("mavlink_io_fifo_priority", static_cast<std::int64_t>(io_priority_granted_.load()));

@@ -25,7 +25,10 @@
 // Never arms, never changes the mode, unless request_offboard asks for OFFBOARD once the
 // stream has run request_offboard_after_s. Each setpoint's time_boot_ms is the autopilot's
 // time of the state it was made from (the plan's starting state; for a brake the newest).
-// The I/O thread runs at SCHED_FIFO io_fifo_priority where the process may.
+// The I/O thread runs at SCHED_FIFO io_fifo_priority where the process may. It reads at most
+// io_max_reads_per_wake datagrams (serial reads) per wake; when more are waiting it counts a
+// read-budget hit and sleeps io_poll_ms, so a flood on the port cannot hold a core at that
+// priority (the budget is far above what an autopilot sends).
 // transport loopback: no socket and no I/O thread; step() exchanges MAVLink bytes with a
 // LoopbackAutopilot (loopback.hpp) on the executive's clock (sim runs, kestrel budget).
 // report() adds every counter to summary.json and a console line with the safety counts.
@@ -76,6 +79,7 @@ class MavlinkLinkPlugin final : public Plugin {
   // I/O thread counters (atomic snapshots).
   std::uint64_t frames_sent() const { return frames_sent_.load(); }
   std::uint64_t datagrams_received() const { return reads_.load(); }
+  std::uint64_t read_budget_hits() const { return read_budget_hits_.load(); }
   const LinkSnapshot* snapshot() const { return snapshot_box_.front(); }
   // transport loopback: the autopilot inside the link (nullptr otherwise).
   const LoopbackAutopilot* loopback() const { return loopback_.get(); }
@@ -122,6 +126,7 @@ class MavlinkLinkPlugin final : public Plugin {
   std::uint8_t target_system_ = 0, target_component_ = 1;
   Nanoseconds heartbeat_period_ns_ = 1'000'000'000;
   int poll_ms_ = 1;
+  int max_reads_per_wake_ = 64;
   int io_fifo_priority_ = 0;  // SCHED_FIFO priority of the I/O thread; 0 = normal
   std::atomic<int> io_priority_granted_{0};
   bool request_offboard_ = false;
@@ -142,6 +147,7 @@ class MavlinkLinkPlugin final : public Plugin {
   std::atomic<std::uint64_t> frames_sent_{0};
   std::atomic<std::uint64_t> reads_{0};  // reads handed to the parser (snapshot written after)
   std::atomic<std::uint64_t> send_failures_{0};
+  std::atomic<std::uint64_t> read_budget_hits_{0};  // wakes that left datagrams for later
   std::atomic<std::uint64_t> outbound_dropped_{0};
   std::vector<Nanoseconds> latencies_ns_;  // I/O thread only (read after join)
   std::uint64_t heartbeats_sent_ = 0, setpoints_sent_ = 0, offboard_requests_ = 0;

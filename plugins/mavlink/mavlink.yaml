@@ -13,6 +13,8 @@ serial_device: /dev/ttyACM0    # transport serial: the TELEM port (MAV_x_CONFIG)
 serial_baud: 921600            # 9600 .. 3000000 (PX4 TELEM2 default 921600)
 loopback_stream_rate_hz: 100   # transport loopback: its ODOMETRY rate (PX4 stream rate)
 io_poll_ms: 1                  # the I/O thread wakes at least this often to send (ms)
+io_max_reads_per_wake: 64      # datagrams (serial reads) per wake; past it the thread sleeps
+                               # io_poll_ms: a flood cannot hold a core (PX4 sends ~1 per ms)
 io_fifo_priority: 0            # SCHED_FIFO priority of the I/O thread (1..98; 0 = normal); when
                                # the process may not, one warning and it runs at normal priority
 

@@ -459,6 +459,32 @@ TEST_F(LinkTest, GarbageFloodIsCountedAndTheLinkKeepsWorking) {
   EXPECT_GT(s->parser.bad_crc + s->parser.unknown, 0u);
 }
 
+// A burst above the per-wake read budget: the I/O thread yields (counted) instead of
+// spinning at its priority, reads every datagram in later wakes, and the link flies on.
+TEST_F(LinkTest, AFloodPastTheReadBudgetYieldsAndLosesNothing) {
+  start("io_max_reads_per_wake: 1\n");
+  heartbeat();
+  const std::uint64_t before = plugin_.datagrams_received();
+  const auto hb = ap_.frame(px4_heartbeat());
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < 50; ++k) ap_.send_bytes(hb);
+  for (int i = 0; i < 3000 && plugin_.datagrams_received() < before + 50; ++i)
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+  const auto waited_ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0)
+          .count();
+  EXPECT_EQ(plugin_.datagrams_received(), before + 50);
+  const std::uint64_t hits = plugin_.read_budget_hits();
+  EXPECT_GE(hits, 1u);
+  // Each hit sleeps io_poll_ms (1 ms): a lower bound that holds on any host.
+  EXPECT_GE(static_cast<std::uint64_t>(waited_ms), hits);
+  state({1, 2, -3}, 5000);
+  step(100 * kMs);
+  const auto sps = setpoints();
+  ASSERT_EQ(sps.size(), 1u);
+  EXPECT_TRUE(is_plan(sps[0]));
+}
+
 TEST_F(LinkTest, AttitudeModeSendsAttitudeAndThrust) {
   start("output_mode: attitude\n");
   heartbeat();
