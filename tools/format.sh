@@ -14,12 +14,17 @@ if [ $mode = apply ]; then
   echo "$files" | xargs "$clang_format" -i --style=file
   exit 0
 fi
-status=0
-for f in $files; do
-  if ! "$clang_format" --style=file --dry-run -Werror "$f" >/dev/null 2>&1; then
-    echo "format: $f is not formatted (run: make format)"
-    status=1
-  fi
-done
-[ $status = 0 ] && echo "format: $(echo "$files" | wc -l) files formatted"
-exit $status
+# One clang-format for every file (a process per file took 30 s of the test suite); each
+# unformatted file is named by its "FILE:LINE:COL: error: code should be clang-formatted".
+report=$(echo "$files" | xargs "$clang_format" --style=file --dry-run -Werror 2>&1 >/dev/null)
+bad=$(printf '%s\n' "$report" | sed -n 's/^\(.*\):[0-9]*:[0-9]*: error: .*/\1/p' | sort -u)
+if [ -n "$bad" ]; then
+  printf '%s\n' "$bad" | sed 's/^\(.*\)$/format: \1 is not formatted (run: make format)/'
+  exit 1
+fi
+if [ -n "$report" ]; then
+  printf '%s\n' "$report"
+  echo "format: clang-format failed"
+  exit 1
+fi
+echo "format: $(echo "$files" | wc -l) files formatted"
