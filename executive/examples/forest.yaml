@@ -99,3 +99,8 @@ channels:
   - {from: mpc.command, to: logger.command, kind: fifo, capacity: 8}
   - {from: mpc.status, to: logger.status, kind: fifo, capacity: 8}
   - {from: mpc.horizon, to: logger.horizon, kind: fifo, capacity: 8}
+  # points.bin (and depth.bin with --set logger.depth_every_n=N): the logger copies what
+  # it keeps in its step and drops the handle, so it holds no map or image slot longer
+  # than the MPC's and perception's own latest channels do.
+  - {from: perception.obstacles, to: logger.obstacles, kind: latest}
+  - {from: camera.depth, to: logger.depth, kind: latest}

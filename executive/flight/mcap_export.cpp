@@ -12,6 +12,7 @@
 #include "executive/flight/mcap_writer.hpp"
 #include "executive/flight/run_folder.hpp"
 #include "executive/runner.hpp"
+#include "models/run_log/run_log.hpp"
 #include "models/scene/scene.hpp"
 #include "models/trajectory/trajectory.hpp"
 
@@ -23,6 +24,7 @@ using J = json::Value;
 
 constexpr const char* kWorld = "world";
 constexpr const char* kBody = "body";
+constexpr const char* kCamera = "camera";  // optical frame: x right, y down, z forward
 
 // ---- JSON schemas (jsonschema encoding) of the Foxglove types we write -------------------
 
@@ -98,6 +100,34 @@ std::string scene_update_schema() {
   return schema_text("foxglove.SceneUpdate",
                      {{"deletions", array_of(deletion)}, {"entities", array_of(entity)}});
 }
+J base64_bytes() { return J{{"type", "string"}, {"contentEncoding", "base64"}}; }
+J numeric_type() {  // foxglove.NumericType
+  J one_of = J::array();
+  const char* names[] = {"UNKNOWN", "UINT8", "INT8",    "UINT16", "INT16",
+                         "UINT32",  "INT32", "FLOAT32", "FLOAT64"};
+  for (int i = 0; i < 9; ++i) one_of.push_back(J{{"title", names[i]}, {"const", i}});
+  return J{{"title", "foxglove.NumericType"}, {"oneOf", one_of}};
+}
+std::string point_cloud_schema() {
+  return schema_text("foxglove.PointCloud",
+                     {{"timestamp", time_schema()},
+                      {"frame_id", text()},
+                      {"pose", pose_schema()},
+                      {"point_stride", {{"type", "integer"}, {"minimum", 0}}},
+                      {"fields", array_of(object({{"name", text()},
+                                                  {"offset", {{"type", "integer"}, {"minimum", 0}}},
+                                                  {"type", numeric_type()}}))},
+                      {"data", base64_bytes()}});
+}
+std::string raw_image_schema() {
+  return schema_text("foxglove.RawImage", {{"timestamp", time_schema()},
+                                           {"frame_id", text()},
+                                           {"width", {{"type", "integer"}, {"minimum", 0}}},
+                                           {"height", {{"type", "integer"}, {"minimum", 0}}},
+                                           {"encoding", text()},
+                                           {"step", {{"type", "integer"}, {"minimum", 0}}},
+                                           {"data", base64_bytes()}});
+}
 std::string command_schema() {
   return schema_text("kestrel.Command", {{"timestamp", time_schema()},
                                          {"accel_mps2", vec3_schema()},
@@ -152,6 +182,39 @@ J line_strip(const std::vector<Eigen::Vector3d>& points, double thickness_m, J r
   l["indices"] = J::array();
   return l;
 }
+// RFC 4648 base64 (with padding): how JSON carries Foxglove's `bytes` fields.
+std::string base64(const unsigned char* data, std::size_t n) {
+  static const char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  for (std::size_t i = 0; i < n; i += 3) {
+    const std::uint32_t b0 = data[i], b1 = i + 1 < n ? data[i + 1] : 0,
+                        b2 = i + 2 < n ? data[i + 2] : 0;
+    const std::uint32_t v = (b0 << 16) | (b1 << 8) | b2;
+    out += kDigits[(v >> 18) & 63];
+    out += kDigits[(v >> 12) & 63];
+    out += i + 1 < n ? kDigits[(v >> 6) & 63] : '=';
+    out += i + 2 < n ? kDigits[v & 63] : '=';
+  }
+  return out;
+}
+
+// A foxglove.PointCloud of float32 x y z in the world (the bytes points.bin holds).
+J point_cloud(std::int64_t t_ns, const std::vector<Eigen::Vector3f>& points) {
+  static_assert(sizeof(Eigen::Vector3f) == 12, "packed float32 x y z");
+  J fields = J::array();
+  const char* axes[] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i)
+    fields.push_back(J{{"name", axes[i]}, {"offset", 4 * i}, {"type", 7}});
+  return J{{"timestamp", time_of(t_ns)},
+           {"frame_id", kWorld},
+           {"pose", pose(Eigen::Vector3d::Zero())},
+           {"point_stride", 12},
+           {"fields", std::move(fields)},
+           {"data", base64(reinterpret_cast<const unsigned char*>(points.data()),
+                           points.size() * sizeof(Eigen::Vector3f))}};
+}
+
 std::string dump(const J& j) { return j.dump(-1, ' ', false, J::error_handler_t::replace); }
 
 // Foxglove's cylinder stands on its local z axis: the rotation taking z to `axis`.
@@ -268,11 +331,12 @@ McapExport export_run_mcap(const std::string& run_dir, const McapExportOptions& 
                       ": no such file (the MCAP export needs the run's trajectory)");
   const models::Trajectory trajectory =
       models::load_trajectory(trajectory_path, models::TrajectoryFormat::kKestrel);
+  McapExport out;
+  for (const auto& note : trajectory.notes) out.notes.push_back(trajectory_path + ": " + note);
   for (const auto& s : trajectory.samples)
     if (s.t_ns < 0)
       throw ConfigError(trajectory_path + ": a negative time cannot be an MCAP log time");
 
-  McapExport out;
   McapWriter writer("",
                     std::string("kestrel ") + kestrel_version() + " (kestrel export --format mcap)",
                     options.chunk_bytes);
@@ -313,7 +377,7 @@ McapExport export_run_mcap(const std::string& run_dir, const McapExportOptions& 
 
   if (fs::exists(horizons_path, ec)) {
     const std::uint16_t id = channel("foxglove.SceneUpdate", scene_update_schema(), "/horizons");
-    for (const auto& h : read_horizons_csv(horizons_path)) {
+    for (const auto& h : read_horizons_csv(horizons_path, &out.notes)) {
       const std::int64_t t = checked_ns(h.t_s, horizons_path);
       J e = entity("horizon", t);
       e["lines"].push_back(line_strip(h.position_m, 0.03, color(1.0, 0.55, 0.0, 0.9)));
@@ -326,7 +390,7 @@ McapExport export_run_mcap(const std::string& run_dir, const McapExportOptions& 
 
   if (fs::exists(commands_path, ec)) {
     const std::uint16_t id = channel("kestrel.Command", command_schema(), "/commands");
-    for (const auto& c : read_commands_csv(commands_path)) {
+    for (const auto& c : read_commands_csv(commands_path, &out.notes)) {
       const std::int64_t t = checked_ns(c.t_s, commands_path);
       J m{{"timestamp", time_of(t)},
           {"accel_mps2", vec3(c.accel_mps2)},
@@ -346,13 +410,61 @@ McapExport export_run_mcap(const std::string& run_dir, const McapExportOptions& 
     out.notes.push_back(commands_path + ": no commands in the run folder; /commands left out");
   }
 
-  out.notes.push_back(
-      "the run folder holds no per-frame obstacle or edge points (the logger does not write "
-      "them): none exported");
-  if (options.depth_images)
-    out.notes.push_back(
-        "depth images asked for, but the run folder holds none (the logger does not write "
-        "them): none exported");
+  const std::string points_path = (dir / "points.bin").string();
+  if (fs::exists(points_path, ec)) {
+    const std::uint16_t obstacles =
+        channel("foxglove.PointCloud", point_cloud_schema(), "/points/obstacles");
+    const std::uint16_t edges =
+        channel("foxglove.PointCloud", point_cloud_schema(), "/points/edges");
+    auto frames = models::read_point_frames(points_path);
+    for (auto& note : frames.notes) out.notes.push_back(std::move(note));
+    for (const auto& f : frames.records) {
+      if (f.header.capture_ns < 0) throw ConfigError(points_path + ": a negative capture time");
+      pending.push_back({f.header.capture_ns, 5, obstacles,
+                         dump(point_cloud(f.header.capture_ns, f.obstacle_points))});
+      pending.push_back(
+          {f.header.capture_ns, 6, edges, dump(point_cloud(f.header.capture_ns, f.edge_points))});
+    }
+  } else {
+    out.notes.push_back(points_path +
+                        ": no per-frame obstacle or edge points in the run folder (logger "
+                        "points_every_n 0, or no perception); /points/* left out");
+  }
+
+  const std::string depth_path = (dir / "depth.bin").string();
+  const bool has_depth = fs::exists(depth_path, ec);
+  if (options.depth_images && has_depth) {
+    const std::uint16_t images = channel("foxglove.RawImage", raw_image_schema(), "/depth");
+    auto frames = models::read_depth_frames(depth_path);
+    for (auto& note : frames.notes) out.notes.push_back(std::move(note));
+    for (const auto& f : frames.records) {
+      const auto& h = f.header;
+      if (h.capture_ns < 0) throw ConfigError(depth_path + ": a negative capture time");
+      J image{{"timestamp", time_of(h.capture_ns)},
+              {"frame_id", kCamera},
+              {"width", h.width_px},
+              {"height", h.height_px},
+              {"encoding", "16UC1"},  // little-endian millimetres, 0 = no return
+              {"step", 2 * h.width_px},
+              {"data", base64(reinterpret_cast<const unsigned char*>(f.depth_mm.data()),
+                              f.depth_mm.size() * sizeof(std::uint16_t))}};
+      pending.push_back({h.capture_ns, 7, images, dump(image)});
+      // Where the image was taken: world -> camera at its capture (Foxglove places it).
+      J t{{"timestamp", time_of(h.capture_ns)},
+          {"parent_frame_id", kWorld},
+          {"child_frame_id", kCamera},
+          {"translation", vec3(h.camera_position_m)},
+          {"rotation", quat(h.world_from_camera.normalized())}};
+      pending.push_back({h.capture_ns, 1, tf, dump(t)});
+    }
+  } else if (options.depth_images) {
+    out.notes.push_back(depth_path +
+                        ": depth images asked for, but the run recorded none (record them with "
+                        "--set logger.depth_every_n=N); /depth left out");
+  } else if (has_depth) {
+    out.notes.push_back(depth_path +
+                        ": the run recorded depth images; --depth-images exports them");
+  }
 
   // The scene is shown from the first instant of any stream on.
   for (const auto& p : pending)

@@ -22,6 +22,12 @@ struct Csv {
   }
 };
 
+std::string cut_note(const std::string& path, int line, std::size_t rows) {
+  return path + ": last line " + std::to_string(line) +
+         " is cut (no newline) and does not parse; skipped (the " + std::to_string(rows) +
+         " rows before it are used)";
+}
+
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> cells;
   std::stringstream s(line);
@@ -32,7 +38,7 @@ std::vector<std::string> split(const std::string& line) {
 
 // Numeric rows; a row with the wrong number of cells or unparsable numbers is only
 // accepted as the file's last line (a killed run), and then skipped.
-Csv read_csv(const std::string& path) {
+Csv read_csv(const std::string& path, std::vector<std::string>* notes) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot read");
   Csv csv;
@@ -63,6 +69,7 @@ Csv read_csv(const std::string& path) {
     }
     csv.rows.push_back(std::move(row));
   }
+  if (!bad.empty() && notes != nullptr) notes->push_back(cut_note(path, bad_line, csv.rows.size()));
   return csv;
 }
 
@@ -78,7 +85,7 @@ struct TextCsv {
   }
 };
 
-TextCsv read_text_csv(const std::string& path) {
+TextCsv read_text_csv(const std::string& path, std::vector<std::string>* notes) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot read");
   TextCsv csv;
@@ -101,6 +108,8 @@ TextCsv read_text_csv(const std::string& path) {
     csv.rows.push_back(std::move(cells));
     csv.lines.push_back(line_no);
   }
+  if (bad_line != 0 && notes != nullptr)
+    notes->push_back(cut_note(path, bad_line, csv.rows.size()));
   return csv;
 }
 
@@ -116,8 +125,9 @@ double number_cell(const std::string& path, int line, const std::string& cell,
 
 }  // namespace
 
-std::vector<CommandRow> read_commands_csv(const std::string& path) {
-  const TextCsv csv = read_text_csv(path);
+std::vector<CommandRow> read_commands_csv(const std::string& path,
+                                          std::vector<std::string>* notes) {
+  const TextCsv csv = read_text_csv(path, notes);
   const char* numeric[] = {"t_s", "ax", "ay", "az", "yaw_rad"};
   std::vector<std::size_t> col;
   for (const char* name : numeric) col.push_back(csv.column(path, name));
@@ -152,8 +162,9 @@ std::vector<CommandRow> read_commands_csv(const std::string& path) {
   return out;
 }
 
-std::vector<TrajectorySample> read_trajectory_csv(const std::string& path) {
-  const Csv csv = read_csv(path);
+std::vector<TrajectorySample> read_trajectory_csv(const std::string& path,
+                                                  std::vector<std::string>* notes) {
+  const Csv csv = read_csv(path, notes);
   const int t = csv.column(path, "t_s"), px = csv.column(path, "px"), py = csv.column(path, "py"),
             pz = csv.column(path, "pz"), vx = csv.column(path, "vx"), vy = csv.column(path, "vy"),
             vz = csv.column(path, "vz");
@@ -171,8 +182,9 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path) {
   return out;
 }
 
-std::vector<HorizonPath> read_horizons_csv(const std::string& path) {
-  const Csv csv = read_csv(path);
+std::vector<HorizonPath> read_horizons_csv(const std::string& path,
+                                           std::vector<std::string>* notes) {
+  const Csv csv = read_csv(path, notes);
   const int t = csv.column(path, "t_s"), px = csv.column(path, "px"), py = csv.column(path, "py"),
             pz = csv.column(path, "pz");
   std::vector<HorizonPath> out;
@@ -187,9 +199,10 @@ std::vector<HorizonPath> read_horizons_csv(const std::string& path) {
 }
 
 const std::vector<std::string>& run_folder_files() {
-  static const std::vector<std::string> files{
-      "schedule.yaml", "timing.csv",   "timing.json", "summary.json", "trajectory.csv",
-      "commands.csv",  "horizons.csv", "scene.yaml",  "topdown.png",  "side.png"};
+  static const std::vector<std::string> files{"schedule.yaml", "timing.csv",     "timing.json",
+                                              "summary.json",  "trajectory.csv", "commands.csv",
+                                              "horizons.csv",  "points.bin",     "depth.bin",
+                                              "scene.yaml",    "topdown.png",    "side.png"};
   return files;
 }
 

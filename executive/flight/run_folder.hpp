@@ -19,11 +19,17 @@ struct HorizonPath {
   std::vector<Eigen::Vector3d> position_m;  // steps 0..N
 };
 
+// Each reader skips a last line cut short (a killed run) and, when `notes` is given, adds
+// "FILE: last line L is cut (no newline) and does not parse; skipped (the N rows before it
+// are used)" to it.
+
 // trajectory.csv: needs columns t_s, px, py, pz, vx, vy, vz. Throws ConfigError naming
 // the file (and line) when it is missing or a column is absent.
-std::vector<TrajectorySample> read_trajectory_csv(const std::string& path);
+std::vector<TrajectorySample> read_trajectory_csv(const std::string& path,
+                                                  std::vector<std::string>* notes = nullptr);
 // horizons.csv (t_s, k, px, py, pz, ...): rows grouped into one path per t_s.
-std::vector<HorizonPath> read_horizons_csv(const std::string& path);
+std::vector<HorizonPath> read_horizons_csv(const std::string& path,
+                                           std::vector<std::string>* notes = nullptr);
 
 // One row of commands.csv: the command sent, and the MPC status that made it (when the
 // row has one; a brake or hold before the first solve has none).
@@ -44,7 +50,8 @@ struct CommandRow {
 // commands.csv (t_s, ax, ay, az, yaw_rad, source, iterations, rounds, solve_ms,
 // predicted_clearance_m, fallback, solver_status), by column name; a last line cut short is
 // skipped. Throws ConfigError naming the file and line.
-std::vector<CommandRow> read_commands_csv(const std::string& path);
+std::vector<CommandRow> read_commands_csv(const std::string& path,
+                                          std::vector<std::string>* notes = nullptr);
 
 // The files `kestrel run` and its plugins write into a run folder.
 const std::vector<std::string>& run_folder_files();

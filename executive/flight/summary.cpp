@@ -107,8 +107,8 @@ FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
   f.solve_ms_median = report_number(run, logger, "solve_ms_median").value_or(NAN);
   f.solve_ms_p99 = report_number(run, logger, "solve_ms_p99").value_or(NAN);
   f.solve_ms_max = report_number(run, logger, "solve_ms_max").value_or(NAN);
-  for (const char* key :
-       {"dropped_trajectory", "dropped_commands", "dropped_horizons", "dropped_in_channels"})
+  for (const char* key : {"dropped_trajectory", "dropped_commands", "dropped_horizons",
+                          "dropped_point_frames", "dropped_depth_frames", "dropped_in_channels"})
     f.dropped_records += static_cast<std::int64_t>(report_number(run, logger, key).value_or(0));
 
   const Eigen::Vector3d last = trajectory.empty() ? scene.start : trajectory.back().position_m;

@@ -1,5 +1,5 @@
 # The `logger` plugin: writes the run folder (trajectory.csv, commands.csv, horizons.csv).
-set(KESTREL_LOGGER_DEPS kestrel_messages)
+set(KESTREL_LOGGER_DEPS kestrel_messages kestrel_obstacle_map kestrel_run_log)
 if(TARGET kestrel_scene)
   list(APPEND KESTREL_LOGGER_DEPS kestrel_scene)
 endif()

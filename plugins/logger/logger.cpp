@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "executive/base/json.hpp"
+#include "models/obstacle_map/obstacle_map.hpp"
 
 #ifdef KESTREL_LOGGER_HAS_SCENE
 #include "models/scene/scene.hpp"
@@ -39,6 +40,31 @@ std::FILE* open_csv(const std::string& dir, const char* name, const char* header
   std::fprintf(f, "%s\n", header);
   std::fflush(f);
   return f;
+}
+
+// Copies `count` of the `total` points of `clouds` (in order), evenly spaced: point k of the
+// output is point floor(k * total / count) of the concatenation.
+template <typename Clouds>
+void copy_decimated(const Clouds& clouds, std::size_t total, std::size_t count,
+                    Eigen::Vector3f* out) {
+  std::size_t k = 0, offset = 0;
+  for (const models::PointCloudTree* c : clouds) {
+    const std::size_t n = c->size();
+    for (; k < count; ++k) {
+      // k < count <= 1e6 (points_max_*) and total < 2^32: the product fits 64 bits.
+      const std::size_t g = static_cast<std::size_t>(static_cast<std::uint64_t>(k) * total / count);
+      if (g >= offset + n) break;
+      out[k] = c->point(g - offset);
+    }
+    offset += n;
+  }
+}
+
+// Metres -> millimetres for depth.bin: 0 for no return (missing, free space, out of range).
+std::uint16_t to_mm(double metres) {
+  if (!(metres > 0) || !std::isfinite(metres)) return 0;
+  const double mm = std::round(metres * 1000.0);
+  return mm >= 1 && mm <= 65534 ? static_cast<std::uint16_t>(mm) : 0;
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -96,6 +122,21 @@ void Logger::configure(PluginContext& ctx) {
       std::make_unique<SpscRing<msg::PredictedHorizon>>(capacity("horizon_ring_capacity"));
   solve_ms_.reserve(static_cast<std::size_t>(in_range("max_solve_time_samples", 0, 100'000'000)));
 
+  points_every_n_ = static_cast<int>(in_range("points_every_n", 0, 1'000'000));
+  points_max_obstacle_ = static_cast<std::size_t>(in_range("points_max_obstacle", 0, 1'000'000));
+  points_max_edge_ = static_cast<std::size_t>(in_range("points_max_edge", 0, 1'000'000));
+  const auto point_frames = static_cast<std::size_t>(in_range("points_ring_frames", 1, 4096));
+  if (points_every_n_ > 0)
+    point_slots_.init(point_frames, [this](PointSlot& s) {
+      s.points.resize(points_max_obstacle_ + points_max_edge_);
+    });
+  depth_every_n_ = static_cast<int>(in_range("depth_every_n", 0, 1'000'000));
+  depth_stride_px_ = static_cast<int>(in_range("depth_stride_px", 1, 64));
+  depth_max_pixels_ = static_cast<std::size_t>(in_range("depth_max_pixels", 1, 16'777'216));
+  const auto depth_frames = static_cast<std::size_t>(in_range("depth_ring_frames", 1, 256));
+  if (depth_every_n_ > 0)
+    depth_slots_.init(depth_frames, [this](DepthSlot& s) { s.depth_mm.resize(depth_max_pixels_); });
+
   forward_unit_ = p.get_vec3("forward_direction");
   const std::string scene_file = p.get_string("scene_file");
   if (!scene_file.empty()) {
@@ -116,7 +157,10 @@ void Logger::configure(PluginContext& ctx) {
   command_ = &ctx.input<msg::AccelerationCommand>("command", Wiring::kOptional);
   status_ = &ctx.input<msg::MpcStatus>("status", Wiring::kOptional);
   horizon_ = &ctx.input<msg::PredictedHorizon>("horizon", Wiring::kOptional);
+  obstacles_ = &ctx.input<msg::ObstacleSnapshot>("obstacles", Wiring::kOptional);
+  depth_ = &ctx.input<msg::DepthFrame>("depth", Wiring::kOptional);
 
+  run_dir_ = ctx.run_dir();
   if (!ctx.run_dir().empty()) {
     trajectory_file_ = open_csv(ctx.run_dir(), "trajectory.csv", kTrajectoryHeader);
     commands_file_ = open_csv(ctx.run_dir(), "commands.csv", kCommandsHeader);
@@ -169,6 +213,96 @@ void Logger::flush_pending(bool all) {
   pending_count_ = kept;
 }
 
+// The current frame's obstacle points (what this frame saw; the map's keyframes are earlier
+// frames, in earlier records) and the map's edge points, each decimated to its bound, into a
+// preallocated slot.
+void Logger::take_obstacles(const msg::ObstacleSnapshot& snapshot) {
+  if (!snapshot.map || points_every_n_ == 0 || maps_seen_++ % points_every_n_ != 0) return;
+  std::uint32_t index = 0;
+  PointSlot* slot = point_slots_.acquire(index);
+  if (slot == nullptr) {
+    ++dropped_point_frames_;
+    return;
+  }
+  const models::ObstacleMap& map = *snapshot.map;
+  const models::PointCloudTree& current = map.current_frame().cloud;
+  const std::size_t total = current.size();
+  const std::array<const models::PointCloudTree*, 1> clouds{&current};
+  const std::size_t obstacles = std::min(total, points_max_obstacle_);
+  copy_decimated(clouds, total, obstacles, slot->points.data());
+  const std::size_t edge_total = map.edges().size();
+  const std::size_t edges = std::min(edge_total, points_max_edge_);
+  const std::array<const models::PointCloudTree*, 1> edge_cloud{&map.edges()};
+  copy_decimated(edge_cloud, edge_total, edges, slot->points.data() + obstacles);
+  models::PointFrameHeader& h = slot->header;
+  h.obstacle_count = static_cast<std::uint32_t>(obstacles);
+  h.edge_count = static_cast<std::uint32_t>(edges);
+  h.blind = map.blind();
+  h.capture_ns = snapshot.capture_ns;
+  h.frame_index = map.frame_index();
+  h.obstacle_total = static_cast<std::uint32_t>(std::min<std::size_t>(total, UINT32_MAX));
+  h.edge_total = static_cast<std::uint32_t>(std::min<std::size_t>(edge_total, UINT32_MAX));
+  h.map_obstacle_total =
+      static_cast<std::uint32_t>(std::min<std::size_t>(map.obstacle_point_count(), UINT32_MAX));
+  h.keyframes = static_cast<std::uint32_t>(map.keyframe_count());
+  point_slots_.publish(index);
+}
+
+// Every depth_stride_px-th pixel of every depth_stride_px-th row, in millimetres, with the
+// intrinsics of that smaller image and the camera's pose, into a preallocated slot.
+void Logger::take_depth(const msg::DepthFrame& frame) {
+  if (!frame.image || depth_every_n_ == 0 || depth_seen_++ % depth_every_n_ != 0) return;
+  const msg::DepthImage& image = *frame.image;
+  const int s = depth_stride_px_;
+  const int w = (image.width + s - 1) / s, h = (image.height + s - 1) / s;
+  const bool f32 = image.encoding == msg::DepthEncoding::kF32;
+  const std::size_t bytes_per_pixel = f32 ? 4 : 2;
+  if (w <= 0 || h <= 0 ||
+      image.bytes.size() < static_cast<std::size_t>(image.width) *
+                               static_cast<std::size_t>(image.height) * bytes_per_pixel) {
+    ++dropped_depth_frames_;
+    return;
+  }
+  if (static_cast<std::size_t>(w) * static_cast<std::size_t>(h) > depth_max_pixels_) {
+    ++depth_too_large_;
+    return;
+  }
+  std::uint32_t index = 0;
+  DepthSlot* slot = depth_slots_.acquire(index);
+  if (slot == nullptr) {
+    ++dropped_depth_frames_;
+    return;
+  }
+  std::uint16_t* out = slot->depth_mm.data();
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const std::size_t at =
+          static_cast<std::size_t>(v * s) * static_cast<std::size_t>(image.width) +
+          static_cast<std::size_t>(u * s);
+      if (f32) {
+        *out++ = to_mm(image.f32()[at]);
+      } else {
+        const std::uint16_t raw = image.u16()[at];
+        *out++ = raw == 0 || raw == 65535 ? 0 : to_mm(raw * image.scale_m);
+      }
+    }
+  models::DepthFrameHeader& hd = slot->header;
+  hd.width_px = static_cast<std::uint32_t>(w);
+  hd.height_px = static_cast<std::uint32_t>(h);
+  hd.stride_px = static_cast<std::uint32_t>(s);
+  hd.capture_ns = frame.capture_ns;
+  // Pixel (u', v') of the written image is (s u', s v') of the full one.
+  hd.fx_px = frame.intrinsics.fx_px / s;
+  hd.fy_px = frame.intrinsics.fy_px / s;
+  hd.cx_px = frame.intrinsics.cx_px / s;
+  hd.cy_px = frame.intrinsics.cy_px / s;
+  hd.camera_position_m =
+      frame.position_m + frame.orientation * frame.mount.translation_body_from_camera_m;
+  hd.world_from_camera = Eigen::Quaterniond(frame.orientation.toRotationMatrix() *
+                                            frame.mount.rotation_body_from_camera);
+  depth_slots_.publish(index);
+}
+
 void Logger::step(const StepContext&) {
   msg::VehicleState s;
   while (true_state_->pop(s)) {
@@ -186,6 +320,46 @@ void Logger::step(const StepContext&) {
     if (horizons_seen_++ % horizon_every_n_ == 0 && !horizon_ring_->try_push(h))
       ++dropped_horizons_;
   }
+  {
+    msg::ObstacleSnapshot snapshot;  // released at the end of this block
+    while (obstacles_->pop(snapshot)) take_obstacles(snapshot);
+  }
+  {
+    msg::DepthFrame frame;
+    while (depth_->pop(frame)) take_depth(frame);
+  }
+}
+
+namespace {
+std::FILE* open_binary(const std::string& dir, const char* name, std::int64_t& errors) {
+  if (dir.empty()) return nullptr;
+  std::FILE* f = std::fopen((dir + "/" + name).c_str(), "wb");
+  if (f == nullptr) ++errors;
+  return f;
+}
+}  // namespace
+
+void Logger::write_points(const PointSlot& slot) {
+  if (points_file_ == nullptr) points_file_ = open_binary(run_dir_, "points.bin", file_errors_);
+  if (points_file_ == nullptr) return;
+  std::array<unsigned char, models::kPointFrameHeaderBytes> header{};
+  models::encode_point_frame_header(slot.header, header);
+  std::fwrite(header.data(), 1, header.size(), points_file_);
+  const std::size_t n = std::size_t{slot.header.obstacle_count} + slot.header.edge_count;
+  static_assert(sizeof(Eigen::Vector3f) == 12, "points are written as packed float32 x y z");
+  std::fwrite(slot.points.data(), sizeof(Eigen::Vector3f), n, points_file_);
+  ++point_frames_written_;
+}
+
+void Logger::write_depth(const DepthSlot& slot) {
+  if (depth_file_ == nullptr) depth_file_ = open_binary(run_dir_, "depth.bin", file_errors_);
+  if (depth_file_ == nullptr) return;
+  std::array<unsigned char, models::kDepthFrameHeaderBytes> header{};
+  models::encode_depth_frame_header(slot.header, header);
+  std::fwrite(header.data(), 1, header.size(), depth_file_);
+  std::fwrite(slot.depth_mm.data(), sizeof(std::uint16_t),
+              std::size_t{slot.header.width_px} * slot.header.height_px, depth_file_);
+  ++depth_frames_written_;
 }
 
 void Logger::drain_once() {
@@ -228,10 +402,19 @@ void Logger::drain_once() {
     }
     ++rows_horizons_;
   }
+  std::uint32_t index = 0;
+  while (const PointSlot* slot = point_slots_.next_filled(index)) {
+    write_points(*slot);
+    point_slots_.release(index);
+  }
+  while (const DepthSlot* slot = depth_slots_.next_filled(index)) {
+    write_depth(*slot);
+    depth_slots_.release(index);
+  }
 }
 
 void Logger::flush_files() {
-  for (std::FILE* f : {trajectory_file_, commands_file_, horizons_file_})
+  for (std::FILE* f : {trajectory_file_, commands_file_, horizons_file_, points_file_, depth_file_})
     if (f != nullptr) std::fflush(f);
 }
 
@@ -253,7 +436,8 @@ void Logger::stop() {
   stopping_.store(true, std::memory_order_release);
   writer_.join();
   drain_once();  // after join: this thread is now the only consumer
-  for (std::FILE** f : {&trajectory_file_, &commands_file_, &horizons_file_}) {
+  for (std::FILE** f :
+       {&trajectory_file_, &commands_file_, &horizons_file_, &points_file_, &depth_file_}) {
     if (*f != nullptr) std::fclose(*f);
     *f = nullptr;
   }
@@ -296,9 +480,16 @@ void Logger::report(Report& report) const {
   report.add("dropped_trajectory", static_cast<std::int64_t>(dropped_trajectory_));
   report.add("dropped_commands", static_cast<std::int64_t>(dropped_commands_));
   report.add("dropped_horizons", static_cast<std::int64_t>(dropped_horizons_));
-  report.add("dropped_in_channels",
-             static_cast<std::int64_t>(true_state_->dropped() + command_->dropped() +
-                                       status_->dropped() + horizon_->dropped()));
+  report.add("point_frames", point_frames_written_);
+  report.add("depth_frames", depth_frames_written_);
+  report.add("dropped_point_frames", static_cast<std::int64_t>(dropped_point_frames_));
+  report.add("dropped_depth_frames", static_cast<std::int64_t>(dropped_depth_frames_));
+  report.add("depth_frames_too_large", static_cast<std::int64_t>(depth_too_large_));
+  report.add("file_errors", file_errors_);
+  report.add(
+      "dropped_in_channels",
+      static_cast<std::int64_t>(true_state_->dropped() + command_->dropped() + status_->dropped() +
+                                horizon_->dropped() + obstacles_->dropped() + depth_->dropped()));
 }
 
 KESTREL_REGISTER_PLUGIN("logger", Logger);

@@ -8,7 +8,12 @@
 //   - log times never decrease, and each message's timestamp is its log time;
 //   - the summary's chunk indexes seek: reading from the middle time gives exactly the
 //     messages at or after it; the first /tf translation is trajectory.csv's first row;
-//   - /scene holds one cylinder per cylinder in scene.yaml.
+//   - /scene holds one cylinder per cylinder in scene.yaml;
+//   - /points/obstacles and /points/edges (foxglove.PointCloud): one message per points.bin
+//     record (parsed here from the documented layout), each with exactly that record's
+//     points, byte for byte (base64 decoded by Node's Buffer), at its capture time;
+//   - with depth.bin and /depth in the file (foxglove.RawImage 16UC1): one image per record,
+//     its size, step and pixels those of the record, and one world -> camera /tf each.
 //
 //   node mcap_readback.mjs FILE.mcap RUN_DIR
 // Exit 0 when every check holds, 1 with the failures, 77 when @mcap/core is not installed.
@@ -38,7 +43,10 @@ const check = (ok, what) => {
 
 // What the run folder holds, from its CSV files.
 const csvRows = (name) => {
-  const lines = readFileSync(`${runDir}/${name}`, "utf8").split("\n").filter((l) => l.length);
+  const text = readFileSync(`${runDir}/${name}`, "utf8");
+  // A last line without its newline is cut (a killed run): the export skips it.
+  const whole = text.endsWith("\n") ? text : text.slice(0, text.lastIndexOf("\n") + 1);
+  const lines = whole.split("\n").filter((l) => l.length);
   const header = lines[0].split(",");
   return lines.slice(1).map((l) => {
     const cells = l.split(",");
@@ -46,6 +54,41 @@ const csvRows = (name) => {
   });
 };
 const trajectory = csvRows("trajectory.csv");
+
+// points.bin and depth.bin (docs/file-formats.md, "Run folder"), read from their layout.
+const binRecords = (name, headerBytes, magic, payload) => {
+  let buf;
+  try {
+    buf = readFileSync(`${runDir}/${name}`);
+  } catch {
+    return null;
+  }
+  const v = new DataView(buf.buffer, buf.byteOffset, buf.byteLength);
+  const out = [];
+  for (let at = 0; at + headerBytes <= buf.length; ) {
+    if (buf.subarray(at, at + 4).toString("latin1") !== magic) {
+      failures.push(`${name}: no ${magic} magic at byte ${at}`);
+      break;
+    }
+    const r = payload(v, at);
+    if (at + headerBytes + r.bytes > buf.length) break; // a cut last record
+    r.data = buf.subarray(at + headerBytes, at + headerBytes + r.bytes);
+    out.push(r);
+    at += headerBytes + r.bytes;
+  }
+  return out;
+};
+const pointFrames = binRecords("points.bin", 48, "KPT1", (v, at) => {
+  const obstacles = v.getUint32(at + 4, true);
+  const edges = v.getUint32(at + 8, true);
+  return { obstacles, edges, t: v.getBigInt64(at + 16, true), bytes: 12 * (obstacles + edges) };
+});
+const depthFrames = binRecords("depth.bin", 112, "KDP1", (v, at) => {
+  const width = v.getUint32(at + 4, true);
+  const height = v.getUint32(at + 8, true);
+  return { width, height, t: v.getBigInt64(at + 16, true), bytes: 2 * width * height };
+});
+
 const expected = {
   "/scene": ["foxglove.SceneUpdate", 1],
   "/tf": ["foxglove.FrameTransform", trajectory.length],
@@ -53,6 +96,14 @@ const expected = {
   "/horizons": ["foxglove.SceneUpdate", new Set(csvRows("horizons.csv").map((r) => r.t_s)).size],
   "/commands": ["kestrel.Command", csvRows("commands.csv").length],
 };
+if (pointFrames) {
+  expected["/points/obstacles"] = ["foxglove.PointCloud", pointFrames.length];
+  expected["/points/edges"] = ["foxglove.PointCloud", pointFrames.length];
+  check(pointFrames.length > 0, "points.bin holds no frame");
+}
+const pointMessages = { "/points/obstacles": [], "/points/edges": [] };
+const depthMessages = [];
+let cameraTransforms = 0;
 
 // 1. Every record, in file order, through the stream reader (chunk CRCs validated).
 const stream = new McapStreamReader({ validateCrcs: true, includeChunks: true });
@@ -84,7 +135,18 @@ for (let r; (r = stream.nextRecord()); ) {
     `${topic}: message timestamp ${JSON.stringify(stamp)} is not its log time ${r.logTime}`,
   );
   if (topic === "/tf" && !firstTf) firstTf = value;
+  if (topic === "/tf" && value.child_frame_id === "camera") ++cameraTransforms;
   if (topic === "/scene") sceneMessage = value;
+  if (topic in pointMessages) pointMessages[topic].push({ logTime: r.logTime, value });
+  if (topic === "/depth") depthMessages.push({ logTime: r.logTime, value });
+}
+const hasDepthTopic = [...channels.values()].some((c) => c.topic === "/depth");
+if (hasDepthTopic) {
+  check(depthFrames && depthFrames.length > 0, "/depth in the file, but no depth.bin records");
+  expected["/depth"] = ["foxglove.RawImage", depthFrames?.length ?? 0];
+  expected["/tf"][1] += depthFrames?.length ?? 0; // world -> camera per image
+  check(cameraTransforms === (depthFrames?.length ?? 0),
+        `${cameraTransforms} world -> camera transforms, ${depthFrames?.length} depth images`);
 }
 check(stream.done(), "the stream reader did not reach the end magic");
 for (const type of ["Header", "DataEnd", "Footer", "Statistics", "ChunkIndex", "MessageIndex"])
@@ -149,11 +211,48 @@ const obstacles = sceneMessage?.entities.find((e) => e.id === "obstacles");
 check(obstacles && obstacles.cylinders.length === cylinders,
       `/scene: ${obstacles?.cylinders.length} cylinders, scene.yaml has ${cylinders}`);
 
+// 5. Points and depth images against points.bin and depth.bin, record by record.
+let pointsChecked = 0;
+for (const [topic, kind] of [["/points/obstacles", "obstacles"], ["/points/edges", "edges"]]) {
+  if (!pointFrames) break;
+  const got = pointMessages[topic];
+  for (let i = 0; i < Math.min(got.length, pointFrames.length); ++i) {
+    const f = pointFrames[i];
+    const { value, logTime } = got[i];
+    check(logTime === BigInt(f.t), `${topic} ${i}: log time ${logTime}, capture ${f.t}`);
+    check(value.point_stride === 12 && value.frame_id === "world", `${topic} ${i}: stride / frame`);
+    const fields = value.fields.map((x) => `${x.name}:${x.offset}:${x.type}`).join(",");
+    check(fields === "x:0:7,y:4:7,z:8:7", `${topic} ${i}: fields ${fields}`);
+    const data = Buffer.from(value.data, "base64");
+    const n = kind === "obstacles" ? f.obstacles : f.edges;
+    const from = kind === "obstacles" ? 0 : 12 * f.obstacles;
+    check(data.length === 12 * n, `${topic} ${i}: ${data.length / 12} points, points.bin has ${n}`);
+    check(Buffer.compare(data, f.data.subarray(from, from + 12 * n)) === 0,
+          `${topic} ${i}: points differ from points.bin`);
+    pointsChecked += n;
+  }
+}
+let pixelsChecked = 0;
+if (hasDepthTopic && depthFrames) {
+  for (let i = 0; i < Math.min(depthMessages.length, depthFrames.length); ++i) {
+    const f = depthFrames[i];
+    const { value, logTime } = depthMessages[i];
+    check(logTime === BigInt(f.t), `/depth ${i}: log time ${logTime}, capture ${f.t}`);
+    check(value.encoding === "16UC1" && value.frame_id === "camera", `/depth ${i}: encoding`);
+    check(value.width === f.width && value.height === f.height && value.step === 2 * f.width,
+          `/depth ${i}: ${value.width}x${value.height} step ${value.step}`);
+    const data = Buffer.from(value.data, "base64");
+    check(Buffer.compare(data, f.data) === 0, `/depth ${i}: pixels differ from depth.bin`);
+    pixelsChecked += data.length / 2;
+  }
+}
+
 if (failures.length) {
   console.log(`${file}: ${failures.length} check(s) failed:\n  ` + failures.slice(0, 20).join("\n  "));
   process.exit(1);
 }
 console.log(
   `${file}: OK: ${messages} messages (${Object.entries(perTopic).map(([t, n]) => `${t} ${n}`).join(", ")}), ` +
-    `${recordCounts.Chunk} chunks, CRCs check, seek from the middle gives ${fromMiddle}`,
+    `${recordCounts.Chunk} chunks, CRCs check, seek from the middle gives ${fromMiddle}, ` +
+    `${pointsChecked} points and ${pixelsChecked} depth pixels equal to the run folder's`,
 );

@@ -12,6 +12,8 @@
 #include <thread>
 
 #include "executive/testing.hpp"
+#include "models/obstacle_map/obstacle_map.hpp"
+#include "models/run_log/run_log.hpp"
 
 namespace kestrel::logger {
 namespace {
@@ -55,6 +57,8 @@ struct Rig {
   Feed<msg::AccelerationCommand> command;
   Feed<msg::MpcStatus> status;
   Feed<msg::PredictedHorizon> horizon;
+  Feed<msg::ObstacleSnapshot> obstacles;
+  Feed<msg::DepthFrame> depth;
 
   explicit Rig(const std::string& name, const std::string& params_yaml = "{}",
                bool write_files = true)
@@ -68,6 +72,8 @@ struct Rig {
     ctx.find_input<msg::AccelerationCommand>("command")->bind(&command);
     ctx.find_input<msg::MpcStatus>("status")->bind(&status);
     ctx.find_input<msg::PredictedHorizon>("horizon")->bind(&horizon);
+    ctx.find_input<msg::ObstacleSnapshot>("obstacles")->bind(&obstacles);
+    ctx.find_input<msg::DepthFrame>("depth")->bind(&depth);
   }
 };
 
@@ -229,6 +235,186 @@ TEST(Logger, CountsRecordsItHadToDrop) {
   EXPECT_GT(dropped, 0);
   EXPECT_EQ(rows + dropped, 100);
   EXPECT_EQ(read_lines(rig.dir / "trajectory.csv").size(), static_cast<std::size_t>(rows) + 1);
+}
+
+// Distinct, exactly representable points: obstacle i at (i, -i, 0.5 i), edge j at (j, j, 100).
+msg::ObstacleSnapshot map_snapshot(Pool<models::ObstacleMap>& pool, int obstacles, int edges,
+                                   Nanoseconds capture_ns) {
+  std::vector<Eigen::Vector3d> o, e;
+  for (int i = 0; i < obstacles; ++i) o.emplace_back(i, -i, 0.5 * i);
+  for (int j = 0; j < edges; ++j) e.emplace_back(j, j, 100);
+  auto slot = pool.acquire();
+  slot.value->build_from_points(o, e, obstacles == 0);
+  return msg::ObstacleSnapshot{capture_ns, std::move(slot.handle)};
+}
+
+TEST(Logger, WritesEachMapsPointsDecimatedToTheirBounds) {
+  // Every 2nd map; at most 100 obstacle points (of 2000: every 20th) and 1000 edge points
+  // (all 700 kept); an empty, blind map is a record with no points.
+  Rig rig("points", "{points_every_n: 2, points_max_obstacle: 100, points_max_edge: 1000}");
+  Pool<models::ObstacleMap> pool(4);
+  const int obstacles[] = {2000, 50, 0, 7, 0};  // sizes change: no record keeps old points
+  for (int k = 0; k < 5; ++k) {
+    rig.obstacles.push(map_snapshot(pool, obstacles[k], k == 0 ? 700 : 3, 1'000'000 * (k + 1)));
+    rig.logger.step(testing::step_at(k * 33'333'333));
+  }
+  rig.logger.stop();
+  const auto file = models::read_point_frames((rig.dir / "points.bin").string());
+  EXPECT_TRUE(file.notes.empty());
+  ASSERT_EQ(file.records.size(), 3u);  // maps 0, 2, 4
+  const auto& first = file.records[0];
+  EXPECT_EQ(first.header.capture_ns, 1'000'000);
+  EXPECT_EQ(first.header.obstacle_total, 2000u);
+  EXPECT_EQ(first.header.edge_total, 700u);
+  EXPECT_FALSE(first.header.blind);
+  ASSERT_EQ(first.obstacle_points.size(), 100u);
+  for (int k = 0; k < 100; ++k) {
+    const float i = 20.0f * k;
+    EXPECT_EQ(first.obstacle_points[static_cast<std::size_t>(k)], Eigen::Vector3f(i, -i, 0.5f * i))
+        << "point " << k;
+  }
+  ASSERT_EQ(first.edge_points.size(), 700u);
+  EXPECT_EQ(first.edge_points[699], Eigen::Vector3f(699, 699, 100));
+  EXPECT_EQ(file.records[1].header.capture_ns, 3'000'000);
+  EXPECT_EQ(file.records[1].obstacle_points.size(), 0u);
+  EXPECT_TRUE(file.records[1].header.blind);
+  EXPECT_EQ(file.records[1].edge_points.size(), 3u);
+  EXPECT_EQ(file.records[2].header.obstacle_total, 0u);
+  Report report;
+  rig.logger.report(report);
+  EXPECT_EQ(report_value(report, "point_frames"), "3");
+  EXPECT_EQ(report_value(report, "dropped_point_frames"), "0");
+}
+
+TEST(Logger, PointFramesBeyondTheFreeSlotsAreDroppedAndCounted) {
+  // Two slots and a writer that passes rarely: of 6 maps, the ones without a slot are
+  // counted, and every map is either written or counted.
+  Rig rig("point_drops", "{points_ring_frames: 2, writer_period_ms: 60000}");
+  Pool<models::ObstacleMap> pool(2);
+  for (int k = 0; k < 6; ++k) {
+    rig.obstacles.push(map_snapshot(pool, 10, 1, k));
+    rig.logger.step(testing::step_at(k));
+  }
+  rig.logger.stop();
+  Report report;
+  rig.logger.report(report);
+  const int written = std::stoi(report_value(report, "point_frames"));
+  const int dropped = std::stoi(report_value(report, "dropped_point_frames"));
+  EXPECT_GT(dropped, 0);
+  EXPECT_EQ(written + dropped, 6);
+  EXPECT_EQ(models::read_point_frames((rig.dir / "points.bin").string()).records.size(),
+            static_cast<std::size_t>(written));
+}
+
+TEST(Logger, NoPointsFileWithoutMapsOrWhenTurnedOff) {
+  Rig quiet("no_maps");
+  quiet.logger.step(testing::step_at(0));
+  quiet.logger.stop();
+  EXPECT_FALSE(fs::exists(quiet.dir / "points.bin"));
+  EXPECT_FALSE(fs::exists(quiet.dir / "depth.bin"));
+  Rig off("points_off", "{points_every_n: 0}");
+  Pool<models::ObstacleMap> pool(1);
+  off.obstacles.push(map_snapshot(pool, 10, 1, 0));
+  off.logger.step(testing::step_at(0));
+  off.logger.stop();
+  EXPECT_FALSE(fs::exists(off.dir / "points.bin"));
+}
+
+TEST(Logger, WritesEveryNthDepthImageDecimatedInMillimetres) {
+  // A 5 x 3 float image, stride 2 -> 3 x 2 (columns 0, 2, 4 of rows 0, 2), every 2nd frame.
+  Rig rig("depth", "{depth_every_n: 2, depth_stride_px: 2, depth_max_pixels: 6}");
+  Pool<msg::DepthImage> pool(2, [](msg::DepthImage& im) { im.bytes.resize(5 * 3 * 4); });
+  const float inf = std::numeric_limits<float>::infinity();
+  const float values[3][5] = {{1.2344f, 9, 0.0016f, 9, 70.0f},  //
+                              {9, 9, 9, 9, 9},
+                              {NAN, 9, 0.0f, 9, inf}};
+  msg::DepthFrame frame;
+  frame.capture_ns = 5'000'000;
+  frame.intrinsics = {5, 3, 100.0, 90.0, 2.0, 1.0};
+  frame.position_m = {1, 2, 3};
+  frame.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  frame.mount.rotation_body_from_camera << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  frame.mount.translation_body_from_camera_m = {0.5, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    auto slot = pool.acquire();
+    ASSERT_TRUE(slot);
+    slot.value->width = 5;
+    slot.value->height = 3;
+    slot.value->encoding = msg::DepthEncoding::kF32;
+    for (int v = 0; v < 3; ++v)
+      for (int u = 0; u < 5; ++u) slot.value->f32()[v * 5 + u] = values[v][u] + (k == 2 ? 1 : 0);
+    frame.image = std::move(slot.handle);
+    frame.capture_ns = 5'000'000 + k;
+    rig.depth.push(frame);
+    frame.image.reset();
+    rig.logger.step(testing::step_at(k));
+  }
+  rig.logger.stop();
+  const auto file = models::read_depth_frames((rig.dir / "depth.bin").string());
+  ASSERT_EQ(file.records.size(), 2u);  // frames 0 and 2
+  const auto& h = file.records[0].header;
+  EXPECT_EQ(h.width_px, 3u);
+  EXPECT_EQ(h.height_px, 2u);
+  EXPECT_EQ(h.stride_px, 2u);
+  EXPECT_EQ(h.capture_ns, 5'000'000);
+  EXPECT_DOUBLE_EQ(h.fx_px, 50.0);
+  EXPECT_DOUBLE_EQ(h.fy_px, 45.0);
+  EXPECT_DOUBLE_EQ(h.cx_px, 1.0);
+  EXPECT_DOUBLE_EQ(h.cy_px, 0.5);
+  // The camera 0.5 m ahead of the body, which faces +y: at (1, 2.5, 3); its optical axis
+  // (camera z) along body x, i.e. world +y.
+  EXPECT_NEAR((h.camera_position_m - Eigen::Vector3d(1, 2.5, 3)).norm(), 0, 1e-12);
+  EXPECT_NEAR((h.world_from_camera * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitY()).norm(), 0,
+              1e-12);
+  // 1.2344 m -> 1234 mm; 1.6 mm -> 2 (rounded); 70 m does not fit 16 bits, NaN, 0 and inf
+  // are no return: 0.
+  const std::vector<std::uint16_t> want0 = {1234, 2, 0, 0, 0, 0};
+  EXPECT_EQ(file.records[0].depth_mm, want0);
+  const std::vector<std::uint16_t> want2 = {2234, 1002, 0, 0, 1000, 0};
+  EXPECT_EQ(file.records[1].depth_mm, want2);
+  EXPECT_EQ(file.records[1].header.capture_ns, 5'000'002);
+}
+
+TEST(Logger, DepthImagesLargerThanTheirSlotAreSkippedAndCounted) {
+  Rig rig("depth_large", "{depth_every_n: 1, depth_stride_px: 1, depth_max_pixels: 4}");
+  Pool<msg::DepthImage> pool(1, [](msg::DepthImage& im) { im.bytes.resize(3 * 2 * 2); });
+  auto slot = pool.acquire();
+  slot.value->width = 3;
+  slot.value->height = 2;
+  slot.value->encoding = msg::DepthEncoding::kU16;
+  slot.value->scale_m = 1.0 / 5000;  // TUM's
+  for (int i = 0; i < 6; ++i) slot.value->u16()[i] = 5000;
+  msg::DepthFrame frame;
+  frame.image = std::move(slot.handle);
+  rig.depth.push(frame);
+  rig.logger.step(testing::step_at(0));
+  rig.logger.stop();
+  Report report;
+  rig.logger.report(report);
+  EXPECT_EQ(report_value(report, "depth_frames_too_large"), "1");
+  EXPECT_EQ(report_value(report, "depth_frames"), "0");
+  EXPECT_FALSE(fs::exists(rig.dir / "depth.bin"));
+}
+
+TEST(Logger, SixteenBitDepthIsScaledToMillimetres) {
+  Rig rig("depth_u16", "{depth_every_n: 1, depth_stride_px: 1}");
+  Pool<msg::DepthImage> pool(1, [](msg::DepthImage& im) { im.bytes.resize(4 * 2); });
+  auto slot = pool.acquire();
+  slot.value->width = 4;
+  slot.value->height = 1;
+  slot.value->encoding = msg::DepthEncoding::kU16;
+  slot.value->scale_m = 1.0 / 5000;  // TUM's: 5000 = 1 m
+  const std::uint16_t raw[4] = {5000, 7, 0, 65535};
+  for (int i = 0; i < 4; ++i) slot.value->u16()[i] = raw[i];
+  msg::DepthFrame frame;
+  frame.image = std::move(slot.handle);
+  rig.depth.push(frame);
+  rig.logger.step(testing::step_at(0));
+  rig.logger.stop();
+  const auto file = models::read_depth_frames((rig.dir / "depth.bin").string());
+  ASSERT_EQ(file.records.size(), 1u);
+  // 7 / 5000 m = 1.4 mm -> 1; 0 and 65535 are invalid by the image's convention.
+  EXPECT_EQ(file.records[0].depth_mm, (std::vector<std::uint16_t>{1000, 1, 0, 0}));
 }
 
 TEST(Logger, RejectsBadParametersNamingTheKey) {

@@ -21,3 +21,24 @@ max_solve_time_samples: 200000
 forward_direction: [1.0, 0.0, 0.0]
 # Shared (schedule-wide `shared_params:`): the scene, for the start -> goal direction.
 scene_file: ""
+
+# points.bin (docs/file-formats.md, "Run folder"): per obstacle map (perception frame) the
+# frame's obstacle points (at most 64 x 48; the map's keyframes are earlier frames, in
+# earlier records) and the map's edge points, each evenly decimated to at most this many
+# points per frame (0: none of that kind). 512 + 512: ~2.6 MB per 10 s of flight.
+points_max_obstacle: 512    # points per frame
+points_max_edge: 512        # points per frame
+# Write every n-th obstacle map (1 = every perception frame, 30 Hz; 0 = no points.bin).
+points_every_n: 1
+# Frames buffered (preallocated) between two writer passes; beyond that a frame is dropped
+# and counted (dropped_point_frames).
+points_ring_frames: 16
+# depth.bin: every n-th depth image (0 = none; 10 = 3 Hz with the 30 Hz camera), every
+# depth_stride_px-th pixel of every depth_stride_px-th row (2: 640x480 -> 320x240), in
+# millimetres. `kestrel export RUN --format mcap --depth-images` exports them.
+depth_every_n: 0
+depth_stride_px: 2          # pixels
+# Largest written image (after the stride), in pixels: the size of each preallocated
+# slot; a larger image is skipped and counted (depth_frames_too_large).
+depth_max_pixels: 307200    # pixels (640 x 480)
+depth_ring_frames: 4        # images buffered between two writer passes (as points_ring_frames)
