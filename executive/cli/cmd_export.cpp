@@ -71,10 +71,12 @@ int run_export(const ExportOptions& o) {
   const km::TrajectoryFormat format = output_format(o.format);
   std::string path = o.input;
   std::error_code ec;
-  if (fs::is_directory(o.input, ec)) path = (fs::path(o.input) / "trajectory.csv").string();
+  const bool run_folder = fs::is_directory(o.input, ec);
+  if (run_folder) path = (fs::path(o.input) / "trajectory.csv").string();
   if (!fs::exists(path, ec)) throw ConfigError(path + ": no such run folder or trajectory file");
-  const km::Trajectory trajectory = km::load_trajectory(
-      path, km::trajectory_format_from_name(o.input_format), km::TrajectoryReadOptions{o.topic});
+  const km::Trajectory trajectory =
+      km::load_trajectory(path, km::trajectory_format_from_name(o.input_format),
+                          km::TrajectoryReadOptions{o.topic, run_folder});
   const std::string text = km::format_trajectory(trajectory, format);
   for (const auto& note : trajectory.notes)
     std::fprintf(stderr, "kestrel: %s: note: %s\n", path.c_str(), note.c_str());

@@ -35,22 +35,30 @@ struct SceneArgs {
   models::ProceduralOptions hard;  // the hard worlds' options (walls, window, branches)
 };
 
+// A scene without start and goal is one for `kestrel verify` only: said, not refused.
 void print_summary(const models::Scene& s, const std::string& path) {
   int counts[5] = {0, 0, 0, 0, 0};
   for (const auto& o : s.obstacles) ++counts[o.shape.index()];
-  std::printf(
-      "%s: %zu obstacles (%d cylinders, %d boxes, %d spheres, %d capsules, %d meshes); start (%g, "
-      "%g, %g), goal "
-      "(%g, %g, %g), %.1f m apart\n",
-      path.c_str(), s.obstacles.size(), counts[0], counts[1], counts[2], counts[3], counts[4],
-      s.start.x(), s.start.y(), s.start.z(), s.goal.x(), s.goal.y(), s.goal.z(),
-      (s.goal - s.start).norm());
+  std::printf("%s: %zu obstacles (%d cylinders, %d boxes, %d spheres, %d capsules, %d meshes); ",
+              path.c_str(), s.obstacles.size(), counts[0], counts[1], counts[2], counts[3],
+              counts[4]);
+  if (s.has_start && s.has_goal) {
+    std::printf("start (%g, %g, %g), goal (%g, %g, %g), %.1f m apart\n", s.start.x(), s.start.y(),
+                s.start.z(), s.goal.x(), s.goal.y(), s.goal.z(), (s.goal - s.start).norm());
+  } else if (s.has_start) {
+    std::printf("start (%g, %g, %g); verify-only: no goal\n", s.start.x(), s.start.y(),
+                s.start.z());
+  } else if (s.has_goal) {
+    std::printf("goal (%g, %g, %g); verify-only: no start\n", s.goal.x(), s.goal.y(), s.goal.z());
+  } else {
+    std::printf("verify-only: no start/goal\n");
+  }
 }
 
 int run_scene(const SceneArgs& a) {
   if (a.kind == "check") {
     if (a.source.empty()) throw ConfigError("kestrel scene check: give the scene file");
-    print_summary(models::load_scene(a.source), a.source);
+    print_summary(models::load_scene(a.source, models::SceneUse::kVerify), a.source);
     return 0;
   }
   if (a.out.empty()) throw ConfigError("kestrel scene " + a.kind + ": -o FILE is required");

@@ -218,9 +218,9 @@ bool is_bag(const std::string& path) {
 
 // A trajectory file, or a ROS bag's pose topic (models/rosbag_trajectory, built with ROS 1).
 km::Trajectory load_any_trajectory(const std::string& path, const VerifyOptions& o,
-                                   km::TrajectoryFormat format) {
+                                   km::TrajectoryFormat format, bool run_folder) {
   if (!is_bag(path)) {
-    return km::load_trajectory(path, format, km::TrajectoryReadOptions{o.topic});
+    return km::load_trajectory(path, format, km::TrajectoryReadOptions{o.topic, run_folder});
   }
   if (o.topic.empty())
     throw ConfigError("verify: " + path + " is a ROS bag: give the pose topic with --topic T");
@@ -257,7 +257,8 @@ int run_verify(const VerifyOptions& o) {
   if (!o.transform.empty()) km::parse_transform(o.transform, alignment);
   alignment.t_start_s = o.t_start_s;
   alignment.t_end_s = o.t_end_s;
-  km::Trajectory trajectory = load_any_trajectory(trajectory_path, o, format);
+  km::Trajectory trajectory =
+      load_any_trajectory(trajectory_path, o, format, fs::is_directory(o.input, ec));
   km::align_trajectory(trajectory, alignment);
   km::PlausibilityLimits limits = km::plausibility_limits();
   if (o.max_speed_mps != 0.0) limits.max_speed_mps = o.max_speed_mps;

@@ -330,7 +330,8 @@ McapExport export_run_mcap(const std::string& run_dir, const McapExportOptions& 
     throw ConfigError(trajectory_path +
                       ": no such file (the MCAP export needs the run's trajectory)");
   const models::Trajectory trajectory =
-      models::load_trajectory(trajectory_path, models::TrajectoryFormat::kKestrel);
+      models::load_trajectory(trajectory_path, models::TrajectoryFormat::kKestrel,
+                              models::TrajectoryReadOptions{"", /*run_folder_file=*/true});
   McapExport out;
   for (const auto& note : trajectory.notes) out.notes.push_back(trajectory_path + ": " + note);
   for (const auto& s : trajectory.samples)

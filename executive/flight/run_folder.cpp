@@ -24,7 +24,7 @@ struct Csv {
 
 std::string cut_note(const std::string& path, int line, std::size_t rows) {
   return path + ": last line " + std::to_string(line) +
-         " is cut (no newline) and does not parse; skipped (the " + std::to_string(rows) +
+         " is cut (no newline: a killed run); skipped (the " + std::to_string(rows) +
          " rows before it are used)";
 }
 
@@ -37,7 +37,8 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 // Numeric rows; a row with the wrong number of cells or unparsable numbers is only
-// accepted as the file's last line (a killed run), and then skipped.
+// accepted as the file's last line, and then skipped; so is a last line without its
+// newline (the logger ends every line: a killed run cut it), even when it parses.
 Csv read_csv(const std::string& path, std::vector<std::string>* notes) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot read");
@@ -48,11 +49,16 @@ Csv read_csv(const std::string& path, std::vector<std::string>* notes) {
   int line_no = 1;
   std::string bad;
   int bad_line = 0;
+  int cut_line = 0;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
     if (!bad.empty())
       throw ConfigError(path + ":" + std::to_string(bad_line) + ": malformed row: " + bad);
+    if (in.eof()) {  // no newline: the logger ends every line, so a killed run cut this one
+      cut_line = line_no;
+      break;
+    }
     const auto cells = split(line);
     std::vector<double> row;
     bool ok = cells.size() == csv.header.size();
@@ -69,7 +75,10 @@ Csv read_csv(const std::string& path, std::vector<std::string>* notes) {
     }
     csv.rows.push_back(std::move(row));
   }
-  if (!bad.empty() && notes != nullptr) notes->push_back(cut_note(path, bad_line, csv.rows.size()));
+  if (notes != nullptr && cut_line != 0)
+    notes->push_back(cut_note(path, cut_line, csv.rows.size()));
+  if (notes != nullptr && !bad.empty())
+    notes->push_back(path + ": last line " + std::to_string(bad_line) + " is malformed; skipped");
   return csv;
 }
 
@@ -100,6 +109,10 @@ TextCsv read_text_csv(const std::string& path, std::vector<std::string>* notes) 
     if (bad_line != 0)
       throw ConfigError(path + ":" + std::to_string(bad_line) + ": malformed row (" +
                         std::to_string(split(line).size()) + " cells)");
+    if (in.eof()) {  // no newline: cut by a killed run (as read_csv)
+      bad_line = line_no;
+      break;
+    }
     auto cells = split(line);
     if (cells.size() != csv.header.size()) {
       bad_line = line_no;

@@ -180,7 +180,7 @@ void parse_kestrel_row(const std::vector<std::string_view>& fields,
   append_checked(out, sample, line, previous_line);
 }
 
-void parse_kestrel(const std::string& text, Trajectory& out) {
+void parse_kestrel(const std::string& text, Trajectory& out, bool run_folder_file) {
   std::vector<std::string> names;
   int header_line = 0;
   int col_t = -1;
@@ -197,6 +197,12 @@ void parse_kestrel(const std::string& text, Trajectory& out) {
     if (is_comment(s)) return true;
     const auto fields = split_commas(s);
     if (line == cut_line && !names.empty()) {
+      if (run_folder_file) {
+        out.notes.push_back("last line " + std::to_string(line) +
+                            " is cut (no newline: a killed run); skipped (the " +
+                            std::to_string(out.samples.size()) + " rows before it are used)");
+        return true;
+      }
       try {
         parse_kestrel_row(fields, names, header_line, col_t, col_p, col_q, col_v, line, out,
                           previous_line);
@@ -376,12 +382,12 @@ TrajectoryFormat detect_trajectory_format(const std::string& text, const std::st
 }
 
 Trajectory parse_trajectory(const std::string& text, const std::string& path,
-                            TrajectoryFormat format) {
+                            TrajectoryFormat format, const TrajectoryReadOptions& options) {
   Trajectory out;
   out.path = path;
   out.format = format == TrajectoryFormat::kAuto ? detect_trajectory_format(text, path) : format;
   switch (out.format) {
-    case TrajectoryFormat::kKestrel: parse_kestrel(text, out); break;
+    case TrajectoryFormat::kKestrel: parse_kestrel(text, out, options.run_folder_file); break;
     case TrajectoryFormat::kTum: parse_tum(text, out); break;
     case TrajectoryFormat::kEuroc: parse_euroc(text, out); break;
     case TrajectoryFormat::kUlog: return ulog_trajectory(parse_ulog(text, path), {});
@@ -396,7 +402,7 @@ Trajectory load_trajectory(const std::string& path, TrajectoryFormat format,
   const std::string text = read_file_limited(path, kMaxTrajectoryFileBytes, "trajectory file");
   if (format == TrajectoryFormat::kUlog || (format == TrajectoryFormat::kAuto && is_ulog(text)))
     return ulog_trajectory(parse_ulog(text, path), options);
-  return parse_trajectory(text, path, format);
+  return parse_trajectory(text, path, format, options);
 }
 
 TrajectoryFormat trajectory_format_from_name(const std::string& name) {

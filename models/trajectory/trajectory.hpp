@@ -29,6 +29,12 @@ enum class TrajectoryFormat { kAuto, kKestrel, kTum, kEuroc, kUlog };
 // For files that hold many streams (ULog): which topic is the track (empty: the default).
 struct TrajectoryReadOptions {
   std::string topic;
+  // The file is a run folder's trajectory.csv, whose writer (the logger) ends every line:
+  // a last line without its newline is then cut by a killed run and skipped with a note
+  // even when it parses (a cut inside the last number still parses). Otherwise only a
+  // cut last line that does not parse is skipped (a hand-written file may lack the final
+  // newline).
+  bool run_folder_file = false;
 };
 
 struct TrajectorySample {
@@ -68,7 +74,8 @@ Trajectory load_trajectory(const std::string& path,
                            const TrajectoryReadOptions& options = {});
 // Parses trajectory text; `path` is used in messages only.
 Trajectory parse_trajectory(const std::string& text, const std::string& path,
-                            TrajectoryFormat format = TrajectoryFormat::kAuto);
+                            TrajectoryFormat format = TrajectoryFormat::kAuto,
+                            const TrajectoryReadOptions& options = {});
 
 // Detection, from the first non-blank line that is not a plain '#' comment:
 //   a header containing "t_s" and commas        -> kestrel

@@ -35,6 +35,13 @@ if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT AND
            ${CMAKE_BINARY_DIR}/test_export_mcap)
   set_tests_properties(cli_export_mcap PROPERTIES TIMEOUT 120 LABELS cli SKIP_RETURN_CODE 77)
 endif()
+# A flight killed with SIGKILL: verify and export use its files up to the cut and say where.
+if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT AND KESTREL_NODE)
+  add_test(NAME cli_killed_run COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/killed_run.sh ${CMAKE_BINARY_DIR}/kestrel
+           ${KESTREL_ROOT}/executive/examples/forest.yaml ${KESTREL_ROOT}/tests/node/mcap_readback.mjs
+           ${CMAKE_BINARY_DIR}/test_killed_run)
+  set_tests_properties(cli_killed_run PROPERTIES TIMEOUT 120 LABELS cli PASS_REGULAR_EXPRESSION "killed run test: OK")
+endif()
 # The corridor with its moving goal (plugins/goal added by `kestrel run` for a goal_arc scene).
 if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT AND TARGET kestrel_goal_plugin)
   add_test(NAME cli_corridor_flight COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/corridor_flight.sh ${CMAKE_BINARY_DIR}/kestrel

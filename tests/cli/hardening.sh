@@ -105,7 +105,7 @@ mkdir -p "$tmp/cut_run"
 cp "$vd/run_clean/scene.yaml" "$tmp/cut_run/"
 cp "$vd/run_clean/trajectory.csv" "$tmp/cut_run/"
 printf '2.100,21.0' >>"$tmp/cut_run/trajectory.csv"
-expect verify_run_dir_cut_last_line 0 "CLEAN.*\(kestrel, 21 samples.*note: last line 23 is cut \(no newline\) and does not parse; skipped" -- \
+expect verify_run_dir_cut_last_line 0 "CLEAN.*\(kestrel, 21 samples.*note: last line 23 is cut \(no newline: a killed run\); skipped \(the 21 rows" -- \
   "$kestrel" verify "$tmp/cut_run"
 
 # --- meshes (assimp: SIGABRT, SIGSEGV, a hang) -----------------------------------------------
