@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "executive/base/json.hpp"
+#include "executive/base/time_format.hpp"
 #include "executive/param_catalog.hpp"
 
 #ifndef KESTREL_VERSION
@@ -375,18 +376,18 @@ std::string format_run_report(const RunResult& result) {
   std::string over;
   for (const auto& name : result.over_budget_tasks()) over += (over.empty() ? "" : ", ") + name;
   char line[1024];
-  std::snprintf(line, sizeof line,
-                "kestrel: %s: %s (exit %d)%s%s; %.3f s %s time in %.3f s wall, %d worker%s; "
-                "%lld deadline misses, %lld jobs over budget (%s), %lld skipped releases, "
-                "%lld overflows\n",
-                s.name.c_str(), result.outcome.name.c_str(), result.exit_code,
-                result.outcome.detail.empty() ? "" : ": ", result.outcome.detail.c_str(),
-                to_seconds(result.sim_time_ns), to_string(s.clock), result.wall_time_s, s.workers,
-                s.workers == 1 ? "" : "s", static_cast<long long>(result.deadline_misses),
-                static_cast<long long>(result.over_budget),
-                over.empty() ? "every task within budget" : ("OVER BUDGET: " + over).c_str(),
-                static_cast<long long>(result.skipped_releases),
-                static_cast<long long>(result.overflows));
+  std::snprintf(
+      line, sizeof line,
+      "kestrel: %s: %s (exit %d)%s%s; %s s %s time in %s s wall, %d worker%s; "
+      "%lld deadline misses, %lld jobs over budget (%s), %lld skipped releases, "
+      "%lld overflows\n",
+      s.name.c_str(), result.outcome.name.c_str(), result.exit_code,
+      result.outcome.detail.empty() ? "" : ": ", result.outcome.detail.c_str(),
+      shown_seconds(result.sim_time_ns).c_str(), to_string(s.clock),
+      shown_seconds(from_seconds(result.wall_time_s)).c_str(), s.workers, s.workers == 1 ? "" : "s",
+      static_cast<long long>(result.deadline_misses), static_cast<long long>(result.over_budget),
+      over.empty() ? "every task within budget" : ("OVER BUDGET: " + over).c_str(),
+      static_cast<long long>(result.skipped_releases), static_cast<long long>(result.overflows));
   text += line;
   for (const auto& f : result.faults)
     text += "kestrel: fault " + f.fault + " fired " + std::to_string(f.fired) + " times\n";

@@ -17,6 +17,9 @@ fail() {
 grep -Eq '^slow .* 0 +[1-9][0-9]* +0 +0  OVER BUDGET$' "$OUT/log" || { cat "$OUT/log"; fail "table row"; }
 grep -Eq "0 deadline misses, [1-9][0-9]* jobs over budget \(OVER BUDGET: slow\)" "$OUT/log" ||
   { cat "$OUT/log"; fail "outcome line"; }
+# Its times in the shared format (executive/base/time_format.hpp: 4 decimals).
+grep -Eq "; 0\.2000 s sim time in [0-9]+\.[0-9]{4} s wall, 1 worker;" "$OUT/log" ||
+  { cat "$OUT/log"; fail "outcome line: times not in the shared format"; }
 grep -q ',false$' "$OUT/over/timing.csv" || fail "timing.csv within_budget"
 head -1 "$OUT/over/timing.csv" | grep -q ',over_budget,.*,within_budget$' || fail "timing.csv header"
 grep -q '"all_within_budget": false' "$OUT/over/summary.json" || fail "summary.json verdict"
