@@ -178,11 +178,30 @@ void check_usable(const RecordedSequence& s) {
   if (s.poses.size() < 2) throw ConfigError(s.path + ": fewer than two usable poses");
 }
 
+// A folder with TUM's depth.txt but not TUM's groundtruth.txt: why it is not a TUM RGB-D
+// sequence, or "" when it is one (or has no depth.txt at all).
+std::string not_tum_reason(const fs::path& p) {
+  if (!fs::exists(p / "depth.txt") || fs::exists(p / "groundtruth.txt")) return "";
+  const std::string path = p.string();
+  if (fs::exists(p / "truth_cam_poses.txt"))
+    return path +
+           ": not a TUM RGB-D sequence: a keyframe subset re-laid out by another tool "
+           "(depth.txt's timestamps are frame numbers 0, 1, 2, ..., the poses are in "
+           "truth_cam_poses.txt, one per keyframe by line, ~0.7 s apart) and no "
+           "groundtruth.txt. kestrel replay reads TUM's own layout (depth.txt with the "
+           "recording's timestamps + groundtruth.txt, associated by time), 7-Scenes, run "
+           "folders and bags (docs/replay.md, \"Layouts\")";
+  return path +
+         ": depth.txt but no groundtruth.txt: a TUM RGB-D sequence needs both (its poses are "
+         "associated with the depth frames by time)";
+}
+
 RecordedSequence load_tum(const SequenceOptions& o) {
   RecordedSequence s;
   s.layout = SequenceLayout::kTum;
   s.path = o.path;
   s.poses_are_camera = true;
+  if (const std::string why = not_tum_reason(o.path); !why.empty()) throw ConfigError(why);
   const std::string depth_txt = (fs::path(o.path) / "depth.txt").string();
   const std::string gt_txt = (fs::path(o.path) / "groundtruth.txt").string();
   std::optional<SequenceCamera> camera = o.camera ? o.camera : freiburg_camera(o.path);
@@ -435,6 +454,7 @@ SequenceLayout detect_sequence_layout(const std::string& path) {
     return SequenceLayout::kSevenScenes;
   if (fs::exists(p / "trajectory.csv") && fs::exists(p / "summary.json"))
     return SequenceLayout::kRunFolder;
+  if (const std::string why = not_tum_reason(p); !why.empty()) throw ConfigError(why);
   throw ConfigError(path +
                     ": not a sequence: looked for depth.txt + groundtruth.txt (TUM RGB-D), "
                     "frame-000000.depth.png (7-Scenes), trajectory.csv + summary.json (a run "

@@ -230,6 +230,30 @@ TEST(SequenceBadInput, AGapIsWarnedAbout) {
   EXPECT_TRUE(any_contains(s.warnings, "depth frames: gap: 0.5 s from t = 0 s", "max_gap_s 0.1"));
 }
 
+TEST(SequenceBadInput, AKeyframeSubsetInAnotherToolsLayoutIsNamedNotGuessed) {
+  // ../shared/data/tum_fr3_cabinet_kf58: TUM frames re-laid out (depth.txt numbered 0..57,
+  // poses by line in truth_cam_poses.txt): refused with why, by detection and as --layout tum.
+  const std::string cabinet = kData + "/tum_fr3_cabinet_kf58";
+  if (!fs::exists(cabinet)) GTEST_SKIP() << "no data at " << cabinet;
+  km::SequenceOptions o;
+  o.path = cabinet;
+  const std::string want = cabinet +
+                           ": not a TUM RGB-D sequence: a keyframe subset re-laid out by another "
+                           "tool (depth.txt's timestamps are frame numbers 0, 1, 2, ...";
+  EXPECT_EQ(error_of(o).rfind(want, 0), 0u) << error_of(o);
+  o.layout = km::SequenceLayout::kTum;
+  EXPECT_EQ(error_of(o).rfind(want, 0), 0u) << error_of(o);
+  EXPECT_NE(error_of(o).find("truth_cam_poses.txt"), std::string::npos);
+  // A TUM folder that only lost its groundtruth.txt says that.
+  TempTum t("no_gt");
+  t.write("depth.txt", "1.0 depth/a.png\n");
+  o.path = t.dir.string();
+  o.layout = km::SequenceLayout::kAuto;
+  EXPECT_EQ(error_of(o), o.path +
+                             ": depth.txt but no groundtruth.txt: a TUM RGB-D sequence needs "
+                             "both (its poses are associated with the depth frames by time)");
+}
+
 TEST(SequenceBadInput, UnusableSequencesAreErrorsNamingTheFile) {
   if (!fs::exists(kTum)) GTEST_SKIP() << "no data at " << kTum;
   TempTum t("fr1_none");
