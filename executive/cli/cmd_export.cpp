@@ -111,7 +111,8 @@ Command add_export_command(CLI::App& app) {
                   "Output format: tum|euroc|csv, or mcap (a run folder as a Foxglove log)")
       ->required();
   sub->add_flag("--depth-images", options->depth_images,
-                "mcap: add the run's depth images (a run folder holds none yet: noted)");
+                "mcap: add the run's depth images (depth.bin, recorded with --set "
+                "logger.depth_every_n=N)");
   sub->add_option("-o,--output", options->output, "Output file (default stdout)");
   sub->add_option("--input-format", options->input_format,
                   "Input format: auto|kestrel|tum|euroc|ulog (default auto)");
