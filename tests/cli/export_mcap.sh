@@ -42,6 +42,14 @@ grep -q "depth.bin: the run recorded depth images; --depth-images exports them" 
 grep -q ", /depth [0-9]" "$WORK/nodepth.log" && fail "/depth exported without --depth-images"
 node "$READBACK" "$WORK/nodepth.mcap" "$WORK/run" || fail "read back without depth"
 
+# The headless picture of docs/logs.md from this export: a 1200 x 1020 RGB PNG.
+node "$(dirname "$READBACK")/../../tools/mcap_picture.mjs" "$WORK/run.mcap" "$WORK/run.png" 2 ||
+  fail "tools/mcap_picture.mjs: exit $?"
+[ "$(head -c 8 "$WORK/run.png" | od -An -tx1 | tr -d ' ')" = 89504e470d0a1a0a ] ||
+  fail "run.png is not a PNG"
+[ "$(od -An -tu1 -j16 -N8 "$WORK/run.png" | tr -s ' ')" = " 0 0 4 176 0 0 3 252" ] ||
+  fail "run.png is not 1200 x 1020"
+
 "$KESTREL" export "$WORK/run/trajectory.csv" --format mcap -o "$WORK/x.mcap" >"$WORK/bad.log" 2>&1
 [ $? -eq 2 ] || fail "a trajectory file exported as mcap must exit 2"
 grep -q "exports a run folder" "$WORK/bad.log" || fail "message for a trajectory file"
