@@ -10,7 +10,7 @@ kestrel_library(kestrel_flight
           eval_sweep.cpp eval_plots.cpp budget.cpp replay_setup.cpp mcap_writer.cpp
           mcap_export.cpp
   DEPS kestrel_executive kestrel_scene kestrel_sequence kestrel_collision kestrel_trajectory
-       kestrel_opencv ZLIB::ZLIB yaml-cpp Eigen3::Eigen)
+       kestrel_run_log kestrel_opencv ZLIB::ZLIB yaml-cpp Eigen3::Eigen)
 kestrel_embed_text(kestrel_flight ${CMAKE_CURRENT_SOURCE_DIR}/pictures.yaml
                    kestrel_flight_pictures_yaml)
 target_compile_definitions(kestrel_flight PRIVATE KESTREL_SOURCE_DIR="${KESTREL_ROOT}")

@@ -42,22 +42,12 @@ std::FILE* open_csv(const std::string& dir, const char* name, const char* header
   return f;
 }
 
-// Copies `count` of the `total` points of `clouds` (in order), evenly spaced: point k of the
-// output is point floor(k * total / count) of the concatenation.
-template <typename Clouds>
-void copy_decimated(const Clouds& clouds, std::size_t total, std::size_t count,
-                    Eigen::Vector3f* out) {
-  std::size_t k = 0, offset = 0;
-  for (const models::PointCloudTree* c : clouds) {
-    const std::size_t n = c->size();
-    for (; k < count; ++k) {
-      // k < count <= 1e6 (points_max_*) and total < 2^32: the product fits 64 bits.
-      const std::size_t g = static_cast<std::size_t>(static_cast<std::uint64_t>(k) * total / count);
-      if (g >= offset + n) break;
-      out[k] = c->point(g - offset);
-    }
-    offset += n;
-  }
+// Copies `count` (<= size) of the cloud's points, evenly spaced: point k of the output is
+// point floor(k * size / count) of the cloud.
+void copy_decimated(const models::PointCloudTree& cloud, std::size_t count, Eigen::Vector3f* out) {
+  const std::uint64_t total = cloud.size();  // k * total < 1e6 * 2^32: fits 64 bits
+  for (std::size_t k = 0; k < count; ++k)
+    out[k] = cloud.point(static_cast<std::size_t>(static_cast<std::uint64_t>(k) * total / count));
 }
 
 // Metres -> millimetres for depth.bin: 0 for no return (missing, free space, out of range).
@@ -227,13 +217,11 @@ void Logger::take_obstacles(const msg::ObstacleSnapshot& snapshot) {
   const models::ObstacleMap& map = *snapshot.map;
   const models::PointCloudTree& current = map.current_frame().cloud;
   const std::size_t total = current.size();
-  const std::array<const models::PointCloudTree*, 1> clouds{&current};
   const std::size_t obstacles = std::min(total, points_max_obstacle_);
-  copy_decimated(clouds, total, obstacles, slot->points.data());
+  copy_decimated(current, obstacles, slot->points.data());
   const std::size_t edge_total = map.edges().size();
   const std::size_t edges = std::min(edge_total, points_max_edge_);
-  const std::array<const models::PointCloudTree*, 1> edge_cloud{&map.edges()};
-  copy_decimated(edge_cloud, edge_total, edges, slot->points.data() + obstacles);
+  copy_decimated(map.edges(), edges, slot->points.data() + obstacles);
   models::PointFrameHeader& h = slot->header;
   h.obstacle_count = static_cast<std::uint32_t>(obstacles);
   h.edge_count = static_cast<std::uint32_t>(edges);

@@ -25,7 +25,8 @@
 //
 // Report (summary.json, under the task's name): distance_m, forward_speed_mean_mps,
 // forward_speed_std_mps (along start -> goal), max_speed_mps, samples, the last position,
-// MPC solve-time median/p99/max, fallback counts by reason, and every drop counter.
+// MPC solve-time median/p99/max, fallback counts by reason, the point and depth frames
+// written, and every drop counter.
 #include <algorithm>
 #include <array>
 #include <atomic>
