@@ -375,6 +375,9 @@ std::string format_run_report(const RunResult& result) {
       text += "kestrel: " + task + ": " + report.console_line() + "\n";
   std::string over;
   for (const auto& name : result.over_budget_tasks()) over += (over.empty() ? "" : ", ") + name;
+  // Both times as every time is shown (executive/base/time_format.hpp).
+  const std::string sim = shown_seconds(result.sim_time_ns);
+  const std::string wall = shown_seconds(from_seconds(result.wall_time_s));
   char line[1024];
   std::snprintf(
       line, sizeof line,
@@ -382,9 +385,8 @@ std::string format_run_report(const RunResult& result) {
       "%lld deadline misses, %lld jobs over budget (%s), %lld skipped releases, "
       "%lld overflows\n",
       s.name.c_str(), result.outcome.name.c_str(), result.exit_code,
-      result.outcome.detail.empty() ? "" : ": ", result.outcome.detail.c_str(),
-      shown_seconds(result.sim_time_ns).c_str(), to_string(s.clock),
-      shown_seconds(from_seconds(result.wall_time_s)).c_str(), s.workers, s.workers == 1 ? "" : "s",
+      result.outcome.detail.empty() ? "" : ": ", result.outcome.detail.c_str(), sim.c_str(),
+      to_string(s.clock), wall.c_str(), s.workers, s.workers == 1 ? "" : "s",
       static_cast<long long>(result.deadline_misses), static_cast<long long>(result.over_budget),
       over.empty() ? "every task within budget" : ("OVER BUDGET: " + over).c_str(),
       static_cast<long long>(result.skipped_releases), static_cast<long long>(result.overflows));
