@@ -58,3 +58,6 @@ channels:
   - {from: mpc.command, to: logger.command, kind: fifo, capacity: 8}
   - {from: mpc.status, to: logger.status, kind: fifo, capacity: 8}
   - {from: mpc.horizon, to: logger.horizon, kind: fifo, capacity: 8}
+  # points.bin, and depth.bin with --set logger.depth_every_n=N (docs/file-formats.md).
+  - {from: perception.obstacles, to: logger.obstacles, kind: latest}
+  - {from: player.depth, to: logger.depth, kind: latest}

@@ -329,14 +329,24 @@ McapExport export_run_mcap(const std::string& run_dir, const McapExportOptions& 
   if (!fs::exists(trajectory_path, ec))
     throw ConfigError(trajectory_path +
                       ": no such file (the MCAP export needs the run's trajectory)");
-  const models::Trajectory trajectory =
+  models::Trajectory trajectory =
       models::load_trajectory(trajectory_path, models::TrajectoryFormat::kKestrel,
                               models::TrajectoryReadOptions{"", /*run_folder_file=*/true});
   McapExport out;
   for (const auto& note : trajectory.notes) out.notes.push_back(trajectory_path + ": " + note);
-  for (const auto& s : trajectory.samples)
-    if (s.t_ns < 0)
-      throw ConfigError(trajectory_path + ": a negative time cannot be an MCAP log time");
+  // MCAP log times are unsigned. A replay's clock starts at its first depth frame, so the
+  // poses recorded before it have negative times: left out, and said.
+  const auto negative = std::find_if(trajectory.samples.begin(), trajectory.samples.end(),
+                                     [](const auto& s) { return s.t_ns >= 0; });
+  if (negative != trajectory.samples.begin()) {
+    const auto n = negative - trajectory.samples.begin();
+    out.notes.push_back(trajectory_path + ": " + std::to_string(n) +
+                        " row(s) before t = 0 (a replay's poses before its first depth frame) "
+                        "left out: MCAP log times cannot be negative");
+    trajectory.samples.erase(trajectory.samples.begin(), negative);
+  }
+  if (trajectory.samples.empty())
+    throw ConfigError(trajectory_path + ": no row at t >= 0 (MCAP log times cannot be negative)");
 
   McapWriter writer("",
                     std::string("kestrel ") + kestrel_version() + " (kestrel export --format mcap)",

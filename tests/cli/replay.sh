@@ -12,7 +12,7 @@ tmp=$(mktemp -d /tmp/kestrel-replay-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "replay: FAIL: $*"; exit 1; }
 
-"$kestrel" replay "$seq" --out "$tmp/run" >"$tmp/out.txt" 2>"$tmp/err.txt"
+"$kestrel" replay "$seq" --out "$tmp/run" --set logger.depth_every_n=5 >"$tmp/out.txt" 2>"$tmp/err.txt"
 code=$?
 cat "$tmp/out.txt" "$tmp/err.txt"
 [ $code = 0 ] || fail "exit $code (want 0)"
@@ -29,6 +29,20 @@ done
 # One command per MPC job: the 1.57 s sequence + 0.1 s at 30 Hz.
 rows=$(($(wc -l <"$tmp/run/commands.csv") - 1))
 [ $rows -ge 45 ] && [ $rows -le 52 ] || fail "$rows commands (want 45..52)"
+
+# The replay's folder exports to MCAP with the real frames' points and depth images
+# (recorded by logger.depth_every_n=5), read back with @mcap/core when it is installed: its
+# pose before the first depth frame (t < 0) is left out with a note, and there is no /scene.
+for f in points.bin depth.bin; do [ -s "$tmp/run/$f" ] || fail "no $f in the replay's folder"; done
+"$kestrel" export "$tmp/run" --format mcap --depth-images -o "$tmp/run.mcap" 2>"$tmp/export.txt" ||
+  { cat "$tmp/export.txt"; fail "export of the replay: exit $?"; }
+grep -q "row(s) before t = 0 (a replay's poses before its first depth frame) left out" \
+  "$tmp/export.txt" || { cat "$tmp/export.txt"; fail "no note for the rows before t = 0"; }
+if command -v node >/dev/null 2>&1; then
+  node "$(dirname "$0")/../node/mcap_readback.mjs" "$tmp/run.mcap" "$tmp/run"
+  code=$?
+  [ $code = 0 ] || [ $code = 77 ] || fail "the replay's MCAP does not read back (exit $code)"
+fi
 
 # A run folder: a short forest flight, replayed. Its depth is rendered again from the
 # folder's scene.yaml at the recorded true states, so the plans are the flight's up to the

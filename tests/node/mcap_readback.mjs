@@ -6,6 +6,7 @@
 //     here from its CSV files: /tf and /vehicle/pose one per trajectory.csv row, /commands
 //     one per commands.csv row, /horizons one per distinct horizons.csv time, /scene one;
 //   - log times never decrease, and each message's timestamp is its log time;
+//   - rows before t = 0 (a replay's) are left out; without scene.yaml there is no /scene;
 //   - the summary's chunk indexes seek: reading from the middle time gives exactly the
 //     messages at or after it; the first /tf translation is trajectory.csv's first row;
 //   - /scene holds one cylinder per cylinder in scene.yaml;
@@ -18,7 +19,7 @@
 //   node mcap_readback.mjs FILE.mcap RUN_DIR
 // Exit 0 when every check holds, 1 with the failures, 77 when @mcap/core is not installed.
 import { createRequire } from "node:module";
-import { readFileSync } from "node:fs";
+import { existsSync, readFileSync } from "node:fs";
 
 const require = createRequire(import.meta.url);
 let McapStreamReader, McapIndexedReader, crc32;
@@ -53,7 +54,8 @@ const csvRows = (name) => {
     return Object.fromEntries(header.map((h, i) => [h, cells[i]]));
   });
 };
-const trajectory = csvRows("trajectory.csv");
+// Rows before t = 0 (a replay's poses before its first depth frame) are not exported.
+const trajectory = csvRows("trajectory.csv").filter((r) => Number(r.t_s) >= 0);
 
 // points.bin and depth.bin (docs/file-formats.md, "Run folder"), read from their layout.
 const binRecords = (name, headerBytes, magic, payload) => {
@@ -89,8 +91,9 @@ const depthFrames = binRecords("depth.bin", 112, "KDP1", (v, at) => {
   return { width, height, t: v.getBigInt64(at + 16, true), bytes: 2 * width * height };
 });
 
+const hasScene = existsSync(`${runDir}/scene.yaml`); // a replay of a dataset has none
 const expected = {
-  "/scene": ["foxglove.SceneUpdate", 1],
+  ...(hasScene ? { "/scene": ["foxglove.SceneUpdate", 1] } : {}),
   "/tf": ["foxglove.FrameTransform", trajectory.length],
   "/vehicle/pose": ["foxglove.PoseInFrame", trajectory.length],
   "/horizons": ["foxglove.SceneUpdate", new Set(csvRows("horizons.csv").map((r) => r.t_s)).size],
@@ -134,7 +137,7 @@ for (let r; (r = stream.nextRecord()); ) {
     stamp && BigInt(stamp.sec) * 1000000000n + BigInt(stamp.nsec) === r.logTime,
     `${topic}: message timestamp ${JSON.stringify(stamp)} is not its log time ${r.logTime}`,
   );
-  if (topic === "/tf" && !firstTf) firstTf = value;
+  if (topic === "/tf" && !firstTf && value.child_frame_id === "body") firstTf = value;
   if (topic === "/tf" && value.child_frame_id === "camera") ++cameraTransforms;
   if (topic === "/scene") sceneMessage = value;
   if (topic in pointMessages) pointMessages[topic].push({ logTime: r.logTime, value });
@@ -205,11 +208,13 @@ check(
     Math.abs(firstTf.translation.z - Number(t0.pz)) < 1e-9,
   `first /tf ${JSON.stringify(firstTf?.translation)} is not trajectory.csv's first row`,
 );
-const sceneText = readFileSync(`${runDir}/scene.yaml`, "utf8");
-const cylinders = (sceneText.match(/type: cylinder/g) ?? []).length;
-const obstacles = sceneMessage?.entities.find((e) => e.id === "obstacles");
-check(obstacles && obstacles.cylinders.length === cylinders,
-      `/scene: ${obstacles?.cylinders.length} cylinders, scene.yaml has ${cylinders}`);
+if (hasScene) {
+  const sceneText = readFileSync(`${runDir}/scene.yaml`, "utf8");
+  const cylinders = (sceneText.match(/type: cylinder/g) ?? []).length;
+  const obstacles = sceneMessage?.entities.find((e) => e.id === "obstacles");
+  check(obstacles && obstacles.cylinders.length === cylinders,
+        `/scene: ${obstacles?.cylinders.length} cylinders, scene.yaml has ${cylinders}`);
+}
 
 // 5. Points and depth images against points.bin and depth.bin, record by record.
 let pointsChecked = 0;
