@@ -22,6 +22,12 @@ struct Csv {
   }
 };
 
+std::string cut_note(const std::string& path, int line, std::size_t rows) {
+  return path + ": last line " + std::to_string(line) +
+         " is cut (no newline: a killed run); skipped (the " + std::to_string(rows) +
+         " rows before it are used)";
+}
+
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> cells;
   std::stringstream s(line);
@@ -31,8 +37,9 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 // Numeric rows; a row with the wrong number of cells or unparsable numbers is only
-// accepted as the file's last line (a killed run), and then skipped.
-Csv read_csv(const std::string& path) {
+// accepted as the file's last line, and then skipped; so is a last line without its
+// newline (the logger ends every line: a killed run cut it), even when it parses.
+Csv read_csv(const std::string& path, std::vector<std::string>* notes) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot read");
   Csv csv;
@@ -42,11 +49,16 @@ Csv read_csv(const std::string& path) {
   int line_no = 1;
   std::string bad;
   int bad_line = 0;
+  int cut_line = 0;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
     if (!bad.empty())
       throw ConfigError(path + ":" + std::to_string(bad_line) + ": malformed row: " + bad);
+    if (in.eof()) {  // no newline: the logger ends every line, so a killed run cut this one
+      cut_line = line_no;
+      break;
+    }
     const auto cells = split(line);
     std::vector<double> row;
     bool ok = cells.size() == csv.header.size();
@@ -63,6 +75,10 @@ Csv read_csv(const std::string& path) {
     }
     csv.rows.push_back(std::move(row));
   }
+  if (notes != nullptr && cut_line != 0)
+    notes->push_back(cut_note(path, cut_line, csv.rows.size()));
+  if (notes != nullptr && !bad.empty())
+    notes->push_back(path + ": last line " + std::to_string(bad_line) + " is malformed; skipped");
   return csv;
 }
 
@@ -78,7 +94,7 @@ struct TextCsv {
   }
 };
 
-TextCsv read_text_csv(const std::string& path) {
+TextCsv read_text_csv(const std::string& path, std::vector<std::string>* notes) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot read");
   TextCsv csv;
@@ -93,6 +109,10 @@ TextCsv read_text_csv(const std::string& path) {
     if (bad_line != 0)
       throw ConfigError(path + ":" + std::to_string(bad_line) + ": malformed row (" +
                         std::to_string(split(line).size()) + " cells)");
+    if (in.eof()) {  // no newline: cut by a killed run (as read_csv)
+      bad_line = line_no;
+      break;
+    }
     auto cells = split(line);
     if (cells.size() != csv.header.size()) {
       bad_line = line_no;
@@ -101,6 +121,8 @@ TextCsv read_text_csv(const std::string& path) {
     csv.rows.push_back(std::move(cells));
     csv.lines.push_back(line_no);
   }
+  if (bad_line != 0 && notes != nullptr)
+    notes->push_back(cut_note(path, bad_line, csv.rows.size()));
   return csv;
 }
 
@@ -116,8 +138,9 @@ double number_cell(const std::string& path, int line, const std::string& cell,
 
 }  // namespace
 
-std::vector<CommandRow> read_commands_csv(const std::string& path) {
-  const TextCsv csv = read_text_csv(path);
+std::vector<CommandRow> read_commands_csv(const std::string& path,
+                                          std::vector<std::string>* notes) {
+  const TextCsv csv = read_text_csv(path, notes);
   const char* numeric[] = {"t_s", "ax", "ay", "az", "yaw_rad"};
   std::vector<std::size_t> col;
   for (const char* name : numeric) col.push_back(csv.column(path, name));
@@ -152,8 +175,9 @@ std::vector<CommandRow> read_commands_csv(const std::string& path) {
   return out;
 }
 
-std::vector<TrajectorySample> read_trajectory_csv(const std::string& path) {
-  const Csv csv = read_csv(path);
+std::vector<TrajectorySample> read_trajectory_csv(const std::string& path,
+                                                  std::vector<std::string>* notes) {
+  const Csv csv = read_csv(path, notes);
   const int t = csv.column(path, "t_s"), px = csv.column(path, "px"), py = csv.column(path, "py"),
             pz = csv.column(path, "pz"), vx = csv.column(path, "vx"), vy = csv.column(path, "vy"),
             vz = csv.column(path, "vz");
@@ -171,8 +195,9 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path) {
   return out;
 }
 
-std::vector<HorizonPath> read_horizons_csv(const std::string& path) {
-  const Csv csv = read_csv(path);
+std::vector<HorizonPath> read_horizons_csv(const std::string& path,
+                                           std::vector<std::string>* notes) {
+  const Csv csv = read_csv(path, notes);
   const int t = csv.column(path, "t_s"), px = csv.column(path, "px"), py = csv.column(path, "py"),
             pz = csv.column(path, "pz");
   std::vector<HorizonPath> out;
@@ -187,9 +212,10 @@ std::vector<HorizonPath> read_horizons_csv(const std::string& path) {
 }
 
 const std::vector<std::string>& run_folder_files() {
-  static const std::vector<std::string> files{
-      "schedule.yaml", "timing.csv",   "timing.json", "summary.json", "trajectory.csv",
-      "commands.csv",  "horizons.csv", "scene.yaml",  "topdown.png",  "side.png"};
+  static const std::vector<std::string> files{"schedule.yaml", "timing.csv",     "timing.json",
+                                              "summary.json",  "trajectory.csv", "commands.csv",
+                                              "horizons.csv",  "points.bin",     "depth.bin",
+                                              "scene.yaml",    "topdown.png",    "side.png"};
   return files;
 }
 
