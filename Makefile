@@ -52,9 +52,13 @@ build: deps node-deps
 	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j $(JOBS)
 
-# Concurrency tests again under ThreadSanitizer: a data race fails the run.
+# Concurrency tests again under ThreadSanitizer: a data race fails the run. The executive's
+# concurrency units, the logger's writer thread and a short whole flight on 2 workers
+# (ctest -L tsan). -O1 -g1 (line tables, no variables) halves the compile time of -O2 -g
+# and keeps file:line in every report.
 test-tsan: deps
-	cmake -S . -B $(BUILD_TSAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKESTREL_SANITIZE=thread -DKESTREL_TSAN_ONLY=ON
+	cmake -S . -B $(BUILD_TSAN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKESTREL_SANITIZE=thread -DKESTREL_TSAN_ONLY=ON \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
 	cmake --build $(BUILD_TSAN) -j $(JOBS) --target kestrel_tsan_tests
 	cd $(BUILD_TSAN) && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --output-on-failure -L tsan
 

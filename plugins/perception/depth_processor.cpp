@@ -28,8 +28,10 @@ int get_int_at_least(const Params& p, const std::string& key, int lo) {
 // One image row (row y) folded into the column-wise nearest of its band and the row it
 // was first seen in: the hot loop (307 200 pixels a frame), a subtraction, an unsigned
 // compare and two selects per pixel, branch-free in the pixel's own width so that it
-// vectorises (16 u16 or 8 f32 lanes per AVX2 instruction); cloned for AVX2 (chosen at
-// load time; SSE2 otherwise).
+// vectorises (16 u16 or 8 f32 lanes per AVX2 instruction); built twice, for AVX2 and the
+// baseline (SSE2), the AVX2 one chosen at the first call when the CPU has it. (Not GCC's
+// target_clones: its IFUNC resolver runs during relocation, before a sanitizer runtime is
+// up, and a ThreadSanitizer build of the program crashed there before main.)
 // Keys: the pixel minus the smallest valid value, as an unsigned number of the pixel's
 // width (an f32 pixel as its bit pattern: for non-negative floats the integer order is the
 // float order). The shift keeps the order of valid depths and wraps everything below
@@ -37,6 +39,36 @@ int get_int_at_least(const Params& p, const std::string& key, int lo) {
 //   valid [0, valid_max] < beyond depth_max (seen free space) (valid_max, far_max]
 //   < nothing seen (65535, NaN, below depth_min, negative)
 // and a cell's smallest key tells all (see classify).
+template <typename Key>
+[[gnu::always_inline]] inline void band_row_loop(Key lo, const Key* __restrict row, int width,
+                                                 Key* __restrict column_min, Key y,
+                                                 Key* __restrict column_row) {
+  for (int x = 0; x < width; ++x) {
+    const auto key = static_cast<Key>(row[x] - lo);
+    const bool nearer = key < column_min[x];
+    column_min[x] = nearer ? key : column_min[x];
+    column_row[x] = nearer ? y : column_row[x];
+  }
+}
+template <typename Key>
+void band_row_baseline(Key lo, const Key* row, int width, Key* column_min, Key y, Key* column_row) {
+  band_row_loop(lo, row, width, column_min, y, column_row);
+}
+template <typename Key>
+[[gnu::target("avx2")]] void band_row_avx2(Key lo, const Key* row, int width, Key* column_min,
+                                           Key y, Key* column_row) {
+  band_row_loop(lo, row, width, column_min, y, column_row);
+}
+template <typename Key>
+using BandRowFn = void (*)(Key, const Key*, int, Key*, Key, Key*);
+template <typename Key>
+BandRowFn<Key> pick_band_row() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (__builtin_cpu_supports("avx2")) return &band_row_avx2<Key>;
+#endif
+  return &band_row_baseline<Key>;
+}
+
 template <typename Unsigned>
 struct Band {
   using Pixel = Unsigned;
@@ -52,15 +84,9 @@ struct Band {
     return k <= valid_max ? Kind::kValid : (k <= far_max ? Kind::kFar : Kind::kUnseen);
   }
   Pixel pixel_of(Key key) const { return static_cast<Pixel>(key + lo); }
-  __attribute__((target_clones("avx2", "default"))) void band_row(
-      const Pixel* __restrict row, int width, Key* __restrict column_min, Key y,
-      Key* __restrict column_row) const {
-    for (int x = 0; x < width; ++x) {
-      const auto key = static_cast<Key>(row[x] - lo);
-      const bool nearer = key < column_min[x];
-      column_min[x] = nearer ? key : column_min[x];
-      column_row[x] = nearer ? y : column_row[x];
-    }
+  void band_row(const Pixel* row, int width, Key* column_min, Key y, Key* column_row) const {
+    static const auto kernel = pick_band_row<Unsigned>();
+    kernel(lo, row, width, column_min, y, column_row);
   }
 };
 using U16Band = Band<std::uint16_t>;
