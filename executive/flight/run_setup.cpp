@@ -150,16 +150,31 @@ int finish_flight(const FlightRun& f, RunResult& run, std::FILE* report) {
     const auto paths = draw_flight_pictures(f.scene, trajectory, horizons, marks, dir);
     pictures = paths.topdown + ", " + paths.side;
   }
+  // A diverged run's path is measured up to its last finite state, or not at all.
+  std::string path;
+  if (summary.path_measured_until_s && !std::isfinite(*summary.path_measured_until_s)) {
+    path = "path not measured (no finite state)";
+  } else {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "%.1f m flown, forward speed %.2f +- %.2f m/s (target %.3g), max %.2f m/s",
+                  summary.distance_m, summary.forward_speed_mean_mps, summary.forward_speed_std_mps,
+                  f.speed_mps, summary.max_speed_mps);
+    path = text;
+    if (summary.path_measured_until_s) {
+      std::snprintf(text, sizeof text, " (up to the last finite state, at %.3f s)",
+                    *summary.path_measured_until_s);
+      path += text;
+    }
+  }
   std::printf(
-      "kestrel: flight %s: %s after %s s (%s); %.1f m flown, forward speed %.2f +- %.2f m/s "
-      "(target %.3g), "
-      "max %.2f m/s; min clearance %.3f m (%s); %.1f m from the goal; %lld MPC fallbacks\n",
+      "kestrel: flight %s: %s after %s s (%s); %s; min clearance %.3f m (%s); %.1f m from the "
+      "goal; %lld MPC fallbacks\n",
       f.scene_label.c_str(), summary.outcome.c_str(),
       shown_seconds(from_seconds(summary.time_s)).c_str(),
-      summary.detail.empty() ? "-" : summary.detail.c_str(), summary.distance_m,
-      summary.forward_speed_mean_mps, summary.forward_speed_std_mps, f.speed_mps,
-      summary.max_speed_mps, summary.min_clearance_m, summary.min_clearance_source.c_str(),
-      summary.goal_distance_m, static_cast<long long>(summary.fallback_count));
+      summary.detail.empty() ? "-" : summary.detail.c_str(), path.c_str(), summary.min_clearance_m,
+      summary.min_clearance_source.c_str(), summary.goal_distance_m,
+      static_cast<long long>(summary.fallback_count));
   if (!pictures.empty()) std::printf("kestrel: pictures %s\n", pictures.c_str());
   std::fflush(stdout);
   return run.exit_code;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "executive/base/input_limits.hpp"
 #include "executive/base/json.hpp"
 
 namespace kestrel::flight {
@@ -36,6 +37,14 @@ std::string task_of(const RunResult& run, const std::string& plugin) {
   for (const auto& t : run.schedule.tasks)
     if (t.plugin == plugin) return t.name;
   return "";
+}
+
+// A state a path can be measured on: finite and within the coordinate limit. A diverged
+// run's states past that (1e20 m, NaN) would make every distance and speed absurd.
+bool measurable(const TrajectorySample& s) {
+  return s.position_m.allFinite() && s.velocity_mps.allFinite() &&
+         s.position_m.cwiseAbs().maxCoeff() <= kMaxCoordinateM &&
+         s.velocity_mps.cwiseAbs().maxCoeff() <= kMaxCoordinateM;
 }
 
 }  // namespace
@@ -87,8 +96,15 @@ FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
   // Flown path statistics: the logger's, else from the trajectory file.
   Eigen::Vector3d forward = scene.goal - scene.start;
   forward = forward.norm() > 1e-9 ? forward.normalized() : Eigen::Vector3d::UnitX();
+  // The path statistics stop at the first state that cannot be measured; the logger's
+  // figures (every state it saw) count only for a run that never diverged.
+  std::size_t measured = 0;
+  while (measured < trajectory.size() && measurable(trajectory[measured])) ++measured;
+  const bool cut = measured < trajectory.size() || run.outcome.name == "diverged";
+  if (cut) f.path_measured_until_s = measured > 0 ? trajectory[measured - 1].t_s : NAN;
+  const std::string path_source = cut ? std::string() : logger;
   double distance = 0, mean = 0, m2 = 0, vmax = 0;
-  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+  for (std::size_t i = 0; i < measured; ++i) {
     if (i > 0) distance += (trajectory[i].position_m - trajectory[i - 1].position_m).norm();
     const double v = trajectory[i].velocity_mps.dot(forward);
     const double delta = v - mean;
@@ -96,12 +112,14 @@ FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
     m2 += delta * (v - mean);
     vmax = std::max(vmax, trajectory[i].velocity_mps.norm());
   }
-  f.distance_m = report_number(run, logger, "distance_m").value_or(distance);
-  f.forward_speed_mean_mps = report_number(run, logger, "forward_speed_mean_mps").value_or(mean);
+  const bool any = measured > 0;
+  f.distance_m = report_number(run, path_source, "distance_m").value_or(any ? distance : NAN);
+  f.forward_speed_mean_mps =
+      report_number(run, path_source, "forward_speed_mean_mps").value_or(any ? mean : NAN);
   f.forward_speed_std_mps =
-      report_number(run, logger, "forward_speed_std_mps")
-          .value_or(trajectory.size() > 1 ? std::sqrt(m2 / (trajectory.size() - 1.0)) : 0.0);
-  f.max_speed_mps = report_number(run, logger, "max_speed_mps").value_or(vmax);
+      report_number(run, path_source, "forward_speed_std_mps")
+          .value_or(measured > 1 ? std::sqrt(m2 / (measured - 1.0)) : (any ? 0.0 : NAN));
+  f.max_speed_mps = report_number(run, path_source, "max_speed_mps").value_or(any ? vmax : NAN);
   f.fallback_count =
       static_cast<std::int64_t>(report_number(run, logger, "fallback_count").value_or(0));
   f.solve_ms_median = report_number(run, logger, "solve_ms_median").value_or(NAN);
@@ -111,14 +129,16 @@ FlightSummary summarize_flight(const RunResult& run, const models::Scene& scene,
        {"dropped_trajectory", "dropped_commands", "dropped_horizons", "dropped_in_channels"})
     f.dropped_records += static_cast<std::int64_t>(report_number(run, logger, key).value_or(0));
 
-  const Eigen::Vector3d last = trajectory.empty() ? scene.start : trajectory.back().position_m;
+  const Eigen::Vector3d last = measured == 0 ? scene.start : trajectory[measured - 1].position_m;
   f.goal_distance_m = (last - scene.goal).norm();
 
   if (const auto c = report_number(run, monitor, "min_clearance_m")) {
     f.min_clearance_m = *c;
     f.min_clearance_source = "collision_monitor";
   } else {
-    f.min_clearance_m = min_clearance_along(scene, trajectory, vehicle_radius_m);
+    const std::vector<TrajectorySample> path(trajectory.begin(),
+                                             trajectory.begin() + static_cast<long>(measured));
+    f.min_clearance_m = min_clearance_along(scene, path, vehicle_radius_m);
     f.min_clearance_source = "trajectory";
   }
   if (f.outcome == "collision") {
@@ -142,6 +162,7 @@ std::string FlightSummary::json() const {
       .num("min_clearance_m", min_clearance_m)
       .str("min_clearance_source", min_clearance_source)
       .num("goal_distance_m", goal_distance_m);
+  if (path_measured_until_s) o.num("path_measured_until_s", *path_measured_until_s);
   if (contact_m)
     o.raw("contact_position_m",
           json::array({json::number(contact_m->x()), json::number(contact_m->y()),

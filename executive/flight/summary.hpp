@@ -31,6 +31,10 @@ struct FlightSummary {
   double min_clearance_m = 0;        // body surface to the nearest obstacle (radius subtracted)
   std::string min_clearance_source;  // "collision_monitor" or "trajectory"
   double goal_distance_m = 0;        // from the last position
+  // Set for a run with a state that cannot be measured (diverged: beyond |x| <= 1e6 m or not
+  // finite): the path statistics above stop at the last state before it, at this time (NaN:
+  // none before it; the statistics are then NaN, "not measured").
+  std::optional<double> path_measured_until_s;
   std::optional<Eigen::Vector3d> contact_m;
   std::int64_t fallback_count = 0;
   double solve_ms_median = 0, solve_ms_p99 = 0, solve_ms_max = 0;

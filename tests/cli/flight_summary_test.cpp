@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "executive/base/json.hpp"
 
 namespace kestrel::flight {
@@ -100,6 +102,59 @@ TEST(FlightSummary, TheFlightSectionIsAddedToValidJson) {
   EXPECT_EQ(root["schedule"].get<std::string>(), "forest");
   EXPECT_EQ(root["flight"]["outcome"].get<std::string>(), "reached");
   EXPECT_EQ(root["flight"]["exit_code"].get<int>(), 0);
+}
+
+// A run the collision monitor ended as diverged: the logger's figures saw the 1e20 m state
+// (2e20 m "flown"); the summary measures the path up to the last finite state instead.
+RunResult diverged_run_with_logger(double logged_distance_m) {
+  RunResult run = run_with("diverged", 1);
+  TaskSpec logger;
+  logger.name = "log";
+  logger.plugin = "logger";
+  run.schedule.tasks = {logger};
+  Report l;
+  l.add("distance_m", logged_distance_m);
+  l.add("max_speed_mps", 1e22);
+  run.reports = {{"log", l}};
+  return run;
+}
+
+TEST(FlightSummary, ADivergedPathIsMeasuredUpToItsLastFiniteState) {
+  std::vector<TrajectorySample> path = straight(2.0, 31);  // 0 .. 3 s, 6 m
+  path[21].position_m = Eigen::Vector3d(1e20, 0, 1.5);     // at 2.1 s
+  path[22].position_m.x() = NAN;
+  const FlightSummary f =
+      summarize_flight(diverged_run_with_logger(2e20), one_tree_scene(), path, 2.0, 0.1);
+  EXPECT_EQ(f.outcome, "diverged");
+  EXPECT_NEAR(f.distance_m, 4.0, 1e-9);  // 0 .. 2.0 s at 2 m/s
+  EXPECT_NEAR(f.max_speed_mps, 2.0, 1e-12);
+  EXPECT_NEAR(f.forward_speed_mean_mps, 2.0, 1e-12);
+  EXPECT_NEAR(f.goal_distance_m, 16.0, 1e-9);  // from x = 4 m, not from 1e20 m
+  ASSERT_TRUE(f.path_measured_until_s.has_value());
+  EXPECT_NEAR(*f.path_measured_until_s, 2.0, 1e-12);
+  const json::Value root = json::parse(add_flight_section("{}", f), "summary.json");
+  EXPECT_NEAR(root["flight"]["distance_m"].get<double>(), 4.0, 1e-9);
+  EXPECT_NEAR(root["flight"]["path_measured_until_s"].get<double>(), 2.0, 1e-12);
+}
+
+TEST(FlightSummary, ADivergedRunWithoutAFiniteStateIsNotMeasured) {
+  std::vector<TrajectorySample> path = straight(2.0, 5);
+  for (auto& s : path) s.velocity_mps.y() = 1e7;  // beyond the 1e6 limit from the start
+  const FlightSummary f =
+      summarize_flight(diverged_run_with_logger(1e20), one_tree_scene(), path, 2.0, 0.1);
+  EXPECT_TRUE(std::isnan(f.distance_m));
+  EXPECT_TRUE(std::isnan(f.max_speed_mps));
+  ASSERT_TRUE(f.path_measured_until_s.has_value());
+  EXPECT_TRUE(std::isnan(*f.path_measured_until_s));
+  const std::string text = add_flight_section("{}", f);
+  EXPECT_NE(text.find("\"distance_m\": null"), std::string::npos) << text;
+}
+
+TEST(FlightSummary, AFiniteRunHasNoMeasuredUntil) {
+  const FlightSummary f =
+      summarize_flight(run_with("reached", 0), one_tree_scene(), straight(2.0, 11), 2.0, 0.1);
+  EXPECT_FALSE(f.path_measured_until_s.has_value());
+  EXPECT_EQ(add_flight_section("{}", f).find("path_measured_until_s"), std::string::npos);
 }
 
 }  // namespace
