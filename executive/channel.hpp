@@ -167,12 +167,15 @@ class Channel final : public ChannelBase, public ChannelReader<T> {
   }
   void commit_due(Nanoseconds now_ns) override {
     while (held_count_ > 0 && held_[held_first_].due_ns <= now_ns) {
-      const T& value = held_[held_first_].value;
+      T& value = held_[held_first_].value;
       if (ring_) {
         if (!ring_->try_push(value)) dropped_.fetch_add(1, std::memory_order_relaxed);
       } else {
         mailbox_->write(value);
       }
+      // A committed value leaves the hold: its Handle<> must not keep a pool slot (a held
+      // copy kept a producer's pool, e.g. perception's obstacle maps, dry for ever).
+      value = T{};
       committed_.fetch_add(1, std::memory_order_relaxed);
       held_first_ = (held_first_ + 1) % held_.size();
       --held_count_;

@@ -13,6 +13,8 @@
 #   delayed perception (150 ms, past the staleness limit): a stale_snapshot brake at each
 #     MPC job, hold;
 #     50 ms (within it): the flight goes on.
+#   delayed perception with the default map pool: frames skipped on a dry pool, counted and
+#   logged, then every map back once the delay ends;
 #   delayed commands (150 ms): the plant's watchdog brakes to a hover.
 #   the MPC's obstacle input killed for 0.5 s: a no_snapshot brake on each of its jobs.
 #   the true state at 1e20 m or NaN once: the collision monitor ends the run as diverged
@@ -162,6 +164,24 @@ speed=$(last_speed $n)
 awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$n: still moving at the end ($speed m/s)"
 echo "$n: $stale stale_snapshot brakes, final speed $speed m/s"
 
+# ---- the same delay with perception's default pool of 6 maps, for 0.5 s: the held
+# snapshots (5 in the delay line, the channel's and the MPC's) leave no free map, so
+# perception skips frames, counted and logged; the MPC brakes on the stale ones. Once the
+# delay ends every map comes back (a delivered value leaves the delay line) and the flight
+# goes on to the goal: a half-second fault never dries the pool for the rest of the run. ----
+n=delayed_perception_pool
+fly $n --forest-seed 1 --speed 7 --fault delay@perception.obstacles,delay_ms=150,from_s=2.0,until_s=2.5
+[ "$code" -eq 0 ] || fail "$n: exit $code, outcome $(flight_outcome $n) (expected reached)"
+dry=$(report $n perception.map_pool_exhausted)
+[ "$dry" -ge 1 ] && [ "$dry" -le 30 ] || fail "$n: $dry frames skipped on a dry pool (expected 1-30, during the delay)"
+grep -q "every obstacle map is still held by readers; frame skipped" "$WORK/$n.log" \
+  || fail "$n: the skipped frames were not logged"
+late=$(commands_where $n '$1 > 2.1 && $1 < 2.5 && !($6 == "brake" && $11 == "stale_snapshot")')
+[ "$late" -eq 0 ] || fail "$n: $late commands in (2.1, 2.5) s that are not a stale_snapshot brake"
+planned=$(commands_where $n '$1 > 2.7 && $11 == "none"')
+[ "$planned" -ge 100 ] || fail "$n: $planned planned commands after 2.7 s (expected the MPC back on fresh maps)"
+echo "$n: reached; $dry frames skipped on a dry pool during the delay, $planned planned commands after it"
+
 # ---- the same delay of 50 ms stays inside the limit: the flight goes on to the goal ----
 n=delayed_perception_50ms
 fly $n --forest-seed 1 --speed 7 --fault delay@perception.obstacles,delay_ms=50,from_s=2.0
@@ -209,7 +229,12 @@ for v in 1e20 nan; do
   [ "$(report $n contact)" -eq 0 ] || fail "$n: a contact was reported"
   [ "$(report $n unchecked_states)" -eq 1 ] || fail "$n: $(report $n unchecked_states) unchecked states (expected 1)"
   grep -Eq '"first_unchecked_t_s": 2(\.0*)?,' "$WORK/$n/summary.json" || fail "$n: the unchecked state is not the one at 2 s"
-  echo "$n: diverged at 2 s, no contact"
+  # The path is measured up to the last finite state (1.998 s), never through the 1e20 m one.
+  grep -q '"path_measured_until_s": 1.998,' "$WORK/$n/summary.json" || fail "$n: no path_measured_until_s 1.998"
+  flown=$(sed -n '/"flight": {/,$ s/^ *"distance_m": \([0-9.e+-]*\),/\1/p' "$WORK/$n/summary.json" | head -1)
+  awk -v d="$flown" 'BEGIN { exit !(d > 5 && d < 20) }' || fail "$n: $flown m flown (expected 5-20 m in 2 s at <= 7 m/s)"
+  grep -q 'm/s (up to the last finite state, at 1.998 s)' "$WORK/$n.log" || fail "$n: the console line does not say where the path stops"
+  echo "$n: diverged at 2 s, no contact, $flown m flown up to 1.998 s"
 done
 
 # ---- bad fault specs: exit 2 with the spec named ----
