@@ -23,10 +23,15 @@ int line_of(const YAML::Node& node) {
   return mark.line >= 0 ? mark.line + 1 : 0;
 }
 
+// Lookups go through a const node: yaml-cpp's non-const operator[] adds a hidden entry
+// for a missing key, so every unknown key of `source` made the next lookups longer
+// (O(n^2): 16 KB of unknown keys took seconds).
+YAML::Node lookup(const YAML::Node& map, const std::string& key) { return map[key]; }
+
 void merge_known(YAML::Node target, const YAML::Node& source) {
   for (const auto& kv : source) {
     const std::string key = kv.first.as<std::string>();
-    YAML::Node existing = target[key];
+    YAML::Node existing = lookup(target, key);
     if (!existing.IsDefined()) continue;
     if (existing.IsMap() && kv.second.IsMap()) {
       merge_known(existing, kv.second);
@@ -41,7 +46,7 @@ void merge_into(YAML::Node target, const YAML::Node& source, bool strict, const 
   for (const auto& kv : source) {
     const std::string key = kv.first.as<std::string>();
     const std::string full = path.empty() ? key : path + "." + key;
-    YAML::Node existing = target[key];
+    YAML::Node existing = lookup(target, key);
     if (!existing.IsDefined() || existing.IsNull()) {
       if (strict) overrides.fail(full, "unknown parameter (not in the plugin's defaults)");
       target[key] = YAML::Clone(kv.second);
