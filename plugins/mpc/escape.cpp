@@ -36,6 +36,8 @@ EscapeSettings load_escape_settings(const Params& p) {
   s.backoff_growth = p.get_in_range("escape_backoff_growth", 1.0, 10.0);
   s.max_time_s = p.get_positive("escape_max_time_s");
   s.give_up_margin_s = p.get_in_range("escape_give_up_margin_s", 0.0, 1e6);
+  s.look_along_rad = p.get_in_range("escape_look_along_rad", 0.0, M_PI);
+  s.look_along_min_m = p.get_in_range("escape_look_along_min_m", 0.0, 100.0);
   return s;
 }
 
@@ -86,6 +88,12 @@ bool StuckEscape::tried(const Eigen::Vector3d& through) const {
   return false;
 }
 
+double StuckEscape::leg_clearance(const Eigen::Vector3d& p, const ObstacleSource& obstacles) const {
+  // Next to an obstacle already, a way counts as free when it keeps the present distance.
+  const double here = obstacles.nearest_distance_within(p, s_.clearance_m + 0.05);
+  return std::min(s_.clearance_m, std::max(0.05, here - 0.05));
+}
+
 bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
                              const ObstacleSource& obstacles, Eigen::Vector3d* approach,
                              Eigen::Vector3d* through, double* lateral_m, double* climb_m,
@@ -102,9 +110,7 @@ bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& go
     run = std::max(run, (goal - p).norm() - best_goal_distance_m + s_.attempt_m);
   run = std::min(run, horizontal);
   const Eigen::Vector3d left(-dir.y(), dir.x(), 0);
-  // Next to an obstacle already, a way counts as free when it keeps the present distance.
-  const double here = obstacles.nearest_distance_within(p, s_.clearance_m + 0.05);
-  const double clearance = std::min(s_.clearance_m, std::max(0.05, here - 0.05));
+  const double clearance = leg_clearance(p, obstacles);
   for (int c = 0; c < candidate_count_; ++c) {
     const Candidate& k = candidates_[c];
     const double z = p.z() + k.climb_m;
@@ -277,6 +283,15 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
         if (tried_count_ < kMaxTried) tried_[tried_count_++] = through_;
         phase_ = EscapePhase::kAttempt;
         at_approach_ = false;
+        // Sideways to the goal (the camera's view), the leg is flown looking along it.
+        Eigen::Vector3d leg = target_ - p, to_goal = goal - p;
+        leg.z() = 0;
+        to_goal.z() = 0;
+        const double cos_off = leg.norm() > 1e-9 && to_goal.norm() > 1e-9
+                                   ? leg.dot(to_goal) / (leg.norm() * to_goal.norm())
+                                   : 1.0;
+        look_along_ = leg.norm() > s_.look_along_min_m && cos_off < std::cos(s_.look_along_rad);
+        if (look_along_) look_along_point_ = p + leg.normalized() * 1e3;
         attempt_deadline_s_ = t_s + s_.attempt_timeout_s +
                               ((target_ - p).norm() + (through_ - target_).norm()) / s_.speed_mps;
         std::snprintf(reason_.data(), reason_.size(),
@@ -289,8 +304,11 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
       break;
     }
     case EscapePhase::kAttempt:
-      if (t_s >= attempt_deadline_s_) {
-        // Not through in time and no progress: the next way at once (no fresh window).
+      if (t_s >= attempt_deadline_s_ ||
+          (!at_approach_ && !segment_free(p, target_, leg_clearance(p, obstacles), obstacles))) {
+        // Not through in time, or the approach leg seen blocked on the way (the camera looks
+        // along a sideways leg; the candidate search saw only what the camera had seen):
+        // the next way at once (no fresh window).
         best_t_s_ = t_s - s_.stuck_window_s;
         phase_ = EscapePhase::kNone;
       } else if (!at_approach_ && (p - target_).norm() < 0.4) {

@@ -63,6 +63,10 @@ struct EscapeSettings {
   double backoff_growth = 2.0;    // each further attempt backs off this many times further
   double max_time_s = 24.0;       // from the stuck detection to "no passage" at the latest
   double give_up_margin_s = 1.0;  // "no passage" this long before the flight's time limit
+  // An approach leg longer than look_along_min_m whose horizontal direction is more than
+  // look_along_rad off the goal direction is flown with the camera along it.
+  double look_along_rad = 0.6;
+  double look_along_min_m = 1.0;
 };
 
 // Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws
@@ -96,6 +100,14 @@ class StuckEscape {
 
   EscapePhase phase() const { return phase_; }
   const Eigen::Vector3d& target() const { return target_; }
+  // Where the camera looks while the escape runs: the goal (the camera stays on what stopped
+  // the vehicle), except on an approach leg that runs sideways to it (more than
+  // escape_look_along_rad off, longer than escape_look_along_min_m): a point far along that
+  // leg, so the leg is flown where the camera sees, not into a wall it never saw.
+  Eigen::Vector3d look_at(const Eigen::Vector3d& goal) const {
+    return phase_ == EscapePhase::kAttempt && !at_approach_ && look_along_ ? look_along_point_
+                                                                           : goal;
+  }
   double speed_mps() const { return s_.speed_mps; }
   // Attempts of the present escape (reset by progress) and of the whole flight.
   int attempts() const { return attempts_; }
@@ -124,6 +136,9 @@ class StuckEscape {
   // Out of time (escape_max_time_s since the stuck detection, or the flight's limit).
   bool out_of_time(double t_s) const;
   bool tried(const Eigen::Vector3d& target) const;
+  // The clearance a way's first leg from p must keep: escape_clearance_m, or, next to an
+  // obstacle already, a little less than the present distance.
+  double leg_clearance(const Eigen::Vector3d& p, const ObstacleSource& obstacles) const;
   void resume(double t_s, double goal_distance_m);
 
   EscapeSettings s_;
@@ -141,6 +156,8 @@ class StuckEscape {
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d through_ = Eigen::Vector3d::Zero();
   bool at_approach_ = false;
+  bool look_along_ = false;  // this attempt's approach leg is flown looking along it
+  Eigen::Vector3d look_along_point_ = Eigen::Vector3d::Zero();
   struct Candidate {
     double lateral_m, climb_m, cost;
   };

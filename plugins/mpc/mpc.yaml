@@ -169,6 +169,14 @@ escape_sample_m: 0.2              # test point spacing along a way (m)
 escape_backoff_growth: 2.0        # each further back-off of one escape goes this many times further (out of a pocket)
 escape_max_time_s: 24.0           # stuck detection -> "no passage" at the latest (s)
 escape_give_up_margin_s: 1.0      # "no passage" this long before the flight's time limit (s)
+# Backing off and on the straight run the camera looks at the goal (the keyframes keep the
+# wall that stopped the vehicle). An approach leg (the sidestep) more than this off the
+# goal direction and longer than the minimum is flown looking along it: looking at the goal
+# it runs 90 deg off the camera (half field of view 45 deg) into walls never seen (dead_end
+# at 10 m/s, noisy: a 4 m sidestep into the pocket's side wall). While the leg is flown it
+# is re-tested against the map each step; seen blocked, the next way is tried.
+escape_look_along_rad: 0.6        # (rad; 34 deg)
+escape_look_along_min_m: 1.0      # (m)
 # The flight's time limit, as the collision monitor derives it (its timeout_factor and
 # timeout_margin_s: keep them equal): |goal - start| / speed_mps * factor + margin.
 escape_flight_limit_factor: 3.0

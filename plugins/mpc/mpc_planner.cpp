@@ -166,6 +166,14 @@ models::Input MpcPlanner::brake(const State& x) const {
   return u;
 }
 
+models::Input MpcPlanner::fallback_brake(const State& x) {
+  models::Input u = brake(x);
+  if (!braking_) brake_yaw_rad_ = u(3);
+  braking_ = true;
+  u(3) = brake_yaw_rad_;
+  return u;
+}
+
 Eigen::Vector3d MpcPlanner::drag_feedforward(const State& x) const {
   const Eigen::Vector3d& d = settings_.drag_compensation_per_s;
   if (d.isZero()) return Eigen::Vector3d::Zero();
@@ -539,7 +547,7 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   }
 
   if (out.fallback != msg::MpcFallback::kNone) {
-    out.command = brake(x0);
+    out.command = fallback_brake(x0);
     have_previous_ = false;
     if (out.fallback == msg::MpcFallback::kSolverFailed) {
       // Show the brake's own course as the "plan" (the model under the brake command).
@@ -558,6 +566,7 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   const double yaw0 = x0(models::kYaw), max_lead = settings_.yaw_command_max_lead_rad;
   const double lead = std::clamp(nlp_->yaw_commands()[0] - yaw0, -max_lead, max_lead);
   out.command << clamp_accel(a + drag), models::wrap_angle(yaw0 + lead);
+  braking_ = false;
   std::copy(u.begin(), u.end(), previous_.u.begin());
   const NlpIterate& res = *accepted;
   std::copy(res.z_lower.begin(), res.z_lower.end(), previous_.z_lower.begin());

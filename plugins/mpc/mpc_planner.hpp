@@ -99,8 +99,16 @@ class MpcPlanner {
   void plan(const models::State& x0, const Eigen::Vector3d& goal, double speed_mps,
             const ObstacleSource& obstacles, PlanResult& out);
 
-  // The reference brake: a = -kp v - kd (a - g e_z) + g e_z, clamped; yaw held.
+  // The reference brake: a = -kp v - kd (a - g e_z) + g e_z, clamped; yaw command x's yaw.
   models::Input brake(const models::State& x) const;
+  // The brake a fallback sends: brake(x) with the yaw command held at the yaw of the first of
+  // consecutive brake steps (plan() and this; a plan accepted ends the hold). Sending the
+  // measured yaw step after step is no hold: under a tilt across the heading the plant's
+  // measured yaw (the heading of body x) and the commanded one (the vertical plane body x
+  // lies in) differ, so the fed-back yaw ratchets until the brake is a pure roll: the camera
+  // turns 90 deg away from what the vehicle brakes for, and the keyframes behind its new
+  // body-x plane are dropped (docs/mpc.md "Fallback").
+  models::Input fallback_brake(const models::State& x);
   // Clamps an acceleration command to the bounds (the disc in xy, [min, max] in z).
   Eigen::Vector3d clamp_accel(const Eigen::Vector3d& a) const;
 
@@ -179,6 +187,8 @@ class MpcPlanner {
   bool solved_once_ = false;
   PlanFaults faults_;
   bool have_previous_ = false;
+  bool braking_ = false;  // the last step's command was fallback_brake()'s
+  double brake_yaw_rad_ = 0;
   int detour_side_ = 0;
   double detour_offset_rad_ = 0;
   double detour_pitch_rad_ = 0;

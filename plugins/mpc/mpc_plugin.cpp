@@ -126,7 +126,7 @@ class MpcPlugin final : public Plugin {
         status.escape = phase;
         if (phase == EscapePhase::kNoPassage) {
           planner_->reset_warm_start();
-          const models::Input b = planner_->brake(x0_);
+          const models::Input b = planner_->fallback_brake(x0_);
           cmd.accel_mps2 = b.head<3>();
           cmd.yaw_rad = b(3);
           cmd.source = msg::CommandSource::kBrake;
@@ -157,7 +157,7 @@ class MpcPlugin final : public Plugin {
         cmd.source = status.fallback == msg::MpcFallback::kNoState ? msg::CommandSource::kHold
                                                                    : msg::CommandSource::kBrake;
       } else {
-        const models::Input b = planner_->brake(x0_);
+        const models::Input b = planner_->fallback_brake(x0_);
         cmd.accel_mps2 = b.head<3>();
         cmd.yaw_rad = b(3);
         cmd.source = msg::CommandSource::kBrake;
@@ -247,7 +247,7 @@ class MpcPlugin final : public Plugin {
     const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;
     planner_->set_detour(escaping ? false : settings_.detour_enabled);
     if (escaping) {
-      planner_->set_look_at(*goal);  // the camera stays on what stopped the vehicle
+      planner_->set_look_at(escape_->look_at(*goal));  // on what stopped it, or along a sidestep
       *goal = escape_->target();
       *speed = std::min(*speed, escape_->speed_mps());
     } else {

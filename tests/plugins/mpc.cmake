@@ -9,7 +9,7 @@ if(TARGET kestrel_mpc)
   endif()
   if(TARGET kestrel_mpc_plugin AND EXISTS ${CMAKE_CURRENT_LIST_DIR}/mpc_plugin_test.cpp)
     kestrel_test(mpc_plugin_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_plugin_test.cpp
-                 DEPS kestrel_mpc_plugin kestrel_mpc kestrel_obstacle_map)
+                 DEPS kestrel_mpc_plugin kestrel_mpc kestrel_obstacle_map kestrel_quadrotor)
   endif()
 endif()
 if(TARGET kestrel_mpc)

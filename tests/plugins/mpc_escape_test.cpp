@@ -189,6 +189,50 @@ TEST(StuckEscape, DeadEndPocketIsLeftAndPassed) {
   EXPECT_LE(t, 3 + s.max_time_s + 10);
 }
 
+// Inside a U pocket (inner y -3..3, x 4..10) whose side walls the camera, looking at the
+// goal, never saw (dead_end scene seeds 1001/1002 at 10 m/s, noisy): the cheapest way the
+// map shows is a sidestep through a side wall. That leg is flown with the camera along it
+// (not at the goal: 90 deg off the view), and once the camera shows the wall the attempt
+// is dropped at once instead of flying on into the wall until its timeout.
+TEST(StuckEscape, ASidestepIntoAnUnseenWallIsFlownLookingAlongItAndDropped) {
+  std::vector<Eigen::Vector3d> back, sides;
+  for (double z = 0; z <= 6 + 1e-9; z += 0.15) {
+    for (double y = -3; y <= 3 + 1e-9; y += 0.15) back.emplace_back(10, y, z);
+    for (double x = 4; x <= 10 + 1e-9; x += 0.15) {
+      sides.emplace_back(x, -3, z);
+      sides.emplace_back(x, 3, z);
+    }
+  }
+  std::vector<Eigen::Vector3d> all = back;
+  all.insert(all.end(), sides.begin(), sides.end());
+  const PointListSource seen(back, {}), truth(all, {});
+  const EscapeSettings s = settings_from_yaml();
+  StuckEscape e(s);
+  bool started = false;
+  Eigen::Vector3d p(0, 0, 1.5);
+  EscapePhase phase = EscapePhase::kNone;
+  double t = 0;
+  for (; t < 30 && !(started && phase == EscapePhase::kAttempt); t += 1.0 / 30) {
+    p = fly_toward(p, phase == EscapePhase::kNone ? kGoal : e.target(), truth);
+    phase = e.update(t, p, kGoal, seen, &started);
+  }
+  ASSERT_EQ(phase, EscapePhase::kAttempt) << e.reason();
+  ASSERT_GT(p.x(), 4.5) << "the back-off left the pocket: no sidestep through a side wall";
+  const Eigen::Vector3d leg = e.target() - p;
+  ASSERT_GT(std::abs(leg.y()), 3.0 - std::abs(p.y())) << "the way does not cross a side wall";
+  // The camera looks along the sideways leg, not at the goal.
+  const Eigen::Vector3d look = e.look_at(kGoal) - p;
+  EXPECT_NEAR(std::atan2(look.y(), look.x()), std::atan2(leg.y(), leg.x()), 1e-6);
+  // A step along the leg, then the camera shows the wall: the attempt is over.
+  p = fly_toward(p, e.target(), truth);
+  phase = e.update(t, p, kGoal, seen, &started);
+  EXPECT_EQ(phase, EscapePhase::kAttempt);
+  phase = e.update(t + 1.0 / 30, p, kGoal, truth, &started);
+  EXPECT_NE(phase, EscapePhase::kAttempt) << "flies on toward " << e.target().transpose();
+  // The straight run after a sidestep, and the back-off, keep the camera on the goal.
+  EXPECT_EQ(e.look_at(kGoal), kGoal);
+}
+
 // The time budget: "no passage" at the latest escape_max_time_s after the stuck detection,
 // and escape_give_up_margin_s before the flight's limit when that comes first.
 TEST(StuckEscape, EndsInNoPassageWithinItsTimeBudgetAndBeforeTheFlightLimit) {

@@ -12,6 +12,7 @@
 #include "executive/plugin.hpp"
 #include "executive/testing.hpp"
 #include "models/obstacle_map/obstacle_map.hpp"
+#include "models/quadrotor/quadrotor.hpp"
 #include "plugins/messages/messages.hpp"
 #include "tests/plugins/mpc_test_util.hpp"
 
@@ -220,6 +221,54 @@ TEST(MpcPlugin, FallbackWarningsAreRateLimited) {
   for (int k = 0; k < 45; ++k) h.step(k);  // 1.5 s of blind frames at 30 Hz
   EXPECT_EQ(h.diagnostics.count, 2);       // at 0 s and after warning_interval_s = 1 s
   EXPECT_NE(h.diagnostics.last.find("blind"), std::string::npos);
+}
+
+// The simulated quadrotor braking from 7.5 m/s along a heading 0.45 rad right of its yaw (as
+// in dead_end scene seed 1002 at 10 m/s, noisy) under the plugin's brake, blind frames at
+// 30 Hz for 1.5 s. Returns how far the plant's yaw turned from the first brake step to
+// the stop. `measured_yaw_fed_back`: each brake command carries the yaw just measured
+// (what consecutive brakes sent before the hold).
+double yaw_turned_while_braking(bool measured_yaw_fed_back) {
+  Harness h("{max_state_age_s: 10, max_snapshot_age_s: 10}");
+  h.push_snapshot({}, {}, true);
+  models::QuadrotorPlant plant(models::load_quadrotor_params());
+  const double yaw0 = 0.37;
+  plant.reset(0, Eigen::Vector3d(0, 0, 1.5), yaw0);
+  const Nanoseconds frame = 33'333'333;
+  Nanoseconds t = 0;
+  // Up to ~7.5 m/s along heading 0.11 (1 s).
+  for (; t < 30 * frame; t += frame) {
+    plant.command(t, {Eigen::Vector3d(9 * std::cos(0.11), 9 * std::sin(0.11), 9.81), yaw0});
+    plant.advance_to(t + frame);
+  }
+  const double first_yaw = plant.state().yaw_rad();
+  for (std::int64_t k = 0; k < 45; ++k, t += frame) {
+    const models::QuadrotorState q = plant.state();
+    msg::VehicleState s;
+    s.t_ns = t;
+    s.position_m = q.position_m;
+    s.velocity_mps = q.velocity_mps;
+    s.thrust_accel_mps2 = q.thrust_accel_mps2();
+    s.yaw_rad = q.yaw_rad();
+    h.state.push(s);
+    h.step(k);
+    EXPECT_EQ(h.stat().fallback, msg::MpcFallback::kBlind);
+    plant.command(t, {h.cmd().accel_mps2, measured_yaw_fed_back ? s.yaw_rad : h.cmd().yaw_rad});
+    plant.advance_to(t + frame);
+  }
+  EXPECT_LT(plant.state().velocity_mps.norm(), 0.5);  // stopped
+  return plant.state().yaw_rad() - first_yaw;
+}
+
+TEST(MpcPlugin, ConsecutiveBrakesHoldTheYawTheFirstOneHad) {
+  // The brake's own yaw command: held, the camera is back on what the vehicle braked for
+  // (under the tilt the heading of body x swings up to 0.4 rad and returns).
+  EXPECT_NEAR(yaw_turned_while_braking(false), 0.0, 0.02);
+  // The check is sharp: the measured yaw fed back ratchets 62 deg toward the pure-roll
+  // attitude (90 deg off the braking direction); in the flight the camera turned to the
+  // pocket's side wall, the keyframes of the other side were dropped as behind the
+  // vehicle, and the MPC then accelerated into that side at 10 m/s^2.
+  EXPECT_GT(yaw_turned_while_braking(true), 0.9);
 }
 
 TEST(MpcPlugin, InjectedSolverFailureBrakesWithReason) {
