@@ -276,7 +276,8 @@ void CondensedMpcNlp::collision_stage(int k, const State& x, bool want_hess,
   out.active = false;
   const double lam = settings_.collision_weight;
   const double beta = settings_.collision_beta_per_m;
-  const double rq = settings_.repulsion_radius_m;
+  const double rq =
+      problem_.repulsion_radius_m >= 0 ? problem_.repulsion_radius_m : settings_.repulsion_radius_m;
   const double eps = settings_.collision_speed_smoothing_mps;
   const Eigen::Vector3d p = x.segment<3>(models::kPx);
   const Eigen::Vector3d v = x.segment<3>(models::kVx);

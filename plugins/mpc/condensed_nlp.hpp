@@ -65,6 +65,9 @@ struct MpcProblem {
   Eigen::Vector3d goal_position_m = Eigen::Vector3d::Zero();  // terminal target
   Eigen::Vector3d goal_velocity_mps = Eigen::Vector3d::Zero();
   std::array<StageObstacles, kMaxStages + 1> obstacles{};  // k = 1..N
+  // r_q of this problem (m); < 0: the settings' repulsion_radius_m (the stuck escape flies
+  // its ways with a smaller one).
+  double repulsion_radius_m = -1.0;
 };
 
 // The result of one Ipopt run: primal and dual, for the warm start of the next one.

@@ -38,6 +38,7 @@ EscapeSettings load_escape_settings(const Params& p) {
   s.give_up_margin_s = p.get_in_range("escape_give_up_margin_s", 0.0, 1e6);
   s.look_along_rad = p.get_in_range("escape_look_along_rad", 0.0, M_PI);
   s.look_along_min_m = p.get_in_range("escape_look_along_min_m", 0.0, 100.0);
+  s.repulsion_radius_m = p.get_in_range("escape_repulsion_radius_m", 0.0, 100.0);
   return s;
 }
 

@@ -67,6 +67,8 @@ struct EscapeSettings {
   // look_along_rad off the goal direction is flown with the camera along it.
   double look_along_rad = 0.6;
   double look_along_min_m = 1.0;
+  // The MPC's repulsion radius r_q while an attempt is flown (m).
+  double repulsion_radius_m = 0.45;
 };
 
 // Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws

@@ -341,6 +341,7 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
   }
   const bool detouring = detour != 0 || pitch != 0;
   pr.x0 = x0;
+  pr.repulsion_radius_m = repulsion_radius_m_;
   pr.heading_rad = heading;
   double look = heading;
   if (look_at_set_) {
@@ -383,7 +384,8 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
 bool MpcPlanner::query_stages(const ObstacleSource& obstacles, const Eigen::Vector3d* positions) {
   MpcProblem& pr = nlp_->problem();
   const int m = settings_.nearest_count;
-  const double active_range = settings_.repulsion_radius_m + 40.0 / settings_.collision_beta_per_m;
+  const double rq = repulsion_radius_m_ >= 0 ? repulsion_radius_m_ : settings_.repulsion_radius_m;
+  const double active_range = rq + 40.0 / settings_.collision_beta_per_m;
   bool changed = false;
   for (int k = 1; k <= nlp_->horizon(); ++k) {
     scratch_.count = m > 0 ? obstacles.nearest_obstacles(positions[k], m, scratch_.points.data(),

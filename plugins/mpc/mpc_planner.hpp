@@ -167,6 +167,9 @@ class MpcPlanner {
     look_at_set_ = true;
   }
   void clear_look_at() { look_at_set_ = false; }
+  // The repulsion radius r_q (m) of the following plans; < 0: repulsion_radius_m. The stuck
+  // escape flies its ways (corridors keeping escape_clearance_m) with a smaller one.
+  void set_repulsion_radius(double r_m) { repulsion_radius_m_ = r_m; }
 
  private:
   void build_references(const models::State& x0, const Eigen::Vector3d& goal, double speed_mps,
@@ -195,6 +198,7 @@ class MpcPlanner {
   int blocked_steps_ = 0;  // consecutive steps without a free horizontal heading
   Eigen::Vector3d look_at_ = Eigen::Vector3d::Zero();
   bool look_at_set_ = false;
+  double repulsion_radius_m_ = -1;                      // < 0: settings_.repulsion_radius_m
   double altitude_min_m_ = 0.6, altitude_max_m_ = 5.5;  // mpc.yaml's escape_altitude_*
   double corridor_blocked_at_m_ = -1;  // s of the last blocked corridor test; -1: none
   NlpIterate previous_;

@@ -246,6 +246,8 @@ class MpcPlugin final : public Plugin {
     }
     const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;
     planner_->set_detour(escaping ? false : settings_.detour_enabled);
+    planner_->set_repulsion_radius(
+        phase == EscapePhase::kAttempt ? escape_settings_.repulsion_radius_m : -1.0);
     if (escaping) {
       planner_->set_look_at(escape_->look_at(*goal));  // on what stopped it, or along a sidestep
       *goal = escape_->target();
