@@ -177,11 +177,12 @@ escape_give_up_margin_s: 1.0      # "no passage" this long before the flight's t
 # is re-tested against the map each step; seen blocked, the next way is tried.
 escape_look_along_rad: 0.6        # (rad; 34 deg)
 escape_look_along_min_m: 1.0      # (m)
-# The MPC's repulsion radius r_q while an attempt (approach leg and straight run) is flown:
-# a free way keeps escape_clearance_m from every point, and with r_q 1.0 m the frame of a
-# 1.6 m window pushes from all four sides (wall at 7 m/s: the vehicle stopped in front of
-# the window on a free line through it). = escape_clearance_m: the corridor of a free way
-# feels no repulsion; the plan is still braked below radius + d_s (0.25 m).
+# The MPC's repulsion radius r_q while an attempt (approach leg and straight run) is flown.
+# A free way keeps escape_clearance_m from every point; with r_q 1.0 m the wall at 7 m/s
+# (scene seed 1000) stopped the vehicle 0.6 m in front of the window on a free line through
+# it (the frame 0.65..0.95 m away on four sides), with 0.45 m it flew through. = the
+# escape's clearance: the corridor of a free way feels no repulsion; a plan is still braked
+# below radius + d_s (0.25 m).
 escape_repulsion_radius_m: 0.45   # (m)
 # The flight's time limit, as the collision monitor derives it (its timeout_factor and
 # timeout_margin_s: keep them equal): |goal - start| / speed_mps * factor + margin.

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "models/point_mass/point_mass.hpp"
+#include "plugins/mpc/escape.hpp"
 #include "plugins/mpc/mpc_planner.hpp"
 #include "tests/plugins/mpc_test_util.hpp"
 
@@ -132,6 +133,31 @@ TEST(MpcPlanner, GapNarrowerThanVehiclePlusMarginsIsNotFlownThrough) {
         EXPECT_LT(p.states[k](models::kPx), 3.0) << "a plan through the slot";
       }
   }
+}
+
+// The repulsion radius of the following plans (the stuck escape flies its ways with r_q =
+// escape_clearance_m): a pole whose surface is 0.7 m beside the line bends the plan away
+// with the paper's r_q 1.0 m, and not at all with 0.45 m (its terms are dropped).
+TEST(MpcPlanner, TheRepulsionRadiusCanBeSetForTheFollowingPlans) {
+  const MpcSettings s = test::default_settings();
+  const PointListSource pole(test::cylinder_points(2, 0.8, 0.1, 0, 3, 16, 24), {});
+  const double escape_rq = load_escape_settings(mpc_default_params()).repulsion_radius_m;
+  ASSERT_LT(escape_rq, 0.7 - 0.2);  // beyond the softplus cut-off (40 / beta = 0.125 m)
+  State x = hover_at({0, 0, 1});
+  x(models::kVx) = 2;
+  double deviation[2] = {0, 0};
+  for (const int i : {0, 1}) {
+    MpcPlanner planner(s);
+    planner.set_detour(false);
+    planner.set_repulsion_radius(i == 0 ? -1.0 : escape_rq);
+    PlanResult r;
+    planner.plan(x, {10, 0, 1}, 2.0, pole, r);
+    ASSERT_EQ(r.fallback, msg::MpcFallback::kNone);
+    for (int k = 1; k <= r.steps; ++k)
+      deviation[i] = std::max(deviation[i], -r.states[k](models::kPy));
+  }
+  EXPECT_GT(deviation[0], 0.05) << "r_q 1.0 m: the plan does not bend away from the pole";
+  EXPECT_LT(deviation[1], 1e-3) << "r_q " << escape_rq << " m: the pole still repels";
 }
 
 // Warm start (shifted previous solution, primal and dual) needs fewer Ipopt iterations
