@@ -39,6 +39,7 @@ EscapeSettings load_escape_settings(const Params& p) {
   s.look_along_rad = p.get_in_range("escape_look_along_rad", 0.0, M_PI);
   s.look_along_min_m = p.get_in_range("escape_look_along_min_m", 0.0, 100.0);
   s.repulsion_radius_m = p.get_in_range("escape_repulsion_radius_m", 0.0, 100.0);
+  s.backoff_lookahead_m = p.get_positive("escape_backoff_lookahead_m");
   return s;
 }
 
@@ -141,16 +142,23 @@ void StuckEscape::drop_breadcrumb(const Eigen::Vector3d& p) {
   crumb_count_ = std::min(crumb_count_ + 1, kMaxBreadcrumbs);
 }
 
-Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const {
+const Eigen::Vector3d& StuckEscape::crumb(int i) const {
+  return crumbs_[(crumb_head_ + kMaxBreadcrumbs - i) % kMaxBreadcrumbs];
+}
+
+int StuckEscape::backoff_end(const Eigen::Vector3d& p, double beyond_best_m, double* path_m) const {
   // Walk the breadcrumbs back from the newest to the one dropped when the best goal
   // distance was reached (sliding along a wall moves away from the opening it met), then
   // beyond_best_m further back.
   Eigen::Vector3d at = p;
-  double covered = 0;
+  double covered = 0, path = 0;
+  int end = 0;
   const std::int64_t since_best = crumbs_dropped_ - best_crumb_;
   bool before_best = since_best > 0 && since_best < crumb_count_;
   for (int i = 1; i <= crumb_count_; ++i) {
-    const Eigen::Vector3d& c = crumbs_[(crumb_head_ + kMaxBreadcrumbs - i) % kMaxBreadcrumbs];
+    const Eigen::Vector3d& c = crumb(i);
+    path += (c - at).norm();
+    end = i;
     if (before_best) {
       at = c;
       before_best = i < since_best;
@@ -160,7 +168,13 @@ Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p, double beyo
     at = c;
     if (covered >= beyond_best_m) break;
   }
-  return at;
+  if (path_m) *path_m = path;
+  return end;
+}
+
+Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const {
+  const int end = backoff_end(p, beyond_best_m, nullptr);
+  return end > 0 ? crumb(end) : p;
 }
 
 double StuckEscape::backoff_distance_m() const {
@@ -169,9 +183,37 @@ double StuckEscape::backoff_distance_m() const {
 
 void StuckEscape::start_backoff(double t_s, const Eigen::Vector3d& p) {
   phase_ = EscapePhase::kBackOff;
-  target_ = backoff_point(p, backoff_distance_m());
+  double path = 0;
+  backoff_end_ = backoff_end(p, backoff_distance_m(), &path);
+  backoff_cursor_ = 0;
+  backoff_path_m_ = path;
+  advance_backoff(p);
   ++backoffs_;
-  attempt_deadline_s_ = t_s + s_.backoff_timeout_s + (target_ - p).norm() / s_.speed_mps;
+  attempt_deadline_s_ = t_s + s_.backoff_timeout_s + path / s_.speed_mps;
+}
+
+void StuckEscape::advance_backoff(const Eigen::Vector3d& p) {
+  // The target runs escape_backoff_lookahead_m of flown path ahead of the breadcrumb nearest
+  // the vehicle, never straight across to the back-off point: the camera looks at the goal,
+  // so what lies off the path behind the vehicle is not in the map (wall seed 1009 at
+  // 5 m/s: a straight 10.6 m back-off cut across to a post). Round a corner the vehicle
+  // cuts at most lookahead / (2 sqrt 2) off the path (0.53 m for 1.5 m at 90 deg).
+  if (backoff_end_ == 0) {
+    target_ = p;
+    return;
+  }
+  backoff_cursor_ = std::max(backoff_cursor_, 1);
+  while (backoff_cursor_ < backoff_end_ &&
+         (crumb(backoff_cursor_ + 1) - p).norm() <= (crumb(backoff_cursor_) - p).norm())
+    ++backoff_cursor_;
+  int c = backoff_cursor_;
+  for (double ahead = 0; c < backoff_end_ && ahead < s_.backoff_lookahead_m; ++c)
+    ahead += (crumb(c + 1) - crumb(c)).norm();
+  target_ = crumb(c);
+}
+
+bool StuckEscape::backoff_done(const Eigen::Vector3d& p) const {
+  return (backoff_end_ == 0 || target_ == crumb(backoff_end_)) && (p - target_).norm() <= 0.5;
 }
 
 bool StuckEscape::out_of_time(double t_s) const {
@@ -250,13 +292,14 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
                       "mpc: stuck: goal distance %.1f m not below %.1f m for %.1f s; backing off "
                       "%.1f m along the flown path",
                       dist, best_goal_distance_m_ - s_.progress_min_m, t_s - best_t_s_,
-                      (target_ - p).norm());
+                      backoff_path_m_);
       }
       phase_t_s_ = t_s;
       *started = true;
       break;
     case EscapePhase::kBackOff: {
-      if ((p - target_).norm() > 0.5 && t_s < attempt_deadline_s_) break;
+      advance_backoff(p);
+      if (!backoff_done(p) && t_s < attempt_deadline_s_) break;
       double lateral = 0, climb = 0;
       if (!choose_way(p, goal, obstacles, &target_, &through_, &lateral, &climb,
                       best_goal_distance_m_)) {
@@ -268,7 +311,7 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
           std::snprintf(reason_.data(), reason_.size(),
                         "mpc: stuck: no untried free way here; backing off %.1f m along the "
                         "flown path (%.1f m past the best point)",
-                        (target_ - p).norm(), further);
+                        backoff_path_m_, further);
           phase_t_s_ = t_s;
           *started = true;
           break;

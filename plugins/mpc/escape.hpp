@@ -69,6 +69,8 @@ struct EscapeSettings {
   double look_along_min_m = 1.0;
   // The MPC's repulsion radius r_q while an attempt is flown (m).
   double repulsion_radius_m = 0.45;
+  // Backing off, the target runs this far ahead of the vehicle along the flown path (m).
+  double backoff_lookahead_m = 1.5;
 };
 
 // Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws
@@ -131,7 +133,15 @@ class StuckEscape {
 
  private:
   void drop_breadcrumb(const Eigen::Vector3d& p);
+  // The i-th newest breadcrumb (1 = the newest).
+  const Eigen::Vector3d& crumb(int i) const;
+  // The breadcrumb (index as crumb(); 0: none, p itself) a back-off from p ends at, and the
+  // length of the flown path to it (*path_m).
+  int backoff_end(const Eigen::Vector3d& p, double beyond_best_m, double* path_m) const;
   Eigen::Vector3d backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const;
+  // Moves the back-off's target along the flown path, escape_backoff_lookahead_m ahead of p.
+  void advance_backoff(const Eigen::Vector3d& p);
+  bool backoff_done(const Eigen::Vector3d& p) const;
   // escape_backoff_m x escape_backoff_growth ^ (back-offs so far in this escape).
   double backoff_distance_m() const;
   void start_backoff(double t_s, const Eigen::Vector3d& p);
@@ -152,7 +162,10 @@ class StuckEscape {
   double attempt_deadline_s_ = 0;  // the phase's timeout + its path at escape speed
   int attempts_ = 0;
   int total_attempts_ = 0;
-  int backoffs_ = 0;       // back-offs of the present escape
+  int backoffs_ = 0;        // back-offs of the present escape
+  int backoff_end_ = 0;     // the back-off's last breadcrumb (crumb() index)
+  int backoff_cursor_ = 0;  // the breadcrumb nearest the vehicle (crumb() index)
+  double backoff_path_m_ = 0;
   double stuck_t_s_ = -1;  // the present escape's stuck detection; -1: none
   double time_limit_s_ = 1e300;
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();

@@ -153,6 +153,12 @@ escape_stuck_window_s: 3.0        # (s)
 escape_progress_min_m: 1.0        # (m)
 escape_backoff_m: 2.0             # path length flown back (m)
 escape_backoff_timeout_s: 3.0     # (s)
+# Backing off, the MPC's target runs this far of flown path (breadcrumbs every 0.5 m) ahead
+# of the breadcrumb nearest the vehicle, not straight across to the back-off point: the
+# camera stays on the goal, so what lies off the path behind the vehicle may not be in the
+# map (wall seed 1009 at 5 m/s: a straight 10.6 m back-off cut across to a post). Round a
+# 90 deg corner the vehicle cuts lookahead / (2 sqrt 2) off the path (0.53 m).
+escape_backoff_lookahead_m: 1.5   # (m)
 escape_attempt_m: 5.0             # straight run toward the goal after the approach point (m)
 escape_attempt_timeout_s: 2.0     # slack over the attempt's path at escape speed (s)
 escape_speed_mps: 2.0             # (m/s)

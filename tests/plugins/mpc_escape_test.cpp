@@ -3,6 +3,7 @@
 // altitude limits and the bounded end "no passage".
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -150,6 +151,54 @@ Eigen::Vector3d fly_toward(const Eigen::Vector3d& p, const Eigen::Vector3d& to,
   Eigen::Vector3d step = to - p;
   if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
   return obstacles.nearest_distance(p + step) < 0.3 ? p : Eigen::Vector3d(p + step);
+}
+
+// Distance from p to the polyline through `corners`.
+double distance_to_path(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& corners) {
+  double best = 1e9;
+  for (std::size_t i = 0; i + 1 < corners.size(); ++i) {
+    const Eigen::Vector3d a = corners[i], d = corners[i + 1] - a;
+    const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + t * d - p).norm());
+  }
+  return best;
+}
+
+// The vehicle met the wall at (10, 0) and slid 3 m along it: the back-off follows the
+// flown L-shaped path back round its corner (the known free space), not the 3.6 m chord
+// to the back-off point, which passes 1.7 m from the corner through space the camera,
+// looking at the goal, does not see (wall scene seed 1009 at 5 m/s: a post there).
+TEST(StuckEscape, TheBackOffFollowsTheFlownPathRoundItsCorners) {
+  const EscapeSettings s = settings_from_yaml();
+  StuckEscape e(s);
+  const PointListSource none;
+  const std::vector<Eigen::Vector3d> flown = {{0, 0, 1.5}, {10, 0, 1.5}, {10, 3, 1.5}};
+  bool started = false;
+  double t = 0;
+  Eigen::Vector3d p = flown[0];
+  for (; p.x() < 10; t += 1.0 / 30) {
+    p.x() = std::min(10.0, p.x() + 2.0 / 30);
+    e.update(t, p, kGoal, none, &started);
+  }
+  EscapePhase phase = EscapePhase::kNone;
+  for (; phase == EscapePhase::kNone && t < 20; t += 1.0 / 30) {
+    p.y() = std::min(3.0, p.y() + 1.0 / 30);  // sliding along the wall, away from the goal
+    phase = e.update(t, p, kGoal, none, &started);
+  }
+  ASSERT_EQ(phase, EscapePhase::kBackOff);
+  ASSERT_GT(p.y(), 2.0);
+  double worst = 0;
+  Eigen::Vector3d lowest = p;
+  for (int i = 0; i < 300 && phase == EscapePhase::kBackOff; ++i, t += 1.0 / 30) {
+    p = fly_toward(p, e.target(), none);
+    worst = std::max(worst, distance_to_path(p, flown));
+    if (p.x() < lowest.x()) lowest = p;
+    phase = e.update(t, p, kGoal, none, &started);
+  }
+  EXPECT_NE(phase, EscapePhase::kBackOff) << "the back-off never ended";
+  EXPECT_LT(lowest.x(), 10 - s.backoff_m + 0.6);  // it got past the corner, to the back-off point
+  // escape_backoff_lookahead_m / (2 sqrt 2) round the 90 deg corner, plus the 0.5 m crumbs.
+  EXPECT_LT(worst, 0.6) << "cut across the corner";
 }
 
 // A U pocket open toward the start (inner y -2..2, x 4..10, walls to z = 6, above the
