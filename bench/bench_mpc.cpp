@@ -343,9 +343,10 @@ void BM_HardStep(benchmark::State& st) {
       escape_ms.push_back(thread_cpu_ms() - c0);
       const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;
       if (phase == EscapePhase::kNoPassage) break;
-      planner.set_detour(!escaping);
+      planner.set_detour(!escaping);  // as the plugin's escape step does
+      planner.set_repulsion_radius(phase == EscapePhase::kAttempt ? es.repulsion_radius_m : -1.0);
       if (escaping)
-        planner.set_look_at(goal);
+        planner.set_look_at(escape.look_at(goal));
       else
         planner.clear_look_at();
       planner.plan(x, escaping ? escape.target() : goal, escaping ? es.speed_mps : 5.0, src, r);

@@ -40,6 +40,7 @@ EscapeSettings load_escape_settings(const Params& p) {
   s.look_along_min_m = p.get_in_range("escape_look_along_min_m", 0.0, 100.0);
   s.repulsion_radius_m = p.get_in_range("escape_repulsion_radius_m", 0.0, 100.0);
   s.backoff_lookahead_m = p.get_positive("escape_backoff_lookahead_m");
+  s.run_blocked_m = p.get_positive("escape_run_blocked_m");
   return s;
 }
 
@@ -84,6 +85,59 @@ bool StuckEscape::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& 
   return true;
 }
 
+static double distance_to_segment(const Eigen::Vector3d& q, const Eigen::Vector3d& a,
+                                  const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double l2 = d.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((q - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+  return (a + t * d - q).norm();
+}
+
+void StuckEscape::remember_blocking(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const ObstacleSource& obstacles) {
+  // The obstacle point nearest the leg: when the camera has turned away again, the map no
+  // longer holds it, but the ways through it are not free all the same.
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / s_.sample_m)));
+  double best = 1e300;
+  Eigen::Vector3d at = b;
+  for (int i = 0; i <= n; ++i) {
+    Eigen::Vector3d q;
+    double d = 0;
+    if (obstacles.nearest_obstacles(a + (b - a) * (static_cast<double>(i) / n), 1, &q, &d) == 1 &&
+        d < best) {
+      best = d;
+      at = q;
+    }
+  }
+  if (best > 1e299) return;
+  blocking_[blocking_head_] = at;
+  blocking_head_ = (blocking_head_ + 1) % kMaxTried;
+  blocking_count_ = std::min(blocking_count_ + 1, kMaxTried);
+}
+
+bool StuckEscape::clear_of_remembered(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                      double clearance_m) const {
+  for (int i = 0; i < blocking_count_; ++i)
+    if (distance_to_segment(blocking_[i], a, b) < clearance_m) return false;
+  return true;
+}
+
+bool StuckEscape::leg_seen_blocked(const Eigen::Vector3d& p, const ObstacleSource& obstacles,
+                                   Eigen::Vector3d* to) const {
+  if (!at_approach_) {
+    *to = approach_;
+    return !segment_free(p, approach_, leg_clearance(p, obstacles), obstacles);
+  }
+  // The run: its next escape_attempt_m, against the vehicle's radius plus margin only (a
+  // window passed off-centre stays free); a wall across it ends the attempt.
+  const Eigen::Vector3d ahead = through_ - p;
+  const double len = ahead.norm();
+  if (len < 1e-6) return false;
+  *to = p + ahead * (std::min(len, s_.attempt_m) / len);
+  return !segment_free(p, *to, std::min(s_.run_blocked_m, leg_clearance(p, obstacles)), obstacles);
+}
+
 bool StuckEscape::tried(const Eigen::Vector3d& through) const {
   for (int i = 0; i < tried_count_; ++i)
     if ((tried_[i] - through).norm() < s_.tried_radius_m) return true;
@@ -120,7 +174,9 @@ bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& go
     const Eigen::Vector3d a = p + k.lateral_m * left + Eigen::Vector3d(0, 0, k.climb_m);
     const Eigen::Vector3d b = a + run * dir;
     if (tried(b)) continue;
-    if (!segment_free(a, b, s_.clearance_m, obstacles) || !segment_free(p, a, clearance, obstacles))
+    if (!segment_free(a, b, s_.clearance_m, obstacles) ||
+        !segment_free(p, a, clearance, obstacles) || !clear_of_remembered(p, a, clearance) ||
+        !clear_of_remembered(a, b, s_.clearance_m))
       continue;
     *approach = a;
     *through = b;
@@ -335,33 +391,58 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
                                    ? leg.dot(to_goal) / (leg.norm() * to_goal.norm())
                                    : 1.0;
         look_along_ = leg.norm() > s_.look_along_min_m && cos_off < std::cos(s_.look_along_rad);
-        if (look_along_) look_along_point_ = p + leg.normalized() * 1e3;
+        approach_ = target_;
+        hold_ = p;
+        turned_ = false;
+        if (look_along_) {
+          look_along_point_ = p + leg.normalized() * 1e3;
+          leg_heading_rad_ = std::atan2(leg.y(), leg.x());
+        }
         attempt_deadline_s_ = t_s + s_.attempt_timeout_s +
                               ((target_ - p).norm() + (through_ - target_).norm()) / s_.speed_mps;
         std::snprintf(reason_.data(), reason_.size(),
                       "mpc: escape attempt %d of %d: sidestep %+.1f m (+ = left), height %+.1f m, "
                       "then %.1f m toward the goal",
                       attempts_, s_.max_attempts, lateral, climb, (through_ - target_).norm());
+        if (look_along_) target_ = hold_;  // turn first
       }
       phase_t_s_ = t_s;
       *started = true;
       break;
     }
-    case EscapePhase::kAttempt:
-      if (t_s >= attempt_deadline_s_ ||
-          (!at_approach_ && !segment_free(p, target_, leg_clearance(p, obstacles), obstacles))) {
-        // Not through in time, or the approach leg seen blocked on the way (the camera looks
-        // along a sideways leg; the candidate search saw only what the camera had seen):
-        // the next way at once (no fresh window).
+    case EscapePhase::kAttempt: {
+      Eigen::Vector3d blocked_to;
+      if (t_s >= attempt_deadline_s_) {
+        // Not through in time and no progress: the next way at once (no fresh window).
         best_t_s_ = t_s - s_.stuck_window_s;
         phase_ = EscapePhase::kNone;
-      } else if (!at_approach_ && (p - target_).norm() < 0.4) {
+      } else if (leg_seen_blocked(p, obstacles, &blocked_to)) {
+        // The leg seen blocked on the way (the camera looks along a sideways leg, and along
+        // the run; the candidate search knew only what the camera had seen): the next way
+        // from here, as at the end of a back-off (a further back-off only when none is free).
+        remember_blocking(p, blocked_to, obstacles);
+        --attempts_;  // not flown: the next way is tried at once, not counted against the limit
+        --total_attempts_;
+        phase_ = EscapePhase::kBackOff;
+        backoff_end_ = 0;
+        backoff_cursor_ = 0;
+        target_ = p;
+        attempt_deadline_s_ = t_s;
+      } else if (!at_approach_ && (p - approach_).norm() < 0.4) {
         at_approach_ = true;
         target_ = through_;
+      } else if (!at_approach_) {
+        // A sideways leg is flown once the camera looks along it (the vehicle holds where the
+        // attempt began while it turns): flown before, it runs where the camera does not see.
+        turned_ =
+            turned_ || !look_along_ || !std::isfinite(yaw_rad_) ||
+            std::abs(std::remainder(yaw_rad_ - leg_heading_rad_, 2 * M_PI)) < s_.look_along_rad;
+        target_ = turned_ ? approach_ : hold_;
       } else if (at_approach_ && (p - target_).norm() < 0.7) {
         resume(t_s, dist);
       }
       break;
+    }
     case EscapePhase::kNoPassage: break;
   }
   return phase_;

@@ -34,6 +34,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "executive/base/params.hpp"
 #include "plugins/messages/messages.hpp"
@@ -71,6 +72,8 @@ struct EscapeSettings {
   double repulsion_radius_m = 0.45;
   // Backing off, the target runs this far ahead of the vehicle along the flown path (m).
   double backoff_lookahead_m = 1.5;
+  // On the straight run, the next attempt_m seen closer than this to a point: the attempt ends.
+  double run_blocked_m = 0.3;
 };
 
 // Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws
@@ -102,8 +105,15 @@ class StuckEscape {
   EscapePhase update(double t_s, const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
                      const ObstacleSource& obstacles, bool* started);
 
+  // The vehicle's yaw (rad), before update(): a sideways approach leg is flown only once the
+  // camera looks along it. Not set (NaN): no wait.
+  void observe_yaw(double yaw_rad) { yaw_rad_ = yaw_rad; }
+
   EscapePhase phase() const { return phase_; }
   const Eigen::Vector3d& target() const { return target_; }
+  // The present attempt's approach point A (target() may hold where it began while the
+  // camera turns to a sideways leg).
+  const Eigen::Vector3d& approach() const { return approach_; }
   // Where the camera looks while the escape runs: the goal (the camera stays on what stopped
   // the vehicle), except on an approach leg that runs sideways to it (more than
   // escape_look_along_rad off, longer than escape_look_along_min_m): a point far along that
@@ -148,6 +158,17 @@ class StuckEscape {
   // Out of time (escape_max_time_s since the stuck detection, or the flight's limit).
   bool out_of_time(double t_s) const;
   bool tried(const Eigen::Vector3d& target) const;
+  // An approach leg a -> b seen blocked: its nearest obstacle point is remembered, and no
+  // later way passes closer to it than its clearance (the map forgets what the camera
+  // turned away from).
+  // The leg being flown (approach: to A; run: its next escape_attempt_m) is no longer free
+  // in the map; *to = the end of the piece tested.
+  bool leg_seen_blocked(const Eigen::Vector3d& p, const ObstacleSource& obstacles,
+                        Eigen::Vector3d* to) const;
+  void remember_blocking(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const ObstacleSource& obstacles);
+  bool clear_of_remembered(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                           double clearance_m) const;
   // The clearance a way's first leg from p must keep: escape_clearance_m, or, next to an
   // obstacle already, a little less than the present distance.
   double leg_clearance(const Eigen::Vector3d& p, const ObstacleSource& obstacles) const;
@@ -172,6 +193,11 @@ class StuckEscape {
   Eigen::Vector3d through_ = Eigen::Vector3d::Zero();
   bool at_approach_ = false;
   bool look_along_ = false;  // this attempt's approach leg is flown looking along it
+  bool turned_ = false;      // ... and the camera has turned to it
+  double leg_heading_rad_ = 0;
+  double yaw_rad_ = std::numeric_limits<double>::quiet_NaN();
+  Eigen::Vector3d approach_ = Eigen::Vector3d::Zero();  // A of the present attempt
+  Eigen::Vector3d hold_ = Eigen::Vector3d::Zero();      // where it began
   Eigen::Vector3d look_along_point_ = Eigen::Vector3d::Zero();
   struct Candidate {
     double lateral_m, climb_m, cost;
@@ -183,6 +209,8 @@ class StuckEscape {
   int crumb_head_ = 0;
   std::int64_t crumbs_dropped_ = 0;  // all breadcrumbs ever dropped
   std::int64_t best_crumb_ = 0;      // crumbs_dropped_ when the best distance was reached
+  std::array<Eigen::Vector3d, kMaxTried> blocking_{};  // ring of remembered blocking points
+  int blocking_count_ = 0, blocking_head_ = 0;
   std::array<Eigen::Vector3d, kMaxTried> tried_{};
   int tried_count_ = 0;
   std::array<char, 200> reason_{};

@@ -31,6 +31,7 @@ safe_distance_m: 0.15        # d_s (paper 0.15; the reference config deploys 0.2
 edge_adjustment: true        # replace waypoints within d_s + radius of an obstacle by the nearest edge point
 nearest_count: 3             # M nearest obstacle points per stage (paper: 3)
 max_rounds: 3                # solve / re-query rounds per control step (re-solve while the nearest points change)
+step_iterations_max: 0       # Ipopt iterations per step over all rounds (0: none beyond max_iter per round)
 requery_tolerance_m: 0.05    # a re-query "changes" a stage when a new point is this much closer than the old ones
 
 # ---- cost (every weight multiplies a squared error; frames in the comments) -----------
@@ -183,6 +184,12 @@ escape_give_up_margin_s: 1.0      # "no passage" this long before the flight's t
 # is re-tested against the map each step; seen blocked, the next way is tried.
 escape_look_along_rad: 0.6        # (rad; 34 deg)
 escape_look_along_min_m: 1.0      # (m)
+# On the straight run, its next escape_attempt_m is re-tested each step against this
+# clearance (vehicle radius plus margin, so a window passed off-centre stays free): a wall
+# across it (the top of a pocket's wall above what the camera saw before climbing) ends the
+# attempt at once, and the next way is tried from there. The blocking point of a leg seen
+# blocked is remembered: later ways keep their clearance from it.
+escape_run_blocked_m: 0.3         # (m)
 # The MPC's repulsion radius r_q while an attempt (approach leg and straight run) is flown.
 # A free way keeps escape_clearance_m from every point; with r_q 1.0 m the wall at 7 m/s
 # (scene seed 1000) stopped the vehicle 0.6 m in front of the window on a free line through

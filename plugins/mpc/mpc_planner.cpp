@@ -348,7 +348,19 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
     const Eigen::Vector3d to = look_at_ - p0;
     if (to.head<2>().norm() > 1e-6) look = std::atan2(to.y(), to.x());
   }
-  pr.yaw_ref_rad = yaw0 + models::wrap_angle(look - yaw0);
+  double turn = models::wrap_angle(look - yaw0);
+  if (look_at_set_) {
+    // Looking at a point behind the vehicle (the escape turning to a leg on the other side),
+    // the wrapped turn flips sign from one step to the next and the yaw command alternates
+    // between turning left and right: no turn at all. Past 160 deg, keep the last side.
+    if (std::abs(turn) > kHalfTurnHysteresisRad && look_turn_side_ != 0 &&
+        (turn > 0) != (look_turn_side_ > 0))
+      turn -= std::copysign(2 * M_PI, turn);
+    look_turn_side_ = turn >= 0 ? 1 : -1;
+  } else {
+    look_turn_side_ = 0;
+  }
+  pr.yaw_ref_rad = yaw0 + turn;
   const double step = speed * settings_.dt_s;
   for (int k = 1; k <= n; ++k) {
     const double s = k * step;
@@ -512,8 +524,16 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     accepted = &nlp_->mutable_result();
     nlp_->predict(nlp_->result().u.data(), out.states.data());
     if (round + 1 == settings_.max_rounds) break;
+    // The step's iteration budget spent: this round's plan (checked below like any other).
+    const int budget = settings_.step_iterations_max;
+    if (budget > 0 && out.iterations >= budget) break;
     for (int k = 0; k <= n; ++k) positions_[k] = out.states[k].segment<3>(models::kPx);
     if (!query_stages(obstacles, positions_.data())) break;
+    if (budget > 0) {
+      app_->Options()->SetIntegerValue("max_iter",
+                                       std::min(settings_.ipopt.max_iter, budget - out.iterations));
+      max_iter_lowered_ = true;
+    }
     nlp_->problem_changed(false);
     // Next round starts from this round's solution, primal and dual.
     NlpIterate& start = nlp_->start();
@@ -526,6 +546,10 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     warm = settings_.ipopt.warm_start;
   }
   out.solver_status = status;
+  if (max_iter_lowered_) {
+    app_->Options()->SetIntegerValue("max_iter", settings_.ipopt.max_iter);
+    max_iter_lowered_ = false;
+  }
   nlp_->set_inject_failure(false);
   if (faults_.nonfinite_solution && accepted != nullptr)
     accepted->u[0] = std::numeric_limits<double>::quiet_NaN();

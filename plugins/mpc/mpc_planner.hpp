@@ -188,6 +188,7 @@ class MpcPlanner {
   Ipopt::SmartPtr<CondensedMpcNlp> nlp_;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   bool solved_once_ = false;
+  bool max_iter_lowered_ = false;  // a re-solve ran with the rest of step_iterations_max
   PlanFaults faults_;
   bool have_previous_ = false;
   bool braking_ = false;  // the last step's command was fallback_brake()'s
@@ -198,8 +199,10 @@ class MpcPlanner {
   int blocked_steps_ = 0;  // consecutive steps without a free horizontal heading
   Eigen::Vector3d look_at_ = Eigen::Vector3d::Zero();
   bool look_at_set_ = false;
-  double repulsion_radius_m_ = -1;                      // < 0: settings_.repulsion_radius_m
-  double altitude_min_m_ = 0.6, altitude_max_m_ = 5.5;  // mpc.yaml's escape_altitude_*
+  int look_turn_side_ = 0;  // sign of the last turn toward look_at_ (0: none)
+  static constexpr double kHalfTurnHysteresisRad = 2.79;  // 160 deg
+  double repulsion_radius_m_ = -1;                        // < 0: settings_.repulsion_radius_m
+  double altitude_min_m_ = 0.6, altitude_max_m_ = 5.5;    // mpc.yaml's escape_altitude_*
   double corridor_blocked_at_m_ = -1;  // s of the last blocked corridor test; -1: none
   NlpIterate previous_;
   std::array<Eigen::Vector3d, kMaxStages + 1> positions_{};

@@ -230,6 +230,7 @@ class MpcPlugin final : public Plugin {
     if (!escape_settings_.enabled) return EscapePhase::kNone;
     bool started = false;
     const double t_s = 1e-9 * static_cast<double>(ctx.release_ns);
+    escape_->observe_yaw(state.yaw_rad);
     const EscapePhase phase = escape_->update(t_s, state.position_m, *goal, source, &started);
     if (started) {
       ctx.warn("mpc.escape", escape_->reason());

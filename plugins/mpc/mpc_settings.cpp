@@ -40,6 +40,7 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.edge_adjustment = p.get_bool("edge_adjustment");
   s.nearest_count = static_cast<int>(p.get_in_range("nearest_count", 0, kMaxNearest));
   s.max_rounds = static_cast<int>(p.get_in_range("max_rounds", 1, 20));
+  s.step_iterations_max = static_cast<int>(p.get_in_range("step_iterations_max", 0, 100000));
   s.requery_tolerance_m = nonnegative(p, "requery_tolerance_m");
 
   s.waypoint_position_weight = nonnegative_vec3(p, "waypoint_position_weight");

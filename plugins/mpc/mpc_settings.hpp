@@ -52,6 +52,7 @@ struct MpcSettings {
   bool edge_adjustment = true;
   int nearest_count = 3;
   int max_rounds = 3;
+  int step_iterations_max = 0;  // Ipopt iterations per step over all rounds; 0: no budget
   double requery_tolerance_m = 0.05;
 
   Eigen::Vector3d waypoint_position_weight{0, 10, 50};  // forward, lateral, vertical

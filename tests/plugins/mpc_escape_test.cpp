@@ -228,8 +228,8 @@ TEST(StuckEscape, DeadEndPocketIsLeftAndPassed) {
     if (started && phase == EscapePhase::kBackOff) ++backoffs;
     if (started && phase == EscapePhase::kAttempt) {
       // A way around: its approach point is outside the pocket's mouth, beside a side wall.
-      EXPECT_GE(std::abs(e.target().y()), 2.0 + s.clearance_m - 1e-9) << e.reason();
-      EXPECT_LT(e.target().x(), 4.0) << e.reason();
+      EXPECT_GE(std::abs(e.approach().y()), 2.0 + s.clearance_m - 1e-9) << e.reason();
+      EXPECT_LT(e.approach().x(), 4.0) << e.reason();
     }
   }
   EXPECT_NE(phase, EscapePhase::kNoPassage) << e.reason();
@@ -267,11 +267,18 @@ TEST(StuckEscape, ASidestepIntoAnUnseenWallIsFlownLookingAlongItAndDropped) {
   }
   ASSERT_EQ(phase, EscapePhase::kAttempt) << e.reason();
   ASSERT_GT(p.x(), 4.5) << "the back-off left the pocket: no sidestep through a side wall";
-  const Eigen::Vector3d leg = e.target() - p;
+  const Eigen::Vector3d leg = e.approach() - p;
   ASSERT_GT(std::abs(leg.y()), 3.0 - std::abs(p.y())) << "the way does not cross a side wall";
   // The camera looks along the sideways leg, not at the goal.
   const Eigen::Vector3d look = e.look_at(kGoal) - p;
   EXPECT_NEAR(std::atan2(look.y(), look.x()), std::atan2(leg.y(), leg.x()), 1e-6);
+  // Turning first: the vehicle holds where the attempt began until the camera looks along.
+  e.observe_yaw(0.0);  // still toward the goal
+  phase = e.update(t, p, kGoal, seen, &started);
+  EXPECT_EQ(e.target(), p);
+  e.observe_yaw(std::atan2(leg.y(), leg.x()));
+  phase = e.update(t, p, kGoal, seen, &started);
+  EXPECT_EQ(e.target(), e.approach());
   // A step along the leg, then the camera shows the wall: the attempt is over.
   p = fly_toward(p, e.target(), truth);
   phase = e.update(t, p, kGoal, seen, &started);
