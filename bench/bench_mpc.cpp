@@ -339,6 +339,7 @@ void BM_HardStep(benchmark::State& st) {
       const double c0 = thread_cpu_ms();
       bool started = false;
       const Eigen::Vector3d p = x.segment<3>(models::kPx);
+      escape.observe_yaw(x(models::kYaw));
       const EscapePhase phase = escape.update(i * s.dt_s, p, goal, src, &started);
       escape_ms.push_back(thread_cpu_ms() - c0);
       const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;

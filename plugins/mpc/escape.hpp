@@ -16,6 +16,11 @@
 //      counts) from the obstacle map; cheapest first (|sidestep| + |height change|);
 //      tried ways (their B) are remembered and skipped. The MPC flies to A, then to B
 //      (given the path at escape_speed_mps plus escape_attempt_timeout_s);
+//      The back-off's target runs escape_backoff_lookahead_m along the flown path ahead of
+//      the vehicle (never the chord: behind the camera the map is empty). A sideways
+//      approach leg is flown looking along it, once the camera has turned (observe_yaw());
+//      a leg seen blocked on the way ends the attempt at once (the next way from there, its
+//      blocking point remembered). The MPC flies an attempt with r_q escape_repulsion_radius_m;
 //   3. B reached: normal flight again with a fresh window; not reached in time: the next
 //      attempt at once (back off first, escape_backoff_growth times further each time, so a
 //      pocket deeper than the first back-off is left). Progress at any time ends the
@@ -73,7 +78,7 @@ struct EscapeSettings {
   // Backing off, the target runs this far ahead of the vehicle along the flown path (m).
   double backoff_lookahead_m = 1.5;
   // On the straight run, the next attempt_m seen closer than this to a point: the attempt ends.
-  double run_blocked_m = 0.3;
+  double run_blocked_m = 0.1;
 };
 
 // Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws

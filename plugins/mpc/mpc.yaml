@@ -185,11 +185,12 @@ escape_give_up_margin_s: 1.0      # "no passage" this long before the flight's t
 escape_look_along_rad: 0.6        # (rad; 34 deg)
 escape_look_along_min_m: 1.0      # (m)
 # On the straight run, its next escape_attempt_m is re-tested each step against this
-# clearance (vehicle radius plus margin, so a window passed off-centre stays free): a wall
+# clearance (the vehicle radius: the line runs into a point; 0.3 m ended runs through a
+# window passed off-centre, wall seeds 1002/1007 at 5 m/s, no_passage): a wall
 # across it (the top of a pocket's wall above what the camera saw before climbing) ends the
 # attempt at once, and the next way is tried from there. The blocking point of a leg seen
 # blocked is remembered: later ways keep their clearance from it.
-escape_run_blocked_m: 0.3         # (m)
+escape_run_blocked_m: 0.1         # (m; the vehicle radius)
 # The MPC's repulsion radius r_q while an attempt (approach leg and straight run) is flown.
 # A free way keeps escape_clearance_m from every point; with r_q 1.0 m the wall at 7 m/s
 # (scene seed 1000) stopped the vehicle 0.6 m in front of the window on a free line through
