@@ -339,13 +339,15 @@ void BM_HardStep(benchmark::State& st) {
       const double c0 = thread_cpu_ms();
       bool started = false;
       const Eigen::Vector3d p = x.segment<3>(models::kPx);
+      escape.observe_yaw(x(models::kYaw));
       const EscapePhase phase = escape.update(i * s.dt_s, p, goal, src, &started);
       escape_ms.push_back(thread_cpu_ms() - c0);
       const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;
       if (phase == EscapePhase::kNoPassage) break;
-      planner.set_detour(!escaping);
+      planner.set_detour(!escaping);  // as the plugin's escape step does
+      planner.set_repulsion_radius(phase == EscapePhase::kAttempt ? es.repulsion_radius_m : -1.0);
       if (escaping)
-        planner.set_look_at(goal);
+        planner.set_look_at(escape.look_at(goal));
       else
         planner.clear_look_at();
       planner.plan(x, escaping ? escape.target() : goal, escaping ? es.speed_mps : 5.0, src, r);

@@ -36,6 +36,11 @@ EscapeSettings load_escape_settings(const Params& p) {
   s.backoff_growth = p.get_in_range("escape_backoff_growth", 1.0, 10.0);
   s.max_time_s = p.get_positive("escape_max_time_s");
   s.give_up_margin_s = p.get_in_range("escape_give_up_margin_s", 0.0, 1e6);
+  s.look_along_rad = p.get_in_range("escape_look_along_rad", 0.0, M_PI);
+  s.look_along_min_m = p.get_in_range("escape_look_along_min_m", 0.0, 100.0);
+  s.repulsion_radius_m = p.get_in_range("escape_repulsion_radius_m", 0.0, 100.0);
+  s.backoff_lookahead_m = p.get_positive("escape_backoff_lookahead_m");
+  s.run_blocked_m = p.get_positive("escape_run_blocked_m");
   return s;
 }
 
@@ -80,10 +85,69 @@ bool StuckEscape::segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& 
   return true;
 }
 
+static double distance_to_segment(const Eigen::Vector3d& q, const Eigen::Vector3d& a,
+                                  const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double l2 = d.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((q - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+  return (a + t * d - q).norm();
+}
+
+void StuckEscape::remember_blocking(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const ObstacleSource& obstacles) {
+  // The obstacle point nearest the leg: when the camera has turned away again, the map no
+  // longer holds it, but the ways through it are not free all the same.
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / s_.sample_m)));
+  double best = 1e300;
+  Eigen::Vector3d at = b;
+  for (int i = 0; i <= n; ++i) {
+    Eigen::Vector3d q;
+    double d = 0;
+    if (obstacles.nearest_obstacles(a + (b - a) * (static_cast<double>(i) / n), 1, &q, &d) == 1 &&
+        d < best) {
+      best = d;
+      at = q;
+    }
+  }
+  if (best > 1e299) return;
+  blocking_[blocking_head_] = at;
+  blocking_head_ = (blocking_head_ + 1) % kMaxTried;
+  blocking_count_ = std::min(blocking_count_ + 1, kMaxTried);
+}
+
+bool StuckEscape::clear_of_remembered(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                      double clearance_m) const {
+  for (int i = 0; i < blocking_count_; ++i)
+    if (distance_to_segment(blocking_[i], a, b) < clearance_m) return false;
+  return true;
+}
+
+bool StuckEscape::leg_seen_blocked(const Eigen::Vector3d& p, const ObstacleSource& obstacles,
+                                   Eigen::Vector3d* to) const {
+  if (!at_approach_) {
+    *to = approach_;
+    return !segment_free(p, approach_, leg_clearance(p, obstacles), obstacles);
+  }
+  // The run: its next escape_attempt_m, against the vehicle's radius plus margin only (a
+  // window passed off-centre stays free); a wall across it ends the attempt.
+  const Eigen::Vector3d ahead = through_ - p;
+  const double len = ahead.norm();
+  if (len < 1e-6) return false;
+  *to = p + ahead * (std::min(len, s_.attempt_m) / len);
+  return !segment_free(p, *to, std::min(s_.run_blocked_m, leg_clearance(p, obstacles)), obstacles);
+}
+
 bool StuckEscape::tried(const Eigen::Vector3d& through) const {
   for (int i = 0; i < tried_count_; ++i)
     if ((tried_[i] - through).norm() < s_.tried_radius_m) return true;
   return false;
+}
+
+double StuckEscape::leg_clearance(const Eigen::Vector3d& p, const ObstacleSource& obstacles) const {
+  // Next to an obstacle already, a way counts as free when it keeps the present distance.
+  const double here = obstacles.nearest_distance_within(p, s_.clearance_m + 0.05);
+  return std::min(s_.clearance_m, std::max(0.05, here - 0.05));
 }
 
 bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
@@ -102,9 +166,7 @@ bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& go
     run = std::max(run, (goal - p).norm() - best_goal_distance_m + s_.attempt_m);
   run = std::min(run, horizontal);
   const Eigen::Vector3d left(-dir.y(), dir.x(), 0);
-  // Next to an obstacle already, a way counts as free when it keeps the present distance.
-  const double here = obstacles.nearest_distance_within(p, s_.clearance_m + 0.05);
-  const double clearance = std::min(s_.clearance_m, std::max(0.05, here - 0.05));
+  const double clearance = leg_clearance(p, obstacles);
   for (int c = 0; c < candidate_count_; ++c) {
     const Candidate& k = candidates_[c];
     const double z = p.z() + k.climb_m;
@@ -112,7 +174,9 @@ bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& go
     const Eigen::Vector3d a = p + k.lateral_m * left + Eigen::Vector3d(0, 0, k.climb_m);
     const Eigen::Vector3d b = a + run * dir;
     if (tried(b)) continue;
-    if (!segment_free(a, b, s_.clearance_m, obstacles) || !segment_free(p, a, clearance, obstacles))
+    if (!segment_free(a, b, s_.clearance_m, obstacles) ||
+        !segment_free(p, a, clearance, obstacles) || !clear_of_remembered(p, a, clearance) ||
+        !clear_of_remembered(a, b, s_.clearance_m))
       continue;
     *approach = a;
     *through = b;
@@ -134,16 +198,23 @@ void StuckEscape::drop_breadcrumb(const Eigen::Vector3d& p) {
   crumb_count_ = std::min(crumb_count_ + 1, kMaxBreadcrumbs);
 }
 
-Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const {
+const Eigen::Vector3d& StuckEscape::crumb(int i) const {
+  return crumbs_[(crumb_head_ + kMaxBreadcrumbs - i) % kMaxBreadcrumbs];
+}
+
+int StuckEscape::backoff_end(const Eigen::Vector3d& p, double beyond_best_m, double* path_m) const {
   // Walk the breadcrumbs back from the newest to the one dropped when the best goal
   // distance was reached (sliding along a wall moves away from the opening it met), then
   // beyond_best_m further back.
   Eigen::Vector3d at = p;
-  double covered = 0;
+  double covered = 0, path = 0;
+  int end = 0;
   const std::int64_t since_best = crumbs_dropped_ - best_crumb_;
   bool before_best = since_best > 0 && since_best < crumb_count_;
   for (int i = 1; i <= crumb_count_; ++i) {
-    const Eigen::Vector3d& c = crumbs_[(crumb_head_ + kMaxBreadcrumbs - i) % kMaxBreadcrumbs];
+    const Eigen::Vector3d& c = crumb(i);
+    path += (c - at).norm();
+    end = i;
     if (before_best) {
       at = c;
       before_best = i < since_best;
@@ -153,7 +224,13 @@ Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p, double beyo
     at = c;
     if (covered >= beyond_best_m) break;
   }
-  return at;
+  if (path_m) *path_m = path;
+  return end;
+}
+
+Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const {
+  const int end = backoff_end(p, beyond_best_m, nullptr);
+  return end > 0 ? crumb(end) : p;
 }
 
 double StuckEscape::backoff_distance_m() const {
@@ -162,9 +239,37 @@ double StuckEscape::backoff_distance_m() const {
 
 void StuckEscape::start_backoff(double t_s, const Eigen::Vector3d& p) {
   phase_ = EscapePhase::kBackOff;
-  target_ = backoff_point(p, backoff_distance_m());
+  double path = 0;
+  backoff_end_ = backoff_end(p, backoff_distance_m(), &path);
+  backoff_cursor_ = 0;
+  backoff_path_m_ = path;
+  advance_backoff(p);
   ++backoffs_;
-  attempt_deadline_s_ = t_s + s_.backoff_timeout_s + (target_ - p).norm() / s_.speed_mps;
+  attempt_deadline_s_ = t_s + s_.backoff_timeout_s + path / s_.speed_mps;
+}
+
+void StuckEscape::advance_backoff(const Eigen::Vector3d& p) {
+  // The target runs escape_backoff_lookahead_m of flown path ahead of the breadcrumb nearest
+  // the vehicle, never straight across to the back-off point: the camera looks at the goal,
+  // so what lies off the path behind the vehicle is not in the map (wall seed 1009 at
+  // 5 m/s: a straight 10.6 m back-off cut across to a post). Round a corner the vehicle
+  // cuts at most lookahead / (2 sqrt 2) off the path (0.53 m for 1.5 m at 90 deg).
+  if (backoff_end_ == 0) {
+    target_ = p;
+    return;
+  }
+  backoff_cursor_ = std::max(backoff_cursor_, 1);
+  while (backoff_cursor_ < backoff_end_ &&
+         (crumb(backoff_cursor_ + 1) - p).norm() <= (crumb(backoff_cursor_) - p).norm())
+    ++backoff_cursor_;
+  int c = backoff_cursor_;
+  for (double ahead = 0; c < backoff_end_ && ahead < s_.backoff_lookahead_m; ++c)
+    ahead += (crumb(c + 1) - crumb(c)).norm();
+  target_ = crumb(c);
+}
+
+bool StuckEscape::backoff_done(const Eigen::Vector3d& p) const {
+  return (backoff_end_ == 0 || target_ == crumb(backoff_end_)) && (p - target_).norm() <= 0.5;
 }
 
 bool StuckEscape::out_of_time(double t_s) const {
@@ -243,13 +348,14 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
                       "mpc: stuck: goal distance %.1f m not below %.1f m for %.1f s; backing off "
                       "%.1f m along the flown path",
                       dist, best_goal_distance_m_ - s_.progress_min_m, t_s - best_t_s_,
-                      (target_ - p).norm());
+                      backoff_path_m_);
       }
       phase_t_s_ = t_s;
       *started = true;
       break;
     case EscapePhase::kBackOff: {
-      if ((p - target_).norm() > 0.5 && t_s < attempt_deadline_s_) break;
+      advance_backoff(p);
+      if (!backoff_done(p) && t_s < attempt_deadline_s_) break;
       double lateral = 0, climb = 0;
       if (!choose_way(p, goal, obstacles, &target_, &through_, &lateral, &climb,
                       best_goal_distance_m_)) {
@@ -261,7 +367,7 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
           std::snprintf(reason_.data(), reason_.size(),
                         "mpc: stuck: no untried free way here; backing off %.1f m along the "
                         "flown path (%.1f m past the best point)",
-                        (target_ - p).norm(), further);
+                        backoff_path_m_, further);
           phase_t_s_ = t_s;
           *started = true;
           break;
@@ -277,29 +383,66 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
         if (tried_count_ < kMaxTried) tried_[tried_count_++] = through_;
         phase_ = EscapePhase::kAttempt;
         at_approach_ = false;
+        // Sideways to the goal (the camera's view), the leg is flown looking along it.
+        Eigen::Vector3d leg = target_ - p, to_goal = goal - p;
+        leg.z() = 0;
+        to_goal.z() = 0;
+        const double cos_off = leg.norm() > 1e-9 && to_goal.norm() > 1e-9
+                                   ? leg.dot(to_goal) / (leg.norm() * to_goal.norm())
+                                   : 1.0;
+        look_along_ = leg.norm() > s_.look_along_min_m && cos_off < std::cos(s_.look_along_rad);
+        approach_ = target_;
+        hold_ = p;
+        turned_ = false;
+        if (look_along_) {
+          look_along_point_ = p + leg.normalized() * 1e3;
+          leg_heading_rad_ = std::atan2(leg.y(), leg.x());
+        }
         attempt_deadline_s_ = t_s + s_.attempt_timeout_s +
                               ((target_ - p).norm() + (through_ - target_).norm()) / s_.speed_mps;
         std::snprintf(reason_.data(), reason_.size(),
                       "mpc: escape attempt %d of %d: sidestep %+.1f m (+ = left), height %+.1f m, "
                       "then %.1f m toward the goal",
                       attempts_, s_.max_attempts, lateral, climb, (through_ - target_).norm());
+        if (look_along_) target_ = hold_;  // turn first
       }
       phase_t_s_ = t_s;
       *started = true;
       break;
     }
-    case EscapePhase::kAttempt:
+    case EscapePhase::kAttempt: {
+      Eigen::Vector3d blocked_to;
       if (t_s >= attempt_deadline_s_) {
         // Not through in time and no progress: the next way at once (no fresh window).
         best_t_s_ = t_s - s_.stuck_window_s;
         phase_ = EscapePhase::kNone;
-      } else if (!at_approach_ && (p - target_).norm() < 0.4) {
+      } else if (leg_seen_blocked(p, obstacles, &blocked_to)) {
+        // The leg seen blocked on the way (the camera looks along a sideways leg, and along
+        // the run; the candidate search knew only what the camera had seen): the next way
+        // from here, as at the end of a back-off (a further back-off only when none is free).
+        remember_blocking(p, blocked_to, obstacles);
+        --attempts_;  // not flown: the next way is tried at once, not counted against the limit
+        --total_attempts_;
+        phase_ = EscapePhase::kBackOff;
+        backoff_end_ = 0;
+        backoff_cursor_ = 0;
+        target_ = p;
+        attempt_deadline_s_ = t_s;
+      } else if (!at_approach_ && (p - approach_).norm() < 0.4) {
         at_approach_ = true;
         target_ = through_;
+      } else if (!at_approach_) {
+        // A sideways leg is flown once the camera looks along it (the vehicle holds where the
+        // attempt began while it turns): flown before, it runs where the camera does not see.
+        turned_ =
+            turned_ || !look_along_ || !std::isfinite(yaw_rad_) ||
+            std::abs(std::remainder(yaw_rad_ - leg_heading_rad_, 2 * M_PI)) < s_.look_along_rad;
+        target_ = turned_ ? approach_ : hold_;
       } else if (at_approach_ && (p - target_).norm() < 0.7) {
         resume(t_s, dist);
       }
       break;
+    }
     case EscapePhase::kNoPassage: break;
   }
   return phase_;

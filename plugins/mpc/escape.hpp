@@ -16,6 +16,11 @@
 //      counts) from the obstacle map; cheapest first (|sidestep| + |height change|);
 //      tried ways (their B) are remembered and skipped. The MPC flies to A, then to B
 //      (given the path at escape_speed_mps plus escape_attempt_timeout_s);
+//      The back-off's target runs escape_backoff_lookahead_m along the flown path ahead of
+//      the vehicle (never the chord: behind the camera the map is empty). A sideways
+//      approach leg is flown looking along it, once the camera has turned (observe_yaw());
+//      a leg seen blocked on the way ends the attempt at once (the next way from there, its
+//      blocking point remembered). The MPC flies an attempt with r_q escape_repulsion_radius_m;
 //   3. B reached: normal flight again with a fresh window; not reached in time: the next
 //      attempt at once (back off first, escape_backoff_growth times further each time, so a
 //      pocket deeper than the first back-off is left). Progress at any time ends the
@@ -34,6 +39,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "executive/base/params.hpp"
 #include "plugins/messages/messages.hpp"
@@ -63,6 +69,16 @@ struct EscapeSettings {
   double backoff_growth = 2.0;    // each further attempt backs off this many times further
   double max_time_s = 24.0;       // from the stuck detection to "no passage" at the latest
   double give_up_margin_s = 1.0;  // "no passage" this long before the flight's time limit
+  // An approach leg longer than look_along_min_m whose horizontal direction is more than
+  // look_along_rad off the goal direction is flown with the camera along it.
+  double look_along_rad = 0.6;
+  double look_along_min_m = 1.0;
+  // The MPC's repulsion radius r_q while an attempt is flown (m).
+  double repulsion_radius_m = 0.45;
+  // Backing off, the target runs this far ahead of the vehicle along the flown path (m).
+  double backoff_lookahead_m = 1.5;
+  // On the straight run, the next attempt_m seen closer than this to a point: the attempt ends.
+  double run_blocked_m = 0.1;
 };
 
 // Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws
@@ -94,8 +110,23 @@ class StuckEscape {
   EscapePhase update(double t_s, const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
                      const ObstacleSource& obstacles, bool* started);
 
+  // The vehicle's yaw (rad), before update(): a sideways approach leg is flown only once the
+  // camera looks along it. Not set (NaN): no wait.
+  void observe_yaw(double yaw_rad) { yaw_rad_ = yaw_rad; }
+
   EscapePhase phase() const { return phase_; }
   const Eigen::Vector3d& target() const { return target_; }
+  // The present attempt's approach point A (target() may hold where it began while the
+  // camera turns to a sideways leg).
+  const Eigen::Vector3d& approach() const { return approach_; }
+  // Where the camera looks while the escape runs: the goal (the camera stays on what stopped
+  // the vehicle), except on an approach leg that runs sideways to it (more than
+  // escape_look_along_rad off, longer than escape_look_along_min_m): a point far along that
+  // leg, so the leg is flown where the camera sees, not into a wall it never saw.
+  Eigen::Vector3d look_at(const Eigen::Vector3d& goal) const {
+    return phase_ == EscapePhase::kAttempt && !at_approach_ && look_along_ ? look_along_point_
+                                                                           : goal;
+  }
   double speed_mps() const { return s_.speed_mps; }
   // Attempts of the present escape (reset by progress) and of the whole flight.
   int attempts() const { return attempts_; }
@@ -117,13 +148,35 @@ class StuckEscape {
 
  private:
   void drop_breadcrumb(const Eigen::Vector3d& p);
+  // The i-th newest breadcrumb (1 = the newest).
+  const Eigen::Vector3d& crumb(int i) const;
+  // The breadcrumb (index as crumb(); 0: none, p itself) a back-off from p ends at, and the
+  // length of the flown path to it (*path_m).
+  int backoff_end(const Eigen::Vector3d& p, double beyond_best_m, double* path_m) const;
   Eigen::Vector3d backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const;
+  // Moves the back-off's target along the flown path, escape_backoff_lookahead_m ahead of p.
+  void advance_backoff(const Eigen::Vector3d& p);
+  bool backoff_done(const Eigen::Vector3d& p) const;
   // escape_backoff_m x escape_backoff_growth ^ (back-offs so far in this escape).
   double backoff_distance_m() const;
   void start_backoff(double t_s, const Eigen::Vector3d& p);
   // Out of time (escape_max_time_s since the stuck detection, or the flight's limit).
   bool out_of_time(double t_s) const;
   bool tried(const Eigen::Vector3d& target) const;
+  // An approach leg a -> b seen blocked: its nearest obstacle point is remembered, and no
+  // later way passes closer to it than its clearance (the map forgets what the camera
+  // turned away from).
+  // The leg being flown (approach: to A; run: its next escape_attempt_m) is no longer free
+  // in the map; *to = the end of the piece tested.
+  bool leg_seen_blocked(const Eigen::Vector3d& p, const ObstacleSource& obstacles,
+                        Eigen::Vector3d* to) const;
+  void remember_blocking(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const ObstacleSource& obstacles);
+  bool clear_of_remembered(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                           double clearance_m) const;
+  // The clearance a way's first leg from p must keep: escape_clearance_m, or, next to an
+  // obstacle already, a little less than the present distance.
+  double leg_clearance(const Eigen::Vector3d& p, const ObstacleSource& obstacles) const;
   void resume(double t_s, double goal_distance_m);
 
   EscapeSettings s_;
@@ -135,12 +188,22 @@ class StuckEscape {
   double attempt_deadline_s_ = 0;  // the phase's timeout + its path at escape speed
   int attempts_ = 0;
   int total_attempts_ = 0;
-  int backoffs_ = 0;       // back-offs of the present escape
+  int backoffs_ = 0;        // back-offs of the present escape
+  int backoff_end_ = 0;     // the back-off's last breadcrumb (crumb() index)
+  int backoff_cursor_ = 0;  // the breadcrumb nearest the vehicle (crumb() index)
+  double backoff_path_m_ = 0;
   double stuck_t_s_ = -1;  // the present escape's stuck detection; -1: none
   double time_limit_s_ = 1e300;
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d through_ = Eigen::Vector3d::Zero();
   bool at_approach_ = false;
+  bool look_along_ = false;  // this attempt's approach leg is flown looking along it
+  bool turned_ = false;      // ... and the camera has turned to it
+  double leg_heading_rad_ = 0;
+  double yaw_rad_ = std::numeric_limits<double>::quiet_NaN();
+  Eigen::Vector3d approach_ = Eigen::Vector3d::Zero();  // A of the present attempt
+  Eigen::Vector3d hold_ = Eigen::Vector3d::Zero();      // where it began
+  Eigen::Vector3d look_along_point_ = Eigen::Vector3d::Zero();
   struct Candidate {
     double lateral_m, climb_m, cost;
   };
@@ -151,6 +214,8 @@ class StuckEscape {
   int crumb_head_ = 0;
   std::int64_t crumbs_dropped_ = 0;  // all breadcrumbs ever dropped
   std::int64_t best_crumb_ = 0;      // crumbs_dropped_ when the best distance was reached
+  std::array<Eigen::Vector3d, kMaxTried> blocking_{};  // ring of remembered blocking points
+  int blocking_count_ = 0, blocking_head_ = 0;
   std::array<Eigen::Vector3d, kMaxTried> tried_{};
   int tried_count_ = 0;
   std::array<char, 200> reason_{};

@@ -31,6 +31,7 @@ safe_distance_m: 0.15        # d_s (paper 0.15; the reference config deploys 0.2
 edge_adjustment: true        # replace waypoints within d_s + radius of an obstacle by the nearest edge point
 nearest_count: 3             # M nearest obstacle points per stage (paper: 3)
 max_rounds: 3                # solve / re-query rounds per control step (re-solve while the nearest points change)
+step_iterations_max: 0       # Ipopt iterations per step over all rounds (0: none beyond max_iter per round)
 requery_tolerance_m: 0.05    # a re-query "changes" a stage when a new point is this much closer than the old ones
 
 # ---- cost (every weight multiplies a squared error; frames in the comments) -----------
@@ -153,6 +154,12 @@ escape_stuck_window_s: 3.0        # (s)
 escape_progress_min_m: 1.0        # (m)
 escape_backoff_m: 2.0             # path length flown back (m)
 escape_backoff_timeout_s: 3.0     # (s)
+# Backing off, the MPC's target runs this far of flown path (breadcrumbs every 0.5 m) ahead
+# of the breadcrumb nearest the vehicle, not straight across to the back-off point: the
+# camera stays on the goal, so what lies off the path behind the vehicle may not be in the
+# map (wall seed 1009 at 5 m/s: a straight 10.6 m back-off cut across to a post). Round a
+# 90 deg corner the vehicle cuts lookahead / (2 sqrt 2) off the path (0.53 m).
+escape_backoff_lookahead_m: 1.5   # (m)
 escape_attempt_m: 5.0             # straight run toward the goal after the approach point (m)
 escape_attempt_timeout_s: 2.0     # slack over the attempt's path at escape speed (s)
 escape_speed_mps: 2.0             # (m/s)
@@ -169,6 +176,28 @@ escape_sample_m: 0.2              # test point spacing along a way (m)
 escape_backoff_growth: 2.0        # each further back-off of one escape goes this many times further (out of a pocket)
 escape_max_time_s: 24.0           # stuck detection -> "no passage" at the latest (s)
 escape_give_up_margin_s: 1.0      # "no passage" this long before the flight's time limit (s)
+# Backing off and on the straight run the camera looks at the goal (the keyframes keep the
+# wall that stopped the vehicle). An approach leg (the sidestep) more than this off the
+# goal direction and longer than the minimum is flown looking along it: looking at the goal
+# it runs 90 deg off the camera (half field of view 45 deg) into walls never seen (dead_end
+# at 10 m/s, noisy: a 4 m sidestep into the pocket's side wall). While the leg is flown it
+# is re-tested against the map each step; seen blocked, the next way is tried.
+escape_look_along_rad: 0.6        # (rad; 34 deg)
+escape_look_along_min_m: 1.0      # (m)
+# On the straight run, its next escape_attempt_m is re-tested each step against this
+# clearance (the vehicle radius: the line runs into a point; 0.3 m ended runs through a
+# window passed off-centre, wall seeds 1002/1007 at 5 m/s, no_passage): a wall
+# across it (the top of a pocket's wall above what the camera saw before climbing) ends the
+# attempt at once, and the next way is tried from there. The blocking point of a leg seen
+# blocked is remembered: later ways keep their clearance from it.
+escape_run_blocked_m: 0.1         # (m; the vehicle radius)
+# The MPC's repulsion radius r_q while an attempt (approach leg and straight run) is flown.
+# A free way keeps escape_clearance_m from every point; with r_q 1.0 m the wall at 7 m/s
+# (scene seed 1000) stopped the vehicle 0.6 m in front of the window on a free line through
+# it (the frame 0.65..0.95 m away on four sides), with 0.45 m it flew through. = the
+# escape's clearance: the corridor of a free way feels no repulsion; a plan is still braked
+# below radius + d_s (0.25 m).
+escape_repulsion_radius_m: 0.45   # (m)
 # The flight's time limit, as the collision monitor derives it (its timeout_factor and
 # timeout_margin_s: keep them equal): |goal - start| / speed_mps * factor + margin.
 escape_flight_limit_factor: 3.0

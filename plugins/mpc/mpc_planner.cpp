@@ -166,6 +166,14 @@ models::Input MpcPlanner::brake(const State& x) const {
   return u;
 }
 
+models::Input MpcPlanner::fallback_brake(const State& x) {
+  models::Input u = brake(x);
+  if (!braking_) brake_yaw_rad_ = u(3);
+  braking_ = true;
+  u(3) = brake_yaw_rad_;
+  return u;
+}
+
 Eigen::Vector3d MpcPlanner::drag_feedforward(const State& x) const {
   const Eigen::Vector3d& d = settings_.drag_compensation_per_s;
   if (d.isZero()) return Eigen::Vector3d::Zero();
@@ -333,13 +341,26 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
   }
   const bool detouring = detour != 0 || pitch != 0;
   pr.x0 = x0;
+  pr.repulsion_radius_m = repulsion_radius_m_;
   pr.heading_rad = heading;
   double look = heading;
   if (look_at_set_) {
     const Eigen::Vector3d to = look_at_ - p0;
     if (to.head<2>().norm() > 1e-6) look = std::atan2(to.y(), to.x());
   }
-  pr.yaw_ref_rad = yaw0 + models::wrap_angle(look - yaw0);
+  double turn = models::wrap_angle(look - yaw0);
+  if (look_at_set_) {
+    // Looking at a point behind the vehicle (the escape turning to a leg on the other side),
+    // the wrapped turn flips sign from one step to the next and the yaw command alternates
+    // between turning left and right: no turn at all. Past 160 deg, keep the last side.
+    if (std::abs(turn) > kHalfTurnHysteresisRad && look_turn_side_ != 0 &&
+        (turn > 0) != (look_turn_side_ > 0))
+      turn -= std::copysign(2 * M_PI, turn);
+    look_turn_side_ = turn >= 0 ? 1 : -1;
+  } else {
+    look_turn_side_ = 0;
+  }
+  pr.yaw_ref_rad = yaw0 + turn;
   const double step = speed * settings_.dt_s;
   for (int k = 1; k <= n; ++k) {
     const double s = k * step;
@@ -375,7 +396,8 @@ void MpcPlanner::build_references(const State& x0, const Eigen::Vector3d& goal, 
 bool MpcPlanner::query_stages(const ObstacleSource& obstacles, const Eigen::Vector3d* positions) {
   MpcProblem& pr = nlp_->problem();
   const int m = settings_.nearest_count;
-  const double active_range = settings_.repulsion_radius_m + 40.0 / settings_.collision_beta_per_m;
+  const double rq = repulsion_radius_m_ >= 0 ? repulsion_radius_m_ : settings_.repulsion_radius_m;
+  const double active_range = rq + 40.0 / settings_.collision_beta_per_m;
   bool changed = false;
   for (int k = 1; k <= nlp_->horizon(); ++k) {
     scratch_.count = m > 0 ? obstacles.nearest_obstacles(positions[k], m, scratch_.points.data(),
@@ -502,8 +524,16 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     accepted = &nlp_->mutable_result();
     nlp_->predict(nlp_->result().u.data(), out.states.data());
     if (round + 1 == settings_.max_rounds) break;
+    // The step's iteration budget spent: this round's plan (checked below like any other).
+    const int budget = settings_.step_iterations_max;
+    if (budget > 0 && out.iterations >= budget) break;
     for (int k = 0; k <= n; ++k) positions_[k] = out.states[k].segment<3>(models::kPx);
     if (!query_stages(obstacles, positions_.data())) break;
+    if (budget > 0) {
+      app_->Options()->SetIntegerValue("max_iter",
+                                       std::min(settings_.ipopt.max_iter, budget - out.iterations));
+      max_iter_lowered_ = true;
+    }
     nlp_->problem_changed(false);
     // Next round starts from this round's solution, primal and dual.
     NlpIterate& start = nlp_->start();
@@ -516,6 +546,10 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
     warm = settings_.ipopt.warm_start;
   }
   out.solver_status = status;
+  if (max_iter_lowered_) {
+    app_->Options()->SetIntegerValue("max_iter", settings_.ipopt.max_iter);
+    max_iter_lowered_ = false;
+  }
   nlp_->set_inject_failure(false);
   if (faults_.nonfinite_solution && accepted != nullptr)
     accepted->u[0] = std::numeric_limits<double>::quiet_NaN();
@@ -539,7 +573,7 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   }
 
   if (out.fallback != msg::MpcFallback::kNone) {
-    out.command = brake(x0);
+    out.command = fallback_brake(x0);
     have_previous_ = false;
     if (out.fallback == msg::MpcFallback::kSolverFailed) {
       // Show the brake's own course as the "plan" (the model under the brake command).
@@ -558,6 +592,7 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   const double yaw0 = x0(models::kYaw), max_lead = settings_.yaw_command_max_lead_rad;
   const double lead = std::clamp(nlp_->yaw_commands()[0] - yaw0, -max_lead, max_lead);
   out.command << clamp_accel(a + drag), models::wrap_angle(yaw0 + lead);
+  braking_ = false;
   std::copy(u.begin(), u.end(), previous_.u.begin());
   const NlpIterate& res = *accepted;
   std::copy(res.z_lower.begin(), res.z_lower.end(), previous_.z_lower.begin());

@@ -99,8 +99,16 @@ class MpcPlanner {
   void plan(const models::State& x0, const Eigen::Vector3d& goal, double speed_mps,
             const ObstacleSource& obstacles, PlanResult& out);
 
-  // The reference brake: a = -kp v - kd (a - g e_z) + g e_z, clamped; yaw held.
+  // The reference brake: a = -kp v - kd (a - g e_z) + g e_z, clamped; yaw command x's yaw.
   models::Input brake(const models::State& x) const;
+  // The brake a fallback sends: brake(x) with the yaw command held at the yaw of the first of
+  // consecutive brake steps (plan() and this; a plan accepted ends the hold). Sending the
+  // measured yaw step after step is no hold: under a tilt across the heading the plant's
+  // measured yaw (the heading of body x) and the commanded one (the vertical plane body x
+  // lies in) differ, so the fed-back yaw ratchets until the brake is a pure roll: the camera
+  // turns 90 deg away from what the vehicle brakes for, and the keyframes behind its new
+  // body-x plane are dropped (docs/mpc.md "Fallback").
+  models::Input fallback_brake(const models::State& x);
   // Clamps an acceleration command to the bounds (the disc in xy, [min, max] in z).
   Eigen::Vector3d clamp_accel(const Eigen::Vector3d& a) const;
 
@@ -159,6 +167,9 @@ class MpcPlanner {
     look_at_set_ = true;
   }
   void clear_look_at() { look_at_set_ = false; }
+  // The repulsion radius r_q (m) of the following plans; < 0: repulsion_radius_m. The stuck
+  // escape flies its ways (corridors keeping escape_clearance_m) with a smaller one.
+  void set_repulsion_radius(double r_m) { repulsion_radius_m_ = r_m; }
 
  private:
   void build_references(const models::State& x0, const Eigen::Vector3d& goal, double speed_mps,
@@ -177,15 +188,21 @@ class MpcPlanner {
   Ipopt::SmartPtr<CondensedMpcNlp> nlp_;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   bool solved_once_ = false;
+  bool max_iter_lowered_ = false;  // a re-solve ran with the rest of step_iterations_max
   PlanFaults faults_;
   bool have_previous_ = false;
+  bool braking_ = false;  // the last step's command was fallback_brake()'s
+  double brake_yaw_rad_ = 0;
   int detour_side_ = 0;
   double detour_offset_rad_ = 0;
   double detour_pitch_rad_ = 0;
   int blocked_steps_ = 0;  // consecutive steps without a free horizontal heading
   Eigen::Vector3d look_at_ = Eigen::Vector3d::Zero();
   bool look_at_set_ = false;
-  double altitude_min_m_ = 0.6, altitude_max_m_ = 5.5;  // mpc.yaml's escape_altitude_*
+  int look_turn_side_ = 0;  // sign of the last turn toward look_at_ (0: none)
+  static constexpr double kHalfTurnHysteresisRad = 2.79;  // 160 deg
+  double repulsion_radius_m_ = -1;                        // < 0: settings_.repulsion_radius_m
+  double altitude_min_m_ = 0.6, altitude_max_m_ = 5.5;    // mpc.yaml's escape_altitude_*
   double corridor_blocked_at_m_ = -1;  // s of the last blocked corridor test; -1: none
   NlpIterate previous_;
   std::array<Eigen::Vector3d, kMaxStages + 1> positions_{};

@@ -126,7 +126,7 @@ class MpcPlugin final : public Plugin {
         status.escape = phase;
         if (phase == EscapePhase::kNoPassage) {
           planner_->reset_warm_start();
-          const models::Input b = planner_->brake(x0_);
+          const models::Input b = planner_->fallback_brake(x0_);
           cmd.accel_mps2 = b.head<3>();
           cmd.yaw_rad = b(3);
           cmd.source = msg::CommandSource::kBrake;
@@ -157,7 +157,7 @@ class MpcPlugin final : public Plugin {
         cmd.source = status.fallback == msg::MpcFallback::kNoState ? msg::CommandSource::kHold
                                                                    : msg::CommandSource::kBrake;
       } else {
-        const models::Input b = planner_->brake(x0_);
+        const models::Input b = planner_->fallback_brake(x0_);
         cmd.accel_mps2 = b.head<3>();
         cmd.yaw_rad = b(3);
         cmd.source = msg::CommandSource::kBrake;
@@ -230,6 +230,7 @@ class MpcPlugin final : public Plugin {
     if (!escape_settings_.enabled) return EscapePhase::kNone;
     bool started = false;
     const double t_s = 1e-9 * static_cast<double>(ctx.release_ns);
+    escape_->observe_yaw(state.yaw_rad);
     const EscapePhase phase = escape_->update(t_s, state.position_m, *goal, source, &started);
     if (started) {
       ctx.warn("mpc.escape", escape_->reason());
@@ -246,8 +247,10 @@ class MpcPlugin final : public Plugin {
     }
     const bool escaping = phase == EscapePhase::kBackOff || phase == EscapePhase::kAttempt;
     planner_->set_detour(escaping ? false : settings_.detour_enabled);
+    planner_->set_repulsion_radius(
+        phase == EscapePhase::kAttempt ? escape_settings_.repulsion_radius_m : -1.0);
     if (escaping) {
-      planner_->set_look_at(*goal);  // the camera stays on what stopped the vehicle
+      planner_->set_look_at(escape_->look_at(*goal));  // on what stopped it, or along a sidestep
       *goal = escape_->target();
       *speed = std::min(*speed, escape_->speed_mps());
     } else {

@@ -3,6 +3,7 @@
 // altitude limits and the bounded end "no passage".
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -152,6 +153,54 @@ Eigen::Vector3d fly_toward(const Eigen::Vector3d& p, const Eigen::Vector3d& to,
   return obstacles.nearest_distance(p + step) < 0.3 ? p : Eigen::Vector3d(p + step);
 }
 
+// Distance from p to the polyline through `corners`.
+double distance_to_path(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& corners) {
+  double best = 1e9;
+  for (std::size_t i = 0; i + 1 < corners.size(); ++i) {
+    const Eigen::Vector3d a = corners[i], d = corners[i + 1] - a;
+    const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + t * d - p).norm());
+  }
+  return best;
+}
+
+// The vehicle met the wall at (10, 0) and slid 3 m along it: the back-off follows the
+// flown L-shaped path back round its corner (the known free space), not the 3.6 m chord
+// to the back-off point, which passes 1.7 m from the corner through space the camera,
+// looking at the goal, does not see (wall scene seed 1009 at 5 m/s: a post there).
+TEST(StuckEscape, TheBackOffFollowsTheFlownPathRoundItsCorners) {
+  const EscapeSettings s = settings_from_yaml();
+  StuckEscape e(s);
+  const PointListSource none;
+  const std::vector<Eigen::Vector3d> flown = {{0, 0, 1.5}, {10, 0, 1.5}, {10, 3, 1.5}};
+  bool started = false;
+  double t = 0;
+  Eigen::Vector3d p = flown[0];
+  for (; p.x() < 10; t += 1.0 / 30) {
+    p.x() = std::min(10.0, p.x() + 2.0 / 30);
+    e.update(t, p, kGoal, none, &started);
+  }
+  EscapePhase phase = EscapePhase::kNone;
+  for (; phase == EscapePhase::kNone && t < 20; t += 1.0 / 30) {
+    p.y() = std::min(3.0, p.y() + 1.0 / 30);  // sliding along the wall, away from the goal
+    phase = e.update(t, p, kGoal, none, &started);
+  }
+  ASSERT_EQ(phase, EscapePhase::kBackOff);
+  ASSERT_GT(p.y(), 2.0);
+  double worst = 0;
+  Eigen::Vector3d lowest = p;
+  for (int i = 0; i < 300 && phase == EscapePhase::kBackOff; ++i, t += 1.0 / 30) {
+    p = fly_toward(p, e.target(), none);
+    worst = std::max(worst, distance_to_path(p, flown));
+    if (p.x() < lowest.x()) lowest = p;
+    phase = e.update(t, p, kGoal, none, &started);
+  }
+  EXPECT_NE(phase, EscapePhase::kBackOff) << "the back-off never ended";
+  EXPECT_LT(lowest.x(), 10 - s.backoff_m + 0.6);  // it got past the corner, to the back-off point
+  // escape_backoff_lookahead_m / (2 sqrt 2) round the 90 deg corner, plus the 0.5 m crumbs.
+  EXPECT_LT(worst, 0.6) << "cut across the corner";
+}
+
 // A U pocket open toward the start (inner y -2..2, x 4..10, walls to z = 6, above the
 // ceiling): the first back-off is still inside it, every way from there ends at a wall, so
 // the escape backs off further (escape_backoff_growth) until outside, then goes around it
@@ -179,14 +228,65 @@ TEST(StuckEscape, DeadEndPocketIsLeftAndPassed) {
     if (started && phase == EscapePhase::kBackOff) ++backoffs;
     if (started && phase == EscapePhase::kAttempt) {
       // A way around: its approach point is outside the pocket's mouth, beside a side wall.
-      EXPECT_GE(std::abs(e.target().y()), 2.0 + s.clearance_m - 1e-9) << e.reason();
-      EXPECT_LT(e.target().x(), 4.0) << e.reason();
+      EXPECT_GE(std::abs(e.approach().y()), 2.0 + s.clearance_m - 1e-9) << e.reason();
+      EXPECT_LT(e.approach().x(), 4.0) << e.reason();
     }
   }
   EXPECT_NE(phase, EscapePhase::kNoPassage) << e.reason();
   EXPECT_GE(p.x(), 12.0) << "stuck at " << p.transpose();
   EXPECT_GE(backoffs, 2);  // the first back-off (2 m) was still inside the pocket
   EXPECT_LE(t, 3 + s.max_time_s + 10);
+}
+
+// Inside a U pocket (inner y -3..3, x 4..10) whose side walls the camera, looking at the
+// goal, never saw (dead_end scene seeds 1001/1002 at 10 m/s, noisy): the cheapest way the
+// map shows is a sidestep through a side wall. That leg is flown with the camera along it
+// (not at the goal: 90 deg off the view), and once the camera shows the wall the attempt
+// is dropped at once instead of flying on into the wall until its timeout.
+TEST(StuckEscape, ASidestepIntoAnUnseenWallIsFlownLookingAlongItAndDropped) {
+  std::vector<Eigen::Vector3d> back, sides;
+  for (double z = 0; z <= 6 + 1e-9; z += 0.15) {
+    for (double y = -3; y <= 3 + 1e-9; y += 0.15) back.emplace_back(10, y, z);
+    for (double x = 4; x <= 10 + 1e-9; x += 0.15) {
+      sides.emplace_back(x, -3, z);
+      sides.emplace_back(x, 3, z);
+    }
+  }
+  std::vector<Eigen::Vector3d> all = back;
+  all.insert(all.end(), sides.begin(), sides.end());
+  const PointListSource seen(back, {}), truth(all, {});
+  const EscapeSettings s = settings_from_yaml();
+  StuckEscape e(s);
+  bool started = false;
+  Eigen::Vector3d p(0, 0, 1.5);
+  EscapePhase phase = EscapePhase::kNone;
+  double t = 0;
+  for (; t < 30 && !(started && phase == EscapePhase::kAttempt); t += 1.0 / 30) {
+    p = fly_toward(p, phase == EscapePhase::kNone ? kGoal : e.target(), truth);
+    phase = e.update(t, p, kGoal, seen, &started);
+  }
+  ASSERT_EQ(phase, EscapePhase::kAttempt) << e.reason();
+  ASSERT_GT(p.x(), 4.5) << "the back-off left the pocket: no sidestep through a side wall";
+  const Eigen::Vector3d leg = e.approach() - p;
+  ASSERT_GT(std::abs(leg.y()), 3.0 - std::abs(p.y())) << "the way does not cross a side wall";
+  // The camera looks along the sideways leg, not at the goal.
+  const Eigen::Vector3d look = e.look_at(kGoal) - p;
+  EXPECT_NEAR(std::atan2(look.y(), look.x()), std::atan2(leg.y(), leg.x()), 1e-6);
+  // Turning first: the vehicle holds where the attempt began until the camera looks along.
+  e.observe_yaw(0.0);  // still toward the goal
+  phase = e.update(t, p, kGoal, seen, &started);
+  EXPECT_EQ(e.target(), p);
+  e.observe_yaw(std::atan2(leg.y(), leg.x()));
+  phase = e.update(t, p, kGoal, seen, &started);
+  EXPECT_EQ(e.target(), e.approach());
+  // A step along the leg, then the camera shows the wall: the attempt is over.
+  p = fly_toward(p, e.target(), truth);
+  phase = e.update(t, p, kGoal, seen, &started);
+  EXPECT_EQ(phase, EscapePhase::kAttempt);
+  phase = e.update(t + 1.0 / 30, p, kGoal, truth, &started);
+  EXPECT_NE(phase, EscapePhase::kAttempt) << "flies on toward " << e.target().transpose();
+  // The straight run after a sidestep, and the back-off, keep the camera on the goal.
+  EXPECT_EQ(e.look_at(kGoal), kGoal);
 }
 
 // The time budget: "no passage" at the latest escape_max_time_s after the stuck detection,
