@@ -157,7 +157,8 @@ bool iequals(std::string_view a, std::string_view b) {
 void check_stl_ascii(const std::string& bytes, const std::string& path) {
   // The grammar as a small state machine over lines:
   //   solid [name] { facet normal n n n / outer loop / vertex x y z (x3) / endloop /
-  //   endfacet } endsolid [name], possibly several solids.
+  //   endfacet } endsolid [name], possibly several solids. Keywords in lower case only: assimp
+  //   reads them case-sensitively, and an importer that fails leaks (docs/fuzzing.md).
   enum class Want { kSolid, kFacetOrEnd, kOuterLoop, kVertex, kEndLoop, kEndFacet };
   Want want = Want::kSolid;
   int vertices = 0;
@@ -179,35 +180,35 @@ void check_stl_ascii(const std::string& bytes, const std::string& path) {
     };
     switch (want) {
       case Want::kSolid:
-        expect(iequals(t[0], "solid"), "'solid'");
+        expect(t[0] == "solid", "'solid'");
         want = Want::kFacetOrEnd;
         break;
       case Want::kFacetOrEnd:
-        if (iequals(t[0], "endsolid")) {
+        if (t[0] == "endsolid") {
           want = Want::kSolid;
           break;
         }
-        expect(t.size() >= 2 && iequals(t[0], "facet") && iequals(t[1], "normal"),
+        expect(t.size() >= 2 && t[0] == "facet" && t[1] == "normal",
                "'facet normal' or 'endsolid'");
         three_numbers(2);
         want = Want::kOuterLoop;
         break;
       case Want::kOuterLoop:
-        expect(t.size() == 2 && iequals(t[0], "outer") && iequals(t[1], "loop"), "'outer loop'");
+        expect(t.size() == 2 && t[0] == "outer" && t[1] == "loop", "'outer loop'");
         want = Want::kVertex;
         vertices = 0;
         break;
       case Want::kVertex:
-        expect(iequals(t[0], "vertex"), "'vertex'");
+        expect(t[0] == "vertex", "'vertex'");
         three_numbers(1);
         if (++vertices == 3) want = Want::kEndLoop;
         break;
       case Want::kEndLoop:
-        expect(t.size() == 1 && iequals(t[0], "endloop"), "'endloop' after three vertices");
+        expect(t.size() == 1 && t[0] == "endloop", "'endloop' after three vertices");
         want = Want::kEndFacet;
         break;
       case Want::kEndFacet:
-        expect(t.size() == 1 && iequals(t[0], "endfacet"), "'endfacet'");
+        expect(t.size() == 1 && t[0] == "endfacet", "'endfacet'");
         if (++facets > kMaxItems) fail(path, line, "too many facets");
         want = Want::kFacetOrEnd;
         break;

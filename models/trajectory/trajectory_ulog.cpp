@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <string>
 
 #include "executive/base/error.hpp"
 #include "executive/base/time_format.hpp"
@@ -39,6 +41,19 @@ Eigen::Quaterniond frd_ned_to_flu_enu(const Eigen::Quaterniond& q_ned_frd) {
   return (q_enu_ned * q_ned_frd * q_frd_flu).normalized();
 }
 
+}  // namespace
+
+namespace {
+// A ULog time (us) in the shared seconds format. A corrupt log's time past the nanosecond
+// range (2^63 ns, 292 years) is shown from its microseconds instead of overflowing.
+std::string shown_ulog_seconds(std::uint64_t t_us) {
+  constexpr auto kMaxUs =
+      static_cast<std::uint64_t>(std::numeric_limits<Nanoseconds>::max() / 1000);
+  if (t_us <= kMaxUs) return shown_seconds(static_cast<Nanoseconds>(t_us) * 1000);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.4f", static_cast<double>(t_us) / 1e6);
+  return buf;
+}
 }  // namespace
 
 Trajectory ulog_trajectory(const UlogFile& log, const TrajectoryReadOptions& options) {
@@ -164,10 +179,10 @@ Trajectory ulog_trajectory(const UlogFile& log, const TrajectoryReadOptions& opt
       total += d.duration_ms;
       if (d.duration_ms > longest->duration_ms) longest = &d;
     }
-    out.notes.push_back(
-        std::to_string(log.dropouts.size()) + " logging dropout(s), " + std::to_string(total) +
-        " ms in total, longest " + std::to_string(longest->duration_ms) + " ms after file clock " +
-        shown_seconds(static_cast<Nanoseconds>(longest->timestamp_us) * 1000) + " s");
+    out.notes.push_back(std::to_string(log.dropouts.size()) + " logging dropout(s), " +
+                        std::to_string(total) + " ms in total, longest " +
+                        std::to_string(longest->duration_ms) + " ms after file clock " +
+                        shown_ulog_seconds(longest->timestamp_us) + " s");
   }
   for (const auto& d : log.damage)
     out.notes.push_back("log damaged at byte " + std::to_string(d.offset) + ": " + d.what +
