@@ -116,14 +116,15 @@ Trajectory ulog_trajectory(const UlogFile& log, const TrajectoryReadOptions& opt
   for (std::size_t s = 0; s < track->samples(); ++s) {
     const std::uint64_t t_us = track->timestamp_us(s);
     TrajectorySample sample;
-    sample.t_ns = static_cast<std::int64_t>(t_us) * 1000;
     sample.position_m =
         ned_to_enu(track->as_double(s, position.i[0]), track->as_double(s, position.i[1]),
                    track->as_double(s, position.i[2]));
+    // A time past 9e15 us (285 years) is corrupt: refused before it is scaled to ns.
     if (!sample.position_m.allFinite() || t_us > 9'000'000'000'000'000ull) {
       ++nan_samples;
       continue;
     }
+    sample.t_ns = static_cast<std::int64_t>(t_us) * 1000;
     if (!out.samples.empty() && sample.t_ns <= out.samples.back().t_ns) {
       ++not_increasing;
       continue;
