@@ -68,18 +68,25 @@ for seed in 1 2; do
   echo "$n: $outcome, $stale stale_snapshot brakes, $planned planned commands, final speed $speed m/s"
 done
 
+# The plant's command watchdog held: no collision, exactly one lapse of the MPC's commands,
+# failsafe jobs strictly between MIN and MAX, and a hover at the end.
+# Usage: expect_command_watchdog NAME MIN MAX
+expect_command_watchdog() {
+  [ "$(flight_outcome "$1")" != collision ] || fail "$1: collided"
+  timeouts=$(report "$1" command_timeouts)
+  [ "$timeouts" -eq 1 ] || fail "$1: $timeouts command timeouts (expected 1 lapse)"
+  failsafe=$(report "$1" failsafe_jobs)
+  [ "$failsafe" -gt "$2" ] && [ "$failsafe" -lt "$3" ] || fail "$1: $failsafe failsafe jobs"
+  speed=$(last_speed "$1")
+  awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$1: still moving at the end ($speed m/s)"
+  echo "$1: $timeouts command timeout, $failsafe failsafe jobs, final speed $speed m/s"
+}
+
 # ---- silent MPC: the plant's command watchdog ----
 n=silent_mpc
 fly $n --forest-seed 1 --speed 7 --duration 5 --fault freeze@mpc.command,from_s=2.0
-[ "$(flight_outcome $n)" != collision ] || fail "$n: collided"
-timeouts=$(report $n command_timeouts)
-[ "$timeouts" -eq 1 ] || fail "$n: $timeouts command timeouts (expected 1 lapse)"
-failsafe=$(report $n failsafe_jobs)
 # 500 Hz from ~2.1 s (the last command plus max_command_age_s 0.1) to 5 s: ~1440 jobs.
-[ "$failsafe" -gt 1350 ] && [ "$failsafe" -lt 1500 ] || fail "$n: $failsafe failsafe jobs"
-speed=$(last_speed $n)
-awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$n: still moving at the end ($speed m/s)"
-echo "$n: $timeouts command timeout, $failsafe failsafe jobs, final speed $speed m/s"
+expect_command_watchdog $n 1350 1500
 
 # ---- still_colliding: the plan is never clear enough ----
 n=still_colliding
@@ -194,15 +201,8 @@ echo "$n: reached, no stale snapshot"
 # watchdog treats each as none and brakes to a hover ----
 n=delayed_command
 fly $n --forest-seed 1 --speed 7 --duration 4 --fault delay@mpc.command,delay_ms=150,from_s=2.0
-[ "$(flight_outcome $n)" != collision ] || fail "$n: collided"
-timeouts=$(report $n command_timeouts)
-[ "$timeouts" -eq 1 ] || fail "$n: $timeouts command timeouts (expected 1 lapse)"
-failsafe=$(report $n failsafe_jobs)
 # 500 Hz from ~2.1 s (the last command on time plus 0.1 s) to 4 s: ~950 jobs.
-[ "$failsafe" -gt 900 ] && [ "$failsafe" -lt 980 ] || fail "$n: $failsafe failsafe jobs"
-speed=$(last_speed $n)
-awk -v v="$speed" 'BEGIN { exit !(v < 0.05) }' || fail "$n: still moving at the end ($speed m/s)"
-echo "$n: $timeouts command timeout, $failsafe failsafe jobs, final speed $speed m/s"
+expect_command_watchdog $n 900 980
 
 # ---- the MPC's obstacle input cut for 0.5 s: it brakes on each job (no_snapshot) ----
 n=killed_input
