@@ -30,6 +30,13 @@ PointListSource wall(double wall_x, double wy, double wz, double half) {
   return PointListSource(pts, {});
 }
 
+// One 30 Hz step of the test vehicle from p toward `to`, at 2 m/s at most.
+Eigen::Vector3d step_toward(const Eigen::Vector3d& p, const Eigen::Vector3d& to) {
+  Eigen::Vector3d step = to - p;
+  if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
+  return p + step;
+}
+
 EscapeSettings settings_from_yaml() {
   return kestrel::mpc::load_escape_settings(kestrel::mpc::mpc_default_params());
 }
@@ -126,9 +133,7 @@ TEST(StuckEscape, UnpassableWallEndsInNoPassageAfterBoundedDifferentAttempts) {
     // The vehicle: approaches up to 4 m, then flies where the escape says, 2 m/s, but
     // cannot pass x = 4.4 (the wall).
     Eigen::Vector3d to = phase == EscapePhase::kNone ? kGoal : e.target();
-    Eigen::Vector3d step = to - p;
-    if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
-    p += step;
+    p = step_toward(p, to);
     p.x() = std::min(p.x(), 4.4);
     phase = e.update(t, p, kGoal, closed, &started);
     if (started && phase == EscapePhase::kAttempt) targets.push_back(e.target());
@@ -148,9 +153,8 @@ TEST(StuckEscape, UnpassableWallEndsInNoPassageAfterBoundedDifferentAttempts) {
 // obstacle point (it stops instead, as the MPC's brake does).
 Eigen::Vector3d fly_toward(const Eigen::Vector3d& p, const Eigen::Vector3d& to,
                            const PointListSource& obstacles) {
-  Eigen::Vector3d step = to - p;
-  if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
-  return obstacles.nearest_distance(p + step) < 0.3 ? p : Eigen::Vector3d(p + step);
+  const Eigen::Vector3d next = step_toward(p, to);
+  return obstacles.nearest_distance(next) < 0.3 ? p : next;
 }
 
 // Distance from p to the polyline through `corners`.
@@ -303,9 +307,7 @@ TEST(StuckEscape, EndsInNoPassageWithinItsTimeBudgetAndBeforeTheFlightLimit) {
     EscapePhase phase = EscapePhase::kNone;
     for (; t < 300 && phase != EscapePhase::kNoPassage; t += 1.0 / 30) {
       Eigen::Vector3d to = phase == EscapePhase::kNone ? kGoal : e.target();
-      Eigen::Vector3d step = to - p;
-      if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
-      p += step;
+      p = step_toward(p, to);
       p.x() = std::min(p.x(), 4.4);
       phase = e.update(t, p, kGoal, closed, &started);
       if (started && stuck_t < 0) stuck_t = t;
@@ -337,9 +339,7 @@ TEST(StuckEscape, AFlightThatEscapedEndsInNoPassageBeforeItsLimit) {
         p.x() += 0.4 / 30;  // 1 m per 2.5 s: progress within every 3 s window
       } else {
         Eigen::Vector3d to = phase == EscapePhase::kNone ? kGoal : e.target();
-        Eigen::Vector3d step = to - p;
-        if (step.norm() > 2.0 / 30) step *= (2.0 / 30) / step.norm();
-        p += step;
+        p = step_toward(p, to);
         p.x() = std::min(p.x(), 4.4);
       }
       phase = e.update(t, p, kGoal, none, &started);
