@@ -28,9 +28,7 @@ WORK=$3
 fail() { echo "realtime flight test: FAIL: $*"; exit 1; }
 rm -rf "$WORK"
 mkdir -p "$WORK"
-cores=$(nproc)
-load() { cut -d' ' -f1 /proc/loadavg; }
-overloaded() { awk -v l="$1" -v c="$cores" 'BEGIN { exit !(l > c) }'; }
+. "$(dirname "$0")/../host_load.sh"  # cores, load, overloaded
 field() {  # FILE KEY: the first integer value of "KEY": in a summary.json
   sed -n "s/^  \"$2\": \([0-9]*\),*$/\1/p" "$1" | head -1
 }

@@ -18,9 +18,7 @@ SCHEDULE=$2
 WORK=$3
 rm -rf "$WORK"
 mkdir -p "$WORK"
-cores=$(nproc)
-load() { cut -d' ' -f1 /proc/loadavg; }
-overloaded() { awk -v l="$1" -v c="$cores" 'BEGIN { exit !(l > c) }'; }
+. "$(dirname "$0")/../../host_load.sh"  # cores, load, overloaded
 RT=""
 chrt -f 50 true 2> /dev/null && RT="chrt -f 50"
 over=""
