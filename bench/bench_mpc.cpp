@@ -310,7 +310,7 @@ BENCHMARK(BM_Forest)
 // A wall across at x = 6 with a 1.6 m window centred (y 0.6, z 1.5) (world 0), or a beam
 // across at x = 6, z 0.8..1.2 (world 1); points every 0.1 m; flown from (0, 0, 1) toward
 // (30, 0, 1) at 5 m/s with the plugin's step: the escape's update, then plan() toward its
-// target when it runs (detour off, 2 m/s, camera on the goal).
+// target when it runs (detour off, the phase's escape speed, camera on the goal).
 void BM_HardStep(benchmark::State& st) {
   const bool beam = st.range(0) != 0;
   const MpcSettings s = settings_from("");
@@ -350,7 +350,8 @@ void BM_HardStep(benchmark::State& st) {
         planner.set_look_at(escape.look_at(goal));
       else
         planner.clear_look_at();
-      planner.plan(x, escaping ? escape.target() : goal, escaping ? es.speed_mps : 5.0, src, r);
+      planner.plan(x, escaping ? escape.target() : goal, escaping ? escape.speed_mps() : 5.0, src,
+                   r);
       const double c = thread_cpu_ms() - c0;
       ms.push_back(c);
       if (escaping || planner.detour_pitch_rad() != 0) {

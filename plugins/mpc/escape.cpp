@@ -19,6 +19,8 @@ EscapeSettings load_escape_settings(const Params& p) {
   s.attempt_m = p.get_positive("escape_attempt_m");
   s.attempt_timeout_s = p.get_positive("escape_attempt_timeout_s");
   s.speed_mps = p.get_positive("escape_speed_mps");
+  s.backoff_speed_mps = p.get_positive("escape_backoff_speed_mps");
+  s.run_speed_mps = p.get_positive("escape_run_speed_mps");
   s.max_attempts =
       static_cast<int>(p.get_in_range("escape_max_attempts", 0, StuckEscape::kMaxTried));
   s.clearance_m = p.get_positive("escape_clearance_m");
@@ -41,7 +43,15 @@ EscapeSettings load_escape_settings(const Params& p) {
   s.repulsion_radius_m = p.get_in_range("escape_repulsion_radius_m", 0.0, 100.0);
   s.backoff_lookahead_m = p.get_positive("escape_backoff_lookahead_m");
   s.run_blocked_m = p.get_positive("escape_run_blocked_m");
+  s.backoff_way_max_m = p.get_in_range("escape_backoff_way_max_m", 0.0, 100.0);
+  s.backoff_way_after_m = p.get_in_range("escape_backoff_way_after_m", 0.0, 100.0);
   return s;
+}
+
+double StuckEscape::speed_mps() const {
+  if (phase_ == EscapePhase::kBackOff) return s_.backoff_speed_mps;
+  if (phase_ == EscapePhase::kAttempt && at_approach_) return s_.run_speed_mps;
+  return s_.speed_mps;
 }
 
 const char* to_string(EscapePhase p) {
@@ -153,7 +163,7 @@ double StuckEscape::leg_clearance(const Eigen::Vector3d& p, const ObstacleSource
 bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
                              const ObstacleSource& obstacles, Eigen::Vector3d* approach,
                              Eigen::Vector3d* through, double* lateral_m, double* climb_m,
-                             double best_goal_distance_m) {
+                             double best_goal_distance_m, double max_cost_m) {
   Eigen::Vector3d dir = goal - p;
   dir.z() = 0;
   const double horizontal = dir.norm();
@@ -169,6 +179,7 @@ bool StuckEscape::choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& go
   const double clearance = leg_clearance(p, obstacles);
   for (int c = 0; c < candidate_count_; ++c) {
     const Candidate& k = candidates_[c];
+    if (k.cost > max_cost_m + 1e-9) break;  // cheapest first
     const double z = p.z() + k.climb_m;
     if (k.climb_m > s_.climb_m + 1e-9 || z < s_.altitude_min_m || z > s_.altitude_max_m) continue;
     const Eigen::Vector3d a = p + k.lateral_m * left + Eigen::Vector3d(0, 0, k.climb_m);
@@ -243,9 +254,10 @@ void StuckEscape::start_backoff(double t_s, const Eigen::Vector3d& p) {
   backoff_end_ = backoff_end(p, backoff_distance_m(), &path);
   backoff_cursor_ = 0;
   backoff_path_m_ = path;
+  backoff_start_ = p;
   advance_backoff(p);
   ++backoffs_;
-  attempt_deadline_s_ = t_s + s_.backoff_timeout_s + path / s_.speed_mps;
+  attempt_deadline_s_ = t_s + s_.backoff_timeout_s + path / s_.backoff_speed_mps;
 }
 
 void StuckEscape::advance_backoff(const Eigen::Vector3d& p) {
@@ -281,6 +293,37 @@ void StuckEscape::resume(double t_s, double goal_distance_m) {
   phase_ = EscapePhase::kNone;
   best_t_s_ = t_s;  // a fresh window; progress still counts against the best distance
   (void)goal_distance_m;
+}
+
+void StuckEscape::start_attempt(double t_s, const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
+                                double lateral, double climb) {
+  ++attempts_;
+  ++total_attempts_;
+  if (tried_count_ < kMaxTried) tried_[tried_count_++] = through_;
+  phase_ = EscapePhase::kAttempt;
+  at_approach_ = false;
+  // Sideways to the goal (the camera's view), the leg is flown looking along it.
+  Eigen::Vector3d leg = target_ - p, to_goal = goal - p;
+  leg.z() = 0;
+  to_goal.z() = 0;
+  const double cos_off = leg.norm() > 1e-9 && to_goal.norm() > 1e-9
+                             ? leg.dot(to_goal) / (leg.norm() * to_goal.norm())
+                             : 1.0;
+  look_along_ = leg.norm() > s_.look_along_min_m && cos_off < std::cos(s_.look_along_rad);
+  approach_ = target_;
+  hold_ = p;
+  turned_ = false;
+  if (look_along_) {
+    look_along_point_ = p + leg.normalized() * 1e3;
+    leg_heading_rad_ = std::atan2(leg.y(), leg.x());
+  }
+  attempt_deadline_s_ = t_s + s_.attempt_timeout_s + (target_ - p).norm() / s_.speed_mps +
+                        (through_ - target_).norm() / s_.run_speed_mps;
+  std::snprintf(reason_.data(), reason_.size(),
+                "mpc: escape attempt %d of %d: sidestep %+.1f m (+ = left), height %+.1f m, "
+                "then %.1f m toward the goal",
+                attempts_, s_.max_attempts, lateral, climb, (through_ - target_).norm());
+  if (look_along_) target_ = hold_;  // turn first
 }
 
 EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
@@ -355,8 +398,20 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
       break;
     case EscapePhase::kBackOff: {
       advance_backoff(p);
-      if (!backoff_done(p) && t_s < attempt_deadline_s_) break;
       double lateral = 0, climb = 0;
+      if (!backoff_done(p) && t_s < attempt_deadline_s_) {
+        // Retracing a slide along a wall passes the opening the slide missed (the detour's
+        // clearance is wider than a window): a cheap way seen free on the way is taken. Not
+        // where the vehicle stopped: braking hard next to the wall, it sees little of it.
+        if (s_.backoff_way_max_m > 0 && (p - backoff_start_).norm() >= s_.backoff_way_after_m &&
+            choose_way(p, goal, obstacles, &target_, &through_, &lateral, &climb,
+                       best_goal_distance_m_, s_.backoff_way_max_m)) {
+          start_attempt(t_s, p, goal, lateral, climb);
+          phase_t_s_ = t_s;
+          *started = true;
+        }
+        break;
+      }
       if (!choose_way(p, goal, obstacles, &target_, &through_, &lateral, &climb,
                       best_goal_distance_m_)) {
         // Nothing free from here (inside a pocket): further back along the flown path while
@@ -378,33 +433,7 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
                       "+%.1f m after %d attempts (%.1f m from the goal at t = %.1f s)",
                       s_.lateral_max_m, s_.climb_m, attempts_, dist, t_s);
       } else {
-        ++attempts_;
-        ++total_attempts_;
-        if (tried_count_ < kMaxTried) tried_[tried_count_++] = through_;
-        phase_ = EscapePhase::kAttempt;
-        at_approach_ = false;
-        // Sideways to the goal (the camera's view), the leg is flown looking along it.
-        Eigen::Vector3d leg = target_ - p, to_goal = goal - p;
-        leg.z() = 0;
-        to_goal.z() = 0;
-        const double cos_off = leg.norm() > 1e-9 && to_goal.norm() > 1e-9
-                                   ? leg.dot(to_goal) / (leg.norm() * to_goal.norm())
-                                   : 1.0;
-        look_along_ = leg.norm() > s_.look_along_min_m && cos_off < std::cos(s_.look_along_rad);
-        approach_ = target_;
-        hold_ = p;
-        turned_ = false;
-        if (look_along_) {
-          look_along_point_ = p + leg.normalized() * 1e3;
-          leg_heading_rad_ = std::atan2(leg.y(), leg.x());
-        }
-        attempt_deadline_s_ = t_s + s_.attempt_timeout_s +
-                              ((target_ - p).norm() + (through_ - target_).norm()) / s_.speed_mps;
-        std::snprintf(reason_.data(), reason_.size(),
-                      "mpc: escape attempt %d of %d: sidestep %+.1f m (+ = left), height %+.1f m, "
-                      "then %.1f m toward the goal",
-                      attempts_, s_.max_attempts, lateral, climb, (through_ - target_).norm());
-        if (look_along_) target_ = hold_;  // turn first
+        start_attempt(t_s, p, goal, lateral, climb);
       }
       phase_t_s_ = t_s;
       *started = true;

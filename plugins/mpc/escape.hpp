@@ -14,9 +14,13 @@
 //      the goal direction to B. It is free when p -> A and A -> B keep escape_clearance_m
 //      (narrower than the detour's 0.8 m, so a 1.6 m window or a gap between branches
 //      counts) from the obstacle map; cheapest first (|sidestep| + |height change|);
-//      tried ways (their B) are remembered and skipped. The MPC flies to A, then to B
-//      (given the path at escape_speed_mps plus escape_attempt_timeout_s);
-//      The back-off's target runs escape_backoff_lookahead_m along the flown path ahead of
+//      tried ways (their B) are remembered and skipped. The MPC flies to A at
+//      escape_speed_mps, then to B at escape_run_speed_mps (given the path at those speeds
+//      plus escape_attempt_timeout_s). While it backs
+//      off, a way within escape_backoff_way_max_m of sidestep + height change seen free is
+//      taken at once (from escape_backoff_way_after_m on): a back-off that retraces a slide along a
+//      wall passes the window the slide passed (the detour's 0.8 m clearance rejects a 1.6 m
+//      window); The back-off's target runs escape_backoff_lookahead_m along the flown path ahead of
 //      the vehicle (never the chord: behind the camera the map is empty). A sideways
 //      approach leg is flown looking along it, once the camera has turned (observe_yaw());
 //      a leg seen blocked on the way ends the attempt at once (the next way from there, its
@@ -32,7 +36,7 @@
 // flight's time limit (set_time_limit()), the outcome is "no passage found": the MPC
 // brakes and the run ends (exit 1), before the flight would time out. So does a flight
 // that escaped at least once and is not at the goal by then. The target is flown by the
-// ordinary MPC (its collision terms, its fallbacks), at escape_speed_mps, detour off.
+// ordinary MPC (its collision terms, its fallbacks), at the phase's speed, detour off.
 //
 // Nothing changes while the vehicle makes progress: flights that never get stuck are the
 // same to the byte. update() allocates nothing (fixed arrays), takes no locks, no I/O.
@@ -55,7 +59,9 @@ struct EscapeSettings {
   double backoff_timeout_s = 3.0;
   double attempt_m = 5.0;
   double attempt_timeout_s = 2.0;
-  double speed_mps = 2.0;
+  double speed_mps = 2.0;          // approach legs (sidesteps, height changes)
+  double backoff_speed_mps = 3.0;  // back along the flown path
+  double run_speed_mps = 4.0;      // the straight run of an attempt, seen free
   int max_attempts = 5;
   double clearance_m = 0.45;
   double lateral_max_m = 8.0;
@@ -79,6 +85,11 @@ struct EscapeSettings {
   double backoff_lookahead_m = 1.5;
   // On the straight run, the next attempt_m seen closer than this to a point: the attempt ends.
   double run_blocked_m = 0.1;
+  // Backing off, a way whose |sidestep| + |height change| is at most this and that is seen
+  // free is taken at once (m; 0: only at the back-off's end), once the vehicle is
+  // backoff_way_after_m from where the back-off began.
+  double backoff_way_max_m = 1.0;
+  double backoff_way_after_m = 2.0;
 };
 
 // Parses the escape_* keys of the MPC's parameters (plugins/mpc/mpc.yaml). Throws
@@ -127,7 +138,9 @@ class StuckEscape {
     return phase_ == EscapePhase::kAttempt && !at_approach_ && look_along_ ? look_along_point_
                                                                            : goal;
   }
-  double speed_mps() const { return s_.speed_mps; }
+  // The speed limit of the present phase: escape_backoff_speed_mps backing off,
+  // escape_speed_mps on an approach leg, escape_run_speed_mps on the straight run.
+  double speed_mps() const;
   // Attempts of the present escape (reset by progress) and of the whole flight.
   int attempts() const { return attempts_; }
   int total_attempts() const { return total_attempts_; }
@@ -138,11 +151,13 @@ class StuckEscape {
   // The candidate search, public for tests: the cheapest untried free way from p toward
   // goal (false: none); *approach = A, *through = B, *lateral_m (+ = left), *climb_m.
   // The straight run is escape_attempt_m long, or reaches escape_attempt_m past the goal
-  // distance `best_goal_distance_m` when that is longer (never past the goal).
+  // distance `best_goal_distance_m` when that is longer (never past the goal). Only ways
+  // with |sidestep| + |height change| <= max_cost_m are considered.
   bool choose_way(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
                   const ObstacleSource& obstacles, Eigen::Vector3d* approach,
                   Eigen::Vector3d* through, double* lateral_m, double* climb_m,
-                  double best_goal_distance_m = -1);
+                  double best_goal_distance_m = -1,
+                  double max_cost_m = std::numeric_limits<double>::infinity());
   bool segment_free(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double clearance_m,
                     const ObstacleSource& obstacles) const;
 
@@ -160,6 +175,9 @@ class StuckEscape {
   // escape_backoff_m x escape_backoff_growth ^ (back-offs so far in this escape).
   double backoff_distance_m() const;
   void start_backoff(double t_s, const Eigen::Vector3d& p);
+  // Flies the way choose_way() put in target_ / through_ (the approach point, the run's end).
+  void start_attempt(double t_s, const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
+                     double lateral_m, double climb_m);
   // Out of time (escape_max_time_s since the stuck detection, or the flight's limit).
   bool out_of_time(double t_s) const;
   bool tried(const Eigen::Vector3d& target) const;
@@ -192,6 +210,7 @@ class StuckEscape {
   int backoff_end_ = 0;     // the back-off's last breadcrumb (crumb() index)
   int backoff_cursor_ = 0;  // the breadcrumb nearest the vehicle (crumb() index)
   double backoff_path_m_ = 0;
+  Eigen::Vector3d backoff_start_ = Eigen::Vector3d::Zero();  // where the back-off began
   double stuck_t_s_ = -1;  // the present escape's stuck detection; -1: none
   double time_limit_s_ = 1e300;
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();

@@ -160,9 +160,24 @@ escape_backoff_timeout_s: 3.0     # (s)
 # map (wall seed 1009 at 5 m/s: a straight 10.6 m back-off cut across to a post). Round a
 # 90 deg corner the vehicle cuts lookahead / (2 sqrt 2) off the path (0.53 m).
 escape_backoff_lookahead_m: 1.5   # (m)
+# Backing off, a way with |sidestep| + |height change| <= this seen free is taken at once,
+# not only at the back-off's end: a back-off retracing a slide along a wall passes, close
+# up and in view, the window the slide passed (noisy wall seed 1001 at 5 m/s: 1.3 m in
+# front of it at 9 s and again at 15 s; the back-off ended 4 m beside it). 0: off.
+escape_backoff_way_max_m: 1.0     # (m)
+# ... from this far (straight line) from where the back-off began on: where it stopped,
+# braking hard next to the wall, the camera sees little of it (wall seed 1008 at 7 m/s:
+# a way through the wall 0.9 m away looked free there, and then seven more).
+escape_backoff_way_after_m: 2.0   # (m)
 escape_attempt_m: 5.0             # straight run toward the goal after the approach point (m)
 escape_attempt_timeout_s: 2.0     # slack over the attempt's path at escape speed (s)
-escape_speed_mps: 2.0             # (m/s)
+escape_speed_mps: 2.0             # approach legs: sidesteps, height changes (m/s)
+# Back along the flown path (known free) and on an attempt's straight run (seen free, re-
+# tested each step): faster than a sidestep into space the camera saw only at its edge. At
+# 2 m/s throughout, dead_end seed 1003 at 5 m/s spent 15.6 s on four back-offs out of a
+# 9.3 m pocket and ran out of the escape's 24 s on the 20 m run round it.
+escape_backoff_speed_mps: 3.0     # (m/s)
+escape_run_speed_mps: 4.0         # (m/s)
 escape_max_attempts: 5
 escape_clearance_m: 0.45          # corridor half-width of a way (obstacle-point distance, m)
 escape_lateral_max_m: 8.0         # largest sidestep (m)

@@ -173,7 +173,8 @@ double distance_to_path(const Eigen::Vector3d& p, const std::vector<Eigen::Vecto
 // to the back-off point, which passes 1.7 m from the corner through space the camera,
 // looking at the goal, does not see (wall scene seed 1009 at 5 m/s: a post there).
 TEST(StuckEscape, TheBackOffFollowsTheFlownPathRoundItsCorners) {
-  const EscapeSettings s = settings_from_yaml();
+  EscapeSettings s = settings_from_yaml();
+  s.backoff_way_max_m = 0;  // the map is empty: any way on the way back would be taken
   StuckEscape e(s);
   const PointListSource none;
   const std::vector<Eigen::Vector3d> flown = {{0, 0, 1.5}, {10, 0, 1.5}, {10, 3, 1.5}};
@@ -291,6 +292,76 @@ TEST(StuckEscape, ASidestepIntoAnUnseenWallIsFlownLookingAlongItAndDropped) {
   EXPECT_NE(phase, EscapePhase::kAttempt) << "flies on toward " << e.target().transpose();
   // The straight run after a sidestep, and the back-off, keep the camera on the goal.
   EXPECT_EQ(e.look_at(kGoal), kGoal);
+}
+
+// The wall with a 1.6 m window at y 4.2..5.8 the MPC's detour (0.8 m clearance) slides past
+// at 3 m/s (noisy wall scene seed 1001 at 5 m/s). The map holds only the wall within 2.5 m
+// to either side of the vehicle (a camera 0.5 m from the wall). Backing off retraces the
+// slide past the window, in view: that way is taken there. With the check off, the back-off
+// ends 2 m in front of the wall beside the start, where the cheapest way the map shows free
+// runs through the unseen wall, not the window.
+TEST(StuckEscape, ABackOffRetracingASlideTakesTheWindowItPasses) {
+  std::vector<Eigen::Vector3d> wall_pts;
+  for (double y = -12; y <= 12 + 1e-9; y += 0.15)
+    for (double z = 0; z <= 6 + 1e-9; z += 0.15)
+      if (!(std::abs(y - 5.0) < 0.8 && std::abs(z - 1.5) < 0.8)) wall_pts.emplace_back(10, y, z);
+  const PointListSource truth(wall_pts, {});
+  const Eigen::Vector3d goal(200, 0, 1.5);  // far: the straight runs are square to the wall
+  auto seen_from = [&](const Eigen::Vector3d& p) {
+    std::vector<Eigen::Vector3d> in_view;
+    for (const auto& q : wall_pts)
+      if (std::abs(q.y() - p.y()) < 2.5) in_view.push_back(q);
+    return PointListSource(in_view, {});
+  };
+  bool ran_at_run_speed = false;
+  auto first_attempt = [&](double backoff_way_max_m, Eigen::Vector3d* approach, bool* from_backoff,
+                           Eigen::Vector3d* end) {
+    EscapeSettings s = settings_from_yaml();
+    s.backoff_way_max_m = backoff_way_max_m;
+    StuckEscape e(s);
+    bool started = false;
+    Eigen::Vector3d p(0, 0, 1.5);
+    EscapePhase phase = EscapePhase::kNone, before = EscapePhase::kNone;
+    double t = 0;
+    bool found = false;
+    for (; t < 40 && phase != EscapePhase::kNoPassage && p.x() < 12; t += 1.0 / 30) {
+      if (phase != EscapePhase::kNone) {
+        p = fly_toward(p, e.target(), truth);
+      } else if (p.x() < 9.5) {
+        p = fly_toward(p, Eigen::Vector3d(9.5, 0, 1.5), truth);
+      } else {
+        p.y() += 3.0 / 30;  // the slide along the wall, away from the goal line
+      }
+      before = phase;
+      phase = e.update(t, p, goal, seen_from(p), &started);
+      // Back along the flown path and on the straight run faster than on a sidestep.
+      if (phase == EscapePhase::kBackOff) {
+        EXPECT_EQ(e.speed_mps(), s.backoff_speed_mps);
+      } else if (phase == EscapePhase::kAttempt && e.speed_mps() == s.run_speed_mps) {
+        ran_at_run_speed = true;
+      } else if (phase == EscapePhase::kAttempt) {
+        EXPECT_EQ(e.speed_mps(), s.speed_mps);
+      }
+      if (started && phase == EscapePhase::kAttempt && !found) {
+        found = true;
+        *approach = e.approach();
+        *from_backoff = before == EscapePhase::kBackOff && e.attempts() == 1;
+      }
+    }
+    *end = p;
+  };
+  Eigen::Vector3d a, end;
+  bool from_backoff = false;
+  first_attempt(settings_from_yaml().backoff_way_max_m, &a, &from_backoff, &end);
+  EXPECT_TRUE(from_backoff);
+  // The hole between the points is y 4.2..5.85: A keeps the clearance inside it.
+  EXPECT_GE(a.y(), 4.2 + 0.45 - 0.01) << "the first way is not the window";
+  EXPECT_LE(a.y(), 5.85 - 0.45 + 0.01) << "the first way is not the window";
+  EXPECT_NEAR(a.z(), 1.5, 0.8 - 0.45 + 1e-9);
+  EXPECT_GE(end.x(), 12.0) << "not through the window: " << end.transpose();
+  EXPECT_TRUE(ran_at_run_speed);
+  first_attempt(0.0, &a, &from_backoff, &end);
+  EXPECT_GT(std::abs(a.y() - 5.0), 0.8) << "the window is found anyway: the test shows nothing";
 }
 
 // The time budget: "no passage" at the latest escape_max_time_s after the stuck detection,
