@@ -216,24 +216,21 @@ const Eigen::Vector3d& StuckEscape::crumb(int i) const {
 int StuckEscape::backoff_end(const Eigen::Vector3d& p, double beyond_best_m, double* path_m) const {
   // Walk the breadcrumbs back from the newest to the one dropped when the best goal
   // distance was reached (sliding along a wall moves away from the opening it met), then
-  // beyond_best_m further back.
+  // beyond_best_m of flown path further back. The way from p to the path does not count:
+  // after attempts p may lie anywhere (dead_end seed 1002 at 5 m/s, noisy: 2.3 m off the
+  // path, a 4 m further back-off ended 0.8 m from it, "no passage" 17 s before the limit).
+  const std::int64_t since_best = crumbs_dropped_ - best_crumb_;
+  const int best = static_cast<int>(std::clamp<std::int64_t>(since_best + 1, 1, crumb_count_));
   Eigen::Vector3d at = p;
   double covered = 0, path = 0;
   int end = 0;
-  const std::int64_t since_best = crumbs_dropped_ - best_crumb_;
-  bool before_best = since_best > 0 && since_best < crumb_count_;
   for (int i = 1; i <= crumb_count_; ++i) {
     const Eigen::Vector3d& c = crumb(i);
     path += (c - at).norm();
-    end = i;
-    if (before_best) {
-      at = c;
-      before_best = i < since_best;
-      continue;
-    }
-    covered += (c - at).norm();
+    if (i > best) covered += (c - at).norm();
     at = c;
-    if (covered >= beyond_best_m) break;
+    end = i;
+    if (i >= best && covered >= beyond_best_m) break;
   }
   if (path_m) *path_m = path;
   return end;
@@ -416,7 +413,14 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
                       best_goal_distance_m_)) {
         // Nothing free from here (inside a pocket): further back along the flown path while
         // there is one.
-        const double further = backoff_distance_m();
+        // Further than where the vehicle is now (it may have flown back with an attempt).
+        double further = backoff_distance_m();
+        for (int grown = 0; grown < 8 && (backoff_point(p, further) - p).norm() <= 1.0 &&
+                            backoff_end(p, further, nullptr) < crumb_count_;
+             ++grown) {
+          ++backoffs_;
+          further = backoff_distance_m();
+        }
         if ((backoff_point(p, further) - p).norm() > 1.0) {
           start_backoff(t_s, p);
           std::snprintf(reason_.data(), reason_.size(),

@@ -210,7 +210,7 @@ TEST(StuckEscape, TheBackOffFollowsTheFlownPathRoundItsCorners) {
 // ceiling): the first back-off is still inside it, every way from there ends at a wall, so
 // the escape backs off further (escape_backoff_growth) until outside, then goes around it
 // (not back in: a way must reach past the best goal distance), and the vehicle gets past.
-TEST(StuckEscape, DeadEndPocketIsLeftAndPassed) {
+PointListSource u_pocket() {
   std::vector<Eigen::Vector3d> pts;
   for (double z = 0; z <= 6 + 1e-9; z += 0.15) {
     for (double x = 4; x <= 10 + 1e-9; x += 0.15) {
@@ -219,7 +219,11 @@ TEST(StuckEscape, DeadEndPocketIsLeftAndPassed) {
     }
     for (double y = -2; y <= 2 + 1e-9; y += 0.15) pts.emplace_back(10, y, z);
   }
-  const PointListSource pocket(pts, {});
+  return PointListSource(pts, {});
+}
+
+TEST(StuckEscape, DeadEndPocketIsLeftAndPassed) {
+  const PointListSource pocket = u_pocket();
   const EscapeSettings s = settings_from_yaml();
   StuckEscape e(s);
   bool started = false;
@@ -241,6 +245,37 @@ TEST(StuckEscape, DeadEndPocketIsLeftAndPassed) {
   EXPECT_GE(p.x(), 12.0) << "stuck at " << p.transpose();
   EXPECT_GE(backoffs, 2);  // the first back-off (2 m) was still inside the pocket
   EXPECT_LE(t, 3 + s.max_time_s + 10);
+}
+
+// The same pocket, the first back-off flown 0.8 m above the flown path (as after a climb
+// that was dropped): the further back-off is measured along the path from the best point,
+// not from where the vehicle is, so it goes on out of the pocket. With the way from the
+// vehicle to the path counted, it ended next to the vehicle for 3 of these 11 stops (dead_end
+// seed 1002 at 5 m/s, noisy: 0.8 m from it, "no passage" 17 s before the flight's limit).
+TEST(StuckEscape, AFurtherBackOffIsMeasuredAlongThePathNotFromTheVehicle) {
+  const PointListSource pocket = u_pocket();
+  // Stops at 0.2 m steps: wherever the last best distance and the last breadcrumb fall.
+  for (double stop_x = 8.6; stop_x < 9.7; stop_x += 0.1) {
+    StuckEscape e(settings_from_yaml());
+    bool started = false;
+    Eigen::Vector3d p(0, 0, 1.5);
+    EscapePhase phase = EscapePhase::kNone;
+    std::vector<EscapePhase> starts;
+    double t = 0;
+    for (; t < 60 && phase != EscapePhase::kNoPassage && starts.size() < 2; t += 1.0 / 30) {
+      if (phase == EscapePhase::kNone) {
+        p.x() = std::min(stop_x, p.x() + 0.2);
+      } else {
+        p = fly_toward(p, e.target() + Eigen::Vector3d(0, 0, 0.8), pocket);
+      }
+      phase = e.update(t, p, kGoal, pocket, &started);
+      if (started) starts.push_back(phase);
+    }
+    ASSERT_EQ(starts.size(), 2u) << "stop " << stop_x << ": " << e.reason();
+    EXPECT_EQ(starts[0], EscapePhase::kBackOff);
+    EXPECT_EQ(starts[1], EscapePhase::kBackOff) << "stop " << stop_x << ": " << e.reason();
+    EXPECT_LT(e.target().x(), p.x() - 1.0) << "stop " << stop_x << ": goes nowhere";
+  }
 }
 
 // Inside a U pocket (inner y -3..3, x 4..10) whose side walls the camera, looking at the
