@@ -10,6 +10,9 @@
 # The corpus folders are read in place (the real data is never copied); new inputs go to
 # build-fuzz/corpus/READER, crashes to build-fuzz/crashes/READER (copy a crash into
 # tests/fuzz/regressions/READER/ once fixed, so `make test` replays it for ever).
+# ASan keeps no allocation stacks and a 16 MB quarantine (1.5x the executions a second;
+# docs/fuzzing.md): to see where a crash input's memory came from, run it again with
+# FUZZ_ASAN_OPTIONS=detect_leaks=1.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${FUZZ_BUILD:-$root/build-fuzz}
@@ -18,6 +21,7 @@ seconds=${FUZZ_SECONDS:-3600}
 jobs=${FUZZ_JOBS:-1}
 niceness=${FUZZ_NICE:-0}
 timeout=${FUZZ_TIMEOUT:-10}
+asan_options=${FUZZ_ASAN_OPTIONS:-detect_leaks=1:quarantine_size_mb=16:max_malloc_fill_size=0:malloc_context_size=0}
 # -jobs runs the fuzzing in child processes that log to fuzz-N.log in the current folder;
 # one job runs in this process, its statistics in build-fuzz/fuzz_READER.log.
 parallel=()
@@ -43,7 +47,9 @@ for r in $readers; do
   done <"$build/fuzz/$r.corpus"
   [ -d "$build/seedfiles/$r" ] && corpus+=("$build/seedfiles/$r")
   echo "kestrel: fuzzing $r for up to $runs runs or $seconds s"
-  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
+  # The CPU time is printed too: on a shared machine an hour of wall time is less of CPU.
+  TIMEFORMAT="kestrel: $r: %R s wall, %U s user, %S s system"
+  time UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=$asan_options \
     nice -n "$niceness" "$build/tests/fuzz/fuzz_$r" -runs="$runs" -max_total_time="$seconds" -max_len=65536 \
     -timeout="$timeout" -report_slow_units="$timeout" -rss_limit_mb=2048 "${parallel[@]}" -print_final_stats=1 \
     -artifact_prefix="$build/crashes/$r/" "$build/corpus/$r" "${corpus[@]}" \
