@@ -30,8 +30,11 @@ struct CollisionWorld::Fcl {
   // GJK distance with nearest points, NOT FCL's signed distance: its EPA (libccd, FCL
   // 0.7) aborts on an assertion or loops for some capsule/cylinder overlaps (FCL issues
   // #322, #578). On overlap FCL reports -1 and the depth is found below. The GJK tolerance
-  // is tightened from FCL's 1e-6 so analytic clearances are met to 1e-9 m.
-  fcl::DistanceRequestd request{true, false, 0.0, 0.0, 1e-10, fcl::GST_LIBCCD};
+  // is tightened from FCL's 1e-6 so analytic clearances are met to 1e-9 m. FCL's own GJK
+  // (GST_INDEP), not libccd's: libccd's doSimplex2 asserts, and so aborts the program, on a
+  // capsule that ends on a cylinder's axis at its cap (fuzz_trajectory, reproducer
+  // tests/fuzz/regressions/trajectory/capsule_end_on_cylinder_axis.tum).
+  fcl::DistanceRequestd request{true, false, 0.0, 0.0, 1e-10, fcl::GST_INDEP};
   std::vector<Shape> shapes;  // per obstacle body, for the exact depth of primitives
   // Closed (watertight) meshes keep their triangles for the inside test.
   struct Solid {
