@@ -236,11 +236,6 @@ int StuckEscape::backoff_end(const Eigen::Vector3d& p, double beyond_best_m, dou
   return end;
 }
 
-Eigen::Vector3d StuckEscape::backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const {
-  const int end = backoff_end(p, beyond_best_m, nullptr);
-  return end > 0 ? crumb(end) : p;
-}
-
 double StuckEscape::backoff_distance_m() const {
   return s_.backoff_m * std::pow(s_.backoff_growth, backoffs_);
 }
@@ -415,13 +410,14 @@ EscapePhase StuckEscape::update(double t_s, const Eigen::Vector3d& p, const Eige
         // there is one.
         // Further than where the vehicle is now (it may have flown back with an attempt).
         double further = backoff_distance_m();
-        for (int grown = 0; grown < 8 && (backoff_point(p, further) - p).norm() <= 1.0 &&
-                            backoff_end(p, further, nullptr) < crumb_count_;
-             ++grown) {
+        int end = backoff_end(p, further, nullptr);
+        const auto reaches_past_p = [&] { return end > 0 && (crumb(end) - p).norm() > 1.0; };
+        for (int grown = 0; grown < 8 && !reaches_past_p() && end < crumb_count_; ++grown) {
           ++backoffs_;
           further = backoff_distance_m();
+          end = backoff_end(p, further, nullptr);
         }
-        if ((backoff_point(p, further) - p).norm() > 1.0) {
+        if (reaches_past_p()) {
           start_backoff(t_s, p);
           std::snprintf(reason_.data(), reason_.size(),
                         "mpc: stuck: no untried free way here; backing off %.1f m along the "

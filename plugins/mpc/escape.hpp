@@ -168,7 +168,6 @@ class StuckEscape {
   // The breadcrumb (index as crumb(); 0: none, p itself) a back-off from p ends at, and the
   // length of the flown path to it (*path_m).
   int backoff_end(const Eigen::Vector3d& p, double beyond_best_m, double* path_m) const;
-  Eigen::Vector3d backoff_point(const Eigen::Vector3d& p, double beyond_best_m) const;
   // Moves the back-off's target along the flown path, escape_backoff_lookahead_m ahead of p.
   void advance_backoff(const Eigen::Vector3d& p);
   bool backoff_done(const Eigen::Vector3d& p) const;

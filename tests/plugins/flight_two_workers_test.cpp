@@ -51,16 +51,19 @@ std::size_t lines_of(const std::string& path) {
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
 }
 
-TEST(FlightTwoWorkers, SameFlightAsLockstepAndReachesTheGoal) {
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "kestrel_flight_two_workers").string();
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+// A 15 m procedural forest (seed 3), saved as DIR/scene.yaml; returns its path.
+std::string short_forest(const std::string& dir) {
   models::ProceduralOptions po;
   po.seed = 3;
   po.length_m = 15.0;
   const std::string scene = dir + "/scene.yaml";
   models::save_scene(models::generate_scene(po), scene);
+  return scene;
+}
+
+TEST(FlightTwoWorkers, SameFlightAsLockstepAndReachesTheGoal) {
+  const std::string dir = fresh_dir("kestrel_flight_two_workers");
+  const std::string scene = short_forest(dir);
 
   const RunResult lockstep = fly(scene, 1, dir + "/one");
   const RunResult parallel = fly(scene, 2, dir + "/two");
@@ -88,11 +91,7 @@ TEST(FlightTwoWorkers, SameFlightAsLockstepAndReachesTheGoal) {
 // (TSAN_OPTIONS=halt_on_error=1).
 TEST(FlightTwoWorkers, AShortFlightCrossesEveryThread) {
   const std::string dir = fresh_dir("kestrel_flight_two_workers_short");
-  models::ProceduralOptions po;
-  po.seed = 3;
-  po.length_m = 15.0;
-  const std::string scene = dir + "/scene.yaml";
-  models::save_scene(models::generate_scene(po), scene);
+  const std::string scene = short_forest(dir);
   const RunResult run = fly(scene, 2, dir + "/two", 1.5);
   EXPECT_EQ(run.outcome.name, "completed") << run.outcome.detail;  // the duration ran out
   EXPECT_EQ(run.sim_time_ns, 1'500'000'000);
@@ -116,11 +115,7 @@ TEST(FlightTwoWorkers, AShortFlightCrossesEveryThread) {
 // jobs, and the logger's thread wrote rows.
 TEST(FlightTwoWorkers, AShortRealClockFlightCrossesEveryThread) {
   const std::string dir = fresh_dir("kestrel_flight_two_workers_real");
-  models::ProceduralOptions po;
-  po.seed = 3;
-  po.length_m = 15.0;
-  const std::string scene = dir + "/scene.yaml";
-  models::save_scene(models::generate_scene(po), scene);
+  const std::string scene = short_forest(dir);
   const RunResult run = fly(scene, 2, dir + "/two", 1.0, ClockKind::kReal);
   EXPECT_TRUE(run.outcome.name == "completed" || run.outcome.name == "degraded")
       << run.outcome.name << ": " << run.outcome.detail;
