@@ -61,6 +61,13 @@ accel_z_max_mps2: 15.0       # a_z <= 15 (reference)
 # true: also the disc a_x^2 + a_y^2 <= max^2 as N inequality constraints (~2x the
 # iterations and time, docs/mpc.md).
 exact_xy_bound: false
+# The most forward acceleration (along the heading, beyond the drag feed-forward) a sent
+# command asks for while the vehicle moves forward. The camera is body-fixed: accelerating
+# forward at a tilts it down by atan(a / g), and past its vertical half field of view
+# (36.9 deg at 640 x 480, fy 320) the level view ahead is gone; at 10 m/s^2 (45 deg) a
+# branch at the vehicle's height is not in the image. 4.6 = g tan 25 deg keeps the horizon
+# 12 deg inside the image. >= accel_xy_max_mps2 switches it off (the reference).
+accel_forward_max_mps2: 4.6
 
 # ---- fallback brake: a = -kp v - kd (a - g e_z) + g e_z, clamped to the bounds ----------
 # The reference's kp = 0.3 1/s decelerates 0.3 v (a 15 m stopping distance from 4.5 m/s):

@@ -155,6 +155,21 @@ Eigen::Vector3d MpcPlanner::clamp_accel(const Eigen::Vector3d& a) const {
   return out;
 }
 
+Eigen::Vector3d MpcPlanner::limit_forward_accel(const Eigen::Vector3d& a, const State& x) const {
+  const double yaw = x(models::kYaw);
+  const Eigen::Vector2d heading(std::cos(yaw), std::sin(yaw));
+  const double forward = a.head<2>().dot(heading),
+               excess = forward - settings_.accel_forward_max_mps2;
+  // At or above the xy bound the limit is off, also for the box's diagonal (up to sqrt(2) x
+  // the bound before clamp_accel()): the reference's command, to the bit.
+  if (settings_.accel_forward_max_mps2 >= settings_.accel_xy_max_mps2 || excess <= 0 ||
+      x.segment<2>(models::kVx).dot(heading) < 0)
+    return a;
+  Eigen::Vector3d out = a;
+  out.head<2>() -= excess * heading;
+  return out;
+}
+
 models::Input MpcPlanner::brake(const State& x) const {
   const Eigen::Vector3d g(0, 0, settings_.model.gravity_mps2);
   const Eigen::Vector3d v = x.segment<3>(models::kVx);
@@ -591,7 +606,7 @@ void MpcPlanner::plan(const State& x0, const Eigen::Vector3d& goal, double speed
   // Unwrapped around the yaw reference (within pi of x0's yaw): the lead is a real turn.
   const double yaw0 = x0(models::kYaw), max_lead = settings_.yaw_command_max_lead_rad;
   const double lead = std::clamp(nlp_->yaw_commands()[0] - yaw0, -max_lead, max_lead);
-  out.command << clamp_accel(a + drag), models::wrap_angle(yaw0 + lead);
+  out.command << clamp_accel(limit_forward_accel(a, x0) + drag), models::wrap_angle(yaw0 + lead);
   braking_ = false;
   std::copy(u.begin(), u.end(), previous_.u.begin());
   const NlpIterate& res = *accepted;

@@ -111,6 +111,11 @@ class MpcPlanner {
   models::Input fallback_brake(const models::State& x);
   // Clamps an acceleration command to the bounds (the disc in xy, [min, max] in z).
   Eigen::Vector3d clamp_accel(const Eigen::Vector3d& a) const;
+  // A plan's acceleration with its component along x's heading cut to
+  // accel_forward_max_mps2 while x moves forward (velocity along the heading >= 0): the
+  // body-fixed camera keeps the level view ahead. Lateral, vertical and braking components
+  // (toward a velocity along the heading that is negative) are kept.
+  Eigen::Vector3d limit_forward_accel(const Eigen::Vector3d& a, const models::State& x) const;
 
   // In effect for every plan() until changed.
   void set_faults(const PlanFaults& faults) { faults_ = faults; }

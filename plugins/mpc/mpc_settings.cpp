@@ -72,6 +72,7 @@ MpcSettings load_mpc_settings(const Params& p) {
   if (!(s.accel_z_max_mps2 > s.accel_z_min_mps2))
     p.fail("accel_z_max_mps2", "must be > accel_z_min_mps2");
   s.exact_xy_bound = p.get_bool("exact_xy_bound");
+  s.accel_forward_max_mps2 = p.get_positive("accel_forward_max_mps2");
 
   s.brake_kp_per_s = nonnegative(p, "brake_kp_per_s");
   s.brake_kd = nonnegative(p, "brake_kd");

@@ -73,6 +73,11 @@ struct MpcSettings {
   double accel_z_min_mps2 = 5;
   double accel_z_max_mps2 = 15;
   bool exact_xy_bound = true;
+  // The most forward acceleration (along the vehicle's heading, the drag feed-forward not
+  // counted) the sent command asks for while the vehicle moves forward; beyond it the
+  // nose-down tilt takes the level view out of the camera (docs/mpc.md "Keeping the view
+  // ahead"). >= accel_xy_max_mps2 switches it off.
+  double accel_forward_max_mps2 = 10;
 
   double brake_kp_per_s = 0.3;
   double brake_kd = 0.3;

@@ -48,6 +48,13 @@ if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT AND
            ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_corridor_flight)
   set_tests_properties(cli_corridor_flight PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "corridor test: OK")
 endif()
+# The forward acceleration limit keeps the branch in view: canopy seed 1003 at 10 m/s,
+# noisy, reached with it and a collision without it (docs/mpc.md "Keeping the view ahead").
+if(TARGET kestrel AND TARGET kestrel_flight AND KESTREL_FLIGHT_PLUGINS_BUILT)
+  add_test(NAME cli_view_ahead_flight COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/view_ahead_flight.sh ${CMAKE_BINARY_DIR}/kestrel
+           ${KESTREL_ROOT}/executive/examples/forest.yaml ${CMAKE_BINARY_DIR}/test_view_ahead_flight)
+  set_tests_properties(cli_view_ahead_flight PROPERTIES TIMEOUT 300 LABELS cli PASS_REGULAR_EXPRESSION "view ahead test: OK")
+endif()
 # The program must not load libopencv_imgcodecs (~115 more shared libraries at every
 # start; it writes PNGs with executive/flight/png_writer.hpp, docs/build.md).
 if(TARGET kestrel)

@@ -346,6 +346,67 @@ TEST(MpcPlanner, DragFeedforwardReachesTheDesiredSpeed) {
   EXPECT_LT(settled[0], 0.9 * speed);
 }
 
+// The forward acceleration limit cuts only the component along the heading, only while the
+// vehicle moves forward: lateral and vertical components stay, and a forward command that
+// brakes a vehicle moving backward (camera to the rear) is not cut.
+TEST(MpcPlanner, ForwardAccelerationIsCutAlongTheHeadingOnlyWhileMovingForward) {
+  MpcSettings s = test::default_settings();
+  s.accel_forward_max_mps2 = 4.0;
+  const MpcPlanner planner(s);
+  const double yaw = 0.6;
+  const Eigen::Vector2d heading(std::cos(yaw), std::sin(yaw)), left(-heading.y(), heading.x());
+  State x = hover_at({0, 0, 1}, yaw);
+  x.segment<2>(models::kVx) = 3.0 * heading + 1.0 * left;
+  Eigen::Vector3d a;
+  a << 7.0 * heading + 5.0 * left, 11.0;
+  const Eigen::Vector3d cut = planner.limit_forward_accel(a, x);
+  EXPECT_NEAR(cut.head<2>().dot(heading), 4.0, 1e-12);
+  EXPECT_NEAR(cut.head<2>().dot(left), 5.0, 1e-12);
+  EXPECT_EQ(cut(2), 11.0);
+  Eigen::Vector3d within = a;
+  within.head<2>() = 3.5 * heading + 5.0 * left;
+  EXPECT_EQ(planner.limit_forward_accel(within, x), within);
+  Eigen::Vector3d braking = a;
+  braking.head<2>() = -9.0 * heading;
+  EXPECT_EQ(planner.limit_forward_accel(braking, x), braking);
+  x.segment<2>(models::kVx) = -2.0 * heading;  // backward: forward is braking
+  EXPECT_EQ(planner.limit_forward_accel(a, x), a);
+  // At the xy bound the limit is off, even on the box's diagonal beyond the bound.
+  s.accel_forward_max_mps2 = s.accel_xy_max_mps2;
+  const MpcPlanner off(s);
+  x.segment<2>(models::kVx) = 3.0 * heading;
+  Eigen::Vector3d diagonal(10, 10, 9.81);
+  EXPECT_EQ(off.limit_forward_accel(diagonal, hover_at({0, 0, 1}, M_PI / 4)), diagonal);
+}
+
+// Closed loop from hover toward a goal 60 m ahead at 10 m/s: with the limit (mpc.yaml's
+// 4.6 m/s^2) no sent command tilts the vehicle forward by more than atan(4.6 / a_z) and
+// the speed is still reached; with the limit off (the reference) the first commands ask
+// for the full 10 m/s^2 forward, a 45 deg nose-down tilt.
+TEST(MpcPlanner, TheForwardLimitKeepsTheTiltWithinTheViewAndStillReachesTheSpeed) {
+  double max_forward[2] = {0, 0}, speed_at_3s[2] = {0, 0};
+  for (int limited = 0; limited < 2; ++limited) {
+    MpcSettings s = test::default_settings();
+    ASSERT_NEAR(s.accel_forward_max_mps2, 4.6, 1e-12) << "mpc.yaml's value";
+    if (!limited) s.accel_forward_max_mps2 = s.accel_xy_max_mps2;
+    MpcPlanner planner(s);
+    State x = hover_at({0, 0, 1});
+    PlanResult r;
+    for (int i = 0; i < 90; ++i) {  // 3 s
+      planner.plan(x, {60, 0, 1}, 10.0, PointListSource(), r);
+      ASSERT_EQ(r.fallback, msg::MpcFallback::kNone) << "step " << i;
+      max_forward[limited] = std::max(max_forward[limited], r.command(0));
+      x = models::rk4_step(x, r.command, s.dt_s, s.rk4_substeps, s.model);
+    }
+    speed_at_3s[limited] = x(models::kVx);
+  }
+  std::printf("forward command max %.2f / %.2f m/s^2, speed at 3 s %.2f / %.2f m/s (off / on)\n",
+              max_forward[0], max_forward[1], speed_at_3s[0], speed_at_3s[1]);
+  EXPECT_GT(max_forward[0], 9.0);
+  EXPECT_LE(max_forward[1], 4.6 + 1e-9);
+  EXPECT_GT(speed_at_3s[1], 9.0);
+}
+
 // Detour heading: a trunk on the line toward the goal blocks the straight corridor; the
 // planner picks the smaller deviation, and keeps that side while the other side is better
 // by less than the switch penalty (hysteresis), switching only beyond it.

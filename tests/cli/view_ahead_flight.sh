@@ -1,0 +1,35 @@
+#!/bin/sh
+# The forward acceleration limit (mpc.accel_forward_max_mps2, docs/mpc.md "Keeping the view
+# ahead") end to end, on the world where its absence was found: `kestrel scene canopy
+# --seed 1003` at 10 m/s with stereo noise. With the limit (mpc.yaml's value) the flight
+# reaches the goal without contact (exit 0); with it off (10 m/s^2, the reference) the
+# first detour pitches the camera 42 deg down, a 5 cm branch at the vehicle's height is
+# never in the image, and the vehicle touches it at 1.23 s (collision, exit 1). If the
+# second flight stops colliding after some other change, this world no longer shows what
+# the limit is for: find another (docs/results.md "Hard worlds").
+# Usage: view_ahead_flight.sh KESTREL SCHEDULE WORKDIR
+set -u
+KESTREL=$1
+SCHEDULE=$2
+WORK=$3
+fail() { echo "view ahead test: $*"; exit 1; }
+rm -rf "$WORK"
+mkdir -p "$WORK"
+"$KESTREL" scene canopy --seed 1003 -o "$WORK/canopy.yaml" > /dev/null || fail "kestrel scene failed"
+outcome() { sed -n 's/.*"name": "\([a-z_]*\)".*/\1/p' "$1/summary.json" | head -1; }
+
+"$KESTREL" run "$SCHEDULE" --scene "$WORK/canopy.yaml" --speed 10 --seed 1003 --noise stereo \
+  --no-pictures --out "$WORK/limited" -q > "$WORK/limited.log" 2>&1
+code=$?
+got=$(outcome "$WORK/limited")
+echo "limit on: $got, exit $code"
+[ "$got:$code" = "reached:0" ] || { cat "$WORK/limited.log"; fail "with the limit: '$got', exit $code (expected reached, 0)"; }
+
+"$KESTREL" run "$SCHEDULE" --scene "$WORK/canopy.yaml" --speed 10 --seed 1003 --noise stereo \
+  --set mpc.accel_forward_max_mps2=10 --no-pictures --out "$WORK/unlimited" -q > "$WORK/unlimited.log" 2>&1
+code=$?
+got=$(outcome "$WORK/unlimited")
+echo "limit off: $got, exit $code"
+[ "$got:$code" = "collision:1" ] || fail "with the limit off: '$got', exit $code (expected collision, 1)"
+grep -q 'contact with cylinder' "$WORK/unlimited/summary.json" || fail "no contact named in summary.json"
+echo "view ahead test: OK"
