@@ -88,7 +88,7 @@ struct EscapeSettings {
   // Backing off, a way whose |sidestep| + |height change| is at most this and that is seen
   // free is taken at once (m; 0: only at the back-off's end), once the vehicle is
   // backoff_way_after_m from where the back-off began.
-  double backoff_way_max_m = 1.0;
+  double backoff_way_max_m = 1.5;
   double backoff_way_after_m = 2.0;
 };
 

@@ -170,8 +170,12 @@ escape_backoff_lookahead_m: 1.5   # (m)
 # Backing off, a way with |sidestep| + |height change| <= this seen free is taken at once,
 # not only at the back-off's end: a back-off retracing a slide along a wall passes, close
 # up and in view, the window the slide passed (noisy wall seed 1001 at 5 m/s: 1.3 m in
-# front of it at 9 s and again at 15 s; the back-off ended 4 m beside it). 0: off.
-escape_backoff_way_max_m: 1.0     # (m)
+# front of it at 9 s and again at 15 s; the back-off ended 4 m beside it). 1.5 m: after a
+# 3-D detour's climb the slide and its back-off run above the window (noisy wall seed 1003
+# at 5 m/s passed it at 3.2 m height; 1 m does not reach down to it), while a 2 m climb
+# next to the wall runs above what the camera sees of it (36.9 deg half field of view:
+# +-1.5 m at 2 m; gt wall seeds 1000, 1001, 1003, 1005, 1007 at 5 m/s took one). 0: off.
+escape_backoff_way_max_m: 1.5     # (m)
 # ... from this far (straight line) from where the back-off began on: where it stopped,
 # braking hard next to the wall, the camera sees little of it (wall seed 1008 at 7 m/s:
 # a way through the wall 0.9 m away looked free there, and then seven more).

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "executive/base/error.hpp"
@@ -329,6 +330,21 @@ TEST(StuckEscape, ASidestepIntoAnUnseenWallIsFlownLookingAlongItAndDropped) {
   EXPECT_EQ(e.look_at(kGoal), kGoal);
 }
 
+// The test vehicle of the wall-slide tests, one 30 Hz step: toward `slide_start`, then
+// sliding along the wall (+y) at 3 m/s, and once the escape runs, toward its target.
+Eigen::Vector3d slide_step(const Eigen::Vector3d& p, EscapePhase phase, const StuckEscape& e,
+                           const Eigen::Vector3d& slide_start, const PointListSource& truth) {
+  if (phase != EscapePhase::kNone) return fly_toward(p, e.target(), truth);
+  if (p.x() < slide_start.x()) return fly_toward(p, slide_start, truth);
+  return p + Eigen::Vector3d(0, 3.0 / 30, 0);
+}
+
+EscapeSettings settings_with_backoff_way_max(double m) {
+  EscapeSettings s = settings_from_yaml();
+  s.backoff_way_max_m = m;
+  return s;
+}
+
 // The wall with a 1.6 m window at y 4.2..5.8 the MPC's detour (0.8 m clearance) slides past
 // at 3 m/s (noisy wall scene seed 1001 at 5 m/s). The map holds only the wall within 2.5 m
 // to either side of the vehicle (a camera 0.5 m from the wall). Backing off retraces the
@@ -349,10 +365,10 @@ TEST(StuckEscape, ABackOffRetracingASlideTakesTheWindowItPasses) {
     return PointListSource(in_view, {});
   };
   bool ran_at_run_speed = false;
-  auto first_attempt = [&](double backoff_way_max_m, Eigen::Vector3d* approach, bool* from_backoff,
-                           Eigen::Vector3d* end) {
-    EscapeSettings s = settings_from_yaml();
-    s.backoff_way_max_m = backoff_way_max_m;
+  // slide_z: the height of the approach and the slide (a 3-D detour may have climbed).
+  auto first_attempt = [&](double backoff_way_max_m, double slide_z, Eigen::Vector3d* approach,
+                           bool* from_backoff, Eigen::Vector3d* end) {
+    const EscapeSettings s = settings_with_backoff_way_max(backoff_way_max_m);
     StuckEscape e(s);
     bool started = false;
     Eigen::Vector3d p(0, 0, 1.5);
@@ -360,13 +376,7 @@ TEST(StuckEscape, ABackOffRetracingASlideTakesTheWindowItPasses) {
     double t = 0;
     bool found = false;
     for (; t < 40 && phase != EscapePhase::kNoPassage && p.x() < 12; t += 1.0 / 30) {
-      if (phase != EscapePhase::kNone) {
-        p = fly_toward(p, e.target(), truth);
-      } else if (p.x() < 9.5) {
-        p = fly_toward(p, Eigen::Vector3d(9.5, 0, 1.5), truth);
-      } else {
-        p.y() += 3.0 / 30;  // the slide along the wall, away from the goal line
-      }
+      p = slide_step(p, phase, e, Eigen::Vector3d(9.5, 0, slide_z), truth);
       before = phase;
       phase = e.update(t, p, goal, seen_from(p), &started);
       // Back along the flown path and on the straight run faster than on a sidestep.
@@ -387,16 +397,28 @@ TEST(StuckEscape, ABackOffRetracingASlideTakesTheWindowItPasses) {
   };
   Eigen::Vector3d a, end;
   bool from_backoff = false;
-  first_attempt(settings_from_yaml().backoff_way_max_m, &a, &from_backoff, &end);
-  EXPECT_TRUE(from_backoff);
-  // The hole between the points is y 4.2..5.85: A keeps the clearance inside it.
-  EXPECT_GE(a.y(), 4.2 + 0.45 - 0.01) << "the first way is not the window";
-  EXPECT_LE(a.y(), 5.85 - 0.45 + 0.01) << "the first way is not the window";
-  EXPECT_NEAR(a.z(), 1.5, 0.8 - 0.45 + 1e-9);
-  EXPECT_GE(end.x(), 12.0) << "not through the window: " << end.transpose();
+  // The first way is taken from the back-off and is the window: the hole between the points
+  // is y 4.2..5.85, z 0.75..2.25, and A keeps the clearance inside it.
+  auto expect_through_the_window_from_the_backoff = [&](double slide_z) {
+    SCOPED_TRACE(slide_z);
+    first_attempt(settings_from_yaml().backoff_way_max_m, slide_z, &a, &from_backoff, &end);
+    EXPECT_TRUE(from_backoff);
+    EXPECT_GE(a.y(), 4.2 + 0.45 - 0.01) << "the first way is not the window";
+    EXPECT_LE(a.y(), 5.85 - 0.45 + 0.01) << "the first way is not the window";
+    EXPECT_NEAR(a.z(), 1.5, 0.8 - 0.45 + 1e-9);
+    EXPECT_GE(end.x(), 12.0) << "not through the window: " << end.transpose();
+  };
+  expect_through_the_window_from_the_backoff(1.5);
   EXPECT_TRUE(ran_at_run_speed);
-  first_attempt(0.0, &a, &from_backoff, &end);
+  first_attempt(0.0, 1.5, &a, &from_backoff, &end);
   EXPECT_GT(std::abs(a.y() - 5.0), 0.8) << "the window is found anyway: the test shows nothing";
+  // A slide 1.6 m above the window's centre (noisy wall seed 1003 at 5 m/s slid at 3.2 m
+  // after a climb): mpc.yaml's 1.5 m of sidestep + height change reach down to the window.
+  expect_through_the_window_from_the_backoff(3.1);
+  // 1 m (the earlier value) does not reach it from there.
+  first_attempt(1.0, 3.1, &a, &from_backoff, &end);
+  EXPECT_FALSE(from_backoff && std::abs(a.y() - 5.0) < 0.8 && std::abs(a.z() - 1.5) < 0.8)
+      << "1 m reaches the window from 1.6 m above: the case shows nothing";
 }
 
 // The time budget: "no passage" at the latest escape_max_time_s after the stuck detection,
@@ -467,6 +489,49 @@ TEST(StuckEscape, BadParametersAreRefused) {
   p = kestrel::Params::overlay(
       p, kestrel::Params::from_text("escape_altitude_max_m: 0.1\n", "test.yaml"));
   EXPECT_THROW(kestrel::mpc::load_escape_settings(p), kestrel::ConfigError);
+}
+
+// The other side of the back-off's way budget: a solid wall, slid along 2 m in front of it,
+// where the camera's vertical half field of view (36.9 deg) shows +-1.5 m of it. The map
+// holds only that band (and 2.5 m to either side). A way climbing 2 m runs above the band,
+// through wall the map does not hold, and looks free (gt wall seeds 1000, 1001, 1003, 1005
+// and 1007 at 5 m/s took one with a 2 m budget); a 1.5 m climb passes 0.15 m from the band's
+// top row and is seen blocked. So mpc.yaml's 1.5 m takes no way on this back-off.
+TEST(StuckEscape, ABackOffWayBudgetStaysWithinWhatTheCameraSeesOfTheWall) {
+  std::vector<Eigen::Vector3d> wall_pts;
+  for (double y = -12; y <= 12 + 1e-9; y += 0.15)
+    for (double z = 0; z <= 6 + 1e-9; z += 0.15) wall_pts.emplace_back(10, y, z);
+  const PointListSource truth(wall_pts, {});
+  const Eigen::Vector3d goal(200, 0, 1.5);
+  const double tan_half_fov = 240.0 / 320.0;  // camera.yaml: cy / fy
+  auto seen_from = [&](const Eigen::Vector3d& p) {
+    std::vector<Eigen::Vector3d> in_view;
+    for (const auto& q : wall_pts)
+      if (std::abs(q.y() - p.y()) < 2.5 && std::abs(q.z() - p.z()) < tan_half_fov * (q.x() - p.x()))
+        in_view.push_back(q);
+    return PointListSource(in_view, {});
+  };
+  // The approach height of the way taken on the back-off's retrace of the slide, 2 m in
+  // front of the wall (-inf: none; the back-off then goes on past the slide's start).
+  auto way_taken_on_the_slide = [&](double backoff_way_max_m) {
+    StuckEscape e(settings_with_backoff_way_max(backoff_way_max_m));
+    bool started = false;
+    Eigen::Vector3d p(0, 0, 1.5);
+    EscapePhase phase = EscapePhase::kNone, before = EscapePhase::kNone;
+    for (double t = 0; t < 30 && phase != EscapePhase::kNoPassage; t += 1.0 / 30) {
+      p = slide_step(p, phase, e, Eigen::Vector3d(8.0, 0, 1.5), truth);  // 2 m from the wall
+      before = phase;
+      phase = e.update(t, p, goal, seen_from(p), &started);
+      if (started && before == EscapePhase::kBackOff && phase == EscapePhase::kAttempt)
+        return p.x() > 7.9 ? e.approach().z() : -std::numeric_limits<double>::infinity();
+    }
+    return -std::numeric_limits<double>::infinity();
+  };
+  ASSERT_NEAR(settings_from_yaml().backoff_way_max_m, 1.5, 1e-12) << "mpc.yaml's value";
+  EXPECT_EQ(way_taken_on_the_slide(1.5), -std::numeric_limits<double>::infinity())
+      << "a way through the wall was taken during the back-off";
+  EXPECT_GE(way_taken_on_the_slide(2.0), 1.5 + 2.0 - 1e-9)
+      << "2 m takes no climb above the band: the case shows nothing";
 }
 
 }  // namespace
