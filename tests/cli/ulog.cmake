@@ -8,7 +8,8 @@ if(TARGET kestrel)
              COMMAND ${CMAKE_COMMAND} -DKESTREL=${CMAKE_BINARY_DIR}/kestrel -DARGS=${args}
                      -DREFERENCE=${reference}
                      -DREFERENCE_OUT=${CMAKE_CURRENT_BINARY_DIR}/ulog_${name}.txt -P ${_uc}/compare_output.cmake)
-    set_tests_properties(cli_ulog_${name} PROPERTIES TIMEOUT 60 LABELS cli SKIP_RETURN_CODE 77)
+    set_tests_properties(cli_ulog_${name} PROPERTIES TIMEOUT 60 LABELS cli
+                         SKIP_REGULAR_EXPRESSION "not found: skipped")
   endfunction()
   foreach(log sample sample_appended_multiple)
     kestrel_ulog_reference_test(info_${log} "ulog|info|-v|${_ud}/${log}.ulg" ${_ud}/${log}_info.txt)
