@@ -84,7 +84,9 @@ for r in $readers; do
     children_cpu_s && cpu0=$cpu_s
     while ! crashed; do
       children_cpu_s && left=$(( cpu_budget - (cpu_s - cpu0) ))
-      # A session's wall time is at least its CPU time, so it never overshoots the budget.
+      # With one job a session's wall time is at least its CPU time, so it never overshoots
+      # the budget. (With FUZZ_JOBS > 1 the CPU time runs ahead of the wall time, and the
+      # executions are in the jobs' own fuzz-N.log files, not counted here.)
       [ "$left" -lt 30 ] || [ "$units" -ge "$runs" ] && break
       [ "$left" -gt "$seconds" ] && left=$seconds
       fuzz_session "$left" $(( runs - units ))

@@ -16,20 +16,20 @@ fail() { echo "view ahead test: $*"; exit 1; }
 rm -rf "$WORK"
 mkdir -p "$WORK"
 "$KESTREL" scene canopy --seed 1003 -o "$WORK/canopy.yaml" > /dev/null || fail "kestrel scene failed"
-outcome() { sed -n 's/.*"name": "\([a-z_]*\)".*/\1/p' "$1/summary.json" | head -1; }
+# Flies the world as NAME with extra ARGS; sets $code (exit) and $got (summary.json's outcome).
+fly() {
+  name=$1
+  shift
+  "$KESTREL" run "$SCHEDULE" --scene "$WORK/canopy.yaml" --speed 10 --seed 1003 --noise stereo \
+    --no-pictures --out "$WORK/$name" -q "$@" > "$WORK/$name.log" 2>&1
+  code=$?
+  got=$(sed -n 's/.*"name": "\([a-z_]*\)".*/\1/p' "$WORK/$name/summary.json" | head -1)
+  echo "$name: $got, exit $code"
+}
 
-"$KESTREL" run "$SCHEDULE" --scene "$WORK/canopy.yaml" --speed 10 --seed 1003 --noise stereo \
-  --no-pictures --out "$WORK/limited" -q > "$WORK/limited.log" 2>&1
-code=$?
-got=$(outcome "$WORK/limited")
-echo "limit on: $got, exit $code"
+fly limited
 [ "$got:$code" = "reached:0" ] || { cat "$WORK/limited.log"; fail "with the limit: '$got', exit $code (expected reached, 0)"; }
-
-"$KESTREL" run "$SCHEDULE" --scene "$WORK/canopy.yaml" --speed 10 --seed 1003 --noise stereo \
-  --set mpc.accel_forward_max_mps2=10 --no-pictures --out "$WORK/unlimited" -q > "$WORK/unlimited.log" 2>&1
-code=$?
-got=$(outcome "$WORK/unlimited")
-echo "limit off: $got, exit $code"
+fly unlimited --set mpc.accel_forward_max_mps2=10
 [ "$got:$code" = "collision:1" ] || fail "with the limit off: '$got', exit $code (expected collision, 1)"
 grep -q 'contact with cylinder' "$WORK/unlimited/summary.json" || fail "no contact named in summary.json"
 echo "view ahead test: OK"
