@@ -56,6 +56,7 @@ find_package(fcl REQUIRED)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 find_package(embree 3 REQUIRED)
 find_package(assimp REQUIRED)
+find_package(LAPACK REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 # OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
@@ -95,6 +96,11 @@ if(NOT KESTREL_TSAN_ONLY)
   add_subdirectory(executive/flight)
   add_subdirectory(executive/cli)
   install(TARGETS kestrel EXPORT kestrelTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # The MPC's dense KKT solver (plugins/mpc/dense_ma27.hpp) is a shared library, found
+  # next to the installed binary wherever the prefix is moved.
+  file(RELATIVE_PATH _kestrel_bin_to_lib ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+  set_target_properties(kestrel PROPERTIES INSTALL_RPATH "$ORIGIN/${_kestrel_bin_to_lib}")
+  install(TARGETS kestrel_dense_ma27 LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   if(KESTREL_BENCHMARKS)
     add_subdirectory(bench)
   endif()

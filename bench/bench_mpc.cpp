@@ -201,6 +201,8 @@ void run_reference_multiple_shooting(benchmark::State& st, bool cold) {
     opt->SetNumericValue("tol", s.ipopt.tol);
     opt->SetNumericValue("acceptable_tol", s.ipopt.acceptable_tol);
     opt->SetStringValue("mu_strategy", s.ipopt.mu_strategy);
+    // The multiple-shooting KKT system is sparse (630 x 630): MUMPS, not the dense solver.
+    opt->SetStringValue("linear_solver", "mumps");
     opt->SetIntegerValue("mumps_mem_percent", s.ipopt.mumps_mem_percent);
     opt->SetIntegerValue("mumps_pivot_order", s.ipopt.mumps_pivot_order);
     opt->SetIntegerValue("mumps_scaling", s.ipopt.mumps_scaling);

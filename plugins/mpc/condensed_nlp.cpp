@@ -79,6 +79,8 @@ CondensedMpcNlp::CondensedMpcNlp(const MpcSettings& settings) : settings_(settin
     for (int r = 0; r < models::kStateDim; ++r) sens_[r][m] = am_b(r, kGroup[r]);
     am_b = a_ * am_b;
   }
+  for (int r = 0; r < models::kStateDim; ++r)
+    sens_reversed_[r].assign(sens_[r].rbegin(), sens_[r].rend());
 
   // Gram sums for the weight pairs that can be nonzero: same kind (p, v, a) among x/y
   // (the heading rotation couples x and y), the z rows, and yaw.
@@ -408,25 +410,29 @@ void CondensedMpcNlp::hessian_dense(const double* u, double obj_factor, const do
   if (block_ == 1 && hess.rows() != 3 * n) hess.resize(3 * n, 3 * n);
   hs = obj_factor * hess_track_.topLeftCorner(3 * n, 3 * n);
   CollisionTerm col;
+  // sum_k S_k^T H_coll,k S_k, its lower triangle only (what Ipopt reads), then mirrored.
   for (int k = 1; k <= n; ++k) {
     collision_stage(k, states_[k], true, col);
     if (!col.active) continue;
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        const int rp = models::kPx + a, rv = models::kVx + a;
+      for (int b = 0; b <= a; ++b) {
         const int sp = models::kPx + b, sv = models::kVx + b;
         const double hpp = col.hess(a, b), hpv = col.hess(a, 3 + b);
         const double hvp = col.hess(3 + a, b), hvv = col.hess(3 + a, 3 + b);
+        // Row i of stage k's sensitivity is sens_[r][k - 1 - i] = reversed[n - k + i].
+        const double* sp_row = sens_reversed_[models::kPx + a].data() + (n - k);
+        const double* sv_row = sens_reversed_[models::kVx + a].data() + (n - k);
         for (int j = 0; j < k; ++j) {
           const double tp = sens_[sp][k - 1 - j], tv = sens_[sv][k - 1 - j];
           const double c0 = obj_factor * (hpp * tp + hpv * tv);
           const double c1 = obj_factor * (hvp * tp + hvv * tv);
           double* col_ptr = &hs(a * n, b * n + j);
-          for (int i = 0; i < k; ++i)
-            col_ptr[i] += sens_[rp][k - 1 - i] * c0 + sens_[rv][k - 1 - i] * c1;
+          for (int i = a == b ? j : 0; i < k; ++i) col_ptr[i] += sp_row[i] * c0 + sv_row[i] * c1;
         }
       }
   }
+  for (int c = 0; c < 3 * n; ++c)
+    for (int r = c + 1; r < 3 * n; ++r) hs(c, r) = hs(r, c);
   if (block_ != 1) {
     const int nb = n_blocks_, nv = num_variables();
     if (hess.rows() != nv) hess.resize(nv, nv);

@@ -35,8 +35,8 @@
 // formulation, B = N). The Hessian structure is the dense lower triangle.
 //
 // Allocation: every buffer is sized in the constructor; set_problem() and the evaluation
-// callbacks do not allocate. (Ipopt itself allocates its iterates and the MUMPS workspace
-// on every OptimizeTNLP / ReOptimizeTNLP call; see docs/mpc.md.)
+// callbacks do not allocate. (Ipopt itself allocates its iterates and the KKT solver's
+// workspace on every OptimizeTNLP / ReOptimizeTNLP call; see docs/mpc.md.)
 #include <IpTNLP.hpp>
 
 #include <Eigen/Cholesky>
@@ -195,6 +195,9 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   models::State c_;
   // sens_[r][m] = d x_{j+1+m}[r] / d u_j[input_of(r)], m = 0..N-1 (lag).
   std::array<std::vector<double>, models::kStateDim> sens_;
+  // The same lags in reverse, sens_reversed_[r][N - 1 - m] = sens_[r][m]: the Hessian's
+  // inner loop then runs forward through memory (vectorised; the same values).
+  std::array<std::vector<double>, models::kStateDim> sens_reversed_;
   static int input_of(int state_index);
   // gram_[r][s] (N x N): sum_{k=1..N} S_k[r] S_k[s]^T for state rows r, s of the same
   // or different inputs (only pairs with a nonzero weight are built).

@@ -31,7 +31,10 @@ safe_distance_m: 0.15        # d_s (paper 0.15; the reference config deploys 0.2
 edge_adjustment: true        # replace waypoints within d_s + radius of an obstacle by the nearest edge point
 nearest_count: 3             # M nearest obstacle points per stage (paper: 3)
 max_rounds: 3                # solve / re-query rounds per control step (re-solve while the nearest points change)
-step_iterations_max: 0       # Ipopt iterations per step over all rounds (0: none beyond max_iter per round)
+# Ipopt iterations per step over all rounds (0: none beyond max_iter per round). A budget
+# of 16 would bound a step in front of a wall at ~5 ms, and flies canopy seed 1003 at
+# 10 m/s (noisy) into a branch (docs/mpc.md "Figures").
+step_iterations_max: 0
 requery_tolerance_m: 0.05    # a re-query "changes" a stage when a new point is this much closer than the old ones
 
 # ---- cost (every weight multiplies a squared error; frames in the comments) -----------
@@ -133,6 +136,12 @@ ipopt:
   warm_start_duals: true     # false: primal only (as the reference does), for comparison
   warm_start_bound_push: 1.0e-6       # Ipopt: how far a warm start is pushed inside the bounds
   warm_start_mult_bound_push: 1.0e-6  # Ipopt: the same for the bound multipliers
+  # The KKT solver. ma27: Kestrel's dense solver (Cholesky; Bunch-Kaufman L D L^T when
+  # indefinite) behind the HSL MA27 interface Ipopt loads at run time (not HSL's code;
+  # plugins/mpc/dense_ma27.hpp): the KKT matrix is 90 x 90 and dense, and MUMPS' sparse
+  # bookkeeping on it was ~85 % of a step.
+  # mumps: MUMPS with the mumps_* options below (docs/mpc.md "KKT solver").
+  linear_solver: ma27
   mumps_mem_percent: 5       # MUMPS workspace increase on a pivot shortfall
   mumps_pivot_order: 5       # 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto
   mumps_scaling: 0           # 0: no scaling (the reference scaling 77 costs time on this tiny dense KKT)

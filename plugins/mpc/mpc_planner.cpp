@@ -1,5 +1,7 @@
 #include "plugins/mpc/mpc_planner.hpp"
 
+#include "plugins/mpc/dense_ma27.hpp"
+
 #include <sys/resource.h>
 #include <IpSolveStatistics.hpp>
 #include <IpUtils.hpp>
@@ -126,7 +128,14 @@ MpcPlanner::MpcPlanner(const MpcSettings& settings) : settings_(settings) {
   opt->SetNumericValue("acceptable_tol", ip.acceptable_tol);
   opt->SetStringValue("mu_strategy", ip.mu_strategy);
   opt->SetStringValue("hessian_approximation", "exact");
-  opt->SetStringValue("linear_solver", "mumps");
+  opt->SetStringValue("linear_solver", ip.linear_solver);
+  if (ip.linear_solver == "ma27") {
+    // The dense solver (plugins/mpc/dense_ma27.hpp) must already be loaded when Ipopt
+    // dlopens "libhsl.so"; this reference keeps it linked. MA27's MC19 scaling is HSL's.
+    if (kestrel_dense_ma27_workspace(1, 1) <= 0)
+      throw ConfigError("mpc: the dense KKT solver (libhsl.so) is not usable");
+    opt->SetStringValue("linear_system_scaling", "none");
+  }
   opt->SetIntegerValue("mumps_mem_percent", ip.mumps_mem_percent);
   opt->SetIntegerValue("mumps_pivot_order", ip.mumps_pivot_order);
   opt->SetIntegerValue("mumps_scaling", ip.mumps_scaling);

@@ -22,7 +22,7 @@
 //
 // One IpoptApplication is created in the constructor and reused for every solve
 // (ReOptimizeTNLP after the first). plan() allocates nothing of its own; Ipopt still
-// allocates its iterate vectors and the MUMPS factor per solve (docs/mpc.md).
+// allocates its iterate vectors and the KKT solver's workspace per solve (docs/mpc.md).
 #include <IpIpoptApplication.hpp>
 
 #include <Eigen/Core>

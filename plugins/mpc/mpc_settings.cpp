@@ -98,6 +98,10 @@ MpcSettings load_mpc_settings(const Params& p) {
   s.ipopt.max_iter = static_cast<int>(p.get_in_range("ipopt.max_iter", 1, 10000));
   s.ipopt.tol = p.get_positive("ipopt.tol");
   s.ipopt.acceptable_tol = p.get_positive("ipopt.acceptable_tol");
+  s.ipopt.linear_solver = p.get_string("ipopt.linear_solver");
+  if (s.ipopt.linear_solver != "ma27" && s.ipopt.linear_solver != "mumps")
+    p.fail("ipopt.linear_solver",
+           "must be 'ma27' or 'mumps' (got '" + s.ipopt.linear_solver + "')");
   s.ipopt.mu_strategy = p.get_string("ipopt.mu_strategy");
   if (s.ipopt.mu_strategy != "monotone" && s.ipopt.mu_strategy != "adaptive")
     p.fail("ipopt.mu_strategy",

@@ -20,6 +20,7 @@ struct IpoptSettings {
   double tol = 1e-4;
   double acceptable_tol = 1e-3;
   std::string mu_strategy = "monotone";
+  std::string linear_solver = "ma27";  // ma27 (plugins/mpc/dense_ma27.hpp) | mumps
   double mu_init = 1e-3;
   bool warm_start = true;
   bool warm_start_duals = true;  // false: primal only (the reference's way), for comparison
