@@ -55,7 +55,7 @@ struct EscapeSettings {
   bool enabled = true;
   double stuck_window_s = 3.0;
   double progress_min_m = 1.0;
-  double backoff_m = 2.0;
+  double backoff_m = 4.0;
   double backoff_timeout_s = 3.0;
   double attempt_m = 5.0;
   double attempt_timeout_s = 2.0;

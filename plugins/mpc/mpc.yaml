@@ -168,7 +168,11 @@ ipopt:
 escape_enabled: true
 escape_stuck_window_s: 3.0        # (s)
 escape_progress_min_m: 1.0        # (m)
-escape_backoff_m: 2.0             # path length flown back (m)
+# Path length flown back past the best point (m). 4: in a U pocket the best point is at
+# its back wall, and 2 m back (then 4, 8, 16) every way is still inside it; from 4 m (then
+# 8, 16) one round of dropped ways less (dead_end at 7 m/s, noisy, sweep seeds 1-3: 24 of
+# 30 reached against 18 of 30 with 2 m, docs/results.md).
+escape_backoff_m: 4.0
 escape_backoff_timeout_s: 3.0     # (s)
 # Backing off, the MPC's target runs this far of flown path (breadcrumbs every 0.5 m) ahead
 # of the breadcrumb nearest the vehicle, not straight across to the back-off point: the

@@ -55,7 +55,8 @@ TEST(StuckEscape, NothingHappensWhileTheGoalComesCloser) {
 }
 
 TEST(StuckEscape, NoProgressForTheWindowBacksOffAlongTheFlownPath) {
-  const EscapeSettings s = settings_from_yaml();
+  EscapeSettings s = settings_from_yaml();
+  s.backoff_way_max_m = 0;  // the map is empty: any way on the way back would be taken
   StuckEscape e(s);
   const PointListSource none;
   bool started = false;
@@ -73,12 +74,21 @@ TEST(StuckEscape, NoProgressForTheWindowBacksOffAlongTheFlownPath) {
   // from the last time the distance dropped by escape_progress_min_m (x = 9.x).
   EXPECT_GE(t - stop, s.stuck_window_s - 1.0 - 1e-6);
   EXPECT_LE(t - stop, s.stuck_window_s + 0.1);
-  // Back along the flown path (x decreasing) to the best point (x 9..10), then
-  // escape_backoff_m further (breadcrumbs every 0.5 m).
-  EXPECT_GE(e.target().x(), 10 - s.backoff_m - 1.5);
-  EXPECT_LE(e.target().x(), 10 - s.backoff_m + 0.01);
-  EXPECT_NEAR(e.target().y(), 0, 1e-9);
   EXPECT_NE(std::string(e.reason()).find("backing off"), std::string::npos);
+  // Back along the flown path (x decreasing) to the best point (x 9..10), then
+  // escape_backoff_m further (breadcrumbs every 0.5 m): fly it.
+  Eigen::Vector3d q = p;
+  double lowest = q.x();
+  for (int i = 0; i < 600 && phase == EscapePhase::kBackOff; ++i, t += 1.0 / 30) {
+    EXPECT_NEAR(e.target().y(), 0, 1e-9);
+    EXPECT_LE(e.target().x(), q.x() + 1e-9);  // never forward again
+    q = step_toward(q, e.target());
+    lowest = std::min(lowest, q.x());
+    phase = e.update(t, q, kGoal, none, &started);
+  }
+  EXPECT_NE(phase, EscapePhase::kBackOff) << "the back-off never ended";
+  EXPECT_GE(lowest, 10 - s.backoff_m - 1.5);
+  EXPECT_LE(lowest, 10 - s.backoff_m + 0.6);
 }
 
 TEST(StuckEscape, FindsTheWindowAWallLeaves) {
