@@ -136,11 +136,11 @@ ipopt:
   warm_start_duals: true     # false: primal only (as the reference does), for comparison
   warm_start_bound_push: 1.0e-6       # Ipopt: how far a warm start is pushed inside the bounds
   warm_start_mult_bound_push: 1.0e-6  # Ipopt: the same for the bound multipliers
-  # The KKT solver. ma27: Kestrel's dense solver (Cholesky; Bunch-Kaufman L D L^T when
-  # indefinite) behind the HSL MA27 interface Ipopt loads at run time (not HSL's code;
-  # plugins/mpc/dense_ma27.hpp): the KKT matrix is 90 x 90 and dense, and MUMPS' sparse
-  # bookkeeping on it was ~85 % of a step.
-  # mumps: MUMPS with the mumps_* options below (docs/mpc.md "KKT solver").
+  # The KKT solver: ma27 (Kestrel's dense solver) or mumps. ma27 is a Cholesky, or a
+  # Bunch-Kaufman L D L^T when indefinite, behind the HSL MA27 interface Ipopt loads at run
+  # time (not HSL's code; plugins/mpc/dense_ma27.hpp): the KKT matrix is 90 x 90 and dense,
+  # and MUMPS' sparse bookkeeping on it was ~85 % of a step. mumps: MUMPS with the mumps_*
+  # options below (docs/mpc.md "KKT solver").
   linear_solver: ma27
   mumps_mem_percent: 5       # MUMPS workspace increase on a pivot shortfall
   mumps_pivot_order: 5       # 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto
