@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <limits>
 
 // LAPACK (reference or any other): Bunch-Kaufman LDL^T and its solve. The trailing size_t
 // is gfortran's hidden length of the CHARACTER argument.
@@ -39,6 +40,10 @@ long real_workspace(int n, int nz) {
   return nz + factor_entries(n) + static_cast<long>(kBlock) * n;
 }
 int integer_workspace(int n) { return kHeader + n; }
+// A workspace size as a Fortran INTEGER; -1 when it does not fit one.
+int as_fortran_int(long size) {
+  return size > std::numeric_limits<int>::max() ? -1 : static_cast<int>(size);
+}
 
 void clear_info(int* info) {
   for (int i = 0; i < kInfoLength; ++i) info[i] = 0;
@@ -79,8 +84,7 @@ bool cholesky(int n, double* dense, double zero) {
 }  // namespace
 
 extern "C" int kestrel_dense_ma27_workspace(int n, int nz) {
-  const long need = real_workspace(n, nz);
-  return need > 2147483647L ? -1 : static_cast<int>(need);
+  return as_fortran_int(real_workspace(n, nz));
 }
 
 extern "C" void ma27id_(int* icntl, double* cntl) {
@@ -134,7 +138,8 @@ extern "C" void ma27bd_(int* n, int* nz, const int* irn, const int* icn, double*
   }
   if (*la < need) {
     info[0] = -4;
-    info[1] = need > 2147483647L ? 2147483647 : static_cast<int>(need);
+    const int fits = as_fortran_int(need);
+    info[1] = fits < 0 ? std::numeric_limits<int>::max() : fits;
     return;
   }
   *nsteps = 1;
