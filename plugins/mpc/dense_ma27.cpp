@@ -49,22 +49,30 @@ void clear_info(int* info) {
   for (int i = 0; i < kInfoLength; ++i) info[i] = 0;
 }
 
+// Set by kestrel_dense_ma27_definiteness_only() for this thread's factorizations.
+thread_local bool t_definiteness_only = false;
+
+// The 1-based index of the first non-finite value, or 0 when all are finite. Only asked
+// after a failed Cholesky: every entry of the lower triangle enters its own entry of L, and
+// from there a diagonal pivot, so one that is not finite fails it (cholesky() checks each).
+int first_nonfinite(int nz, const double* values) {
+  for (int e = 0; e < nz; ++e)
+    if (!std::isfinite(values[e])) return e + 1;
+  return 0;
+}
+
 // The lower triangle of the n x n matrix (column-major) from MA27's triplets, duplicates
-// summed. False (and the entry's 1-based index in *bad) on a non-finite value.
-bool assemble(int n, int nz, const int* irn, const int* icn, const double* values, double* dense,
-              int* bad) {
-  std::memset(dense, 0, sizeof(double) * factor_entries(n));
+// summed in their order. The strict upper triangle is left as it was: nothing reads it
+// (Eigen's lower Cholesky and its solves, LAPACK's dsytrf / dsytrs with "L").
+void assemble(int n, int nz, const int* irn, const int* icn, const double* values, double* dense) {
+  for (int c = 0; c < n; ++c)
+    std::memset(dense + c + static_cast<long>(c) * n, 0, sizeof(double) * (n - c));
   for (int e = 0; e < nz; ++e) {
-    if (!std::isfinite(values[e])) {
-      *bad = e + 1;
-      return false;
-    }
     // (i, j) and (j, i) are the same entry.
     const int r = irn[e] > icn[e] ? irn[e] : icn[e];
     const int c = irn[e] > icn[e] ? icn[e] : irn[e];
     dense[(r - 1) + static_cast<long>(c - 1) * n] += values[e];
   }
-  return true;
 }
 
 // In-place Cholesky of the lower triangle; false when a pivot is not positive (or the
@@ -85,6 +93,12 @@ bool cholesky(int n, double* dense, double zero) {
 
 extern "C" int kestrel_dense_ma27_workspace(int n, int nz) {
   return as_fortran_int(real_workspace(n, nz));
+}
+
+extern "C" int kestrel_dense_ma27_definiteness_only(int on) {
+  const int previous = t_definiteness_only ? 1 : 0;
+  t_definiteness_only = on != 0;
+  return previous;
 }
 
 extern "C" void ma27id_(int* icntl, double* cntl) {
@@ -146,12 +160,7 @@ extern "C" void ma27bd_(int* n, int* nz, const int* irn, const int* icn, double*
   *maxfrt = dim;
   double* factor = a + *nz;
   const double zero = cntl[2] > 0.0 ? cntl[2] : 0.0;
-  int bad = 0;
-  if (!assemble(dim, *nz, irn, icn, a, factor, &bad)) {
-    info[0] = -6;
-    info[1] = bad;
-    return;
-  }
+  assemble(dim, *nz, irn, icn, a, factor);
   iw[0] = kMarker;
   iw[1] = dim;
   iw[2] = *nz;
@@ -161,7 +170,17 @@ extern "C" void ma27bd_(int* n, int* nz, const int* irn, const int* icn, double*
     return;
   }
   iw[0] = 0;  // no factor until Bunch-Kaufman is done
-  assemble(dim, *nz, irn, icn, a, factor, &bad);
+  const int bad = first_nonfinite(*nz, a);
+  if (bad != 0) {
+    info[0] = -6;
+    info[1] = bad;
+    return;
+  }
+  if (t_definiteness_only) {
+    info[14] = 1;  // not positive definite, and the caller needs no more than that
+    return;
+  }
+  assemble(dim, *nz, irn, icn, a, factor);
   int* ipiv = iw + kHeader;
   const int lwork = kBlock * dim;
   int lapack_info = 0;

@@ -23,14 +23,42 @@
 //           block-diagonal D, a 2x2 block counted by its determinant and trace).
 //   MA27CD: solves in place with the factor MA27BD left in A and IW.
 // CNTL(1) (MA27's pivot tolerance) is ignored: Bunch-Kaufman's pivoting is fixed.
-// The factor lives in the caller's A (after the NZ input values) and IW; no allocation,
-// no global state: reentrant, so two planners on two workers may factor at once.
+// The factor lives in the caller's A (after the NZ input values) and IW; no allocation.
+// The only state is one thread-local flag (below): reentrant, so two planners on two
+// workers may factor at once.
 
 // A reference from every program that links the solver, so the linker keeps the library
 // (with --as-needed an unreferenced one would be dropped and Ipopt's dlopen would fail).
 // Returns the number of real workspace entries MA27BD needs for an n x n system with nz
 // entries (what MA27AD reports as INFO(5)).
 extern "C" int kestrel_dense_ma27_workspace(int n, int nz);
+
+// Definiteness only, for this thread's following MA27BD calls (on != 0) or exact inertia
+// again (0, the default). Returns the previous setting.
+// Why: Ipopt on a problem with bounds only (no constraint rows) expects 0 negative
+// eigenvalues and, when INFO(15) is anything else, shifts the matrix and factors again;
+// it never solves with that factor. In front of obstacles the Hessian is indefinite at
+// the first try of most iterations, and counting its negative eigenvalues (Bunch-Kaufman
+// after the failed Cholesky) was ~15 % of a planning step's instructions, for a count
+// Ipopt only compares with 0. With the flag on, a matrix whose Cholesky fails returns
+// INFO(15) = 1 ("not positive definite": at least one eigenvalue <= 0) and no factor;
+// MA27CD without a factor leaves NaN. A positive definite matrix is factored as before.
+// Only for callers whose expected count is 0: with constraint rows the count matters.
+extern "C" int kestrel_dense_ma27_definiteness_only(int on);
+
+// Sets kestrel_dense_ma27_definiteness_only(on) for a scope and restores the previous
+// setting after it (an Ipopt call: the flag must not outlive the solve it was set for).
+class DenseMa27DefinitenessOnly {
+ public:
+  explicit DenseMa27DefinitenessOnly(bool on)
+      : previous_(kestrel_dense_ma27_definiteness_only(on)) {}
+  ~DenseMa27DefinitenessOnly() { kestrel_dense_ma27_definiteness_only(previous_); }
+  DenseMa27DefinitenessOnly(const DenseMa27DefinitenessOnly&) = delete;
+  DenseMa27DefinitenessOnly& operator=(const DenseMa27DefinitenessOnly&) = delete;
+
+ private:
+  int previous_;
+};
 
 extern "C" {
 void ma27id_(int* icntl, double* cntl);

@@ -135,6 +135,10 @@ MpcPlanner::MpcPlanner(const MpcSettings& settings) : settings_(settings) {
     if (kestrel_dense_ma27_workspace(1, 1) <= 0)
       throw ConfigError("mpc: the dense KKT solver (libhsl.so) is not usable");
     opt->SetStringValue("linear_system_scaling", "none");
+    // Ipopt allocates 5x what MA27AD asks for, per solve (HSL's MA27 may need more during
+    // the factorization); the dense solver needs exactly what it reports.
+    opt->SetNumericValue("ma27_la_init_factor", 1.0);
+    opt->SetNumericValue("ma27_liw_init_factor", 1.0);
   }
   opt->SetIntegerValue("mumps_mem_percent", ip.mumps_mem_percent);
   opt->SetIntegerValue("mumps_pivot_order", ip.mumps_pivot_order);
@@ -482,6 +486,9 @@ int MpcPlanner::solve_current(bool warm, int* iterations) {
   opt->SetStringValue("warm_start_init_point", use_duals ? "yes" : "no");
   opt->SetNumericValue("mu_init", use_duals ? settings_.ipopt.mu_init : 0.1);
   Ipopt::ApplicationReturnStatus status;
+  // With bounds only Ipopt expects a positive definite KKT matrix: the dense solver then
+  // skips counting the negative eigenvalues of one that is not (dense_ma27.hpp).
+  const DenseMa27DefinitenessOnly definiteness_only(nlp_->num_constraints() == 0);
   if (solved_once_ && settings_.ipopt.reoptimize) {
     status = app_->ReOptimizeTNLP(nlp_);
   } else {

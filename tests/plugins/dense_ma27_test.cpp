@@ -7,7 +7,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "plugins/mpc/mpc_planner.hpp"
@@ -172,6 +174,102 @@ TEST(DenseMa27, BadInputsGetMa27sErrorCodes) {
   EXPECT_EQ(kestrel_dense_ma27_workspace(3, static_cast<int>(t.values.size())), la_needed);
 }
 
+// Every entry's position, with +inf, -inf and NaN: -6 naming that entry. (MA27BD looks for
+// them only after a failed Cholesky, so this is the claim that none can pass one.)
+TEST(DenseMa27, ANonFiniteEntryAnywhereIsFoundWhateverItsValue) {
+  std::mt19937 rng(4);
+  Eigen::MatrixXd m = Eigen::MatrixXd::Identity(5, 5) * 4.0;
+  for (int r = 1; r < 5; ++r) m(r, r - 1) = m(r - 1, r) = 0.5;
+  m(4, 0) = m(0, 4) = 0.25;
+  const Triplets t = to_triplets(m, rng);
+  for (bool definiteness_only : {false, true}) {
+    const DenseMa27DefinitenessOnly mode(definiteness_only);
+    for (std::size_t e = 0; e < t.values.size(); ++e)
+      for (double bad : {std::numeric_limits<double>::infinity(),
+                         -std::numeric_limits<double>::infinity(), std::nan("")}) {
+        Triplets u = t;
+        u.values[e] = bad;
+        Ma27Run run;
+        ASSERT_EQ(run.analyse(u), 0);
+        EXPECT_EQ(run.factor(u), -6) << "entry " << e + 1 << " = " << bad;
+        EXPECT_EQ(run.info[1], static_cast<int>(e) + 1);
+      }
+  }
+}
+
+// Definiteness only (what the planner asks for with bounds only): a matrix that is not
+// positive definite gets INFO(15) = 1 and no factor (a solve gives NaN); a definite one the
+// same factor, to the bit, as with exact inertia; the flag is per thread and scoped.
+TEST(DenseMa27, DefinitenessOnlyReportsAnIndefiniteMatrixWithoutCountingAndLeavesNoFactor) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int n = 90;
+  Eigen::MatrixXd r(n, n);
+  for (int i = 0; i < r.size(); ++i) r(i) = g(rng);
+  const Eigen::MatrixXd sym = 0.5 * (r + r.transpose());
+  const Eigen::MatrixXd definite = sym + 3.0 * std::sqrt(n) * Eigen::MatrixXd::Identity(n, n);
+  // Indefinite with a single negative eigenvalue (the hardest to see): the spectrum of a
+  // definite matrix with its smallest eigenvalue moved below zero.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(definite);
+  Eigen::VectorXd spectrum = es.eigenvalues();
+  spectrum(0) = -1e-3;
+  const Eigen::MatrixXd one_negative =
+      es.eigenvectors() * spectrum.asDiagonal() * es.eigenvectors().transpose();
+  ASSERT_EQ(negative_eigenvalues(one_negative), 1);
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) b(i) = g(rng);
+
+  Triplets td = to_triplets(definite, rng), ti = to_triplets(one_negative, rng),
+           tn = to_triplets(sym, rng);
+  Eigen::VectorXd exact_solution;
+  {
+    Ma27Run run;
+    ASSERT_EQ(run.analyse(td), 0);
+    ASSERT_EQ(run.factor(td), 0);
+    exact_solution = run.solve(td, b);
+  }
+  {
+    const DenseMa27DefinitenessOnly mode(true);
+    EXPECT_EQ(kestrel_dense_ma27_definiteness_only(1), 1);  // reads back, stays on
+    Ma27Run run;
+    ASSERT_EQ(run.analyse(td), 0);
+    ASSERT_EQ(run.factor(td), 0);
+    EXPECT_EQ(run.info[14], 0);
+    const Eigen::VectorXd x = run.solve(td, b);
+    for (int i = 0; i < n; ++i) ASSERT_EQ(x(i), exact_solution(i)) << i;  // the same factor
+    for (Triplets* t : {&ti, &tn}) {
+      ASSERT_EQ(run.analyse(*t), 0);
+      ASSERT_EQ(run.factor(*t), 0);
+      EXPECT_EQ(run.info[14], 1);  // not positive definite; not counted
+      EXPECT_TRUE(run.solve(*t, b).array().isNaN().all());
+    }
+    // Another thread still counts exactly: the flag is this thread's.
+    int other_thread_count = -1;
+    std::thread([&] {
+      Ma27Run other;
+      if (other.analyse(tn) == 0 && other.factor(tn) == 0) other_thread_count = other.info[14];
+    }).join();
+    EXPECT_EQ(other_thread_count, negative_eigenvalues(sym));
+    {
+      const DenseMa27DefinitenessOnly inner(false);
+      ASSERT_EQ(run.analyse(ti), 0);
+      ASSERT_EQ(run.factor(ti), 0);
+      EXPECT_EQ(run.info[14], 1);  // exact: one negative eigenvalue
+      ASSERT_EQ(run.analyse(tn), 0);
+      ASSERT_EQ(run.factor(tn), 0);
+      EXPECT_EQ(run.info[14], negative_eigenvalues(sym));
+    }
+    EXPECT_EQ(kestrel_dense_ma27_definiteness_only(1), 1);  // the inner scope restored it
+  }
+  // Out of every scope: exact inertia again.
+  EXPECT_EQ(kestrel_dense_ma27_definiteness_only(0), 0);
+  Ma27Run run;
+  ASSERT_EQ(run.analyse(tn), 0);
+  ASSERT_EQ(run.factor(tn), 0);
+  EXPECT_EQ(run.info[14], negative_eigenvalues(sym));
+  EXPECT_GT(run.info[14], 1);
+}
+
 TEST(DenseMa27, ASolveWithoutAFactorGivesNaNNotANumber) {
   Ma27Run run;
   std::mt19937 rng(3);
@@ -183,29 +281,36 @@ TEST(DenseMa27, ASolveWithoutAFactorGivesNaNNotANumber) {
 
 // The planner's answer does not depend on the KKT solver beyond Ipopt's tolerance: one
 // plan in front of a pillar (collision terms active, an indefinite Hessian on the way) by
-// the dense solver and by MUMPS.
+// the dense solver and by MUMPS; with bounds only (definiteness only) and with the disc
+// constraints (exact_xy_bound: constraint rows, so the exact inertia).
 TEST(DenseMa27, ThePlanMatchesTheSameProblemSolvedByMumps) {
   const PointListSource pillar(test::cylinder_points(2.0, 0.1, 0.3, 0, 3, 16, 24), {});
   models::State x = models::State::Zero();
   x(models::kPz) = 1;
   x(models::kVx) = 3;
   x(models::kAz) = 9.81;
-  PlanResult plans[2];
-  int i = 0;
-  for (const char* solver : {"ma27", "mumps"}) {
-    MpcSettings s = test::default_settings();
-    s.ipopt.linear_solver = solver;
-    s.ipopt.max_iter = 100;  // to convergence, so both stop at the same optimum
-    s.ipopt.tol = 1e-8;
-    MpcPlanner planner(s);
-    planner.plan(x, {10, 0, 1}, 3.0, pillar, plans[i]);
-    EXPECT_EQ(plans[i].fallback, msg::MpcFallback::kNone) << solver;
-    EXPECT_GT(plans[i].iterations, 2) << solver;
-    ++i;
+  for (bool constraints : {false, true}) {
+    PlanResult plans[2];
+    int i = 0;
+    for (const char* solver : {"ma27", "mumps"}) {
+      MpcSettings s = test::default_settings();
+      s.ipopt.linear_solver = solver;
+      s.ipopt.max_iter = 100;  // to convergence, so both stop at the same optimum
+      s.ipopt.tol = 1e-8;
+      s.exact_xy_bound = constraints;
+      MpcPlanner planner(s);
+      planner.plan(x, {10, 0, 1}, 3.0, pillar, plans[i]);
+      EXPECT_EQ(plans[i].fallback, msg::MpcFallback::kNone) << solver << " " << constraints;
+      EXPECT_GT(plans[i].iterations, 2) << solver << " " << constraints;
+      ++i;
+    }
+    EXPECT_LT((plans[0].command - plans[1].command).norm(), 1e-5) << constraints;
+    for (int k = 1; k <= plans[0].steps; ++k)
+      EXPECT_LT((plans[0].states[k] - plans[1].states[k]).norm(), 1e-5)
+          << "stage " << k << " " << constraints;
   }
-  EXPECT_LT((plans[0].command - plans[1].command).norm(), 1e-5);
-  for (int k = 1; k <= plans[0].steps; ++k)
-    EXPECT_LT((plans[0].states[k] - plans[1].states[k]).norm(), 1e-5) << "stage " << k;
+  // The planner's scope ended with its solves.
+  EXPECT_EQ(kestrel_dense_ma27_definiteness_only(0), 0);
 }
 
 }  // namespace
