@@ -72,7 +72,7 @@ double MultipleShootingMpcNlp::objective(const double* w) const {
     const State x = full_state(w, k);
     const State e = x - base_.waypoint_state(k);
     f += e.dot(W * e);
-    base_.collision_stage(k, x, false, col);
+    base_.collision_stage(k, x, CondensedMpcNlp::Derivatives::kValue, col);
     f += col.value;
     if (k == n_) {
       const State eg = x - base_.goal_state();
@@ -96,7 +96,7 @@ void MultipleShootingMpcNlp::gradient(const double* w, double* grad) const {
     const State x = full_state(w, k);
     State dl = 2.0 * (W * (x - base_.waypoint_state(k)));
     if (k == n_) dl += 2.0 * (Wg * (x - base_.goal_state()));
-    base_.collision_stage(k, x, false, col);
+    base_.collision_stage(k, x, CondensedMpcNlp::Derivatives::kGradient, col);
     if (col.active) {
       dl.segment<3>(models::kPx) += col.grad.head<3>();
       dl.segment<3>(models::kVx) += col.grad.tail<3>();
@@ -131,7 +131,7 @@ Eigen::Matrix<double, 10, 10> MultipleShootingMpcNlp::stage_hessian(
   Eigen::Matrix<double, 10, 10> h = 2.0 * W;
   if (k == n_) h += 2.0 * Wg;
   CondensedMpcNlp::CollisionTerm col;
-  base_.collision_stage(k, full_state(w, k), true, col);
+  base_.collision_stage(k, full_state(w, k), CondensedMpcNlp::Derivatives::kHessian, col);
   if (col.active) {
     const int idx[6] = {models::kPx, models::kPy, models::kPz,
                         models::kVx, models::kVy, models::kVz};

@@ -9,7 +9,7 @@ target_include_directories(kestrel_dense_ma27 PUBLIC $<BUILD_INTERFACE:${KESTREL
 target_compile_options(kestrel_dense_ma27 PRIVATE ${KESTREL_WARNINGS})
 target_link_libraries(kestrel_dense_ma27 PRIVATE LAPACK::LAPACK Eigen3::Eigen)
 kestrel_library(kestrel_mpc
-  SOURCES condensed_nlp.cpp mpc_planner.cpp mpc_settings.cpp escape.cpp
+  SOURCES condensed_nlp.cpp stage_hessian.cpp mpc_planner.cpp mpc_settings.cpp escape.cpp
   DEPS kestrel_point_mass kestrel_messages kestrel_executive Eigen3::Eigen PkgConfig::IPOPT
        kestrel_dense_ma27)
 kestrel_embed_text(kestrel_mpc ${CMAKE_CURRENT_SOURCE_DIR}/mpc.yaml kestrel_mpc_yaml)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "executive/base/error.hpp"
+#include "plugins/mpc/stage_hessian.hpp"
 
 namespace kestrel::mpc {
 namespace {
@@ -16,12 +17,11 @@ using models::State;
 constexpr double kInf = 1e19;            // Ipopt's "no bound"
 constexpr double kSoftplusCutoff = -40;  // softplus(-40) = 4e-18: term dropped below this
 
-double softplus(double z) { return z > 0 ? z + std::log1p(std::exp(-z)) : std::log1p(std::exp(z)); }
-double sigmoid(double z) {
-  if (z >= 0) return 1.0 / (1.0 + std::exp(-z));
-  const double e = std::exp(z);
-  return e / (1.0 + e);
-}
+// softplus(z) = log(1 + e^z) without overflow, and its derivative sigmoid(z), from one
+// exponential: e^-|z| serves both (the same bits as computing each on its own).
+double softplus_from(double z, double e) { return z > 0 ? z + std::log1p(e) : std::log1p(e); }
+double sigmoid_from(double z, double e) { return z >= 0 ? 1.0 / (1.0 + e) : e / (1.0 + e); }
+double exp_minus_abs(double z) { return std::exp(z > 0 ? -z : z); }
 
 // State rows of one input: a_cmd_x drives p_x, v_x, a_x; yaw_cmd drives yaw.
 constexpr int kGroup[models::kStateDim] = {0, 1, 2, 3, 0, 1, 2, 0, 1, 2};
@@ -270,10 +270,12 @@ void CondensedMpcNlp::ensure_states(const double* u) const {
   std::memcpy(u_cache_.data(), u, bytes);
 }
 
-void CondensedMpcNlp::collision_stage(int k, const State& x, bool want_hess,
+void CondensedMpcNlp::collision_stage(int k, const State& x, Derivatives order,
                                       CollisionTerm& out) const {
+  const bool want_grad = order != Derivatives::kValue;
+  const bool want_hess = order == Derivatives::kHessian;
   out.value = 0;
-  out.grad.setZero();
+  if (want_grad) out.grad.setZero();
   if (want_hess) out.hess.setZero();
   out.active = false;
   const double lam = settings_.collision_weight;
@@ -297,14 +299,16 @@ void CondensedMpcNlp::collision_stage(int k, const State& x, bool want_hess,
     const Eigen::Vector3d nrm = w / d;
     const double s = v.dot(nrm);
     const double g = std::sqrt(s * s + eps * eps);
+    const double e = exp_minus_abs(z);
+    const double h = softplus_from(z, e);
+    out.value += lam * g * h;
+    if (!want_grad) continue;
     const double g1 = s / g;
     const double g2 = eps * eps / (g * g * g);
-    const double h = softplus(z);
-    const double sig = sigmoid(z);
+    const double sig = sigmoid_from(z, e);
     const double h1 = -beta * sig;                    // dh/dd
     const double h2 = beta * beta * sig * (1 - sig);  // d2h/dd2
     const Eigen::Vector3d q = (v - s * nrm) / d;      // ds/dp
-    out.value += lam * g * h;
     out.grad.head<3>() += lam * (g1 * h * q + g * h1 * nrm);
     out.grad.tail<3>() += lam * g1 * h * nrm;
     if (!want_hess) continue;
@@ -333,7 +337,7 @@ double CondensedMpcNlp::objective(const double* u) const {
   for (int k = 1; k <= n; ++k) {
     const State e = states_[k] - waypoint_state(k);
     f += e.dot(w * e);
-    collision_stage(k, states_[k], false, col);
+    collision_stage(k, states_[k], Derivatives::kValue, col);
     f += col.value;
   }
   const State eg = states_[n] - goal_state();
@@ -357,7 +361,7 @@ void CondensedMpcNlp::gradient(const double* u, double* grad) const {
   for (int k = n; k >= 1; --k) {
     State dl = 2.0 * (w * (states_[k] - waypoint_state(k)));
     if (k == n) dl += 2.0 * (wg * (states_[n] - goal_state()));
-    collision_stage(k, states_[k], false, col);
+    collision_stage(k, states_[k], Derivatives::kGradient, col);
     if (col.active) {
       dl.segment<3>(models::kPx) += col.grad.head<3>();
       dl.segment<3>(models::kVx) += col.grad.tail<3>();
@@ -404,36 +408,44 @@ static void add_constraint_diag(Eigen::MatrixXd& h, int n, int m, const double* 
 
 void CondensedMpcNlp::hessian_dense(const double* u, double obj_factor, const double* lambda,
                                     Eigen::MatrixXd& hess) const {
+  hessian_lower(u, obj_factor, lambda, hess);
+  if (block_ != 1) return;  // blocked: already whole
+  for (int c = 0; c < hess.cols(); ++c)
+    for (int r = c + 1; r < hess.rows(); ++r) hess(c, r) = hess(r, c);
+}
+
+void CondensedMpcNlp::hessian_lower(const double* u, double obj_factor, const double* lambda,
+                                    Eigen::MatrixXd& hess) const {
   ensure_states(u);
   const int n = n_stages_;
   Mat& hs = block_ == 1 ? hess : hess_stage_;
   if (block_ == 1 && hess.rows() != 3 * n) hess.resize(3 * n, 3 * n);
-  hs = obj_factor * hess_track_.topLeftCorner(3 * n, 3 * n);
+  if (block_ == 1)
+    hs.triangularView<Eigen::Lower>() = obj_factor * hess_track_.topLeftCorner(3 * n, 3 * n);
+  else
+    hs = obj_factor * hess_track_.topLeftCorner(3 * n, 3 * n);
   CollisionTerm col;
-  // sum_k S_k^T H_coll,k S_k, its lower triangle only (what Ipopt reads), then mirrored.
-  for (int k = 1; k <= n; ++k) {
-    collision_stage(k, states_[k], true, col);
-    if (!col.active) continue;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b <= a; ++b) {
-        const int sp = models::kPx + b, sv = models::kVx + b;
-        const double hpp = col.hess(a, b), hpv = col.hess(a, 3 + b);
-        const double hvp = col.hess(3 + a, b), hvv = col.hess(3 + a, 3 + b);
-        // Row i of stage k's sensitivity is sens_[r][k - 1 - i] = reversed[n - k + i].
-        const double* sp_row = sens_reversed_[models::kPx + a].data() + (n - k);
-        const double* sv_row = sens_reversed_[models::kVx + a].data() + (n - k);
-        for (int j = 0; j < k; ++j) {
-          const double tp = sens_[sp][k - 1 - j], tv = sens_[sv][k - 1 - j];
-          const double c0 = obj_factor * (hpp * tp + hpv * tv);
-          const double c1 = obj_factor * (hvp * tp + hvv * tv);
-          double* col_ptr = &hs(a * n, b * n + j);
-          for (int i = a == b ? j : 0; i < k; ++i) col_ptr[i] += sp_row[i] * c0 + sv_row[i] * c1;
-        }
-      }
+  static const StageHessianLoop loop = widest_stage_hessian_loop();
+  StageSensitivities sens;
+  for (int a = 0; a < 3; ++a) {
+    sens.p_lag[a] = sens_[models::kPx + a].data();
+    sens.v_lag[a] = sens_[models::kVx + a].data();
   }
-  for (int c = 0; c < 3 * n; ++c)
-    for (int r = c + 1; r < 3 * n; ++r) hs(c, r) = hs(r, c);
+  // sum_k S_k^T H_coll,k S_k, its lower triangle only.
+  for (int k = 1; k <= n; ++k) {
+    collision_stage(k, states_[k], Derivatives::kHessian, col);
+    if (!col.active) continue;
+    // Row i of stage k's sensitivity is sens_[r][k - 1 - i] = reversed[n - k + i].
+    for (int a = 0; a < 3; ++a) {
+      sens.p_reversed[a] = sens_reversed_[models::kPx + a].data() + (n - k);
+      sens.v_reversed[a] = sens_reversed_[models::kVx + a].data() + (n - k);
+    }
+    add_stage_hessian(loop, hs.data(), n, k, col.hess.data(), obj_factor, sens);
+  }
   if (block_ != 1) {
+    // Blocked inputs sum whole blocks of the per-stage matrix: mirror it first.
+    for (int c = 0; c < 3 * n; ++c)
+      for (int r = c + 1; r < 3 * n; ++r) hs(c, r) = hs(r, c);
     const int nb = n_blocks_, nv = num_variables();
     if (hess.rows() != nv) hess.resize(nv, nv);
     hess.setZero();
@@ -553,7 +565,7 @@ bool CondensedMpcNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::
       }
     return true;
   }
-  hessian_dense(x, obj_factor, lambda, hess_work_);
+  hessian_lower(x, obj_factor, lambda, hess_work_);
   int idx = 0;
   for (int c = 0; c < nxyz; ++c) {
     const double* col = &hess_work_(0, c);

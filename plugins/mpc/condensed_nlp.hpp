@@ -119,6 +119,10 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   void jacobian_dense(const double* u, Eigen::MatrixXd& jac) const;
   void hessian_dense(const double* u, double obj_factor, const double* lambda,
                      Eigen::MatrixXd& hess) const;
+  // The same Hessian's lower triangle (what eval_h hands Ipopt); the strict upper triangle
+  // is left as it was, unless inputs are blocked (input_block_steps > 1: then all of it).
+  void hessian_lower(const double* u, double obj_factor, const double* lambda,
+                     Eigen::MatrixXd& hess) const;
   // Smallest distance of the predicted positions (k = 1..N) to their stage's points.
   double min_stage_clearance(const models::State* states) const;
 
@@ -138,8 +142,11 @@ class CondensedMpcNlp final : public Ipopt::TNLP {
   const models::StateJacobian& model_a() const { return a_; }
   const models::InputJacobian& model_b() const { return b_; }
   const models::State& model_c() const { return c_; }
-  // Adds stage k's collision terms at state x; hess only when want_hess.
-  void collision_stage(int k, const models::State& x, bool want_hess, CollisionTerm& out) const;
+  // What collision_stage computes: the value; and the gradient; and the Hessian.
+  enum class Derivatives { kValue, kGradient, kHessian };
+  // Sets `out` to stage k's collision terms at state x, up to `order` (the fields beyond it
+  // are left zero; the value is the same bits whatever the order).
+  void collision_stage(int k, const models::State& x, Derivatives order, CollisionTerm& out) const;
   // The waypoint weight matrix W (10 x 10) in world axes for heading psi.
   Eigen::Matrix<double, 10, 10> waypoint_weight(double heading_rad) const;
   Eigen::Matrix<double, 10, 10> goal_weight() const;

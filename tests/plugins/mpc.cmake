@@ -8,6 +8,7 @@ if(TARGET kestrel_mpc)
     kestrel_test(mpc_planner_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_planner_test.cpp DEPS kestrel_mpc)
   endif()
   kestrel_test(dense_ma27_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/dense_ma27_test.cpp DEPS kestrel_mpc)
+  kestrel_test(stage_hessian_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/stage_hessian_test.cpp DEPS kestrel_mpc)
   if(TARGET kestrel_mpc_plugin AND EXISTS ${CMAKE_CURRENT_LIST_DIR}/mpc_plugin_test.cpp)
     kestrel_test(mpc_plugin_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpc_plugin_test.cpp
                  DEPS kestrel_mpc_plugin kestrel_mpc kestrel_obstacle_map kestrel_quadrotor)
