@@ -58,6 +58,18 @@ find_package(embree 3 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(LAPACK REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# gperftools' tcmalloc (minimal: the allocator, no profiler) for the programs that plan:
+# Ipopt 3.11 allocates ~1000 blocks per iteration (its vectors and caches), and glibc's
+# malloc / free were ~8 % of a planning step; tcmalloc's per-thread caches make the same
+# step ~7 % cheaper, with the same results to the bit (docs/mpc.md, "Allocation").
+# Not in sanitizer or fuzz builds (their runtimes bring their own allocator).
+if(NOT KESTREL_SANITIZE AND NOT KESTREL_FUZZ)
+  pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
+  add_library(kestrel_allocator INTERFACE)
+  target_link_libraries(kestrel_allocator INTERFACE PkgConfig::TCMALLOC)
+else()
+  add_library(kestrel_allocator INTERFACE)
+endif()
 
 # OpenCV: only core/imgproc/imgcodecs are installed (150 MB instead of 670 MB for
 # libopencv-dev); those packages ship no CMake config, so we import them by hand.

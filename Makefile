@@ -5,6 +5,7 @@ DEBIAN_PACKAGES := g++ cmake make pkg-config libeigen3-dev libfcl-dev \
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
   coinor-libipopt-dev libsundials-dev libbenchmark-dev libgtest-dev \
   libnanoflann-dev libyaml-cpp-dev libcli11-dev libembree-dev libassimp-dev zlib1g-dev \
+  libgoogle-perftools-dev \
   liblzma-dev libpng-dev nlohmann-json3-dev clang-format rt-tests \
   libroscpp-dev librosbag-storage-dev libstd-msgs-dev libsensor-msgs-dev libnav-msgs-dev \
   libgeometry-msgs-dev libvisualization-msgs-dev ros-std-msgs ros-geometry-msgs python3-gencpp \

@@ -10,5 +10,5 @@ target_include_directories(kestrel SYSTEM PRIVATE ${CLI11_INCLUDE_DIR})
 get_property(plugins GLOBAL PROPERTY KESTREL_PLUGINS)
 target_link_libraries(kestrel PRIVATE kestrel_executive kestrel_flight kestrel_point_mass
   kestrel_cvode_reference kestrel_quadrotor kestrel_scene kestrel_obstacle_map kestrel_verify
-  kestrel_ulog $<TARGET_NAME_IF_EXISTS:kestrel_rosbag_trajectory> ${plugins})
+  kestrel_ulog $<TARGET_NAME_IF_EXISTS:kestrel_rosbag_trajectory> ${plugins} kestrel_allocator)
 set_target_properties(kestrel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
