@@ -59,7 +59,7 @@ find_package(assimp REQUIRED)
 find_package(LAPACK REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # gperftools' tcmalloc (minimal: the allocator, no profiler) for the programs that plan:
-# Ipopt 3.11 allocates ~1000 blocks per iteration (its vectors and caches), and glibc's
+# Ipopt 3.11 allocates ~1400 blocks per iteration (its vectors and caches), and glibc's
 # malloc / free were ~8 % of a planning step; tcmalloc's per-thread caches make the same
 # step ~7 % cheaper, with the same results to the bit (docs/mpc.md, "Allocation").
 # Not in sanitizer or fuzz builds (their runtimes bring their own allocator).

@@ -4,12 +4,13 @@
 // Why: the condensed NLP's KKT matrix is small and dense (90 x 90 for N = 30). MUMPS, a
 // sparse multifrontal solver, spends ~85 % of a planning step on it, most of it in its own
 // bookkeeping (memory estimates, string options, arrowhead distribution; perf, docs/mpc.md),
-// not in the arithmetic. One dense Bunch-Kaufman LDL^T (LAPACK dsytrf) does the same job
-// with exact inertia. Debian's Ipopt 3.11 accepts no solver object from outside (its
-// AlgorithmBuilder header is not installed) but loads the HSL routines at run time by
-// dlopen("libhsl.so"): this library implements MA27ID/AD/BD/CD (the documented HSL
-// interface Ipopt's Ma27TSolverInterface calls) and is built as libhsl.so, linked into
-// every program that plans, so Ipopt's dlopen finds it already loaded (by its SONAME).
+// not in the arithmetic. One dense factorization does the same job: Eigen's Cholesky when
+// the matrix is positive definite, else Bunch-Kaufman L D L^T (LAPACK dsytrf) with the
+// exact inertia (or, asked for definiteness only, no count at all). Debian's Ipopt 3.11 accepts no
+// solver object from outside (its AlgorithmBuilder header is not installed) but loads the HSL
+// routines at run time by dlopen("libhsl.so"): this library implements MA27ID/AD/BD/CD (the
+// documented HSL interface Ipopt's Ma27TSolverInterface calls) and is built as libhsl.so, linked
+// into every program that plans, so Ipopt's dlopen finds it already loaded (by its SONAME).
 // `linear_solver: ma27` in mpc.yaml selects it; `mumps` is still there.
 //
 // Semantics kept from MA27 (what Ipopt reads):
@@ -20,7 +21,8 @@
 //           entries); INFO(1) -3 / -4 with INFO(2) the LIW / LA needed; 3 when a pivot is
 //           zero (|d| <= CNTL(3)) with INFO(2) the rank; -6 (fatal) on a non-finite entry;
 //           INFO(15) the number of negative eigenvalues (exact: Sylvester's law on the
-//           block-diagonal D, a 2x2 block counted by its determinant and trace).
+//           block-diagonal D, a 2x2 block counted by its determinant and trace; 1 for
+//           any matrix that is not positive definite under definiteness only, below).
 //   MA27CD: solves in place with the factor MA27BD left in A and IW.
 // CNTL(1) (MA27's pivot tolerance) is ignored: Bunch-Kaufman's pivoting is fixed.
 // The factor lives in the caller's A (after the NZ input values) and IW; no allocation.
