@@ -32,8 +32,8 @@ edge_adjustment: true        # replace waypoints within d_s + radius of an obsta
 nearest_count: 3             # M nearest obstacle points per stage (paper: 3)
 max_rounds: 3                # solve / re-query rounds per control step (re-solve while the nearest points change)
 # Ipopt iterations per step over all rounds (0: none beyond max_iter per round). A budget
-# of 16 would bound a step in front of a wall at ~5 ms, and flies canopy seed 1003 at
-# 10 m/s (noisy) into a branch (docs/mpc.md "Figures").
+# of 16 cuts the p99 of a step in front of a wall by a quarter, and flies canopy seed 1003
+# at 10 m/s (noisy) into a branch (docs/mpc.md "Tried and not kept").
 step_iterations_max: 0
 requery_tolerance_m: 0.05    # a re-query "changes" a stage when a new point is this much closer than the old ones
 
