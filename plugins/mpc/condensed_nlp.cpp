@@ -406,12 +406,16 @@ static void add_constraint_diag(Eigen::MatrixXd& h, int n, int m, const double* 
   }
 }
 
+// Copies the lower triangle of the square matrix m into its strict upper triangle.
+static void mirror_lower(Eigen::MatrixXd& m) {
+  for (int c = 0; c < m.cols(); ++c)
+    for (int r = c + 1; r < m.rows(); ++r) m(c, r) = m(r, c);
+}
+
 void CondensedMpcNlp::hessian_dense(const double* u, double obj_factor, const double* lambda,
                                     Eigen::MatrixXd& hess) const {
   hessian_lower(u, obj_factor, lambda, hess);
-  if (block_ != 1) return;  // blocked: already whole
-  for (int c = 0; c < hess.cols(); ++c)
-    for (int r = c + 1; r < hess.rows(); ++r) hess(c, r) = hess(r, c);
+  if (block_ == 1) mirror_lower(hess);  // blocked: already whole
 }
 
 void CondensedMpcNlp::hessian_lower(const double* u, double obj_factor, const double* lambda,
@@ -425,7 +429,7 @@ void CondensedMpcNlp::hessian_lower(const double* u, double obj_factor, const do
   else
     hs = obj_factor * hess_track_.topLeftCorner(3 * n, 3 * n);
   CollisionTerm col;
-  static const StageHessianLoop loop = widest_stage_hessian_loop();
+  const StageHessianLoop loop = widest_stage_hessian_loop();
   StageSensitivities sens;
   for (int a = 0; a < 3; ++a) {
     sens.p_lag[a] = sens_[models::kPx + a].data();
@@ -444,8 +448,7 @@ void CondensedMpcNlp::hessian_lower(const double* u, double obj_factor, const do
   }
   if (block_ != 1) {
     // Blocked inputs sum whole blocks of the per-stage matrix: mirror it first.
-    for (int c = 0; c < 3 * n; ++c)
-      for (int r = c + 1; r < 3 * n; ++r) hs(c, r) = hs(r, c);
+    mirror_lower(hs);
     const int nb = n_blocks_, nv = num_variables();
     if (hess.rows() != nv) hess.resize(nv, nv);
     hess.setZero();
